@@ -1,0 +1,101 @@
+//! Adding a plant model: implement [`corral::Dynamics`] and build a [`corral::System`].
+//!
+//! The model here is a damped double integrator with an unknown drag and an unknown
+//! input-side bias, uncertainty at both orders:
+//!   q̇_1 = q_2 − θ_1 q_1 / (1 + |q_1|²)        (Φ_1 = [−q_1/(1+|q_1|²), 0])
+//!   q̇_2 = −θ_2 q_2 + (1 + 0.5·|q_1|²)·I · u    (Φ_2 = [0, −q_2], G_2 = (1 + |q_1|²/2) I)
+//! Run with `cargo run --example custom_model`; it prints V̇ (by differentiating V_m)
+//! beside V̇ claimed by eq. (17) at a few states.
+
+use corral::model::identity;
+use corral::potential::{Potentials, Shape};
+use corral::region::{Axis, Region, Sinusoid};
+use corral::scalar::{v2, Scalar, P2};
+use corral::system::{CollisionPairs, ControllerKind, JacobianMode};
+use corral::{lyapunov, Dynamics, Point, System};
+
+struct DampedDrag;
+
+impl Dynamics for DampedDrag {
+    fn name(&self) -> &str {
+        "damped-drag"
+    }
+    fn order(&self) -> usize {
+        2
+    }
+    fn n_params(&self) -> usize {
+        2
+    }
+    fn phi_vanishes(&self, _k: usize) -> bool {
+        false
+    }
+    fn phi<D: Scalar>(&self, k: usize, qbar: &[P2<D>], cols: &mut [P2<D>]) {
+        cols[0] = v2::zero();
+        cols[1] = v2::zero();
+        if k == 1 {
+            let q = qbar[0];
+            cols[0] = v2::scale(-(D::one() + v2::norm2(q)).recip(), q);
+        } else {
+            cols[1] = v2::scale(-D::one(), qbar[1]);
+        }
+    }
+    fn gain<D: Scalar>(&self, k: usize, qbar: &[P2<D>]) -> [[D; 2]; 2] {
+        if k == 1 {
+            return identity();
+        }
+        let s = D::one() + v2::norm2(qbar[0]) * D::c(0.5);
+        [[s, D::zero()], [D::zero(), s]]
+    }
+}
+
+fn main() {
+    let positions = [[3.0, 0.5], [3.6, 0.9], [3.4, 0.0]];
+    let n = positions.len();
+    let m = 2;
+    let neighbors = corral::graph::neighbors(&positions, 1.0);
+    let sys = System {
+        model: DampedDrag,
+        n,
+        theta: [0.4, 1.5].repeat(n),
+        region: Region {
+            radius: 2.0,
+            x: Axis { poly: vec![0.0, 0.3], sin: vec![] },
+            y: Axis { poly: vec![], sin: vec![Sinusoid { amp: 0.5, freq: 0.7, phase: 0.0 }] },
+        },
+        pot: Potentials {
+            shape: Shape::Smooth { m },
+            c_target: 0.05,
+            c_collision: 0.3,
+            c_barrier: 0.01,
+            r0: 2.0,
+            r: 0.5,
+            big_r: 1.0,
+        },
+        kappa: vec![0.5, 3.0],
+        gamma: vec![0.5, 0.0, 0.0, 0.5],
+        gamma_inv: vec![2.0, 0.0, 0.0, 2.0],
+        neighbors,
+        collision_pairs: CollisionPairs::Neighbors,
+        controller: ControllerKind::Exact,
+        jacobian: JacobianMode::Colored,
+    };
+    for k in 0..4 {
+        let s = k as f64;
+        let mut x = Vec::new();
+        for q in &positions {
+            x.push([q[0] + 0.02 * s, q[1] - 0.01 * s]);
+            x.push([0.3 * s.sin(), -0.2 * s.cos()]);
+        }
+        let pt = Point { t: 0.5 * s, x, th: vec![0.1 * s; n * 2] };
+        let ev = lyapunov::evaluate(&sys, &pt);
+        println!(
+            "t = {:.1}: V = {:.6}, V_dot = {:.10e}, V_dot_claimed = {:.10e}, residual = {:.1e}",
+            pt.t,
+            ev.v,
+            ev.v_dot,
+            ev.v_dot_claimed,
+            ev.identity_residual()
+        );
+        assert!(ev.identity_residual() < 1e-8);
+    }
+}

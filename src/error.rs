@@ -1,0 +1,49 @@
+//! Errors: bad input (a field, its value and the rule it breaks) and I/O.
+
+use thiserror::Error;
+
+/// Everything that can go wrong in corral, as data.
+#[derive(Debug, Error)]
+pub enum CorralError {
+    /// A value breaks a rule of the scenario, state or property format.
+    #[error("{field} = {value}: {rule}")]
+    Invalid {
+        /// The field, with indices (`agents.positions[2]`).
+        field: String,
+        /// The offending value as written.
+        value: String,
+        /// The rule it breaks.
+        rule: String,
+    },
+    /// A file that is not valid TOML/JSON for its format (unknown or missing keys too).
+    #[error("{path}: {message}")]
+    Parse {
+        /// The file.
+        path: String,
+        /// What the parser said, on one line.
+        message: String,
+    },
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or directory.
+        path: String,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+impl CorralError {
+    /// A rule violation.
+    pub fn invalid(field: impl Into<String>, value: impl std::fmt::Display, rule: impl Into<String>) -> Self {
+        CorralError::Invalid { field: field.into(), value: value.to_string(), rule: rule.into() }
+    }
+    /// An I/O failure on a path.
+    pub fn io(path: impl AsRef<std::path::Path>, source: std::io::Error) -> Self {
+        CorralError::Io { path: path.as_ref().display().to_string(), source }
+    }
+}
+
+/// corral's result type.
+pub type Result<T> = std::result::Result<T, CorralError>;

@@ -1,0 +1,161 @@
+//! Neighbour sets (3), collision pairs (6), spatial search, hop balls and colourings.
+//!
+//! The controller's cost per agent is kept bounded by the agent's neighbourhood: pairs
+//! closer than r are found with a uniform grid (cells of side r), and the sparse
+//! Jacobian products of the exact controller are taken with one seed per colour of a
+//! distance colouring (Curtis–Powell–Reid), not one per agent.
+
+use std::collections::{HashMap, VecDeque};
+
+/// Neighbour sets G_i = { j ≠ i : |q_i(0) − q_j(0)| ≤ R }, eq. (3), as sorted lists.
+pub fn neighbors(positions: &[[f64; 2]], big_r: f64) -> Vec<Vec<usize>> {
+    let n = positions.len();
+    let mut adj = vec![Vec::new(); n];
+    for (i, j) in pairs_within(positions, big_r, true) {
+        adj[i].push(j);
+        adj[j].push(i);
+    }
+    for a in &mut adj {
+        a.sort_unstable();
+    }
+    adj
+}
+
+/// All unordered pairs (i < j) with |q_i − q_j| < radius (or ≤ with `inclusive`), found
+/// with a uniform grid of cell side `radius`: cost O(N + pairs), not O(N²).
+pub fn pairs_within(positions: &[[f64; 2]], radius: f64, inclusive: bool) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    if positions.len() < 2 || radius <= 0.0 {
+        return out;
+    }
+    let cell = |p: &[f64; 2]| -> (i64, i64) { ((p[0] / radius).floor() as i64, (p[1] / radius).floor() as i64) };
+    let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+    for (i, p) in positions.iter().enumerate() {
+        grid.entry(cell(p)).or_default().push(i);
+    }
+    let r2 = radius * radius;
+    for (i, p) in positions.iter().enumerate() {
+        let (cx, cy) = cell(p);
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                if let Some(bucket) = grid.get(&(cx + dx, cy + dy)) {
+                    for &j in bucket {
+                        if j <= i {
+                            continue;
+                        }
+                        let q = positions[j];
+                        let d2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
+                        if d2 < r2 || (inclusive && d2 <= r2) {
+                            out.push((i, j));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    out.sort_unstable();
+    out
+}
+
+/// True when the undirected graph with these adjacency lists is connected (N ≤ 1 is).
+pub fn is_connected(adj: &[Vec<usize>]) -> bool {
+    if adj.len() <= 1 {
+        return true;
+    }
+    ball(adj, 0, usize::MAX).len() == adj.len()
+}
+
+/// Sorted list of nodes within `hops` hops of `i` (including i).
+pub fn ball(adj: &[Vec<usize>], i: usize, hops: usize) -> Vec<usize> {
+    let mut dist: HashMap<usize, usize> = HashMap::new();
+    dist.insert(i, 0);
+    let mut queue = VecDeque::from([i]);
+    while let Some(a) = queue.pop_front() {
+        let da = dist[&a];
+        if da == hops {
+            continue;
+        }
+        for &b in &adj[a] {
+            if let std::collections::hash_map::Entry::Vacant(e) = dist.entry(b) {
+                e.insert(da + 1);
+                queue.push_back(b);
+            }
+        }
+    }
+    let mut v: Vec<usize> = dist.into_keys().collect();
+    v.sort_unstable();
+    v
+}
+
+/// Adjacency lists from a list of unordered pairs.
+pub fn adjacency(n: usize, pairs: &[(usize, usize)]) -> Vec<Vec<usize>> {
+    let mut adj = vec![Vec::new(); n];
+    for &(i, j) in pairs {
+        adj[i].push(j);
+        adj[j].push(i);
+    }
+    for a in &mut adj {
+        a.sort_unstable();
+        a.dedup();
+    }
+    adj
+}
+
+/// A colouring for the compressed Jacobian products of footprints of radius h: two
+/// agents get different colours whenever some agent's footprint contains both (they are
+/// at most 2h hops apart). `members[c]` lists the pairs (j, i) with i ∈ ball(j, h) and
+/// colour(i) = c, so a product seeded on colour c is split back per source agent i.
+#[derive(Debug, Clone)]
+pub struct Coloring {
+    /// colour of each agent
+    pub color: Vec<usize>,
+    /// agents of each colour
+    pub classes: Vec<Vec<usize>>,
+    /// per colour: (receiving agent j, source agent i ∈ ball(j, h) of that colour)
+    pub members: Vec<Vec<(usize, usize)>>,
+}
+
+impl Coloring {
+    /// Greedy distance-2h colouring over the footprint balls `balls[j] = ball(j, h)`.
+    pub fn new(adj: &[Vec<usize>], balls: &[Vec<usize>], h: usize) -> Self {
+        let n = adj.len();
+        let mut color = vec![usize::MAX; n];
+        for i in 0..n {
+            let near = ball(adj, i, h.saturating_mul(2));
+            let mut used: Vec<usize> = near.iter().map(|&k| color[k]).filter(|&c| c != usize::MAX).collect();
+            used.sort_unstable();
+            used.dedup();
+            let mut c = 0;
+            for u in used {
+                if u == c {
+                    c += 1;
+                } else if u > c {
+                    break;
+                }
+            }
+            color[i] = c;
+        }
+        Self::from_colors(color, balls)
+    }
+
+    /// One colour per agent: the dense reference the colouring is tested against.
+    pub fn dense(n: usize) -> Self {
+        let balls: Vec<Vec<usize>> = (0..n).map(|_| (0..n).collect()).collect();
+        Self::from_colors((0..n).collect(), &balls)
+    }
+
+    fn from_colors(color: Vec<usize>, balls: &[Vec<usize>]) -> Self {
+        let nc = color.iter().copied().max().map_or(0, |c| c + 1);
+        let mut classes = vec![Vec::new(); nc];
+        for (i, &c) in color.iter().enumerate() {
+            classes[c].push(i);
+        }
+        let mut members = vec![Vec::new(); nc];
+        for (j, b) in balls.iter().enumerate() {
+            for &i in b {
+                members[color[i]].push((j, i));
+            }
+        }
+        Coloring { color, classes, members }
+    }
+}

@@ -1,0 +1,93 @@
+//! The Lyapunov function V_m of eq. (9), its derivative along the true closed loop
+//! (computed independently of the controller's algebra) and the derivative claimed by
+//! eq. (17).
+
+use crate::controller::{self, Control};
+use crate::field::{self, PotentialParts};
+use crate::model::Dynamics;
+use crate::scalar::{v2, Scalar, P2};
+use crate::system::{Point, Structure, System};
+
+/// V_m = U + ½ Θ̃ᵀ Γ⁻¹ Θ̃ + Σ_{ρ=2}^{m} ½ |z_ρ|², Θ̃ = Θ̂ − Θ, eq. (9).
+pub fn lyapunov<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>) -> D {
+    let m = sys.m();
+    let y0 = sys.region.centre(pt.t);
+    let mut v = field::potential(sys, &st.inter, &pt.x, y0).total();
+    let tt: Vec<D> = pt.th.iter().zip(&sys.theta).map(|(&a, &b)| a - b).collect();
+    let gt = sys.gamma_inv_mul(&tt);
+    v += tt.iter().zip(&gt).fold(D::zero(), |a, (&x, &y)| a + x * y) * D::c(0.5);
+    if m >= 2 {
+        let t = crate::controller::exact::tower(sys, st, pt, m - 1);
+        let half = D::c(0.5);
+        for z in t.e.iter().skip(1) {
+            v += z.iter().fold(D::zero(), |a, zi| a + v2::norm2(*zi)) * half;
+        }
+        let a = &t.alpha[m - 2];
+        for i in 0..sys.n {
+            v += v2::norm2(v2::sub(pt.x[i * m + m - 1], a[i])) * half;
+        }
+    }
+    v
+}
+
+/// The closed-loop vector field at a state: (ṫ = 1, Ẋ with the true θ, Θ̂̇).
+pub fn closed_loop_field<M: Dynamics, D: Scalar>(sys: &System<M>, pt: &Point<D>, c: &Control<D>) -> Point<D> {
+    Point { t: D::one(), x: sys.plant_field(&pt.x, &c.u), th: c.theta_hat_dot.clone() }
+}
+
+/// V̇ claimed by eq. (17): −Σ κ_{i,1}|g_i|² − Σ_{ρ≥2} Σ_i κ_{i,ρ}|z_{i,ρ}|².
+pub fn v_dot_claimed<M: Dynamics, D: Scalar>(sys: &System<M>, c: &Control<D>) -> D {
+    claimed_terms(sys, c).iter().fold(D::zero(), |a, &b| a - b)
+}
+
+/// The magnitudes of the terms of (17), κ_{i,1}|g_i|² and κ_{i,ρ}|z_{i,ρ}|².
+pub fn claimed_terms<M: Dynamics, D: Scalar>(sys: &System<M>, c: &Control<D>) -> Vec<D> {
+    let mut terms: Vec<D> = c.g.iter().map(|g| v2::norm2(*g) * sys.kappa[0]).collect();
+    for (k, z) in c.z.iter().enumerate() {
+        terms.extend(z.iter().map(|zi| v2::norm2(*zi) * sys.kappa[k + 1]));
+    }
+    terms
+}
+
+/// Everything `corral eval` reports at one state.
+#[derive(Debug, Clone)]
+pub struct Evaluation {
+    /// Controller output.
+    pub control: Control<f64>,
+    /// V_m
+    pub v: f64,
+    /// ∇V_m · (true closed-loop field), by automatic differentiation of V_m.
+    pub v_dot: f64,
+    /// V̇_m of eq. (17).
+    pub v_dot_claimed: f64,
+    /// The scale the identity residual is measured on: 1 + Σ |terms of (17)|.
+    pub scale: f64,
+    /// The parts of U.
+    pub parts: PotentialParts<f64>,
+}
+
+impl Evaluation {
+    /// |V̇ − V̇_claimed| / scale.
+    pub fn identity_residual(&self) -> f64 {
+        (self.v_dot - self.v_dot_claimed).abs() / self.scale
+    }
+}
+
+/// Evaluate controller, V_m, V̇_m and (17) at a state.
+pub fn evaluate<M: Dynamics>(sys: &System<M>, pt: &Point<f64>) -> Evaluation {
+    let st = sys.structure(&pt.x);
+    let control = controller::control(sys, &st, pt);
+    let field = closed_loop_field(sys, pt, &control);
+    let v_lift = lyapunov(sys, &st, &pt.seed(&field));
+    let (v, v_dot) = f64::split(v_lift);
+    let terms = claimed_terms(sys, &control);
+    let scale = 1.0 + terms.iter().sum::<f64>();
+    let v_dot_claimed = -terms.iter().sum::<f64>();
+    let parts = field::potential(sys, &st.inter, &pt.x, sys.region.centre(pt.t));
+    Evaluation { control, v, v_dot, v_dot_claimed, scale, parts }
+}
+
+/// Positions of all agents at a state (real parts).
+pub fn positions(x: &[P2<f64>], m: usize) -> Vec<[f64; 2]> {
+    x.iter().step_by(m).copied().collect()
+}

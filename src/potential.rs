@@ -1,0 +1,179 @@
+//! Target, collision and barrier potentials, eqs. (5), (7), (8), and their gradients.
+//!
+//! Target and collision potentials have the form (C/2)·φ(s) with s = max(f, 0) for the
+//! target (f = |q − q_0|² − r_0², eq. (4)) and s = max(ln(r²/d²), 0) for a pair at distance
+//! d. The paper's shape is φ(s) = s² ([`Shape::Paper`]); the smooth variant
+//! φ_m(s) = s^{m+1}/(1 + s)^{m−1} ([`Shape::Smooth`]) vanishes to order m + 1 at s = 0.
+//! The gradients are written by hand (they sit in the controller's hot path) and are
+//! tested against automatic differentiation of the potentials themselves.
+
+use crate::scalar::{v2, Scalar, P2};
+
+/// The shape φ of the target and collision potentials (math.md §2).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Shape {
+    /// φ(s) = s²: the paper's potentials, only C¹ across the switching surfaces.
+    Paper,
+    /// φ_m(s) = s^{m+1} / (1 + s)^{m−1}: C^m, grows like s².
+    Smooth {
+        /// The plant order m the potentials must be smooth enough for.
+        m: usize,
+    },
+}
+
+impl Shape {
+    /// φ(s) for s ≥ 0.
+    #[inline]
+    pub fn phi<D: Scalar>(&self, s: D) -> D {
+        match *self {
+            Shape::Paper => s * s,
+            // s² (s/(1+s))^{m−1}: the same function, without overflow for large s
+            Shape::Smooth { m } => s * s * (s / (D::one() + s)).powi(m as i32 - 1),
+        }
+    }
+    /// φ'(s) for s ≥ 0.
+    #[inline]
+    pub fn dphi<D: Scalar>(&self, s: D) -> D {
+        match *self {
+            Shape::Paper => s * D::c(2.0),
+            Shape::Smooth { m } => {
+                let mf = m as f64;
+                (s / (D::one() + s)).powi(m as i32) * (s * D::c(2.0) + D::c(mf + 1.0))
+            }
+        }
+    }
+    /// φ⁻¹(x) for x ≥ 0 (φ is increasing on [0, ∞)); used by the certified bounds (§5).
+    pub fn phi_inv(&self, x: f64) -> f64 {
+        if x <= 0.0 {
+            return 0.0;
+        }
+        match *self {
+            Shape::Paper => x.sqrt(),
+            Shape::Smooth { .. } => {
+                // φ_m(s) ≥ s²/ (1+s)^{...}: bracket then bisect; φ is increasing and
+                // unbounded, so doubling finds an upper end.
+                let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
+                while self.phi(hi) < x {
+                    lo = hi;
+                    hi *= 2.0;
+                }
+                for _ in 0..200 {
+                    let mid = 0.5 * (lo + hi);
+                    if self.phi(mid) < x {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                    if hi - lo <= 4.0 * f64::EPSILON * hi {
+                        break;
+                    }
+                }
+                0.5 * (lo + hi)
+            }
+        }
+    }
+}
+
+/// The parameters of all potentials of a scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Potentials {
+    /// Shape of target and collision potentials.
+    pub shape: Shape,
+    /// C_i, target gain.
+    pub c_target: f64,
+    /// C_ij, collision gain.
+    pub c_collision: f64,
+    /// C'_ij, barrier gain.
+    pub c_barrier: f64,
+    /// r_0, radius of the target region.
+    pub r0: f64,
+    /// r, danger range.
+    pub r: f64,
+    /// R, communication range.
+    pub big_r: f64,
+}
+
+impl Potentials {
+    /// Target function f_{i,0} = |q − q_0|² − r_0², eq. (4); `d` = q − q_0.
+    #[inline]
+    pub fn target_function<D: Scalar>(&self, d: P2<D>) -> D {
+        v2::norm2(d) - D::c(self.r0 * self.r0)
+    }
+
+    /// Target potential P_{i,0}, eq. (5); `d` = q_{i,1} − q_0.
+    #[inline]
+    pub fn target<D: Scalar>(&self, d: P2<D>) -> D {
+        let f = self.target_function(d);
+        if f.val() <= 0.0 {
+            return D::zero();
+        }
+        self.shape.phi(f) * D::c(0.5 * self.c_target)
+    }
+
+    /// ∂P_{i,0}/∂q_{i,1}.
+    #[inline]
+    pub fn target_grad<D: Scalar>(&self, d: P2<D>) -> P2<D> {
+        let f = self.target_function(d);
+        if f.val() <= 0.0 {
+            return v2::zero();
+        }
+        // (C/2) φ'(f) · 2 d
+        v2::scale(self.shape.dphi(f) * D::c(self.c_target), d)
+    }
+
+    /// s = ln(r²/d²) for a pair closer than r (the argument of φ in eq. (7)), else None.
+    #[inline]
+    fn collision_s<D: Scalar>(&self, d2: D) -> Option<D> {
+        if d2.val() >= self.r * self.r {
+            None
+        } else {
+            Some((D::c(self.r * self.r) / d2).ln())
+        }
+    }
+
+    /// Collision potential P_{i,j}, eq. (7); `qt` = q_{i,1} − q_{j,1}.
+    #[inline]
+    pub fn collision<D: Scalar>(&self, qt: P2<D>) -> D {
+        match self.collision_s(v2::norm2(qt)) {
+            Some(s) => self.shape.phi(s) * D::c(0.5 * self.c_collision),
+            None => D::zero(),
+        }
+    }
+
+    /// ∂P_{i,j}/∂q_{i,1}.
+    #[inline]
+    pub fn collision_grad<D: Scalar>(&self, qt: P2<D>) -> P2<D> {
+        let d2 = v2::norm2(qt);
+        match self.collision_s(d2) {
+            // (C/2) φ'(s) · ∂s/∂q, ∂s/∂q = −2 q̃ / d²
+            Some(s) => v2::scale(-(self.shape.dphi(s) * D::c(self.c_collision)) / d2, qt),
+            None => v2::zero(),
+        }
+    }
+
+    /// Barrier potential Q_{i,j}, eq. (8); `qt` = q_{i,1} − q_{j,1}, |q̃| < R.
+    #[inline]
+    pub fn barrier<D: Scalar>(&self, qt: P2<D>) -> D {
+        let r2 = D::c(self.big_r * self.big_r);
+        (r2 / (r2 - v2::norm2(qt))).ln() * D::c(0.5 * self.c_barrier)
+    }
+
+    /// ∂Q_{i,j}/∂q_{i,1} = C' q̃ / (R² − |q̃|²).
+    #[inline]
+    pub fn barrier_grad<D: Scalar>(&self, qt: P2<D>) -> P2<D> {
+        let r2 = D::c(self.big_r * self.big_r);
+        v2::scale(D::c(self.c_barrier) / (r2 - v2::norm2(qt)), qt)
+    }
+
+    /// Certified lower bound on a collision pair's distance while V_m ≤ c (math.md §5):
+    /// r · exp(−½ φ⁻¹(c / C_ij)).
+    pub fn certified_min_separation(&self, c: f64) -> f64 {
+        self.r * (-0.5 * self.shape.phi_inv(c / self.c_collision)).exp()
+    }
+
+    /// Certified upper bound on a neighbour pair's distance while V_m ≤ c (math.md §5):
+    /// R · √(1 − exp(−c / C'_ij)).
+    pub fn certified_max_neighbor_distance(&self, c: f64) -> f64 {
+        self.big_r * (1.0 - (-c / self.c_barrier).exp()).sqrt()
+    }
+}

@@ -1,0 +1,135 @@
+//! The state file of `corral eval` and its checks.
+//!
+//! `{"t": 0.0, "q": [[[x,y], …m orders…], …N agents…], "theta_hat": [[…p…], …N…]}`
+
+use crate::error::{CorralError, Result};
+use crate::model::Dynamics;
+use crate::system::{CollisionPairs, Point, System};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// A state as written in JSON.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StateFile {
+    /// t (s)
+    pub t: f64,
+    /// `q[i][k] = [x, y]` for agent i, order k+1
+    pub q: Vec<Vec<Vec<f64>>>,
+    /// `theta_hat[i][l]` = θ̂_{i,l}
+    pub theta_hat: Vec<Vec<f64>>,
+}
+
+impl StateFile {
+    /// The file for a point.
+    pub fn from_point<M: Dynamics>(sys: &System<M>, pt: &Point<f64>) -> StateFile {
+        let (m, p) = (sys.m(), sys.p());
+        StateFile {
+            t: pt.t,
+            q: (0..sys.n).map(|i| (0..m).map(|k| pt.x[i * m + k].to_vec()).collect()).collect(),
+            theta_hat: (0..sys.n).map(|i| pt.th[i * p..(i + 1) * p].to_vec()).collect(),
+        }
+    }
+
+    /// Read a state file.
+    pub fn load(path: &Path) -> Result<StateFile> {
+        let src = std::fs::read_to_string(path).map_err(|e| CorralError::io(path, e))?;
+        serde_json::from_str(&src)
+            .map_err(|e| CorralError::Parse { path: path.display().to_string(), message: e.to_string() })
+    }
+
+    /// Check shapes, finiteness and the domain of the potentials; build the point.
+    pub fn to_point<M: Dynamics>(&self, sys: &System<M>) -> Result<Point<f64>> {
+        let (n, m, p) = (sys.n, sys.m(), sys.p());
+        if !self.t.is_finite() {
+            return Err(CorralError::invalid("t", self.t, "must be a finite number"));
+        }
+        if self.q.len() != n {
+            return Err(CorralError::invalid(
+                "q",
+                format!("{} agents", self.q.len()),
+                format!("the scenario has N = {n} agents"),
+            ));
+        }
+        let mut x = Vec::with_capacity(n * m);
+        for (i, qi) in self.q.iter().enumerate() {
+            if qi.len() != m {
+                return Err(CorralError::invalid(
+                    format!("q[{i}]"),
+                    format!("{} orders", qi.len()),
+                    format!("needs m = {m} points q_1..q_m"),
+                ));
+            }
+            for (k, v) in qi.iter().enumerate() {
+                if v.len() != 2 || v.iter().any(|c| !c.is_finite()) {
+                    return Err(CorralError::invalid(
+                        format!("q[{i}][{k}]"),
+                        format!("{v:?}"),
+                        "must be a point [x, y] of finite numbers",
+                    ));
+                }
+                x.push([v[0], v[1]]);
+            }
+        }
+        if self.theta_hat.len() != n {
+            return Err(CorralError::invalid(
+                "theta_hat",
+                format!("{} agents", self.theta_hat.len()),
+                format!("the scenario has N = {n} agents"),
+            ));
+        }
+        let mut th = Vec::with_capacity(n * p);
+        for (i, v) in self.theta_hat.iter().enumerate() {
+            if v.len() != p || v.iter().any(|c| !c.is_finite()) {
+                return Err(CorralError::invalid(
+                    format!("theta_hat[{i}]"),
+                    format!("{v:?}"),
+                    format!("must hold p = {p} finite numbers"),
+                ));
+            }
+            th.extend_from_slice(v);
+        }
+        let pt = Point { t: self.t, x, th };
+        check_domain(sys, &pt)?;
+        Ok(pt)
+    }
+}
+
+/// The potentials are defined only where neighbour pairs are closer than R and
+/// collision pairs farther than 0.
+pub fn check_domain<M: Dynamics>(sys: &System<M>, pt: &Point<f64>) -> Result<()> {
+    let m = sys.m();
+    let dist = |i: usize, j: usize| {
+        let (a, b) = (pt.x[i * m], pt.x[j * m]);
+        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+    };
+    for i in 0..sys.n {
+        for &j in sys.neighbors[i].iter().filter(|&&j| j > i) {
+            let d = dist(i, j);
+            if d >= sys.pot.big_r {
+                return Err(CorralError::invalid(
+                    format!("q[{j}][0]"),
+                    format!("{:?}", pt.x[j * m]),
+                    format!(
+                        "agents {} and {} are neighbours at distance {d} ≥ R = {}: outside the barrier's domain",
+                        i + 1,
+                        j + 1,
+                        sys.pot.big_r
+                    ),
+                ));
+            }
+        }
+    }
+    let inter = sys.interactions(&pt.x);
+    for &(i, j) in &inter.collision {
+        if dist(i, j) == 0.0 {
+            return Err(CorralError::invalid(
+                format!("q[{j}][0]"),
+                format!("{:?}", pt.x[j * m]),
+                format!("agents {} and {} coincide: the collision potential (7) is infinite", i + 1, j + 1),
+            ));
+        }
+    }
+    let _ = CollisionPairs::Sensed;
+    Ok(())
+}

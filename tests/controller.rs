@@ -1,0 +1,259 @@
+//! The exact controller against the Lyapunov identity (17), its information footprint,
+//! the coloured Jacobian products against the dense reference, and its directional
+//! derivatives against finite differences.
+
+mod common;
+
+use common::Lcg;
+use corral::lyapunov::{self, Evaluation};
+use corral::scenario::Scenario;
+use corral::system::JacobianMode;
+use corral::{Point, Scalar};
+use proptest::prelude::*;
+
+/// A random admissible state of scenario `s`: positions within 0.05 of the initial ones
+/// (so that neighbour pairs stay below R − ε and all pairs above ε, checked), the swarm
+/// shifted to a random place around the region, random higher states and estimates.
+fn random_state(s: &Scenario, rng: &mut Lcg, eps: f64) -> Option<Point<f64>> {
+    let sys = &s.system;
+    let m = sys.m();
+    let t = rng.range(0.0, 5.0);
+    let c = sys.region.centre(t);
+    let ang = rng.range(0.0, std::f64::consts::TAU);
+    let rad = rng.range(0.0, 4.5);
+    let shift = [c[0] + rad * ang.cos() - s.initial.x[0][0], c[1] + rad * ang.sin() - s.initial.x[0][1]];
+    let mut x = s.initial.x.clone();
+    for (k, q) in x.iter_mut().enumerate() {
+        if k % m == 0 {
+            q[0] += shift[0] + rng.range(-0.05, 0.05);
+            q[1] += shift[1] + rng.range(-0.05, 0.05);
+        } else {
+            q[0] = rng.range(-1.0, 1.0);
+            q[1] = rng.range(-1.0, 1.0);
+        }
+    }
+    let th = (0..s.initial.th.len()).map(|_| rng.range(-1.0, 1.0)).collect();
+    let pt = Point { t, x, th };
+    let pos: Vec<[f64; 2]> = (0..sys.n).map(|i| pt.x[i * m]).collect();
+    for i in 0..sys.n {
+        for j in (i + 1)..sys.n {
+            let d = ((pos[i][0] - pos[j][0]).powi(2) + (pos[i][1] - pos[j][1]).powi(2)).sqrt();
+            if d < eps || (sys.neighbors[i].contains(&j) && d > sys.pot.big_r - eps) {
+                return None;
+            }
+        }
+    }
+    Some(pt)
+}
+
+/// Distance of a state from the switching surfaces |q − q_0| = r_0 and |q̃_ij| = r.
+fn distance_to_switching(s: &Scenario, pt: &Point<f64>) -> f64 {
+    let sys = &s.system;
+    let m = sys.m();
+    let c = sys.region.centre(pt.t);
+    let mut dmin = f64::INFINITY;
+    for i in 0..sys.n {
+        let q = pt.x[i * m];
+        dmin = dmin.min((((q[0] - c[0]).powi(2) + (q[1] - c[1]).powi(2)).sqrt() - sys.pot.r0).abs());
+        for j in (i + 1)..sys.n {
+            let p = pt.x[j * m];
+            dmin = dmin.min((((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt() - sys.pot.r).abs());
+        }
+    }
+    dmin
+}
+
+// The identity is checked as |V̇ − V̇_claimed| ≤ 1e-8 · (1 + Σ_terms), where Σ_terms is the
+// sum of the magnitudes of the terms of (17), κ_1|g_i|² + Σ κ_ρ|z_{i,ρ}|². Why this scale:
+// V̇ is computed as ∇V_m·f, a sum of products whose rounding errors are a few ulps of the
+// largest of them; in backstepping these products are, up to the bounded gains, the very
+// quantities g_iᵀ(…) and z_ρᵀ(…) whose squares make up (17) (the cross terms e_{ρ−1}ᵀG z_ρ
+// cancel pairwise and are bounded by the same squares), so 1 + Σ_terms bounds them up to a
+// constant, and the "1 +" covers states where every term vanishes. A controller with any
+// term wrong fails by a margin of order one on this scale (see the planted-bug test).
+fn check_identity(ev: &Evaluation) -> Result<(), TestCaseError> {
+    prop_assert!(ev.v_dot.is_finite() && ev.v_dot_claimed.is_finite());
+    prop_assert!(
+        ev.identity_residual() <= 1e-8,
+        "V̇ = {}, (17) = {}, residual {:.3e} on scale {:.3e}",
+        ev.v_dot,
+        ev.v_dot_claimed,
+        ev.identity_residual(),
+        ev.scale
+    );
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+
+    /// (17) holds at random admissible states: integrator chains of order 1..4, the vessel,
+    /// N = 1..6, both collision-pair options, smooth potentials.
+    #[test]
+    fn lyapunov_identity_smooth(seed in 0u64..1_000_000, m in 1usize..=4, n in 1usize..=6, vessel in any::<bool>(), sensed in any::<bool>()) {
+        let mut rng = Lcg(seed);
+        let (model, m) = if vessel { ("vessel", 3) } else { ("integrator-chain-lip", m) };
+        let pos = common::connected_positions(&mut rng, n, [0.0, 0.0], 0.02);
+        let s = common::build(model, m, &pos, "smooth", if sensed { "sensed" } else { "neighbors" });
+        if let Some(pt) = random_state(&s, &mut rng, 0.02) {
+            check_identity(&lyapunov::evaluate(&s.system, &pt))?;
+        }
+    }
+
+    /// With the paper's potentials the identity holds away from the switching surfaces.
+    #[test]
+    fn lyapunov_identity_paper_potentials(seed in 0u64..1_000_000, m in 1usize..=4, n in 1usize..=6, vessel in any::<bool>(), sensed in any::<bool>()) {
+        let mut rng = Lcg(seed);
+        let (model, m) = if vessel { ("vessel", 3) } else { ("integrator-chain-lip", m) };
+        let pos = common::connected_positions(&mut rng, n, [0.0, 0.0], 0.02);
+        let s = common::build(model, m, &pos, "paper", if sensed { "sensed" } else { "neighbors" });
+        if let Some(pt) = random_state(&s, &mut rng, 0.02) {
+            if distance_to_switching(&s, &pt) > 1e-3 {
+                check_identity(&lyapunov::evaluate(&s.system, &pt))?;
+            }
+        }
+    }
+
+    /// The directional derivative of u by dual numbers equals central finite differences.
+    #[test]
+    fn du_matches_finite_differences(seed in 0u64..1_000_000, vessel in any::<bool>()) {
+        let mut rng = Lcg(seed);
+        let (model, m) = if vessel { ("vessel", 3) } else { ("integrator-chain-lip", 3) };
+        let pos = common::connected_positions(&mut rng, 3, [0.0, 0.0], 0.02);
+        let s = common::build(model, m, &pos, "smooth", "neighbors");
+        let sys = &s.system;
+        let Some(pt) = random_state(&s, &mut rng, 0.05) else { return Ok(()) };
+        if distance_to_switching(&s, &pt) < 1e-2 { return Ok(()); }
+        let mut dir = Point::<f64>::zeros(sys.n, m, sys.p());
+        dir.t = rng.range(-1.0, 1.0);
+        for q in dir.x.iter_mut() { *q = [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)]; }
+        for t in dir.th.iter_mut() { *t = rng.range(-1.0, 1.0); }
+        let st = sys.structure(&pt.x);
+        let u_dual = corral::controller::control(sys, &st, &pt.seed(&dir)).u;
+        let h = 1e-5;
+        let shifted = |s: f64| Point { t: pt.t + s * dir.t, x: pt.x.iter().zip(&dir.x).map(|(a, b)| [a[0] + s * b[0], a[1] + s * b[1]]).collect(), th: pt.th.iter().zip(&dir.th).map(|(a, b)| a + s * b).collect() };
+        let up = corral::controller::control(sys, &st, &shifted(h)).u;
+        let um = corral::controller::control(sys, &st, &shifted(-h)).u;
+        for i in 0..sys.n {
+            for c in 0..2 {
+                let fd = (up[i][c] - um[i][c]) / (2.0 * h);
+                let (re, eps) = f64::split(u_dual[i][c]);
+                prop_assert!((re - corral::controller::control(sys, &st, &pt).u[i][c]).abs() <= 1e-12 * (1.0 + re.abs()));
+                // central differences: truncation O(h²·u''') plus rounding O(ε|u|/h)
+                prop_assert!((fd - eps).abs() <= 1e-5 * (1.0 + eps.abs() + re.abs()), "agent {} comp {}: AD {} FD {}", i, c, eps, fd);
+            }
+        }
+    }
+}
+
+/// Orders up to 6 (the compiled maximum) satisfy the identity too.
+#[test]
+fn identity_high_orders() {
+    let mut rng = Lcg(7);
+    for m in 5..=6 {
+        let pos = common::connected_positions(&mut rng, 3, [0.0, 0.0], 0.02);
+        let s = common::build("integrator-chain-lip", m, &pos, "smooth", "neighbors");
+        let mut checked = 0;
+        while checked < 5 {
+            if let Some(pt) = random_state(&s, &mut rng, 0.02) {
+                let ev = lyapunov::evaluate(&s.system, &pt);
+                assert!(ev.identity_residual() <= 1e-8, "m = {m}: residual {}", ev.identity_residual());
+                checked += 1;
+            }
+        }
+    }
+}
+
+/// A line of agents: agent i neighbours i ± 1 only.
+fn line(n: usize) -> Vec<[f64; 2]> {
+    (0..n).map(|i| [0.8 * i as f64, 0.05 * (i % 2) as f64]).collect()
+}
+
+/// With matched uncertainty u_i depends on agent i and its neighbours only: perturbing
+/// an agent two hops away leaves u_i bit-for-bit unchanged, perturbing a neighbour does not.
+#[test]
+fn footprint_matched_is_one_hop() {
+    let s = common::build("integrator-chain-lip", 3, &line(6), "smooth", "neighbors");
+    let sys = &s.system;
+    let mut pt = s.initial.clone();
+    pt.x[1] = [0.3, -0.2];
+    let fp = sys.footprint(&pt.x, 0);
+    assert_eq!(fp, vec![0, 1]);
+    let u0 = lyapunov::evaluate(sys, &pt).control.u[0];
+    for (agent, changes) in [(1usize, true), (2, false), (4, false)] {
+        let mut q = pt.clone();
+        q.x[agent * 3][0] += 0.01;
+        q.x[agent * 3 + 1][1] += 0.3;
+        q.th[agent * 3] += 0.2;
+        let u = lyapunov::evaluate(sys, &q).control.u[0];
+        assert_eq!(u != u0, changes, "agent {agent}");
+    }
+}
+
+/// With unmatched uncertainty (the vessel) the footprint spans several hops; agents
+/// outside it do not affect u_i, and it is reported exactly in hops.
+#[test]
+fn footprint_unmatched_is_respected() {
+    let s = common::build("vessel", 3, &line(12), "smooth", "neighbors");
+    let sys = &s.system;
+    let pt = s.initial.clone();
+    let fp = sys.footprint(&pt.x, 0);
+    assert_eq!(fp, (0..10).collect::<Vec<_>>(), "h_α(3) = 9 hops");
+    let u0 = lyapunov::evaluate(sys, &pt).control.u[0];
+    let mut q = pt.clone();
+    q.x[11 * 3][0] += 0.01;
+    q.th[11 * 3] += 0.3;
+    assert_eq!(lyapunov::evaluate(sys, &q).control.u[0], u0);
+}
+
+/// The coloured (compressed) Jacobian products agree with the dense reference.
+#[test]
+fn colored_matches_dense() {
+    let mut s = common::build("vessel", 3, &line(12), "smooth", "sensed");
+    let mut rng = Lcg(3);
+    let mut pt = s.initial.clone();
+    for (k, q) in pt.x.iter_mut().enumerate() {
+        if k % 3 != 0 {
+            *q = [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)];
+        }
+    }
+    for t in pt.th.iter_mut() {
+        *t = rng.range(-1.0, 1.0);
+    }
+    let colored = lyapunov::evaluate(&s.system, &pt);
+    let st = s.system.structure(&pt.x);
+    let ncol = st.colorings[1].as_ref().unwrap().classes.len();
+    assert!(ncol < 12, "the colouring compresses: {ncol} colours for 12 agents");
+    s.system.jacobian = JacobianMode::Dense;
+    let dense = lyapunov::evaluate(&s.system, &pt);
+    for i in 0..12 {
+        for c in 0..2 {
+            let (a, b) = (colored.control.u[i][c], dense.control.u[i][c]);
+            assert!((a - b).abs() <= 1e-11 * (1.0 + a.abs()), "u[{i}][{c}]: {a} vs {b}");
+        }
+    }
+    for (a, b) in colored.control.theta_hat_dot.iter().zip(&dense.control.theta_hat_dot) {
+        assert!((a - b).abs() <= 1e-11 * (1.0 + a.abs()));
+    }
+    assert!(colored.identity_residual() < 1e-8 && dense.identity_residual() < 1e-8);
+}
+
+/// The state sampler behind the identity properties is not vacuous: most draws are
+/// admissible, and with the paper's potentials most are away from the switching surfaces.
+#[test]
+fn sampler_yields_admissible_states() {
+    let mut rng = Lcg(11);
+    let (mut ok, mut away) = (0, 0);
+    for k in 0..200 {
+        let pos = common::connected_positions(&mut rng, 1 + k % 6, [0.0, 0.0], 0.02);
+        let s = common::build("integrator-chain-lip", 3, &pos, "paper", "neighbors");
+        if let Some(pt) = random_state(&s, &mut rng, 0.02) {
+            ok += 1;
+            if distance_to_switching(&s, &pt) > 1e-3 {
+                away += 1;
+            }
+        }
+    }
+    assert!(ok >= 120, "{ok} of 200 admissible");
+    assert!(away >= 100, "{away} of 200 away from switching surfaces");
+}
