@@ -20,7 +20,10 @@
 pub mod controller;
 pub mod error;
 pub mod field;
+pub mod figures;
 pub mod graph;
+pub mod integrator;
+mod integrator_coeffs;
 pub mod lyapunov;
 pub mod model;
 pub mod models;
@@ -28,6 +31,7 @@ pub mod potential;
 pub mod region;
 pub mod scalar;
 pub mod scenario;
+pub mod sim;
 pub mod state;
 pub mod system;
 

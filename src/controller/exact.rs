@@ -138,6 +138,11 @@ pub fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point
                         d.x[i * m + k - 1] = cols[l];
                     }
                 }
+                // Φ_k e_l ≡ 0 for every k < ρ (e.g. a parameter entering only higher orders):
+                // the product vanishes, skip it
+                if d.x.iter().all(|q| q[0] == D::zero() && q[1] == D::zero()) {
+                    continue;
+                }
                 let jv = jvp(sys, st, pt, &d, rho - 1);
                 for &(j, i) in &col.members[c] {
                     wz[i * p + l] -= v2::dot(z[j], jv[j]);

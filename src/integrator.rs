@@ -1,0 +1,287 @@
+//! An explicit Runge–Kutta integrator of order 8 with embedded 5th/3rd-order error
+//! estimators and Hairer's step-size control: DOP853 (Hairer, Nørsett & Wanner,
+//! *Solving Ordinary Differential Equations I*, §II.10).
+//!
+//! Written here rather than taken from a crate because the closed loop needs what the
+//! crates did not give together: a typed stop reason checked on every accepted step (a
+//! barrier breach, a non-finite state), rejection of trial stages that leave the
+//! potentials' domain (they evaluate to NaN), exact landing on the output grid
+//! t_k = k·Δt (no accumulated output times, no interpolation error in the samples the
+//! tests read), and counts of steps and evaluations. Its order of accuracy is tested on an
+//! ODE with a known solution.
+
+use crate::integrator_coeffs::{A, B, BHH, C, E};
+
+/// Why an integration stopped.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Stop {
+    /// The end time was reached.
+    ReachedEnd,
+    /// The caller's check stopped the run (a barrier breach, …) at time t.
+    Event {
+        /// time (s)
+        t: f64,
+        /// what happened
+        reason: String,
+    },
+    /// A state or derivative became non-finite at an accepted step.
+    NonFinite {
+        /// time (s)
+        t: f64,
+    },
+    /// The step size fell below the resolution of t.
+    StepSizeCollapsed {
+        /// time (s)
+        t: f64,
+        /// the step size (s)
+        h: f64,
+    },
+    /// The step budget was used up.
+    StepLimit {
+        /// time (s)
+        t: f64,
+        /// steps taken
+        steps: usize,
+    },
+}
+
+/// Settings of one integration.
+#[derive(Debug, Clone)]
+pub struct Settings {
+    /// relative tolerance
+    pub rtol: f64,
+    /// absolute tolerance
+    pub atol: f64,
+    /// largest step (s)
+    pub h_max: f64,
+    /// step budget
+    pub max_steps: usize,
+}
+
+/// Counters of one integration.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct Counts {
+    /// accepted steps
+    pub steps: usize,
+    /// rejected steps
+    pub rejected: usize,
+    /// right-hand-side evaluations
+    pub rhs_evaluations: usize,
+}
+
+/// The outcome of [`integrate`]: states at the output times that were reached.
+#[derive(Debug, Clone)]
+pub struct Solution {
+    /// output times t_k = t0 + k·Δt (and the stop time, when a run stops between them)
+    pub t: Vec<f64>,
+    /// states at those times
+    pub y: Vec<Vec<f64>>,
+    /// why it stopped
+    pub stop: Stop,
+    /// counters
+    pub counts: Counts,
+}
+
+/// Integrate ẏ = f(t, y) from t0 to t_end, sampling at t0 + k·dt.
+///
+/// `f(t, y, dy)` writes the derivative; `check(t, y)` runs after every accepted step and
+/// returns a reason to stop; `progress(t)` is told the time after every output sample.
+pub fn integrate(
+    mut f: impl FnMut(f64, &[f64], &mut [f64]),
+    t0: f64,
+    y0: &[f64],
+    t_end: f64,
+    dt: f64,
+    s: &Settings,
+    mut check: impl FnMut(f64, &[f64]) -> Option<String>,
+    mut progress: impl FnMut(f64),
+) -> Solution {
+    let n = y0.len();
+    let mut counts = Counts::default();
+    let mut eval = |t: f64, y: &[f64], dy: &mut [f64], counts: &mut Counts| {
+        counts.rhs_evaluations += 1;
+        f(t, y, dy);
+    };
+    let mut out_t = vec![t0];
+    let mut out_y = vec![y0.to_vec()];
+    let mut t = t0;
+    let mut y = y0.to_vec();
+    let mut k: Vec<Vec<f64>> = vec![vec![0.0; n]; 12];
+    let mut ytmp = vec![0.0; n];
+    let mut ynew = vec![0.0; n];
+    eval(t, &y, &mut k[0], &mut counts);
+    if !all_finite(&y) || !all_finite(&k[0]) {
+        return Solution { t: out_t, y: out_y, stop: Stop::NonFinite { t }, counts };
+    }
+    let mut h = initial_step(&mut eval, t, &y, &k[0], s, &mut counts).min(s.h_max).min(t_end - t0);
+    let mut reject = false;
+    let mut next_out = 1usize;
+    let out_time = |k: usize| (t0 + k as f64 * dt).min(t_end);
+    let stop = loop {
+        if counts.steps >= s.max_steps {
+            break Stop::StepLimit { t, steps: counts.steps };
+        }
+        if 0.1 * h.abs() <= f64::EPSILON * t.abs().max(1.0) {
+            break Stop::StepSizeCollapsed { t, h };
+        }
+        let target = out_time(next_out);
+        let mut landing = false;
+        if t + 1.01 * h >= target {
+            h = target - t;
+            landing = true;
+        }
+        let (err5, err3) =
+            rk_step(&mut |t, y, dy| eval(t, y, dy, &mut counts), t, &y, h, &mut k, &mut ytmp, &mut ynew, s);
+        let mut deno = err5 + 0.01 * err3;
+        if deno <= 0.0 {
+            deno = 1.0;
+        }
+        let err = h.abs() * err5 * (1.0 / (deno * n as f64)).sqrt();
+        if !err.is_finite() {
+            // a trial stage left the domain (NaN) or overflowed: retreat
+            h *= 0.25;
+            reject = true;
+            counts.rejected += 1;
+            continue;
+        }
+        let fac11 = err.powf(0.125);
+        let fac = (1.0 / 6.0_f64).max(3.0_f64.min(fac11 / 0.9));
+        let mut h_new = h / fac;
+        if err <= 1.0 {
+            counts.steps += 1;
+            t = if landing { target } else { t + h };
+            std::mem::swap(&mut y, &mut ynew);
+            eval(t, &y, &mut k[0], &mut counts);
+            if !all_finite(&y) || !all_finite(&k[0]) {
+                break Stop::NonFinite { t };
+            }
+            let reason = check(t, &y);
+            if landing || reason.is_some() {
+                out_t.push(t);
+                out_y.push(y.clone());
+                if landing {
+                    next_out += 1;
+                    progress(t);
+                }
+            }
+            if let Some(reason) = reason {
+                break Stop::Event { t, reason };
+            }
+            if landing && target >= t_end {
+                break Stop::ReachedEnd;
+            }
+            h_new = h_new.abs().min(s.h_max);
+            if reject {
+                h_new = h_new.min(h.abs());
+            }
+            reject = false;
+            h = h_new;
+        } else {
+            h_new = h / 3.0_f64.min(fac11 / 0.9);
+            reject = true;
+            counts.rejected += 1;
+            h = h_new;
+        }
+    };
+    Solution { t: out_t, y: out_y, stop, counts }
+}
+
+/// One DOP853 step of size h from (t, y) with k[0] = f(t, y) given: writes the 8th-order
+/// solution into `ynew` and returns the squared scaled norms of the 5th- and 3rd-order
+/// error estimates (Hairer's err and err2).
+#[allow(clippy::too_many_arguments)]
+fn rk_step(
+    f: &mut impl FnMut(f64, &[f64], &mut [f64]),
+    t: f64,
+    y: &[f64],
+    h: f64,
+    k: &mut [Vec<f64>],
+    ytmp: &mut [f64],
+    ynew: &mut [f64],
+    s: &Settings,
+) -> (f64, f64) {
+    let n = y.len();
+    for st in 1..12 {
+        for i in 0..n {
+            let mut acc = 0.0;
+            for j in 0..st {
+                acc += A[st - 1][j] * k[j][i];
+            }
+            ytmp[i] = y[i] + h * acc;
+        }
+        f(t + C[st] * h, ytmp, &mut k[st]);
+    }
+    let (mut err5, mut err3) = (0.0, 0.0);
+    for i in 0..n {
+        let mut sol = 0.0;
+        let mut e5 = 0.0;
+        for j in 0..12 {
+            sol += B[j] * k[j][i];
+            e5 += E[j] * k[j][i];
+        }
+        ynew[i] = y[i] + h * sol;
+        let e3 = sol - BHH[0] * k[0][i] - BHH[1] * k[8][i] - BHH[2] * k[11][i];
+        let sc = s.atol + s.rtol * y[i].abs().max(ynew[i].abs());
+        err5 += (e5 / sc).powi(2);
+        err3 += (e3 / sc).powi(2);
+    }
+    (err5, err3)
+}
+
+/// Integrate with `steps` equal steps of the 8th-order formula and no error control:
+/// the order-of-accuracy test uses this (the adaptive driver shares [`rk_step`]).
+pub fn fixed_steps(
+    mut f: impl FnMut(f64, &[f64], &mut [f64]),
+    t0: f64,
+    y0: &[f64],
+    t_end: f64,
+    steps: usize,
+) -> Vec<f64> {
+    let n = y0.len();
+    let s = Settings { rtol: 1.0, atol: 1.0, h_max: f64::INFINITY, max_steps: steps };
+    let h = (t_end - t0) / steps as f64;
+    let mut y = y0.to_vec();
+    let mut k = vec![vec![0.0; n]; 12];
+    let (mut ytmp, mut ynew) = (vec![0.0; n], vec![0.0; n]);
+    for step in 0..steps {
+        let t = t0 + step as f64 * h;
+        f(t, &y, &mut k[0]);
+        rk_step(&mut f, t, &y, h, &mut k, &mut ytmp, &mut ynew, &s);
+        std::mem::swap(&mut y, &mut ynew);
+    }
+    y
+}
+
+fn all_finite(v: &[f64]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+/// Hairer's starting step for an order-8 method.
+fn initial_step(
+    eval: &mut impl FnMut(f64, &[f64], &mut [f64], &mut Counts),
+    t: f64,
+    y: &[f64],
+    f0: &[f64],
+    s: &Settings,
+    counts: &mut Counts,
+) -> f64 {
+    let n = y.len() as f64;
+    let sc: Vec<f64> = y.iter().map(|v| s.atol + s.rtol * v.abs()).collect();
+    let dnf = f0.iter().zip(&sc).map(|(f, c)| (f / c).powi(2)).sum::<f64>();
+    let dny = y.iter().zip(&sc).map(|(v, c)| (v / c).powi(2)).sum::<f64>();
+    let mut h = if dnf <= 1e-10 || dny <= 1e-10 { 1e-6 } else { (dny / dnf).sqrt() * 0.01 };
+    h = h.min(s.h_max);
+    let y1: Vec<f64> = y.iter().zip(f0).map(|(v, f)| v + h * f).collect();
+    let mut f1 = vec![0.0; y.len()];
+    eval(t + h, &y1, &mut f1, counts);
+    let der2 = (f1.iter().zip(f0).zip(&sc).map(|((a, b), c)| ((a - b) / c).powi(2)).sum::<f64>() / n).sqrt() / h;
+    let der12 = der2.max((dnf / n).sqrt());
+    let h1 = if der12 <= 1e-15 { (h * 1e-3).max(1e-6) } else { (0.01 / der12).powf(1.0 / 8.0) };
+    let h = (100.0 * h).min(h1).min(s.h_max);
+    if h.is_finite() && h > 0.0 {
+        h
+    } else {
+        1e-6
+    }
+}

@@ -1,0 +1,187 @@
+//! The integrator's order, the closed-loop runs of the paper scenario, determinism, a
+//! closed-form single agent, and the command line's handling of bad output paths.
+
+use corral::integrator::{self, Settings, Stop};
+use corral::scenario::{Overrides, Scenario};
+use corral::sim;
+use std::process::Command;
+
+/// ẏ = y cos t, y(0) = 1: y(t) = exp(sin t). Halving the step must divide the error by
+/// about 2⁸ (order 8); the test accepts an observed order above 7.5 on a range of steps
+/// where truncation dominates rounding. Non-autonomous, so every node c_i matters.
+#[test]
+fn dop853_has_order_eight() {
+    let f = |t: f64, y: &[f64], dy: &mut [f64]| dy[0] = y[0] * t.cos();
+    let exact = 3f64.sin().exp();
+    let err = |n: usize| (integrator::fixed_steps(f, 0.0, &[1.0], 3.0, n)[0] - exact).abs();
+    let (e1, e2, e3) = (err(6), err(12), err(24));
+    let p1 = (e1 / e2).log2();
+    let p2 = (e2 / e3).log2();
+    assert!(p1 > 7.5 && p2 > 7.5, "observed orders {p1:.2}, {p2:.2} (errors {e1:.2e} {e2:.2e} {e3:.2e})");
+}
+
+/// The adaptive driver meets its tolerance on the same problem and lands on the grid.
+#[test]
+fn adaptive_meets_tolerance_and_lands_on_grid() {
+    let f = |t: f64, y: &[f64], dy: &mut [f64]| dy[0] = y[0] * t.cos();
+    let s = Settings { rtol: 1e-10, atol: 1e-10, h_max: 1.0, max_steps: 100_000 };
+    let sol = integrator::integrate(f, 0.0, &[1.0], 10.0, 0.5, &s, |_, _| None, |_| {});
+    assert_eq!(sol.stop, Stop::ReachedEnd);
+    assert_eq!(sol.t.len(), 21);
+    for (k, (&t, y)) in sol.t.iter().zip(&sol.y).enumerate() {
+        assert_eq!(t, 0.5 * k as f64);
+        assert!((y[0] - t.sin().exp()).abs() < 1e-8, "t = {t}: {}", y[0]);
+    }
+    // f(t0), one for the starting step, 11 stages per attempted step, one FSAL per accepted step
+    let c = sol.counts;
+    assert_eq!(c.rhs_evaluations, 2 + 11 * (c.steps + c.rejected) + c.steps);
+}
+
+/// A right-hand side that turns NaN is reported, not integrated through.
+#[test]
+fn non_finite_state_stops_with_reason() {
+    let f = |_t: f64, y: &[f64], dy: &mut [f64]| dy[0] = y[0] * y[0];
+    let s = Settings { rtol: 1e-8, atol: 1e-8, h_max: 0.1, max_steps: 1_000_000 };
+    let sol = integrator::integrate(f, 0.0, &[1.0], 2.0, 0.1, &s, |_, _| None, |_| {});
+    // y = 1/(1 − t) blows up at t = 1
+    match sol.stop {
+        Stop::StepSizeCollapsed { t, .. } | Stop::NonFinite { t } | Stop::StepLimit { t, .. } => {
+            assert!((t - 1.0).abs() < 1e-3, "{t}")
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(sol.y.iter().all(|y| y[0].is_finite()));
+}
+
+fn paper(ov: Overrides) -> Scenario {
+    Scenario::load("scenarios/paper.toml".as_ref(), &ov).unwrap()
+}
+
+/// The paper scenario as shipped (exact controller, paper potentials): every agent inside
+/// Ω well before t_end, no pair closer than 0.1 m, every neighbour pair closer than R.
+#[test]
+fn paper_scenario_reaches_region() {
+    let s = paper(Overrides::default());
+    let run = sim::simulate(&s.system, &s.initial, &s.sim, |_| {});
+    let sm = sim::summarize(&s, &s.system, &run);
+    assert_eq!(sm.stop, Stop::ReachedEnd);
+    let inside = sm.all_inside_time.expect("all agents end inside Ω");
+    assert!(inside < 0.75 * s.sim.t_end, "inside at {inside}");
+    assert!(sm.min_pair_distance > 0.1, "{}", sm.min_pair_distance);
+    assert!(sm.max_neighbor_distance < s.system.pot.big_r);
+}
+
+/// With smooth potentials V_m does not increase (to integration accuracy), collision
+/// pairs stay above the certified bound and neighbour pairs below theirs.
+#[test]
+fn paper_scenario_smooth_potentials_decrease_v() {
+    let s = paper(Overrides { potentials: Some("smooth".into()), ..Default::default() });
+    let run = sim::simulate(&s.system, &s.initial, &s.sim, |_| {});
+    let sm = sim::summarize(&s, &s.system, &run);
+    assert_eq!(sm.stop, Stop::ReachedEnd);
+    // rtol = atol = 1e-9 on states of size ~10: a rise above 1e-6·V0 is not rounding
+    assert!(sm.max_V_increase <= 1e-6 * sm.V0, "V rose by {}", sm.max_V_increase);
+    assert!(sm.min_collision_pair_distance >= sm.certified_min_separation);
+    assert!(sm.max_neighbor_distance <= sm.certified_max_neighbor_distance);
+    assert!(sm.certified_bounds_respected);
+}
+
+/// With the paper's potentials (C¹ only, order 3) V_m jumps: the run shows it.
+#[test]
+fn paper_potentials_show_a_rise_of_v() {
+    let s = paper(Overrides::default());
+    let run = sim::simulate(&s.system, &s.initial, &s.sim, |_| {});
+    let sm = sim::summarize(&s, &s.system, &run);
+    assert!(sm.max_V_increase > 1e-3 * sm.V0, "a rise of V_m: {}", sm.max_V_increase);
+}
+
+/// The same run twice gives byte-identical output.
+#[test]
+fn simulation_is_deterministic() {
+    let mut s = paper(Overrides::default());
+    s.sim.t_end = 3.0;
+    let a = sim::simulate(&s.system, &s.initial, &s.sim, |_| {});
+    let b = sim::simulate(&s.system, &s.initial, &s.sim, |_| {});
+    assert_eq!(sim::trajectory_csv(&s.system, &a), sim::trajectory_csv(&s.system, &b));
+    assert_eq!(a.counts, b.counts);
+}
+
+/// One agent of order 1 (q̇ = θ q + u), starting at the centre of a region moving as
+/// q_0 = (t, 0), no neighbours: g = 0 inside Ω, so u = −θ̂ q + (1, 0), θ̂ stays θ̂(0) and
+/// q(t) = (q_x(0) + 1/a) e^{a t} − (1/a, 0)·… with a = θ − θ̂(0).
+#[test]
+fn single_agent_closed_form() {
+    let text = r#"name = "single"
+[dynamics]
+model = "integrator-chain-lip"
+order = 1
+theta = [0.08]
+[region]
+radius = 2.5
+x = { poly = [0.0, 1.0] }
+[agents]
+positions = [[0.3, -0.2]]
+theta_hat = [0.02]
+[ranges]
+danger = 0.5
+communication = 1.0
+[gains]
+target = 0.05
+collision = 0.3
+barrier = 0.01
+kappa = [0.5]
+gamma = 1.0
+[simulation]
+t_end = 4.0
+output_dt = 0.5
+"#;
+    let s = Scenario::parse(text, &Overrides::default()).unwrap();
+    let run = sim::simulate(&s.system, &s.initial, &s.sim, |_| {});
+    let a: f64 = 0.08 - 0.02;
+    for smp in &run.samples {
+        let t = smp.point.t;
+        let qx = (0.3 + 1.0 / a) * (a * t).exp() - 1.0 / a;
+        let qy = -0.2 * (a * t).exp();
+        let q = smp.point.x[0];
+        assert!((q[0] - qx).abs() < 1e-8 && (q[1] - qy).abs() < 1e-8, "t = {t}: {q:?} vs ({qx}, {qy})");
+        assert_eq!(smp.point.th[0], 0.02);
+        assert!(smp.all_inside);
+    }
+}
+
+fn corral(args: &[&str]) -> (i32, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_corral")).args(args).output().unwrap();
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+#[test]
+fn bad_out_paths_are_refused() {
+    let file = std::env::temp_dir().join(format!("corral-out-file-{}", std::process::id()));
+    std::fs::write(&file, "keep me").unwrap();
+    let (code, err) = corral(&["simulate", "--scenario", "scenarios/paper.toml", "--out", file.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--out") && err.contains("not a directory"), "{err}");
+    assert_eq!(std::fs::read_to_string(&file).unwrap(), "keep me", "nothing overwritten");
+    let _ = std::fs::remove_file(&file);
+    let (code, err) =
+        corral(&["figures", "--scenario", "scenarios/paper.toml", "--out", "/proc/corral-cannot-be-here"]);
+    assert_eq!(code, 2);
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.contains("/proc/corral-cannot-be-here"), "{err}");
+}
+
+#[test]
+fn unwritable_file_keeps_previous_output() {
+    let dir = std::env::temp_dir().join(format!("corral-out-dir-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // a directory where summary.json should go: the rename fails, trajectory.csv stays whole
+    std::fs::create_dir_all(dir.join("summary.json")).unwrap();
+    std::fs::create_dir_all(dir.join("summary.json").join("x")).unwrap();
+    let (code, err) = corral(&["simulate", "--scenario", "scenarios/paper.toml", "--out", dir.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("summary.json"), "{err}");
+    let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 2002, "header and 2001 complete rows");
+    assert!(!dir.join("summary.json.tmp").exists() || dir.join("summary.json").is_dir());
+    let _ = std::fs::remove_dir_all(&dir);
+}
