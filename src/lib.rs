@@ -29,6 +29,7 @@ pub mod model;
 pub mod models;
 pub mod potential;
 pub mod region;
+pub mod sampling;
 pub mod scalar;
 pub mod scenario;
 pub mod sim;

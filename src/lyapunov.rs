@@ -17,7 +17,8 @@ pub fn lyapunov<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Po
     let gt = sys.gamma_inv_mul(&tt);
     v += tt.iter().zip(&gt).fold(D::zero(), |a, (&x, &y)| a + x * y) * D::c(0.5);
     if m >= 2 {
-        let t = crate::controller::exact::tower(sys, st, pt, m - 1);
+        // the z_ρ of the controller in use: V_m is the function its design is about
+        let t = crate::controller::tower(sys, st, pt, m - 1);
         let half = D::c(0.5);
         for z in t.e.iter().skip(1) {
             v += z.iter().fold(D::zero(), |a, zi| a + v2::norm2(*zi)) * half;

@@ -71,6 +71,25 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Sample admissible states and print the residual of the Lyapunov identity (17) for
+    /// both controllers and both potentials (a Markdown table).
+    Residuals {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        /// States per (controller, potentials).
+        #[arg(long, default_value_t = 500)]
+        samples: usize,
+        /// Seed of the sampler.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// For integrator-chain-lip scenarios: use this order m instead (θ and κ are cut
+        /// or extended with their last entry).
+        #[arg(long)]
+        order: Option<usize>,
+        /// How far (m, per coordinate) positions move from the initial formation.
+        #[arg(long, default_value_t = 0.3)]
+        jitter: f64,
+    },
     /// Print u, θ̂̇, V, V̇ (by differentiating V_m) and V̇ claimed by (17) at one state, as JSON.
     Eval {
         #[command(flatten)]
@@ -190,12 +209,87 @@ fn figures(args: &ScenarioArgs, out: &std::path::Path) -> Result<()> {
     Ok(())
 }
 
+fn residuals(args: &ScenarioArgs, samples: usize, seed: u64, order: Option<usize>, jitter: f64) -> Result<()> {
+    if !(jitter.is_finite() && jitter >= 0.0) {
+        return Err(CorralError::invalid("--jitter", jitter, "must be a non-negative number"));
+    }
+    use corral::sampling::{self, Domain, SplitMix};
+    use corral::scenario::ParamList;
+    let src = std::fs::read_to_string(&args.scenario).map_err(|e| CorralError::io(&args.scenario, e))?;
+    let mut raw = Scenario::raw(&src).map_err(|e| match e {
+        CorralError::Parse { message, .. } => CorralError::Parse { path: args.scenario.display().to_string(), message },
+        other => other,
+    })?;
+    if let Some(m) = order {
+        if raw.dynamics.model != "integrator-chain-lip" {
+            return Err(CorralError::invalid("--order", m, "applies to integrator-chain-lip scenarios only"));
+        }
+        let fit = |v: &mut Vec<f64>| {
+            let last = v.last().copied().unwrap_or(1.0);
+            v.resize(m, last);
+        };
+        raw.dynamics.order = m as i64;
+        fit(&mut raw.gains.kappa);
+        match &mut raw.dynamics.theta {
+            ParamList::Shared(v) => fit(v),
+            ParamList::PerAgent(vs) => vs.iter_mut().for_each(fit),
+        }
+        raw.agents.theta_hat = None;
+        raw.agents.higher_states = None;
+        if let corral::scenario::GammaSpec::Matrix(_) = raw.gains.gamma {
+            return Err(CorralError::invalid("--order", m, "needs a scalar gains.gamma"));
+        }
+    }
+    println!("| scenario | m | controller | potentials | collision pairs | states | max residual | median residual | states with residual > 1e-8 |");
+    println!("|---|---|---|---|---|---|---|---|---|");
+    for controller in ["exact", "paper"] {
+        for potentials in ["smooth", "paper"] {
+            let ov = Overrides {
+                controller: Some(controller.into()),
+                potentials: Some(potentials.into()),
+                collision_pairs: args.collision_pairs.clone(),
+            };
+            let s = Scenario::build(raw.clone(), &ov, &src)?;
+            let sys = &s.system;
+            let mut rng = SplitMix(seed);
+            let dom = Domain { jitter, ..Domain::default() };
+            let mut res = Vec::with_capacity(samples);
+            let mut tries = 0;
+            while res.len() < samples && tries < 100 * samples {
+                tries += 1;
+                let Some(pt) = sampling::draw(sys, &s.initial, &dom, &mut rng) else { continue };
+                // the identity is claimed where the potentials are C^m: away from the switching
+                // surfaces for the paper's potentials
+                if potentials == "paper" && sampling::distance_to_switching(sys, &pt) < 1e-3 {
+                    continue;
+                }
+                res.push(lyapunov::evaluate(sys, &pt).identity_residual());
+            }
+            res.sort_by(f64::total_cmp);
+            let max = res.last().copied().unwrap_or(f64::NAN);
+            let med = res.get(res.len() / 2).copied().unwrap_or(f64::NAN);
+            let bad = res.iter().filter(|&&r| r > 1e-8).count();
+            println!(
+                "| {} | {} | {controller} | {potentials} | {} | {} | {max:.2e} | {med:.2e} | {bad} |",
+                s.name,
+                sys.m(),
+                s.options.collision_pairs,
+                res.len()
+            );
+        }
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Eval { scenario, state } => eval(scenario, state),
         Command::Simulate { scenario, out } => simulate(scenario, out),
         Command::Figures { scenario, out } => figures(scenario, out),
+        Command::Residuals { scenario, samples, seed, order, jitter } => {
+            residuals(scenario, *samples, *seed, *order, *jitter)
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -333,8 +333,16 @@ impl Scenario {
 
     /// Parse and validate scenario text.
     pub fn parse(src: &str, ov: &Overrides) -> Result<Scenario> {
-        let mut raw: RawScenario = toml::from_str(src)
-            .map_err(|e| CorralError::Parse { path: "scenario".into(), message: toml_message(src, &e) })?;
+        Self::build(Self::raw(src)?, ov, src)
+    }
+
+    /// Parse scenario text without validating it.
+    pub fn raw(src: &str) -> Result<RawScenario> {
+        toml::from_str(src).map_err(|e| CorralError::Parse { path: "scenario".into(), message: toml_message(src, &e) })
+    }
+
+    /// Apply overrides to a parsed scenario and validate it; `src` is kept as its source.
+    pub fn build(mut raw: RawScenario, ov: &Overrides, src: &str) -> Result<Scenario> {
         if let Some(c) = &ov.controller {
             raw.options.controller = c.clone();
         }
@@ -535,13 +543,6 @@ impl Scenario {
             &raw.options.controller,
             &[("exact", ControllerKind::Exact), ("paper", ControllerKind::Paper)],
         )?;
-        if controller == ControllerKind::Paper {
-            return Err(CorralError::invalid(
-                "options.controller",
-                "\"paper\"",
-                "the paper-literal controller is not in this build yet; use \"exact\"",
-            ));
-        }
         let shape = option(
             "options.potentials",
             &raw.options.potentials,

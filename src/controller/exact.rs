@@ -45,7 +45,7 @@ pub struct Tower<D> {
 
 impl<D: Scalar> Tower<D> {
     /// Split a tower computed one level up into its real parts and the ε part of its top α.
-    fn split(t: Tower<D::Lift>) -> (Tower<D>, Vec<P2<D>>) {
+    pub(crate) fn split(t: Tower<D::Lift>) -> (Tower<D>, Vec<P2<D>>) {
         let sp = |v: &P2<D::Lift>| {
             let (a, da) = D::split(v[0]);
             let (b, db) = D::split(v[1]);
@@ -75,7 +75,7 @@ fn jvp<M: Dynamics, D: Scalar>(
 }
 
 /// Step 1 of the design.
-fn step1<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>) -> Tower<D> {
+pub(crate) fn step1<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>) -> Tower<D> {
     let (n, p) = (sys.n, sys.p());
     let y0 = sys.region.centre(pt.t);
     let y1 = sys.region.derivative(pt.t, 1);

@@ -1,10 +1,19 @@
 //! Controllers: u_i and the update law θ̂̇_i at one state.
 
 pub mod exact;
+pub mod paper;
 
 use crate::model::Dynamics;
 use crate::scalar::{Scalar, P2};
-use crate::system::{Point, Structure, System};
+use crate::system::{ControllerKind, Point, Structure, System};
+
+/// The backstepping tower of the selected controller up to level ρ.
+pub fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> exact::Tower<D> {
+    match sys.controller {
+        ControllerKind::Exact => exact::tower(sys, st, pt, rho),
+        ControllerKind::Paper => paper::tower(sys, st, pt, rho),
+    }
+}
 
 /// What a controller returns at one state.
 #[derive(Debug, Clone)]
@@ -22,7 +31,7 @@ pub struct Control<D> {
 /// The controller's output at `pt` (structure `st` computed at the same state).
 pub fn control<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>) -> Control<D> {
     let m = sys.m();
-    let mut t = exact::tower(sys, st, pt, m);
+    let mut t = tower(sys, st, pt, m);
     let u = t.alpha.pop().expect("tower has m levels");
     let theta_hat_dot = sys.gamma_mul(&t.tau);
     let mut e = t.e.into_iter();

@@ -1,0 +1,118 @@
+//! Seeded sampling of admissible states: the baseline of every search, and the sampler
+//! behind `corral residuals`.
+
+use crate::model::Dynamics;
+use crate::system::{Point, System};
+
+/// SplitMix64: a small, fast, reproducible generator (the same seed gives the same
+/// stream on every machine).
+#[derive(Debug, Clone)]
+pub struct SplitMix(pub u64);
+
+impl SplitMix {
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [0, 1).
+    pub fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Uniform in [a, b).
+    pub fn range(&mut self, a: f64, b: f64) -> f64 {
+        a + (b - a) * self.uniform()
+    }
+    /// A generator for stream k of this seed (independent of how many numbers others drew).
+    pub fn stream(seed: u64, k: u64) -> SplitMix {
+        let mut s = SplitMix(seed ^ k.wrapping_mul(0xD1B54A32D192ED03));
+        s.next_u64();
+        s
+    }
+}
+
+/// Where and how widely states are sampled.
+#[derive(Debug, Clone)]
+pub struct Domain {
+    /// times t ∈ [t_min, t_max]
+    pub t_range: (f64, f64),
+    /// the formation's offset from the region centre, up to this radius (m)
+    pub offset: f64,
+    /// each position moves up to this much from the initial formation (m)
+    pub jitter: f64,
+    /// higher states q_{i,2..m} ∈ [−h, h]²
+    pub higher: f64,
+    /// estimates θ̂ ∈ θ + [−e, e]
+    pub estimate: f64,
+    /// margin ε: every pair farther than ε, every neighbour pair closer than R − ε
+    pub eps: f64,
+}
+
+impl Default for Domain {
+    fn default() -> Self {
+        Domain { t_range: (0.0, 5.0), offset: 4.5, jitter: 0.05, higher: 1.0, estimate: 1.0, eps: 0.02 }
+    }
+}
+
+/// True when every pair is farther than ε and every neighbour pair closer than R − ε.
+pub fn admissible<M: Dynamics>(sys: &System<M>, x: &[[f64; 2]], eps: f64) -> bool {
+    let m = sys.m();
+    for i in 0..sys.n {
+        for j in (i + 1)..sys.n {
+            let (a, b) = (x[i * m], x[j * m]);
+            let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
+            if d <= eps || (sys.neighbors[i].binary_search(&j).is_ok() && d >= sys.pot.big_r - eps) {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// One draw: the initial formation jittered and moved to a random place around the
+/// region, random higher states and estimates; None when it is not admissible.
+pub fn draw<M: Dynamics>(
+    sys: &System<M>,
+    initial: &Point<f64>,
+    dom: &Domain,
+    rng: &mut SplitMix,
+) -> Option<Point<f64>> {
+    let m = sys.m();
+    let t = rng.range(dom.t_range.0, dom.t_range.1);
+    let c = sys.region.centre(t);
+    let ang = rng.range(0.0, std::f64::consts::TAU);
+    let rad = dom.offset * rng.uniform().sqrt();
+    let n = sys.n as f64;
+    let mean = (0..sys.n).fold([0.0, 0.0], |a, i| [a[0] + initial.x[i * m][0] / n, a[1] + initial.x[i * m][1] / n]);
+    let shift = [c[0] + rad * ang.cos() - mean[0], c[1] + rad * ang.sin() - mean[1]];
+    let mut x = initial.x.clone();
+    for (k, q) in x.iter_mut().enumerate() {
+        if k % m == 0 {
+            q[0] += shift[0] + rng.range(-dom.jitter, dom.jitter);
+            q[1] += shift[1] + rng.range(-dom.jitter, dom.jitter);
+        } else {
+            *q = [rng.range(-dom.higher, dom.higher), rng.range(-dom.higher, dom.higher)];
+        }
+    }
+    let th = sys.theta.iter().map(|&th| th + rng.range(-dom.estimate, dom.estimate)).collect();
+    admissible(sys, &x, dom.eps).then_some(Point { t, x, th })
+}
+
+/// Distance of a state from the switching surfaces |q − q_0| = r_0 and |q̃_ij| = r.
+pub fn distance_to_switching<M: Dynamics>(sys: &System<M>, pt: &Point<f64>) -> f64 {
+    let m = sys.m();
+    let c = sys.region.centre(pt.t);
+    let mut dmin = f64::INFINITY;
+    for i in 0..sys.n {
+        let q = pt.x[i * m];
+        dmin = dmin.min((((q[0] - c[0]).powi(2) + (q[1] - c[1]).powi(2)).sqrt() - sys.pot.r0).abs());
+        for j in (i + 1)..sys.n {
+            let p = pt.x[j * m];
+            dmin = dmin.min((((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt() - sys.pot.r).abs());
+        }
+    }
+    dmin
+}
