@@ -442,3 +442,64 @@ pub fn write_all<M: Dynamics>(dir: &Path, d: &FigureData<M>) -> Result<()> {
     render!(dir, FIGURES[5], (1200, 420), fig_estimates, d);
     Ok(())
 }
+
+/// A witness's figure: the agents at the witness state, neighbour links, the region and
+/// the danger discs, the closest pair marked.
+pub fn witness_figure<M: Dynamics>(
+    path: &Path,
+    sys: &System<M>,
+    pt: &crate::system::Point<f64>,
+    title: &str,
+) -> Result<()> {
+    register_font();
+    let m = sys.m();
+    let pos: Vec<[f64; 2]> = (0..sys.n).map(|i| pt.x[i * m]).collect();
+    let c = sys.region.centre(pt.t);
+    let r0 = sys.pot.r0;
+    let xr = range(pos.iter().map(|p| p[0]).chain([c[0] - r0, c[0] + r0]), 0.08);
+    let yr = range(pos.iter().map(|p| p[1]).chain([c[1] - r0, c[1] + r0]), 0.08);
+    let size = plane_size(xr, yr, 800);
+    let tmp = path.with_extension("tmp.png");
+    let draw = || -> DResult {
+        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+        root.fill(&WHITE).map_err(e2s)?;
+        let mut ch = ChartBuilder::on(&root)
+            .caption(title, font(16))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
+            .map_err(e2s)?;
+        ch.configure_mesh()
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .label_style(font(13))
+            .light_line_style(RGBColor(238, 238, 238))
+            .draw()
+            .map_err(e2s)?;
+        ch.draw_series(LineSeries::new(circle_pts(c, r0), BLACK.stroke_width(1))).map_err(e2s)?;
+        for i in 0..sys.n {
+            for &j in sys.neighbors[i].iter().filter(|&&j| j > i) {
+                ch.draw_series(LineSeries::new(
+                    vec![(pos[i][0], pos[i][1]), (pos[j][0], pos[j][1])],
+                    RGBColor(160, 160, 160),
+                ))
+                .map_err(e2s)?;
+            }
+        }
+        let d = crate::sim::distances(sys, &pt.x);
+        let (a, b) = d.min_pair_agents;
+        if sys.n > 1 {
+            ch.draw_series(LineSeries::new(vec![(pos[a][0], pos[a][1]), (pos[b][0], pos[b][1])], RED.stroke_width(3)))
+                .map_err(e2s)?;
+        }
+        for (i, p) in pos.iter().enumerate() {
+            ch.draw_series(LineSeries::new(circle_pts(*p, sys.pot.r), color(i).mix(0.5))).map_err(e2s)?;
+            ch.draw_series([Circle::new((p[0], p[1]), 5, color(i).filled())]).map_err(e2s)?;
+            ch.draw_series([Text::new(format!("{}", i + 1), (p[0] + 0.05, p[1] + 0.05), font(14))]).map_err(e2s)?;
+        }
+        root.present().map_err(e2s)
+    };
+    draw().map_err(|e| CorralError::invalid("witness figure", path.display(), e))?;
+    std::fs::rename(&tmp, path).map_err(|e| CorralError::io(path, e))
+}

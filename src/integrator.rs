@@ -230,7 +230,7 @@ fn rk_step(
 }
 
 /// Integrate with `steps` equal steps of the 8th-order formula and no error control:
-/// the order-of-accuracy test uses this (the adaptive driver shares [`rk_step`]).
+/// the order-of-accuracy test uses this (the adaptive driver shares its step function).
 pub fn fixed_steps(
     mut f: impl FnMut(f64, &[f64], &mut [f64]),
     t0: f64,

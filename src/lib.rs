@@ -17,6 +17,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod certify;
 pub mod controller;
 pub mod error;
 pub mod field;

@@ -92,3 +92,15 @@ pub fn evaluate<M: Dynamics>(sys: &System<M>, pt: &Point<f64>) -> Evaluation {
 pub fn positions(x: &[P2<f64>], m: usize) -> Vec<[f64; 2]> {
     x.iter().step_by(m).copied().collect()
 }
+
+/// V̇_m (by differentiating V_m along the true field), V̇ claimed by (17) and the identity
+/// scale 1 + Σ|terms of (17)|, over any scalar (so that the certificate checker can take
+/// their gradients).
+pub fn v_dot_parts<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>) -> (D, D, D) {
+    let control = controller::control(sys, st, pt);
+    let field = closed_loop_field(sys, pt, &control);
+    let v_dot = D::split(lyapunov(sys, st, &pt.seed(&field))).1;
+    let terms = claimed_terms(sys, &control);
+    let sum = terms.iter().fold(D::zero(), |a, &b| a + b);
+    (v_dot, -sum, sum + D::one())
+}

@@ -90,6 +90,50 @@ enum Command {
         #[arg(long, default_value_t = 0.3)]
         jitter: f64,
     },
+    /// Search for counterexamples to the claims of math.md §6; write DIR/report.json,
+    /// DIR/report.md and DIR/counterexamples/*.json. Exit 1 when a claim is falsified.
+    Certify {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        /// Property spec (TOML); default: properties/paper.toml (compiled in).
+        #[arg(long)]
+        properties: Option<PathBuf>,
+        /// Evaluations per claim (overrides the spec).
+        #[arg(long)]
+        budget: Option<usize>,
+        /// Seed (overrides the spec).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Wall-clock seconds per claim (overrides the spec).
+        #[arg(long = "time-limit")]
+        time_limit: Option<f64>,
+        /// Worker threads (default: all cores). The report does not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Evaluations to the first counterexample of a pointwise claim, SCP against pure
+    /// random sampling, over seeds 1..=N under the same budget (a Markdown table row).
+    Compare {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        /// lyapunov_identity or lyapunov_decrease.
+        #[arg(long)]
+        property: String,
+        /// Number of seeds.
+        #[arg(long, default_value_t = 10)]
+        seeds: u64,
+        /// Evaluations per seed and method.
+        #[arg(long, default_value_t = 2000)]
+        budget: usize,
+    },
+    /// Re-check one counterexample from its witness file alone: exit 0 confirmed, 1 not.
+    Replay {
+        /// Witness file (JSON) written by certify.
+        witness: PathBuf,
+    },
     /// Print u, θ̂̇, V, V̇ (by differentiating V_m) and V̇ claimed by (17) at one state, as JSON.
     Eval {
         #[command(flatten)]
@@ -281,12 +325,126 @@ fn residuals(args: &ScenarioArgs, samples: usize, seed: u64, order: Option<usize
     Ok(())
 }
 
+/// Returns whether a claim was falsified.
+fn certify(
+    args: &ScenarioArgs,
+    properties: Option<&std::path::Path>,
+    budget: Option<usize>,
+    seed: Option<u64>,
+    time_limit: Option<f64>,
+    threads: Option<usize>,
+    out: &std::path::Path,
+) -> Result<bool> {
+    use corral::certify::{self, spec::PropertySpec, RunSettings, Status};
+    let s = args.load()?;
+    let spec = match properties {
+        Some(p) => PropertySpec::load(p)?,
+        None => PropertySpec::parse(certify::spec::DEFAULT_SPEC)?,
+    };
+    if let Some(t) = threads {
+        if t == 0 {
+            return Err(CorralError::invalid("--threads", 0, "must be at least 1"));
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global()
+            .map_err(|e| CorralError::invalid("--threads", t, e.to_string()))?;
+    }
+    if let Some(t) = time_limit {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(CorralError::invalid("--time-limit", t, "must be a positive number of seconds"));
+        }
+    }
+    if budget == Some(0) {
+        return Err(CorralError::invalid("--budget", 0, "must be at least 1 evaluation"));
+    }
+    let run = RunSettings {
+        seed: seed.unwrap_or(spec.seed),
+        budget: budget.unwrap_or(spec.budget),
+        time_limit: time_limit.unwrap_or(spec.time_limit),
+        out: out.to_path_buf(),
+    };
+    let pb = progress_bar(0.0, "certify");
+    let progress = |name: &str, done: usize, total: usize| {
+        if let Some(pb) = &pb {
+            pb.set_length(total as u64);
+            pb.set_position(done as u64);
+            pb.set_message(name.to_string());
+        }
+    };
+    let report = certify::certify(&s, &spec, &run, &progress)?;
+    if let Some(pb) = pb {
+        pb.finish_and_clear();
+    }
+    for p in &report.properties {
+        println!(
+            "{:<22} {:<15} checked {:>6}  worst {}",
+            p.name,
+            format!("{:?}", p.status),
+            p.checked,
+            p.worst.map(|w| format!("{w:.3e}")).unwrap_or("–".into())
+        );
+    }
+    Ok(report.properties.iter().any(|p| p.status == Status::Falsified))
+}
+
+fn compare(args: &ScenarioArgs, property: &str, seeds: u64, budget: usize) -> Result<()> {
+    if seeds == 0 || budget == 0 {
+        return Err(CorralError::invalid("--seeds/--budget", format!("{seeds}/{budget}"), "must be at least 1"));
+    }
+    let s = args.load()?;
+    let spec = corral::certify::spec::PropertySpec::parse(corral::certify::spec::DEFAULT_SPEC)?;
+    let rows = corral::certify::compare(&s, &spec, property, seeds, budget)?;
+    for r in rows {
+        println!(
+            "| {} | {} | {} | {} | {} | {}/{} | {} |",
+            s.name,
+            s.options.controller,
+            s.options.potentials,
+            property,
+            r.method,
+            r.falsified,
+            r.seeds,
+            r.median_evaluations.map(|m| format!("{m}")).unwrap_or("–".into())
+        );
+    }
+    Ok(())
+}
+
+/// Returns whether the witness was confirmed.
+fn replay(path: &std::path::Path) -> Result<bool> {
+    let src = std::fs::read_to_string(path).map_err(|e| CorralError::io(path, e))?;
+    let w: corral::certify::Witness = serde_json::from_str(&src)
+        .map_err(|e| CorralError::Parse { path: path.display().to_string(), message: e.to_string() })?;
+    let (ok, v, err) = corral::certify::replay(&w)?;
+    println!(
+        "{}: {} (violation {v:.6e} ± {err:.1e}, threshold {:.1e})",
+        w.property,
+        if ok { "confirmed" } else { "NOT confirmed" },
+        w.threshold
+    );
+    Ok(ok)
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Eval { scenario, state } => eval(scenario, state),
         Command::Simulate { scenario, out } => simulate(scenario, out),
         Command::Figures { scenario, out } => figures(scenario, out),
+        Command::Certify { scenario, properties, budget, seed, time_limit, threads, out } => {
+            match certify(scenario, properties.as_deref(), *budget, *seed, *time_limit, *threads, out) {
+                Ok(true) => return ExitCode::from(1),
+                Ok(false) => Ok(()),
+                Err(e) => Err(e),
+            }
+        }
+        Command::Compare { scenario, property, seeds, budget } => compare(scenario, property, *seeds, *budget),
+        Command::Replay { witness } => match replay(witness) {
+            Ok(true) => Ok(()),
+            Ok(false) => return ExitCode::from(1),
+            Err(e) => Err(e),
+        },
         Command::Residuals { scenario, samples, seed, order, jitter } => {
             residuals(scenario, *samples, *seed, *order, *jitter)
         }

@@ -91,10 +91,23 @@ pub fn draw<M: Dynamics>(
     let mut x = initial.x.clone();
     for (k, q) in x.iter_mut().enumerate() {
         if k % m == 0 {
-            q[0] += shift[0] + rng.range(-dom.jitter, dom.jitter);
-            q[1] += shift[1] + rng.range(-dom.jitter, dom.jitter);
+            q[0] += shift[0];
+            q[1] += shift[1];
         } else {
             *q = [rng.range(-dom.higher, dom.higher), rng.range(-dom.higher, dom.higher)];
+        }
+    }
+    // jitter agent by agent, each move kept only if it leaves the state admissible
+    // (a draw per try, so the stream stays reproducible)
+    for i in 0..sys.n {
+        for _ in 0..16 {
+            let d = [rng.range(-dom.jitter, dom.jitter), rng.range(-dom.jitter, dom.jitter)];
+            let old = x[i * m];
+            x[i * m] = [old[0] + d[0], old[1] + d[1]];
+            if admissible(sys, &x, dom.eps) {
+                break;
+            }
+            x[i * m] = old;
         }
     }
     let th = sys.theta.iter().map(|&th| th + rng.range(-dom.estimate, dom.estimate)).collect();

@@ -541,7 +541,11 @@ impl Scenario {
         let controller = option(
             "options.controller",
             &raw.options.controller,
-            &[("exact", ControllerKind::Exact), ("paper", ControllerKind::Paper)],
+            &[
+                ("exact", ControllerKind::Exact),
+                ("paper", ControllerKind::Paper),
+                ("mutant-alpha2", ControllerKind::MutantAlpha2),
+            ],
         )?;
         let shape = option(
             "options.potentials",

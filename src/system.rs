@@ -23,6 +23,10 @@ pub enum ControllerKind {
     Exact,
     /// Equations (10)–(16) as printed (math.md §4).
     Paper,
+    /// A planted bug for testing the checker: the exact controller with the
+    /// −G_1ᵀ e_1 term of α_2 dropped (`controller = "mutant-alpha2"`). `certify` must
+    /// falsify the Lyapunov identity for it.
+    MutantAlpha2,
 }
 
 /// How the sparse Jacobian products of the exact controller are taken.
@@ -257,7 +261,8 @@ impl<M: Dynamics> System<M> {
     }
 
     /// The information footprint of u_i at a state: the agents whose states (or
-    /// estimates) can enter u_i, sorted. A structural superset, exact in the hop count.
+    /// estimates) can enter u_i, sorted. A structural superset: the hop radius is an upper
+    /// bound (for the vessel, h_α(2) = 3 where a direct count gives 2), never too small.
     pub fn footprint(&self, x: &[P2<f64>], i: usize) -> Vec<usize> {
         let s = self.structure(x);
         graph::ball(&s.inter.adj, i, s.h_alpha[self.m() - 1])

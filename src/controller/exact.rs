@@ -28,7 +28,7 @@
 
 use crate::model::Dynamics;
 use crate::scalar::{v2, Scalar, MAX_LEVEL, P2};
-use crate::system::{Point, Structure, System};
+use crate::system::{ControllerKind, Point, Structure, System};
 
 /// The backstepping quantities up to level ρ at one state.
 #[derive(Debug, Clone)]
@@ -201,7 +201,9 @@ pub fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point
             let qb = sys.qbar(&pt.x, i, rho);
             let g_prev = sys.model.gain(rho - 1, sys.qbar(&pt.x, i, rho - 1));
             let mut rhs = v2::scale(-kr, z[i]);
-            rhs = v2::sub(rhs, v2::mat_t(&g_prev, low.e[rho - 2][i]));
+            if !(rho == 2 && sys.controller == ControllerKind::MutantAlpha2) {
+                rhs = v2::sub(rhs, v2::mat_t(&g_prev, low.e[rho - 2][i]));
+            }
             rhs = v2::sub(rhs, sys.model.phi_mul(rho, qb, th_i(i)));
             rhs = v2::add(rhs, v2::add(drift[i], extra[i]));
             v2::solve(&sys.model.gain(rho, qb), rhs)

@@ -10,7 +10,7 @@ use crate::system::{ControllerKind, Point, Structure, System};
 /// The backstepping tower of the selected controller up to level ρ.
 pub fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> exact::Tower<D> {
     match sys.controller {
-        ControllerKind::Exact => exact::tower(sys, st, pt, rho),
+        ControllerKind::Exact | ControllerKind::MutantAlpha2 => exact::tower(sys, st, pt, rho),
         ControllerKind::Paper => paper::tower(sys, st, pt, rho),
     }
 }

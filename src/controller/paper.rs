@@ -10,7 +10,7 @@
 //!   a collision partner outside G_i is therefore missing from the sums); the θ̂-derivative
 //!   terms are taken for θ̂_i only.
 //!
-//! Per agent i, with N[i] = {i} ∪ G_i and β_i = Σ_{l=2}^{ρ−1} (∂α_{i,l−1}/∂θ̂_i)ᵀ z_{i,l}:
+//! Per agent i, with `N[i] = {i} ∪ G_i` and β_i = Σ_{l=2}^{ρ−1} (∂α_{i,l−1}/∂θ̂_i)ᵀ z_{i,l}:
 //!
 //! ```text
 //! G_{i,ρ} α_{i,ρ} = −κ_{i,ρ} z_{i,ρ} − G_{i,ρ−1}ᵀ e_{i,ρ−1} − Φ_{i,ρ}(θ̂_i − Γ_i β_i)

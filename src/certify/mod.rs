@@ -1,0 +1,809 @@
+//! The certificate checker: for each claim of math.md §6 either a counterexample that
+//! replays, or an exact statement of what was searched and found nothing.
+//!
+//! Methods, each in a module of its own: seeded sampling ([`crate::sampling`]), sequential
+//! convex programming with Clarabel subproblems ([`scp`]), and the switching-surface search
+//! for discontinuities ([`continuity`]). Every candidate is re-checked independently
+//! ([`claims::recheck_v_dot`]: finite differences of V_m, dense Jacobians) before it is
+//! reported; one that does not survive is counted as spurious.
+
+pub mod claims;
+pub mod continuity;
+pub mod scp;
+pub mod spec;
+
+use crate::error::{CorralError, Result};
+use crate::model::Dynamics;
+use crate::potential::Potentials;
+use crate::sampling::{self, SplitMix};
+use crate::scenario::{Overrides, Scenario};
+use crate::state::StateFile;
+use crate::system::{Point, System};
+use claims::Pointwise;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use spec::{PropertySpec, PROPERTIES};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The verdict on a claim.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// nothing found within the budget — no stronger word
+    Holds,
+    /// a counterexample that survived the independent re-check
+    Falsified,
+    /// not searched, with the reason
+    NotApplicable,
+}
+
+/// The evidence on one claim.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ClaimReport {
+    /// property name (contract.md)
+    pub name: String,
+    /// verdict
+    pub status: Status,
+    /// states (or crossings) checked
+    pub checked: usize,
+    /// the largest violation seen (same units as `threshold`)
+    pub worst: Option<f64>,
+    /// the threshold a violation must exceed
+    pub threshold: Option<f64>,
+    /// witness file (relative to the report), if falsified
+    pub witness: Option<String>,
+    /// methods used
+    pub method: String,
+    /// evaluations spent
+    pub evaluations: usize,
+    /// evaluations to the first confirmed counterexample
+    pub first_counterexample_at: Option<usize>,
+    /// Clarabel statuses of the SCP subproblems
+    pub clarabel_statuses: BTreeMap<String, usize>,
+    /// candidates that did not survive the re-check
+    pub spurious: usize,
+    /// why not applicable, or what the verdict means
+    pub note: Option<String>,
+}
+
+impl ClaimReport {
+    fn not_applicable(name: &str, why: &str) -> Self {
+        ClaimReport {
+            name: name.into(),
+            status: Status::NotApplicable,
+            checked: 0,
+            worst: None,
+            threshold: None,
+            witness: None,
+            method: "none".into(),
+            evaluations: 0,
+            first_counterexample_at: None,
+            clarabel_statuses: BTreeMap::new(),
+            spurious: 0,
+            note: Some(why.into()),
+        }
+    }
+}
+
+/// report.json
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Report {
+    /// scenario name
+    pub scenario: String,
+    /// controller option
+    pub controller: String,
+    /// potentials option
+    pub potentials: String,
+    /// collision-pairs option
+    pub collision_pairs: String,
+    /// seed
+    pub seed: u64,
+    /// evaluations per claim
+    pub budget: usize,
+    /// corral version
+    pub corral_version: String,
+    /// V_m at the scenario's initial state and the certified bounds it gives (math.md §5)
+    pub certified: Certified,
+    /// one entry per property of contract.md
+    pub properties: Vec<ClaimReport>,
+}
+
+/// The certified bounds of math.md §5 at the scenario's initial state.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Certified {
+    /// c = V_m(0)
+    pub v0: f64,
+    /// lower bound on collision-pair distances while V_m ≤ c
+    pub min_collision_pair_distance: f64,
+    /// upper bound on neighbour distances while V_m ≤ c
+    pub max_neighbor_distance: f64,
+    /// which pairs the bounds cover
+    pub note: String,
+}
+
+/// A counterexample file: everything `corral replay` needs.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Witness {
+    /// property name
+    pub property: String,
+    /// corral version that found it
+    pub corral_version: String,
+    /// the scenario file's text
+    pub scenario_source: String,
+    /// controller, potentials, collision pairs
+    pub options: BTreeMap<String, String>,
+    /// the state (pointwise claims) or the state on the surface (continuity)
+    pub state: StateFile,
+    /// the violation found
+    pub value: f64,
+    /// the threshold
+    pub threshold: f64,
+    /// the method that found it
+    pub method: String,
+    /// the crossing, for continuity
+    pub crossing: Option<continuity::Crossing>,
+    /// the re-check's violation and error bound
+    pub recheck: [f64; 2],
+}
+
+/// Settings from the command line.
+#[derive(Debug, Clone)]
+pub struct RunSettings {
+    /// seed
+    pub seed: u64,
+    /// evaluations per claim
+    pub budget: usize,
+    /// seconds per claim
+    pub time_limit: f64,
+    /// output directory
+    pub out: PathBuf,
+}
+
+/// Progress callback: (claim, done, total).
+pub type Progress<'a> = &'a (dyn Fn(&str, usize, usize) + Sync);
+
+fn options(s: &Scenario) -> BTreeMap<String, String> {
+    BTreeMap::from([
+        ("controller".to_string(), s.options.controller.clone()),
+        ("potentials".to_string(), s.options.potentials.clone()),
+        ("collision_pairs".to_string(), s.options.collision_pairs.clone()),
+    ])
+}
+
+/// Rebuild a witness's scenario.
+pub fn witness_scenario(w: &Witness) -> Result<Scenario> {
+    let ov = Overrides {
+        controller: w.options.get("controller").cloned(),
+        potentials: w.options.get("potentials").cloned(),
+        collision_pairs: w.options.get("collision_pairs").cloned(),
+    };
+    Scenario::parse(&w.scenario_source, &ov)
+}
+
+/// Re-check a witness from its contents alone: (confirmed, violation, error bound).
+pub fn replay(w: &Witness) -> Result<(bool, f64, f64)> {
+    let s = witness_scenario(w)?;
+    let sys = &s.system;
+    let pt = w.state.to_point(sys)?;
+    match w.property.as_str() {
+        "lyapunov_identity" | "lyapunov_decrease" | "pair_cancellation" => {
+            let claim = match w.property.as_str() {
+                "lyapunov_identity" => Pointwise::Identity,
+                "lyapunov_decrease" => Pointwise::Decrease,
+                _ => Pointwise::Cancellation,
+            };
+            let (v, err) = claims::recheck_v_dot(sys, claim, &pt);
+            Ok((v - err > w.threshold, v, err))
+        }
+        "continuity" => {
+            let c = w
+                .crossing
+                .as_ref()
+                .ok_or_else(|| CorralError::invalid("crossing", "null", "a continuity witness needs its crossing"))?;
+            let mut gaps = c.gaps.clone();
+            let last = *gaps.last().unwrap_or(&1e-6);
+            gaps.push(last / 10.0);
+            let again = continuity::measure(sys, &pt, c.agent, c.partner, c.dir, &gaps);
+            Ok((again.discontinuous(w.threshold), again.worst(), 0.0))
+        }
+        other => Err(CorralError::invalid("property", format!("\"{other}\""), "has no pointwise replay")),
+    }
+}
+
+fn elapsed_over(start: &Instant, limit: f64) -> bool {
+    start.elapsed().as_secs_f64() > limit
+}
+
+fn margin_ok<M: Dynamics>(sys: &System<M>, spec: &PropertySpec, pt: &Point<f64>) -> bool {
+    matches!(sys.pot.shape, crate::potential::Shape::Smooth { .. })
+        || sampling::distance_to_switching(sys, pt) > spec.domain.switching_margin
+}
+
+/// Search one pointwise claim: sampling, then SCP from the worst samples.
+fn search_pointwise(
+    s: &Scenario,
+    spec: &PropertySpec,
+    run: &RunSettings,
+    claim: Pointwise,
+    progress: Progress,
+) -> Result<ClaimReport> {
+    let sys = &s.system;
+    let start = Instant::now();
+    let dom = spec.domain();
+    let threshold = match claim {
+        Pointwise::Identity => spec.tolerances.identity,
+        Pointwise::Decrease => spec.tolerances.decrease,
+        Pointwise::Cancellation => spec.tolerances.cancellation,
+    };
+    let n_samples = if claim.smooth() { run.budget / 2 } else { run.budget }.max(1);
+    // sampling: stream k of the seed for draw k, whatever the thread count
+    let chunk = 64;
+    let mut samples: Vec<(usize, Vec<f64>, f64)> = Vec::new();
+    let mut first_hit: Option<usize> = None;
+    let mut k0 = 0;
+    while k0 < n_samples && !elapsed_over(&start, run.time_limit) {
+        let k1 = (k0 + chunk).min(n_samples);
+        let got: Vec<Option<(usize, Vec<f64>, f64)>> = (k0..k1)
+            .into_par_iter()
+            .map(|k| {
+                let mut rng = SplitMix::stream(run.seed ^ claim.name().len() as u64, k as u64);
+                let pt = sampling::draw(sys, &s.initial, &dom, &mut rng)?;
+                if !margin_ok(sys, spec, &pt) {
+                    return None;
+                }
+                let v = claims::violation(sys, claim, &pt);
+                Some((k, claims::to_vec(&pt), v))
+            })
+            .collect();
+        for (k, x, v) in got.into_iter().flatten() {
+            if first_hit.is_none() && v > threshold {
+                first_hit = Some(k + 1);
+            }
+            samples.push((k, x, v));
+        }
+        progress(claim.name(), k1, run.budget);
+        k0 = k1;
+    }
+    let mut evaluations = k0;
+    let mut statuses = BTreeMap::new();
+    let mut candidates: Vec<(Vec<f64>, f64, &'static str, usize)> =
+        samples.iter().filter(|s| s.2 > threshold).take(3).map(|s| (s.1.clone(), s.2, "sampling", s.0 + 1)).collect();
+    let mut worst = samples.iter().map(|s| s.2).fold(f64::NEG_INFINITY, f64::max);
+    let mut checked = samples.len();
+    let mut methods = vec!["sampling"];
+    // SCP from the worst samples
+    if claim.smooth() && candidates.is_empty() && !samples.is_empty() && !elapsed_over(&start, run.time_limit) {
+        methods.push("scp");
+        let mut order: Vec<usize> = (0..samples.len()).collect();
+        order.sort_by(|&a, &b| samples[b].2.total_cmp(&samples[a].2).then(a.cmp(&b)));
+        let restarts: Vec<usize> = order.into_iter().take(spec.scp.restarts).collect();
+        let per = (run.budget.saturating_sub(evaluations)) / restarts.len().max(1);
+        let settings = scp::ScpSettings { steps: spec.scp.steps, radius: spec.scp.radius, min_radius: 1e-7 };
+        let results: Vec<scp::ScpResult> = restarts
+            .par_iter()
+            .map(|&r| {
+                let x0 = samples[r].1.clone();
+                let value = |x: &[f64]| claims::violation(sys, claim, &claims::from_vec::<_, f64>(sys, x));
+                let grad = |x: &[f64]| claims::value_and_gradient(sys, claim, x);
+                let cons = |x: &[f64]| domain_constraints(sys, spec, x);
+                let feas = |x: &[f64]| {
+                    let pt = claims::from_vec::<_, f64>(sys, x);
+                    in_box(sys, spec, &x0, x)
+                        && sampling::admissible(sys, &pt.x, dom.eps)
+                        && margin_ok(sys, spec, &pt)
+                        && same_sides(sys, &x0, x)
+                };
+                scp::maximise(x0.clone(), &value, &grad, &cons, &feas, &settings, per, threshold)
+            })
+            .collect();
+        for (res, &r) in results.iter().zip(&restarts) {
+            evaluations += res.evaluations;
+            checked += 1;
+            for (k, v) in &res.statuses {
+                *statuses.entry(k.clone()).or_insert(0) += v;
+            }
+            worst = worst.max(res.value);
+            if res.value > threshold {
+                candidates.push((
+                    res.x.clone(),
+                    res.value,
+                    "scp",
+                    res.first_hit.map(|h| h + samples.len()).unwrap_or(evaluations),
+                ));
+            }
+            let _ = r;
+        }
+        progress(claim.name(), run.budget, run.budget);
+    }
+    // independent re-check
+    let mut spurious = 0;
+    let mut witness = None;
+    let mut first = None;
+    for (x, v, method, at) in candidates {
+        let pt = claims::from_vec::<_, f64>(sys, &x);
+        let (rv, err) = claims::recheck_v_dot(sys, claim, &pt);
+        if rv - err > threshold && sampling::admissible(sys, &pt.x, dom.eps) {
+            let w = Witness {
+                property: claim.name().into(),
+                corral_version: env!("CARGO_PKG_VERSION").into(),
+                scenario_source: s.source.clone(),
+                options: options(s),
+                state: StateFile::from_point(sys, &pt),
+                value: v,
+                threshold,
+                method: method.into(),
+                crossing: None,
+                recheck: [rv, err],
+            };
+            witness = Some(write_witness(&run.out, &w, sys, &pt)?);
+            first = Some(at);
+            break;
+        }
+        spurious += 1;
+    }
+    let status = if witness.is_some() { Status::Falsified } else { Status::Holds };
+    let note = match claim {
+        Pointwise::Identity | Pointwise::Decrease if sys.pot.shape == crate::potential::Shape::Paper => Some(format!(
+            "searched at least {} m from the switching surfaces, where the paper's potentials are smooth; the jumps across them are the continuity claim",
+            spec.domain.switching_margin
+        )),
+        _ => None,
+    };
+    Ok(ClaimReport {
+        name: claim.name().into(),
+        status,
+        checked,
+        worst: worst.is_finite().then_some(worst),
+        threshold: Some(threshold),
+        witness,
+        method: methods.join("+"),
+        evaluations,
+        first_counterexample_at: first,
+        clarabel_statuses: statuses,
+        spurious,
+        note,
+    })
+}
+
+/// Whether every agent stays on its side of ∂Ω and of r for every pair (the switching
+/// surfaces are not crossed by an SCP step: across them the gradient means nothing).
+fn same_sides<M: Dynamics>(sys: &System<M>, x0: &[f64], x: &[f64]) -> bool {
+    let (a, b) = (claims::from_vec::<_, f64>(sys, x0), claims::from_vec::<_, f64>(sys, x));
+    let m = sys.m();
+    let side = |p: &Point<f64>, i: usize, j: Option<usize>| {
+        let q = p.x[i * m];
+        let (c, rho) = match j {
+            Some(j) => (p.x[j * m], sys.pot.r),
+            None => (sys.region.centre(p.t), sys.pot.r0),
+        };
+        ((q[0] - c[0]).powi(2) + (q[1] - c[1]).powi(2)).sqrt() < rho
+    };
+    (0..sys.n).all(|i| {
+        side(&a, i, None) == side(&b, i, None) && (i + 1..sys.n).all(|j| side(&a, i, Some(j)) == side(&b, i, Some(j)))
+    })
+}
+
+/// The box of the search around its start: t in t_range, positions within the jitter and
+/// offset of where they started, higher states and estimates within their ranges.
+fn box_bounds<M: Dynamics>(sys: &System<M>, spec: &PropertySpec, x0: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let d = &spec.domain;
+    let m = sys.m();
+    let nx = sys.n * m;
+    let mut lo = vec![0.0; x0.len()];
+    let mut hi = vec![0.0; x0.len()];
+    lo[0] = d.t_range[0];
+    hi[0] = d.t_range[1];
+    for k in 0..nx {
+        for c in 0..2 {
+            let j = 1 + 2 * k + c;
+            let (l, h) = if k % m == 0 {
+                (x0[j] - 2.0 * d.jitter - 1.0, x0[j] + 2.0 * d.jitter + 1.0)
+            } else {
+                (-d.higher, d.higher)
+            };
+            lo[j] = l;
+            hi[j] = h;
+        }
+    }
+    for (l, th) in sys.theta.iter().enumerate() {
+        lo[1 + 2 * nx + l] = th - d.estimate;
+        hi[1 + 2 * nx + l] = th + d.estimate;
+    }
+    (lo, hi)
+}
+
+fn in_box<M: Dynamics>(sys: &System<M>, spec: &PropertySpec, x0: &[f64], x: &[f64]) -> bool {
+    let (lo, hi) = box_bounds(sys, spec, x0);
+    x.iter().zip(lo.iter().zip(&hi)).all(|(v, (l, h))| *v >= *l - 1e-12 && *v <= *h + 1e-12)
+}
+
+/// The convex subproblem's constraints at x: the box, neighbour pairs closer than R − ε
+/// as second-order cones, all pairs farther than ε linearised.
+fn domain_constraints<M: Dynamics>(sys: &System<M>, spec: &PropertySpec, x: &[f64]) -> scp::Convex {
+    let mut c = scp::Convex::default();
+    let (lo, hi) = box_bounds(sys, spec, x);
+    for j in 0..x.len() {
+        c.bound(j, lo[j] - x[j], hi[j] - x[j]);
+    }
+    let m = sys.m();
+    let idx = |i: usize, comp: usize| 1 + 2 * (i * m) + comp;
+    let eps = spec.domain.eps;
+    for i in 0..sys.n {
+        for j in (i + 1)..sys.n {
+            let d = [x[idx(i, 0)] - x[idx(j, 0)], x[idx(i, 1)] - x[idx(j, 1)]];
+            if sys.neighbors[i].binary_search(&j).is_ok() {
+                // ‖q̃ + δ_i − δ_j‖ ≤ R − ε
+                let rows = (0..2).map(|comp| vec![(idx(i, comp), 1.0), (idx(j, comp), -1.0)]).collect();
+                c.soc.push((sys.pot.big_r - eps, rows, d.to_vec()));
+            }
+            // n̂ᵀ(q̃ + δ_i − δ_j) ≥ ε, n̂ = q̃/|q̃|
+            let nrm = (d[0] * d[0] + d[1] * d[1]).sqrt().max(1e-12);
+            let nh = [d[0] / nrm, d[1] / nrm];
+            c.linear.push((
+                vec![(idx(i, 0), -nh[0]), (idx(i, 1), -nh[1]), (idx(j, 0), nh[0]), (idx(j, 1), nh[1])],
+                nrm - eps,
+            ));
+        }
+    }
+    c
+}
+
+/// The continuity claim.
+fn search_continuity(s: &Scenario, spec: &PropertySpec, run: &RunSettings, progress: Progress) -> Result<ClaimReport> {
+    let sys = &s.system;
+    let start = Instant::now();
+    let dom = spec.domain();
+    let gaps = &spec.continuity.gaps;
+    let cost = 2 * gaps.len();
+    let draws = (run.budget / cost).max(1);
+    let tol = spec.tolerances.continuity;
+    let mut found: Vec<(usize, continuity::Crossing)> = Vec::new();
+    let mut checked = 0;
+    let mut worst = 0.0_f64;
+    let mut k0 = 0;
+    let mut first_hit = None;
+    while k0 < draws && !elapsed_over(&start, run.time_limit) {
+        let k1 = (k0 + 32).min(draws);
+        let got: Vec<Option<continuity::Crossing>> = (k0..k1)
+            .into_par_iter()
+            .map(|k| {
+                let mut rng = SplitMix::stream(run.seed ^ 0xC0A7, k as u64);
+                continuity::draw(sys, &s.initial, &dom, gaps, &mut rng)
+            })
+            .collect();
+        for (k, c) in (k0..k1).zip(got) {
+            if let Some(c) = c {
+                checked += 1;
+                worst = worst.max(c.worst());
+                if c.discontinuous(tol) {
+                    if first_hit.is_none() {
+                        first_hit = Some((k + 1) * cost);
+                    }
+                    if found.len() < 3 {
+                        found.push((k, c));
+                    }
+                }
+            }
+        }
+        progress("continuity", k1 * cost, run.budget);
+        k0 = k1;
+        if !found.is_empty() {
+            break;
+        }
+    }
+    let mut spurious = 0;
+    let mut witness = None;
+    for (_, c) in found {
+        let pt = c.state.to_point(sys)?;
+        let mut w = Witness {
+            property: "continuity".into(),
+            corral_version: env!("CARGO_PKG_VERSION").into(),
+            scenario_source: s.source.clone(),
+            options: options(s),
+            state: c.state.clone(),
+            value: c.worst(),
+            threshold: tol,
+            method: "switching-surface root finding".into(),
+            crossing: Some(c.clone()),
+            recheck: [0.0, 0.0],
+        };
+        let (ok, v, e) = replay(&w)?;
+        if ok {
+            w.recheck = [v, e];
+            witness = Some(write_witness(&run.out, &w, sys, &pt)?);
+            break;
+        }
+        spurious += 1;
+    }
+    let note = Some(match sys.pot.shape {
+        crate::potential::Shape::Paper if sys.m() >= 2 => {
+            "the paper's potentials are C¹ only: u needs their m-th derivatives".to_string()
+        }
+        _ => format!("jump of u and V_m across ∂Ω and |q̃_ij| = r at gaps {gaps:?}"),
+    });
+    Ok(ClaimReport {
+        name: "continuity".into(),
+        status: if witness.is_some() { Status::Falsified } else { Status::Holds },
+        checked,
+        worst: Some(worst),
+        threshold: Some(tol),
+        witness,
+        method: "switching-surface root finding".into(),
+        evaluations: k0 * cost,
+        first_counterexample_at: first_hit,
+        clarabel_statuses: BTreeMap::new(),
+        spurious,
+        note,
+    })
+}
+
+/// Properties 1–3 of the potentials, sampled over their arguments.
+fn search_potentials(pot: &Potentials, run: &RunSettings) -> ClaimReport {
+    let mut rng = SplitMix::stream(run.seed, 0x9071);
+    let mut bad = 0;
+    let n = run.budget.max(10);
+    let mut worst = 0.0_f64;
+    for _ in 0..n {
+        let a = rng.range(0.0, std::f64::consts::TAU);
+        let u = [a.cos(), a.sin()];
+        let at = |d: f64| [d * u[0], d * u[1]];
+        // Property 1: zero inside Ω, positive outside, increasing outside
+        let d = rng.range(0.0, 3.0 * pot.r0);
+        let p = pot.target(at(d));
+        let more = pot.target(at(d + rng.range(1e-3, 1.0)));
+        if (d <= pot.r0 && p != 0.0) || (d > pot.r0 && (p <= 0.0 || more <= p)) {
+            bad += 1;
+        }
+        // Property 2: zero beyond r, positive below, increasing as d falls
+        let d = rng.range(1e-6, 2.0 * pot.r);
+        let p = pot.collision(at(d));
+        let closer = pot.collision(at(d * rng.range(0.01, 0.999)));
+        if (d >= pot.r && p != 0.0) || (d < pot.r && (p <= 0.0 || closer <= p)) {
+            bad += 1;
+        }
+        // Property 3: Q(0) = 0, increasing on [0, R)
+        let d = rng.range(0.0, pot.big_r * 0.999);
+        let q = pot.barrier(at(d));
+        let farther = pot.barrier(at(d + (pot.big_r - d) * rng.range(0.001, 0.999)));
+        if q < 0.0 || farther <= q {
+            bad += 1;
+        }
+        // (iii): gradients continuous at the switching surfaces (vanish from outside)
+        let g = pot.target_grad(at(pot.r0 * (1.0 + 1e-9)));
+        let h = pot.collision_grad(at(pot.r * (1.0 - 1e-9)));
+        worst = worst.max(g[0].abs() + g[1].abs()).max(h[0].abs() + h[1].abs());
+    }
+    let zero = pot.barrier([0.0, 0.0]) == 0.0;
+    let status = if bad == 0 && zero && worst < 1e-6 { Status::Holds } else { Status::Falsified };
+    ClaimReport {
+        name: "potential_properties".into(),
+        status,
+        checked: 3 * n,
+        worst: Some(worst),
+        threshold: Some(1e-6),
+        witness: None,
+        method: "sampling".into(),
+        evaluations: 3 * n,
+        first_counterexample_at: None,
+        clarabel_statuses: BTreeMap::new(),
+        spurious: 0,
+        note: Some(format!(
+            "{bad} violations of Properties 1–3 (i)–(ii); worst = largest |∇P| a relative 1e-9 outside the switching surfaces. \
+             Property 2 (i) as printed (|q̃| ≤ r ⇒ P > 0) fails at |q̃| = r exactly, where ln(r²/|q̃|²) = 0; it is checked as |q̃| < r ⇒ P > 0"
+        )),
+    }
+}
+
+/// Write a witness JSON (atomically) and its figure; returns the relative path.
+fn write_witness<M: Dynamics>(out: &Path, w: &Witness, sys: &System<M>, pt: &Point<f64>) -> Result<String> {
+    let dir = out.join("counterexamples");
+    crate::sim::ensure_dir(&dir)?;
+    let name = format!("{}.json", w.property);
+    let json =
+        serde_json::to_string_pretty(w).map_err(|e| CorralError::invalid("witness", &w.property, e.to_string()))?;
+    crate::sim::write_atomic(&dir.join(&name), json.as_bytes())?;
+    let title = format!("{} counterexample: violation {:.3e} (threshold {:.1e})", w.property, w.value, w.threshold);
+    crate::figures::witness_figure(&dir.join(format!("{}.png", w.property)), sys, pt, &title)?;
+    Ok(format!("counterexamples/{name}"))
+}
+
+/// Run every claim; write report.json and report.md; return the report.
+pub fn certify(s: &Scenario, spec: &PropertySpec, run: &RunSettings, progress: Progress) -> Result<Report> {
+    crate::sim::ensure_dir(&run.out)?;
+    let sys = &s.system;
+    let st = sys.structure(&s.initial.x);
+    let v0 = crate::lyapunov::lyapunov(sys, &st, &s.initial);
+    let certified = Certified {
+        v0,
+        min_collision_pair_distance: sys.pot.certified_min_separation(v0),
+        max_neighbor_distance: sys.pot.certified_max_neighbor_distance(v0),
+        note: format!(
+            "from V_m(t) ≤ V_m(0); the separation bound covers collision pairs ({}), the distance bound neighbour pairs; other pairs get no bound",
+            s.options.collision_pairs
+        ),
+    };
+    let mut props = Vec::new();
+    for name in PROPERTIES {
+        if spec.skip.iter().any(|k| k == name) {
+            props.push(ClaimReport::not_applicable(name, "skipped by the property spec"));
+            continue;
+        }
+        let r = match name {
+            "potential_properties" => search_potentials(&sys.pot, run),
+            "pair_cancellation" => search_pointwise(s, spec, run, Pointwise::Cancellation, progress)?,
+            "lyapunov_identity" => search_pointwise(s, spec, run, Pointwise::Identity, progress)?,
+            "lyapunov_decrease" => search_pointwise(s, spec, run, Pointwise::Decrease, progress)?,
+            "continuity" => search_continuity(s, spec, run, progress)?,
+            "bounded_estimates" => ClaimReport::not_applicable(
+                name,
+                "boundedness of θ̂ is a property of trajectories; a single state only shows θ̂̇ = Γτ_m finite, which every state checked above did",
+            ),
+            _ => ClaimReport::not_applicable(name, "a claim about trajectories: searched by trajectory falsification, not by this pointwise checker"),
+        };
+        props.push(r);
+    }
+    let report = Report {
+        scenario: s.name.clone(),
+        controller: s.options.controller.clone(),
+        potentials: s.options.potentials.clone(),
+        collision_pairs: s.options.collision_pairs.clone(),
+        seed: run.seed,
+        budget: run.budget,
+        corral_version: env!("CARGO_PKG_VERSION").into(),
+        certified,
+        properties: props,
+    };
+    let json =
+        serde_json::to_string_pretty(&report).map_err(|e| CorralError::invalid("report", "json", e.to_string()))?;
+    crate::sim::write_atomic(&run.out.join("report.json"), json.as_bytes())?;
+    crate::sim::write_atomic(&run.out.join("report.md"), report_md(&report).as_bytes())?;
+    Ok(report)
+}
+
+fn fmt_opt(v: Option<f64>) -> String {
+    v.map(|x| format!("{x:.3e}")).unwrap_or_else(|| "–".into())
+}
+
+/// report.md: the table of verdicts, then each claim's evidence and witness figure.
+pub fn report_md(r: &Report) -> String {
+    let mut s = format!(
+        "# Certificate report: {} (controller {}, potentials {}, collision pairs {})\n\nseed {}, budget {} evaluations per claim, corral {}.\n\n\
+         Verdicts: `holds` means nothing was found within the budget, no stronger word; `falsified` comes with a witness that \
+         survived an independent re-check and replays with `corral replay`.\n\n\
+         | property | status | checked | worst | threshold | method | evaluations | spurious | witness |\n|---|---|---|---|---|---|---|---|---|\n",
+        r.scenario, r.controller, r.potentials, r.collision_pairs, r.seed, r.budget, r.corral_version
+    );
+    for p in &r.properties {
+        s.push_str(&format!(
+            "| {} | {:?} | {} | {} | {} | {} | {} | {} | {} |\n",
+            p.name,
+            p.status,
+            p.checked,
+            fmt_opt(p.worst),
+            fmt_opt(p.threshold),
+            p.method,
+            p.evaluations,
+            p.spurious,
+            p.witness.as_deref().map(|w| format!("[{w}]({w})")).unwrap_or_else(|| "–".into())
+        ));
+    }
+    s.push_str(&format!(
+        "\n## Certified bounds (math.md §5)\n\nV_m(0) = {:.6e}: collision pairs stay farther than {:.3e} m and neighbour pairs closer than {:.6} m while V_m does not increase. {}\n",
+        r.certified.v0, r.certified.min_collision_pair_distance, r.certified.max_neighbor_distance, r.certified.note
+    ));
+    s.push_str("\n## Notes per claim\n\n");
+    for p in &r.properties {
+        let statuses = if p.clarabel_statuses.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " Clarabel statuses: {}.",
+                p.clarabel_statuses.iter().map(|(k, v)| format!("{k} × {v}")).collect::<Vec<_>>().join(", ")
+            )
+        };
+        s.push_str(&format!("- **{}** ({:?}): {}{}\n", p.name, p.status, p.note.as_deref().unwrap_or(""), statuses));
+        if let Some(w) = &p.witness {
+            let png = w.replace(".json", ".png");
+            s.push_str(&format!("\n  ![{}]({png})\n\n", p.name));
+        }
+    }
+    s
+}
+
+/// One row of the SCP-against-random comparison.
+#[derive(Debug, Clone, Serialize)]
+pub struct CompareRow {
+    /// "random" or "scp"
+    pub method: String,
+    /// seeds whose search found a counterexample within the budget
+    pub falsified: usize,
+    /// seeds run
+    pub seeds: usize,
+    /// median evaluations to the first counterexample over the seeds that found one
+    pub median_evaluations: Option<f64>,
+}
+
+/// Evaluations to the first counterexample of a pointwise claim by pure random sampling
+/// and by SCP (8 samples, then trust-region steps from the best), over seeds 1..=seeds
+/// under the same budget, as ARCH-COMP reports falsifiers.
+pub fn compare(
+    s: &Scenario,
+    spec: &PropertySpec,
+    property: &str,
+    seeds: u64,
+    budget: usize,
+) -> Result<Vec<CompareRow>> {
+    let claim = match property {
+        "lyapunov_identity" => Pointwise::Identity,
+        "lyapunov_decrease" => Pointwise::Decrease,
+        other => {
+            return Err(CorralError::invalid(
+                "--property",
+                format!("\"{other}\""),
+                "must be lyapunov_identity or lyapunov_decrease",
+            ))
+        }
+    };
+    let sys = &s.system;
+    let dom = spec.domain();
+    let threshold = if claim == Pointwise::Identity { spec.tolerances.identity } else { spec.tolerances.decrease };
+    let draw = |seed: u64, k: usize| {
+        let mut rng = SplitMix::stream(seed, k as u64);
+        sampling::draw(sys, &s.initial, &dom, &mut rng).filter(|pt| margin_ok(sys, spec, pt))
+    };
+    let random: Vec<Option<usize>> = (1..=seeds)
+        .into_par_iter()
+        .map(|seed| {
+            (0..budget)
+                .find(|&k| draw(seed, k).is_some_and(|pt| claims::violation(sys, claim, &pt) > threshold))
+                .map(|k| k + 1)
+        })
+        .collect();
+    let settings = scp::ScpSettings { steps: spec.scp.steps * 4, radius: spec.scp.radius, min_radius: 1e-7 };
+    let scp_hits: Vec<Option<usize>> = (1..=seeds)
+        .into_par_iter()
+        .map(|seed| {
+            let warm = 8.min(budget);
+            let mut best: Option<(Vec<f64>, f64)> = None;
+            for k in 0..warm {
+                if let Some(pt) = draw(seed, k) {
+                    let v = claims::violation(sys, claim, &pt);
+                    if v > threshold {
+                        return Some(k + 1);
+                    }
+                    if best.as_ref().is_none_or(|b| v > b.1) {
+                        best = Some((claims::to_vec(&pt), v));
+                    }
+                }
+            }
+            let (x0, _) = best?;
+            let value = |x: &[f64]| claims::violation(sys, claim, &claims::from_vec::<_, f64>(sys, x));
+            let grad = |x: &[f64]| claims::value_and_gradient(sys, claim, x);
+            let cons = |x: &[f64]| domain_constraints(sys, spec, x);
+            let feas = |x: &[f64]| {
+                let pt = claims::from_vec::<_, f64>(sys, x);
+                in_box(sys, spec, &x0, x)
+                    && sampling::admissible(sys, &pt.x, dom.eps)
+                    && margin_ok(sys, spec, &pt)
+                    && same_sides(sys, &x0, x)
+            };
+            let r = scp::maximise(x0.clone(), &value, &grad, &cons, &feas, &settings, budget - warm, threshold);
+            r.first_hit.map(|h| h + warm)
+        })
+        .collect();
+    let row = |method: &str, hits: &[Option<usize>]| {
+        let mut v: Vec<f64> = hits.iter().flatten().map(|&h| h as f64).collect();
+        v.sort_by(f64::total_cmp);
+        let median = (!v.is_empty()).then(|| {
+            if v.len() % 2 == 1 {
+                v[v.len() / 2]
+            } else {
+                0.5 * (v[v.len() / 2 - 1] + v[v.len() / 2])
+            }
+        });
+        CompareRow { method: method.into(), falsified: v.len(), seeds: hits.len(), median_evaluations: median }
+    };
+    Ok(vec![row("random", &random), row("scp", &scp_hits)])
+}

@@ -1,0 +1,172 @@
+//! Sequential convex programming: maximise a violation by trust-region steps, each a
+//! convex problem (linearised objective, second-order-cone and linear constraints, a
+//! second-order-cone trust region) solved by Clarabel. A step whose status is not
+//! `Solved` (or `AlmostSolved`) is not trusted: the trust region shrinks and the step is
+//! retried.
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use std::collections::BTreeMap;
+
+/// A second-order cone ‖M δ + v‖ ≤ t: (t, sparse rows of M, v).
+pub type Cone = (f64, Vec<Vec<(usize, f64)>>, Vec<f64>);
+
+/// A value with its gradient.
+pub type Graded = (f64, Vec<f64>);
+
+/// The convex constraints of one subproblem, in the step δ.
+#[derive(Debug, Clone, Default)]
+pub struct Convex {
+    /// aᵀδ ≤ c, with a sparse
+    pub linear: Vec<(Vec<(usize, f64)>, f64)>,
+    /// ‖M δ + v‖ ≤ t, with M given by sparse rows
+    pub soc: Vec<Cone>,
+}
+
+impl Convex {
+    /// lo ≤ δ_j ≤ hi.
+    pub fn bound(&mut self, j: usize, lo: f64, hi: f64) {
+        self.linear.push((vec![(j, 1.0)], hi));
+        self.linear.push((vec![(j, -1.0)], -lo));
+    }
+}
+
+/// Solve max gᵀδ s.t. the constraints and ‖δ‖ ≤ Δ.
+pub fn subproblem(g: &[f64], c: &Convex, radius: f64) -> (Option<Vec<f64>>, SolverStatus) {
+    let n = g.len();
+    let (mut ii, mut jj, mut vv) = (Vec::new(), Vec::new(), Vec::new());
+    let mut b = Vec::new();
+    let mut cones = Vec::new();
+    let mut row = 0;
+    for (a, cc) in &c.linear {
+        for &(j, v) in a {
+            ii.push(row);
+            jj.push(j);
+            vv.push(v);
+        }
+        b.push(*cc);
+        row += 1;
+    }
+    if !c.linear.is_empty() {
+        cones.push(SupportedConeT::NonnegativeConeT(c.linear.len()));
+    }
+    let mut socs: Vec<Cone> = c.soc.clone();
+    // trust region ‖δ‖ ≤ Δ
+    socs.push((radius, (0..n).map(|j| vec![(j, 1.0)]).collect(), vec![0.0; n]));
+    for (t, m, v) in &socs {
+        b.push(*t);
+        row += 1;
+        for (r, mr) in m.iter().enumerate() {
+            for &(j, val) in mr {
+                ii.push(row);
+                jj.push(j);
+                vv.push(-val);
+            }
+            b.push(v[r]);
+            row += 1;
+        }
+        cones.push(SupportedConeT::SecondOrderConeT(m.len() + 1));
+    }
+    let a = CscMatrix::new_from_triplets(row, n, ii, jj, vv);
+    let p = CscMatrix::zeros((n, n));
+    let q: Vec<f64> = g.iter().map(|x| -x).collect();
+    let settings = match DefaultSettingsBuilder::default().verbose(false).max_iter(200).build() {
+        Ok(s) => s,
+        Err(_) => return (None, SolverStatus::Unsolved),
+    };
+    let mut solver = match DefaultSolver::new(&p, &q, &a, &b, &cones, settings) {
+        Ok(s) => s,
+        Err(_) => return (None, SolverStatus::Unsolved),
+    };
+    solver.solve();
+    let status = solver.solution.status;
+    let ok = matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved)
+        && solver.solution.x.iter().all(|x| x.is_finite());
+    (ok.then(|| solver.solution.x.clone()), status)
+}
+
+/// SCP settings.
+#[derive(Debug, Clone)]
+pub struct ScpSettings {
+    /// steps per restart
+    pub steps: usize,
+    /// initial trust radius
+    pub radius: f64,
+    /// smallest trust radius before stopping
+    pub min_radius: f64,
+}
+
+/// What one SCP run found.
+#[derive(Debug, Clone)]
+pub struct ScpResult {
+    /// the best point
+    pub x: Vec<f64>,
+    /// its violation
+    pub value: f64,
+    /// objective evaluations (a gradient counts as its dimension)
+    pub evaluations: usize,
+    /// Clarabel statuses seen, by name
+    pub statuses: BTreeMap<String, usize>,
+    /// evaluations spent when the value first exceeded `target` (if it did)
+    pub first_hit: Option<usize>,
+}
+
+/// Maximise `value(x)` from `x0`. `grad(x)` returns the value and its gradient;
+/// `constraints(x)` the convex subproblem's constraints in δ at x; `feasible(x)` the
+/// exact (non-convex) domain test a step must pass. Stops early once the value exceeds
+/// `target`, or when `budget` evaluations are spent.
+#[allow(clippy::too_many_arguments)]
+pub fn maximise(
+    x0: Vec<f64>,
+    value: &dyn Fn(&[f64]) -> f64,
+    grad: &dyn Fn(&[f64]) -> Graded,
+    constraints: &dyn Fn(&[f64]) -> Convex,
+    feasible: &dyn Fn(&[f64]) -> bool,
+    s: &ScpSettings,
+    budget: usize,
+    target: f64,
+) -> ScpResult {
+    let n = x0.len();
+    let mut statuses = BTreeMap::new();
+    let mut x = x0;
+    let (mut v, mut g) = grad(&x);
+    let mut evaluations = n + 1;
+    let mut first_hit = (v > target).then_some(evaluations);
+    let mut radius = s.radius;
+    for _ in 0..s.steps {
+        if first_hit.is_some() || evaluations + n + 2 > budget || radius < s.min_radius {
+            break;
+        }
+        let gn = g.iter().map(|a| a * a).sum::<f64>().sqrt();
+        if !(gn.is_finite() && gn > 0.0) {
+            break;
+        }
+        let (step, status) = subproblem(&g, &constraints(&x), radius);
+        *statuses.entry(format!("{status:?}")).or_insert(0) += 1;
+        let Some(d) = step else {
+            radius *= 0.5;
+            continue;
+        };
+        let xn: Vec<f64> = x.iter().zip(&d).map(|(a, b)| a + b).collect();
+        if !feasible(&xn) {
+            radius *= 0.5;
+            continue;
+        }
+        let vn = value(&xn);
+        evaluations += 1;
+        if vn.is_finite() && vn > v {
+            x = xn;
+            let (v2, g2) = grad(&x);
+            evaluations += n;
+            v = v2;
+            g = g2;
+            radius = (radius * 1.5).min(10.0 * s.radius);
+            if v > target {
+                first_hit = Some(evaluations);
+            }
+        } else {
+            radius *= 0.5;
+        }
+    }
+    ScpResult { x, value: v, evaluations, statuses, first_hit }
+}

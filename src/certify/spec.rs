@@ -1,0 +1,189 @@
+//! Property specs (TOML): what `corral certify` searches, validated like scenarios.
+
+use crate::error::{CorralError, Result};
+use crate::sampling::Domain;
+use serde::Deserialize;
+use std::path::Path;
+
+/// The property names of contract.md, in report order.
+pub const PROPERTIES: [&str; 9] = [
+    "potential_properties",
+    "pair_cancellation",
+    "lyapunov_identity",
+    "lyapunov_decrease",
+    "continuity",
+    "collision_avoidance",
+    "connectivity",
+    "region_convergence",
+    "bounded_estimates",
+];
+
+/// `[domain]`
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DomainSpec {
+    /// times searched (s)
+    pub t_range: [f64; 2],
+    /// formation offset from the region centre, up to (m)
+    pub offset: f64,
+    /// positions move up to this from the initial formation (m, per coordinate)
+    pub jitter: f64,
+    /// higher states in [−h, h]
+    pub higher: f64,
+    /// estimates in θ ± e
+    pub estimate: f64,
+    /// every pair farther than ε, neighbour pairs closer than R − ε (m)
+    pub eps: f64,
+    /// with the paper's potentials, the identity and the decrease are searched this far
+    /// from the switching surfaces (m), where the potentials are smooth
+    pub switching_margin: f64,
+}
+
+/// `[tolerances]`
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tolerances {
+    /// |V̇ − V̇_claimed| / (1 + Σ|terms of (17)|)
+    pub identity: f64,
+    /// V̇ / (1 + Σ|terms of (17)|)
+    pub decrease: f64,
+    /// |Σ_i g_i − Σ_i ∇P_{i,0}| / (1 + Σ|g_i|)
+    pub cancellation: f64,
+    /// relative jump of u or V_m at the smallest gap that counts as a discontinuity
+    pub continuity: f64,
+}
+
+/// `[scp]`
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScpSpec {
+    /// restarts from the worst samples
+    pub restarts: usize,
+    /// trust-region steps per restart
+    pub steps: usize,
+    /// initial trust radius (in the stacked state)
+    pub radius: f64,
+}
+
+/// `[continuity]`
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContinuitySpec {
+    /// gaps between the two states either side of a switching surface (m), decreasing
+    pub gaps: Vec<f64>,
+}
+
+/// A property spec.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PropertySpec {
+    /// default seed
+    pub seed: u64,
+    /// evaluations per claim
+    pub budget: usize,
+    /// wall-clock limit per claim (s)
+    pub time_limit: f64,
+    /// the searched domain
+    pub domain: DomainSpec,
+    /// thresholds
+    pub tolerances: Tolerances,
+    /// SCP settings
+    pub scp: ScpSpec,
+    /// continuity settings
+    pub continuity: ContinuitySpec,
+    /// claims not to search (reported `not_applicable` with this reason)
+    #[serde(default)]
+    pub skip: Vec<String>,
+}
+
+/// The default spec, `properties/paper.toml`, compiled in.
+pub const DEFAULT_SPEC: &str = include_str!("../../properties/paper.toml");
+
+fn pos(field: &str, v: f64) -> Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(CorralError::invalid(field, v, "must be a positive finite number"))
+    }
+}
+
+impl PropertySpec {
+    /// Read and validate a spec file.
+    pub fn load(path: &Path) -> Result<PropertySpec> {
+        let src = std::fs::read_to_string(path).map_err(|e| CorralError::io(path, e))?;
+        Self::parse(&src).map_err(|e| match e {
+            CorralError::Parse { message, .. } => CorralError::Parse { path: path.display().to_string(), message },
+            o => o,
+        })
+    }
+
+    /// Parse and validate spec text.
+    pub fn parse(src: &str) -> Result<PropertySpec> {
+        let s: PropertySpec = toml::from_str(src).map_err(|e| CorralError::Parse {
+            path: "properties".into(),
+            message: crate::scenario::toml_message(src, &e),
+        })?;
+        if s.budget == 0 {
+            return Err(CorralError::invalid("budget", 0, "must be at least 1 evaluation"));
+        }
+        pos("time_limit", s.time_limit)?;
+        let d = &s.domain;
+        if !(d.t_range[0].is_finite() && d.t_range[1].is_finite() && d.t_range[0] <= d.t_range[1]) {
+            return Err(CorralError::invalid(
+                "domain.t_range",
+                format!("{:?}", d.t_range),
+                "must be [t_min, t_max] with t_min ≤ t_max",
+            ));
+        }
+        for (f, v) in [
+            ("domain.offset", d.offset),
+            ("domain.jitter", d.jitter),
+            ("domain.higher", d.higher),
+            ("domain.estimate", d.estimate),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(CorralError::invalid(f, v, "must be a non-negative finite number"));
+            }
+        }
+        pos("domain.eps", d.eps)?;
+        pos("domain.switching_margin", d.switching_margin)?;
+        pos("tolerances.identity", s.tolerances.identity)?;
+        pos("tolerances.decrease", s.tolerances.decrease)?;
+        pos("tolerances.cancellation", s.tolerances.cancellation)?;
+        pos("tolerances.continuity", s.tolerances.continuity)?;
+        pos("scp.radius", s.scp.radius)?;
+        if s.continuity.gaps.len() < 2
+            || s.continuity.gaps.windows(2).any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Less))
+            || s.continuity.gaps.iter().any(|g| !(g.is_finite() && *g > 0.0))
+        {
+            return Err(CorralError::invalid(
+                "continuity.gaps",
+                format!("{:?}", s.continuity.gaps),
+                "needs at least two positive gaps, strictly decreasing",
+            ));
+        }
+        for k in &s.skip {
+            if !PROPERTIES.contains(&k.as_str()) {
+                return Err(CorralError::invalid(
+                    "skip",
+                    format!("\"{k}\""),
+                    format!("must name properties of: {}", PROPERTIES.join(", ")),
+                ));
+            }
+        }
+        Ok(s)
+    }
+
+    /// The sampling domain.
+    pub fn domain(&self) -> Domain {
+        let d = &self.domain;
+        Domain {
+            t_range: (d.t_range[0], d.t_range[1]),
+            offset: d.offset,
+            jitter: d.jitter,
+            higher: d.higher,
+            estimate: d.estimate,
+            eps: d.eps,
+        }
+    }
+}
