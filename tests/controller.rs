@@ -46,21 +46,8 @@ fn random_state(s: &Scenario, rng: &mut Lcg, eps: f64) -> Option<Point<f64>> {
     Some(pt)
 }
 
-/// Distance of a state from the switching surfaces |q − q_0| = r_0 and |q̃_ij| = r.
 fn distance_to_switching(s: &Scenario, pt: &Point<f64>) -> f64 {
-    let sys = &s.system;
-    let m = sys.m();
-    let c = sys.region.centre(pt.t);
-    let mut dmin = f64::INFINITY;
-    for i in 0..sys.n {
-        let q = pt.x[i * m];
-        dmin = dmin.min((((q[0] - c[0]).powi(2) + (q[1] - c[1]).powi(2)).sqrt() - sys.pot.r0).abs());
-        for j in (i + 1)..sys.n {
-            let p = pt.x[j * m];
-            dmin = dmin.min((((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt() - sys.pot.r).abs());
-        }
-    }
-    dmin
+    corral::sampling::distance_to_switching(&s.system, pt)
 }
 
 // The identity is checked as |V̇ − V̇_claimed| ≤ 1e-8 · (1 + Σ_terms), where Σ_terms is the

@@ -283,20 +283,7 @@ fn search_pointwise(
         let settings = scp::ScpSettings { steps: spec.scp.steps, radius: spec.scp.radius, min_radius: 1e-7 };
         let results: Vec<scp::ScpResult> = restarts
             .par_iter()
-            .map(|&r| {
-                let x0 = samples[r].1.clone();
-                let value = |x: &[f64]| claims::violation(sys, claim, &claims::from_vec::<_, f64>(sys, x));
-                let grad = |x: &[f64]| claims::value_and_gradient(sys, claim, x);
-                let cons = |x: &[f64]| domain_constraints(sys, spec, x);
-                let feas = |x: &[f64]| {
-                    let pt = claims::from_vec::<_, f64>(sys, x);
-                    in_box(sys, spec, &x0, x)
-                        && sampling::admissible(sys, &pt.x, dom.eps)
-                        && margin_ok(sys, spec, &pt)
-                        && same_sides(sys, &x0, x)
-                };
-                scp::maximise(x0.clone(), &value, &grad, &cons, &feas, &settings, per, threshold)
-            })
+            .map(|&r| run_scp(sys, spec, claim, samples[r].1.clone(), &settings, per, threshold))
             .collect();
         for (res, &r) in results.iter().zip(&restarts) {
             evaluations += res.evaluations;
@@ -365,6 +352,31 @@ fn search_pointwise(
         spurious,
         note,
     })
+}
+
+/// SCP on a pointwise claim from x0, within the spec's domain: the box, the pair cones and
+/// linearisations, the switching-surface margin and sides.
+fn run_scp<M: Dynamics>(
+    sys: &System<M>,
+    spec: &PropertySpec,
+    claim: Pointwise,
+    x0: Vec<f64>,
+    settings: &scp::ScpSettings,
+    budget: usize,
+    threshold: f64,
+) -> scp::ScpResult {
+    let eps = spec.domain.eps;
+    let value = |x: &[f64]| claims::violation(sys, claim, &claims::from_vec::<_, f64>(sys, x));
+    let grad = |x: &[f64]| claims::value_and_gradient(sys, claim, x);
+    let cons = |x: &[f64]| domain_constraints(sys, spec, x);
+    let feas = |x: &[f64]| {
+        let pt = claims::from_vec::<_, f64>(sys, x);
+        in_box(sys, spec, &x0, x)
+            && sampling::admissible(sys, &pt.x, eps)
+            && margin_ok(sys, spec, &pt)
+            && same_sides(sys, &x0, x)
+    };
+    scp::maximise(x0.clone(), &value, &grad, &cons, &feas, settings, budget, threshold)
 }
 
 /// Whether every agent stays on its side of ∂Ω and of r for every pair (the switching
@@ -779,18 +791,7 @@ pub fn compare(
                 }
             }
             let (x0, _) = best?;
-            let value = |x: &[f64]| claims::violation(sys, claim, &claims::from_vec::<_, f64>(sys, x));
-            let grad = |x: &[f64]| claims::value_and_gradient(sys, claim, x);
-            let cons = |x: &[f64]| domain_constraints(sys, spec, x);
-            let feas = |x: &[f64]| {
-                let pt = claims::from_vec::<_, f64>(sys, x);
-                in_box(sys, spec, &x0, x)
-                    && sampling::admissible(sys, &pt.x, dom.eps)
-                    && margin_ok(sys, spec, &pt)
-                    && same_sides(sys, &x0, x)
-            };
-            let r = scp::maximise(x0.clone(), &value, &grad, &cons, &feas, &settings, budget - warm, threshold);
-            r.first_hit.map(|h| h + warm)
+            run_scp(sys, spec, claim, x0, &settings, budget - warm, threshold).first_hit.map(|h| h + warm)
         })
         .collect();
     let row = |method: &str, hits: &[Option<usize>]| {
