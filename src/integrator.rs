@@ -57,6 +57,8 @@ pub struct Settings {
     pub h_max: f64,
     /// step budget
     pub max_steps: usize,
+    /// wall-clock deadline, checked before every attempted step
+    pub deadline: Option<std::time::Instant>,
 }
 
 /// Counters of one integration.
@@ -121,6 +123,9 @@ pub fn integrate(
     let stop = loop {
         if counts.steps >= s.max_steps {
             break Stop::StepLimit { t, steps: counts.steps };
+        }
+        if s.deadline.is_some_and(|d| std::time::Instant::now() > d) {
+            break Stop::Event { t, reason: crate::sim::DEADLINE.to_string() };
         }
         if 0.1 * h.abs() <= f64::EPSILON * t.abs().max(1.0) {
             break Stop::StepSizeCollapsed { t, h };
@@ -239,7 +244,7 @@ pub fn fixed_steps(
     steps: usize,
 ) -> Vec<f64> {
     let n = y0.len();
-    let s = Settings { rtol: 1.0, atol: 1.0, h_max: f64::INFINITY, max_steps: steps };
+    let s = Settings { rtol: 1.0, atol: 1.0, h_max: f64::INFINITY, max_steps: steps, deadline: None };
     let h = (t_end - t0) / steps as f64;
     let mut y = y0.to_vec();
     let mut k = vec![vec![0.0; n]; 12];

@@ -129,6 +129,9 @@ pub fn sample<M: Dynamics>(sys: &System<M>, point: Point<f64>) -> Sample {
     Sample { point, v, sum_target: parts.target, sum_collision: parts.collision, dist, all_inside }
 }
 
+/// The stop reason of a run cut by [`simulate_until`]'s wall-clock deadline.
+pub const DEADLINE: &str = "wall-clock limit reached";
+
 /// Simulate the closed loop from `initial` with the scenario's settings.
 pub fn simulate<M: Dynamics>(
     sys: &System<M>,
@@ -136,8 +139,20 @@ pub fn simulate<M: Dynamics>(
     set: &SimSettings,
     progress: impl FnMut(f64),
 ) -> Run {
+    simulate_until(sys, initial, set, None, progress)
+}
+
+/// [`simulate`], stopped (with the reason [`DEADLINE`]) once the wall clock passes `deadline`.
+pub fn simulate_until<M: Dynamics>(
+    sys: &System<M>,
+    initial: &Point<f64>,
+    set: &SimSettings,
+    deadline: Option<std::time::Instant>,
+    progress: impl FnMut(f64),
+) -> Run {
     let start = std::time::Instant::now();
-    let settings = Settings { rtol: set.rtol, atol: set.atol, h_max: set.output_dt.max(0.1), max_steps: 5_000_000 };
+    let settings =
+        Settings { rtol: set.rtol, atol: set.atol, h_max: set.output_dt.max(0.1), max_steps: 5_000_000, deadline };
     let y0 = pack(initial);
     let check = |t: f64, y: &[f64]| {
         let pt = unpack(sys, t, y);

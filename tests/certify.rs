@@ -17,9 +17,17 @@ fn spec() -> PropertySpec {
     PropertySpec::parse(certify::spec::DEFAULT_SPEC).unwrap()
 }
 
+/// Certify with the default spec; the vessel's simulations take a minute each, so the
+/// trajectory claims are skipped for it here.
 fn run(s: &Scenario, budget: usize, out: &std::path::Path) -> certify::Report {
     let rs = RunSettings { seed: 3, budget, time_limit: 120.0, out: out.to_path_buf() };
-    certify::certify(s, &spec(), &rs, &|_, _, _| {}).unwrap()
+    let mut sp = spec();
+    if s.name == "vessel" {
+        sp.skip = ["collision_avoidance", "connectivity", "region_convergence", "bounded_estimates"]
+            .map(String::from)
+            .to_vec();
+    }
+    certify::certify(s, &sp, &rs, &|_, _, _| {}).unwrap()
 }
 
 fn status(r: &certify::Report, name: &str) -> Status {
@@ -178,4 +186,23 @@ fn bad_specs_are_refused() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
+}
+
+/// Theorem 1 says no two agents collide; with H_i ⊂ G_i (the paper's choice) two agents
+/// that are not neighbours have no potential between them. The trajectory search finds
+/// such a pair closer than the safety distance, and the witness replays by re-simulation.
+#[test]
+fn trajectory_search_finds_the_unprotected_pair() {
+    let s = load("scenarios/paper.toml", "exact", "smooth");
+    let out = tmp("traj");
+    let r = run(&s, 100, &out);
+    let p = r.properties.iter().find(|p| p.name == "collision_avoidance").unwrap();
+    assert_eq!(p.status, Status::Falsified);
+    assert!(p.note.as_ref().unwrap().contains("not neighbours"));
+    let w: Witness =
+        serde_json::from_str(&std::fs::read_to_string(out.join(p.witness.as_ref().unwrap())).unwrap()).unwrap();
+    assert!(certify::replay(&w).unwrap().0);
+    assert_eq!(status(&r, "connectivity"), Status::Holds);
+    assert_eq!(status(&r, "bounded_estimates"), Status::Holds);
+    let _ = std::fs::remove_dir_all(&out);
 }

@@ -24,7 +24,7 @@ fn dop853_has_order_eight() {
 #[test]
 fn adaptive_meets_tolerance_and_lands_on_grid() {
     let f = |t: f64, y: &[f64], dy: &mut [f64]| dy[0] = y[0] * t.cos();
-    let s = Settings { rtol: 1e-10, atol: 1e-10, h_max: 1.0, max_steps: 100_000 };
+    let s = Settings { rtol: 1e-10, atol: 1e-10, h_max: 1.0, max_steps: 100_000, deadline: None };
     let sol = integrator::integrate(f, 0.0, &[1.0], 10.0, 0.5, &s, |_, _| None, |_| {});
     assert_eq!(sol.stop, Stop::ReachedEnd);
     assert_eq!(sol.t.len(), 21);
@@ -41,7 +41,7 @@ fn adaptive_meets_tolerance_and_lands_on_grid() {
 #[test]
 fn non_finite_state_stops_with_reason() {
     let f = |_t: f64, y: &[f64], dy: &mut [f64]| dy[0] = y[0] * y[0];
-    let s = Settings { rtol: 1e-8, atol: 1e-8, h_max: 0.1, max_steps: 1_000_000 };
+    let s = Settings { rtol: 1e-8, atol: 1e-8, h_max: 0.1, max_steps: 1_000_000, deadline: None };
     let sol = integrator::integrate(f, 0.0, &[1.0], 2.0, 0.1, &s, |_, _| None, |_| {});
     // y = 1/(1 − t) blows up at t = 1
     match sol.stop {

@@ -11,6 +11,7 @@ pub mod claims;
 pub mod continuity;
 pub mod scp;
 pub mod spec;
+pub mod trajectory;
 
 use crate::error::{CorralError, Result};
 use crate::model::Dynamics;
@@ -208,7 +209,20 @@ pub fn replay(w: &Witness) -> Result<(bool, f64, f64)> {
             let again = continuity::measure(sys, &pt, c.agent, c.partner, c.dir, &gaps);
             Ok((again.discontinuous(w.threshold), again.worst(), 0.0))
         }
-        other => Err(CorralError::invalid("property", format!("\"{other}\""), "has no pointwise replay")),
+        "collision_avoidance" | "connectivity" | "region_convergence" => {
+            // re-simulate at tolerances a hundred times tighter
+            let mut set = s.sim.clone();
+            set.rtol *= 0.01;
+            set.atol *= 0.01;
+            let g = trajectory::margins(sys, &pt, &set, w.threshold, None);
+            let margin = match w.property.as_str() {
+                "collision_avoidance" => g.collision,
+                "connectivity" => g.connectivity,
+                _ => g.region,
+            };
+            Ok((margin < 0.0, -margin, 0.0))
+        }
+        other => Err(CorralError::invalid("property", format!("\"{other}\""), "has no replay")),
     }
 }
 
@@ -608,6 +622,120 @@ fn search_potentials(pot: &Potentials, run: &RunSettings) -> ClaimReport {
     }
 }
 
+/// The trajectory claims: the scenario's own run first, then sampled initial conditions
+/// (derivative-free: a simulation's gradient with respect to its initial state would need
+/// sensitivities through a discontinuous right-hand side with the paper's potentials).
+fn search_trajectories(
+    s: &Scenario,
+    spec: &PropertySpec,
+    run: &RunSettings,
+    progress: Progress,
+) -> Result<Vec<ClaimReport>> {
+    let sys = &s.system;
+    let start = Instant::now();
+    let safety = spec.safety_fraction * sys.pot.r;
+    let dom = spec.domain();
+    let n = spec.trajectories.max(1);
+    let inits: Vec<Point<f64>> = std::iter::once(s.initial.clone())
+        .chain((1..n).filter_map(|k| {
+            trajectory::draw_initial(sys, &s.initial, &dom, &mut SplitMix::stream(run.seed ^ 0x7A7, k as u64))
+        }))
+        .collect();
+    let mut results: Vec<(Point<f64>, trajectory::Margins)> = Vec::new();
+    let deadline = start + std::time::Duration::from_secs_f64(run.time_limit);
+    for chunk in inits.chunks(2) {
+        if elapsed_over(&start, run.time_limit) && !results.is_empty() {
+            break;
+        }
+        let got: Vec<trajectory::Margins> =
+            chunk.par_iter().map(|p| trajectory::margins(sys, p, &s.sim, safety, Some(deadline))).collect();
+        results.extend(chunk.iter().cloned().zip(got));
+        progress("trajectories", results.len(), inits.len());
+    }
+    let mut out = Vec::new();
+    for (name, pick, threshold, what) in [
+        ("collision_avoidance", 0usize, safety, format!("min over all pairs (not only collision pairs) and time of distance − {safety} m (0.1·r)")),
+        ("connectivity", 1, 0.0, "min over time of R − largest neighbour distance (m); G stays connected while every pair of G is closer than R".to_string()),
+        ("region_convergence", 2, 0.0, "r_0 − largest distance of an agent from q_0 at t_end (m); a run that stopped early counts as not inside".to_string()),
+    ] {
+        let margin = |g: &trajectory::Margins| [g.collision, g.connectivity, g.region][pick];
+        // NaN margins (runs cut by the wall clock, for region_convergence) are skipped
+        let worst = results.iter().map(|r| margin(&r.1)).filter(|v| !v.is_nan()).fold(f64::INFINITY, f64::min);
+        let mut witness = None;
+        let mut spurious = 0;
+        let mut first = None;
+        for (k, (p, g)) in results.iter().enumerate() {
+            if margin(g).is_nan() || margin(g) >= 0.0 {
+                continue;
+            }
+            let w = Witness {
+                property: name.into(),
+                corral_version: env!("CARGO_PKG_VERSION").into(),
+                scenario_source: s.source.clone(),
+                options: options(s),
+                state: StateFile::from_point(sys, p),
+                value: -margin(g),
+                threshold,
+                method: if k == 0 { "scenario initial state".into() } else { "sampled initial condition".into() },
+                crossing: None,
+                recheck: [0.0, 0.0],
+            };
+            let (ok, v, _) = replay(&w)?;
+            if ok {
+                let mut w = w;
+                w.recheck = [v, 0.0];
+                witness = Some(write_witness(&run.out, &w, sys, p)?);
+                first = Some(k + 1);
+                break;
+            }
+            spurious += 1;
+        }
+        let extra = match name {
+            "collision_avoidance" => {
+                let (i, j, t) = results.iter().min_by(|a, b| a.1.collision.total_cmp(&b.1.collision)).map(|r| r.1.collision_at).unwrap_or((0, 0, 0.0));
+                let nb = sys.neighbors[i].binary_search(&j).is_ok();
+                format!("; closest: agents {} and {} at t = {t:.2} s ({})", i + 1, j + 1, if nb { "neighbours" } else { "not neighbours: no potential between them with collision_pairs = \"neighbors\"" })
+            }
+            _ => String::new(),
+        };
+        out.push(ClaimReport {
+            name: name.into(),
+            status: if witness.is_some() { Status::Falsified } else { Status::Holds },
+            checked: results.len(),
+            worst: worst.is_finite().then_some(worst),
+            threshold: Some(0.0),
+            witness,
+            method: "simulation (scenario's initial state, then sampled initial conditions)".into(),
+            evaluations: results.len(),
+            first_counterexample_at: first,
+            clarabel_statuses: BTreeMap::new(),
+            spurious,
+            note: Some(format!(
+                "margin = {what}{extra}; {} of {} runs cut by the time limit; no equilibrium search yet",
+                results.iter().filter(|r| r.1.truncated).count(),
+                results.len()
+            )),
+        });
+    }
+    let max_th = results.iter().map(|r| r.1.max_theta_hat).fold(0.0, f64::max);
+    let finite = results.iter().all(|r| r.1.max_theta_hat.is_finite());
+    out.push(ClaimReport {
+        name: "bounded_estimates".into(),
+        status: if finite { Status::Holds } else { Status::Falsified },
+        checked: results.len(),
+        worst: Some(max_th),
+        threshold: None,
+        witness: None,
+        method: "simulation".into(),
+        evaluations: results.len(),
+        first_counterexample_at: None,
+        clarabel_statuses: BTreeMap::new(),
+        spurious: 0,
+        note: Some(format!("largest |θ̂_i,l| along the {} simulated runs (finite horizon: boundedness for all time is not provable by simulation)", results.len())),
+    });
+    Ok(out)
+}
+
 /// Write a witness JSON (atomically) and its figure; returns the relative path.
 fn write_witness<M: Dynamics>(out: &Path, w: &Witness, sys: &System<M>, pt: &Point<f64>) -> Result<String> {
     let dir = out.join("counterexamples");
@@ -648,14 +776,20 @@ pub fn certify(s: &Scenario, spec: &PropertySpec, run: &RunSettings, progress: P
             "lyapunov_identity" => search_pointwise(s, spec, run, Pointwise::Identity, progress)?,
             "lyapunov_decrease" => search_pointwise(s, spec, run, Pointwise::Decrease, progress)?,
             "continuity" => search_continuity(s, spec, run, progress)?,
-            "bounded_estimates" => ClaimReport::not_applicable(
-                name,
-                "boundedness of θ̂ is a property of trajectories; a single state only shows θ̂̇ = Γτ_m finite, which every state checked above did",
-            ),
-            _ => ClaimReport::not_applicable(name, "a claim about trajectories: searched by trajectory falsification, not by this pointwise checker"),
+            // the trajectory claims are searched together below
+            _ => continue,
         };
         props.push(r);
     }
+    let traj: Vec<&str> = ["collision_avoidance", "connectivity", "region_convergence", "bounded_estimates"]
+        .into_iter()
+        .filter(|n| !spec.skip.iter().any(|k| k == n))
+        .collect();
+    if !traj.is_empty() {
+        let reports = search_trajectories(s, spec, run, progress)?;
+        props.extend(reports.into_iter().filter(|r| traj.contains(&r.name.as_str())));
+    }
+    props.sort_by_key(|p| PROPERTIES.iter().position(|n| *n == p.name));
     let report = Report {
         scenario: s.name.clone(),
         controller: s.options.controller.clone(),

@@ -91,9 +91,22 @@ pub struct PropertySpec {
     pub scp: ScpSpec,
     /// continuity settings
     pub continuity: ContinuitySpec,
+    /// simulations for the trajectory claims (the scenario's own initial state is the first)
+    #[serde(default = "default_trajectories")]
+    pub trajectories: usize,
+    /// safety distance for collision_avoidance, as a fraction of r
+    #[serde(default = "default_safety")]
+    pub safety_fraction: f64,
     /// claims not to search (reported `not_applicable` with this reason)
     #[serde(default)]
     pub skip: Vec<String>,
+}
+
+fn default_trajectories() -> usize {
+    8
+}
+fn default_safety() -> f64 {
+    0.1
 }
 
 /// The default spec, `properties/paper.toml`, compiled in.
@@ -152,6 +165,7 @@ impl PropertySpec {
         pos("tolerances.cancellation", s.tolerances.cancellation)?;
         pos("tolerances.continuity", s.tolerances.continuity)?;
         pos("scp.radius", s.scp.radius)?;
+        pos("safety_fraction", s.safety_fraction)?;
         if s.continuity.gaps.len() < 2
             || s.continuity.gaps.windows(2).any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Less))
             || s.continuity.gaps.iter().any(|g| !(g.is_finite() && *g > 0.0))
