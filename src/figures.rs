@@ -451,13 +451,58 @@ pub fn witness_figure<M: Dynamics>(
     pt: &crate::system::Point<f64>,
     title: &str,
 ) -> Result<()> {
+    let d = crate::sim::distances(sys, &pt.x);
+    witness_plot(path, sys, pt, &[], &[], (sys.n > 1).then_some(d.min_pair_agents), title)
+}
+
+/// A trajectory witness's figure: every agent's path and the region centre's, the agents
+/// and the region at the worst time `at`, the pair `mark` (0-based) in red.
+pub fn trajectory_witness_figure<M: Dynamics>(
+    path: &Path,
+    sys: &System<M>,
+    run: &crate::sim::Run,
+    at: f64,
+    mark: Option<(usize, usize)>,
+    title: &str,
+) -> Result<()> {
+    let m = sys.m();
+    let paths: Vec<Vec<(f64, f64)>> =
+        (0..sys.n).map(|i| run.samples.iter().map(|s| (s.point.x[i * m][0], s.point.x[i * m][1])).collect()).collect();
+    let centre: Vec<(f64, f64)> = run
+        .samples
+        .iter()
+        .map(|s| {
+            let c = sys.region.centre(s.point.t);
+            (c[0], c[1])
+        })
+        .collect();
+    let worst = run
+        .samples
+        .iter()
+        .min_by(|a, b| (a.point.t - at).abs().total_cmp(&(b.point.t - at).abs()))
+        .map(|s| s.point.clone())
+        .ok_or_else(|| CorralError::invalid("witness figure", path.display(), "the run has no samples"))?;
+    witness_plot(path, sys, &worst, &paths, &centre, mark, title)
+}
+
+fn witness_plot<M: Dynamics>(
+    path: &Path,
+    sys: &System<M>,
+    pt: &crate::system::Point<f64>,
+    paths: &[Vec<(f64, f64)>],
+    centre: &[(f64, f64)],
+    mark: Option<(usize, usize)>,
+    title: &str,
+) -> Result<()> {
     register_font();
     let m = sys.m();
     let pos: Vec<[f64; 2]> = (0..sys.n).map(|i| pt.x[i * m]).collect();
     let c = sys.region.centre(pt.t);
     let r0 = sys.pot.r0;
-    let xr = range(pos.iter().map(|p| p[0]).chain([c[0] - r0, c[0] + r0]), 0.08);
-    let yr = range(pos.iter().map(|p| p[1]).chain([c[1] - r0, c[1] + r0]), 0.08);
+    let xs = paths.iter().flatten().chain(centre).map(|p| p.0);
+    let ys = paths.iter().flatten().chain(centre).map(|p| p.1);
+    let xr = range(pos.iter().map(|p| p[0]).chain([c[0] - r0, c[0] + r0]).chain(xs), 0.08);
+    let yr = range(pos.iter().map(|p| p[1]).chain([c[1] - r0, c[1] + r0]).chain(ys), 0.08);
     let size = plane_size(xr, yr, 800);
     let tmp = path.with_extension("tmp.png");
     let draw = || -> DResult {
@@ -477,6 +522,12 @@ pub fn witness_figure<M: Dynamics>(
             .light_line_style(RGBColor(238, 238, 238))
             .draw()
             .map_err(e2s)?;
+        if !centre.is_empty() {
+            ch.draw_series(LineSeries::new(centre.iter().copied(), BLACK.mix(0.4).stroke_width(1))).map_err(e2s)?;
+        }
+        for (i, p) in paths.iter().enumerate() {
+            ch.draw_series(LineSeries::new(p.iter().copied(), color(i).mix(0.7).stroke_width(1))).map_err(e2s)?;
+        }
         ch.draw_series(LineSeries::new(circle_pts(c, r0), BLACK.stroke_width(1))).map_err(e2s)?;
         for i in 0..sys.n {
             for &j in sys.neighbors[i].iter().filter(|&&j| j > i) {
@@ -487,9 +538,7 @@ pub fn witness_figure<M: Dynamics>(
                 .map_err(e2s)?;
             }
         }
-        let d = crate::sim::distances(sys, &pt.x);
-        let (a, b) = d.min_pair_agents;
-        if sys.n > 1 {
+        if let Some((a, b)) = mark {
             ch.draw_series(LineSeries::new(vec![(pos[a][0], pos[a][1]), (pos[b][0], pos[b][1])], RED.stroke_width(3)))
                 .map_err(e2s)?;
         }

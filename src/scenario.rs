@@ -598,3 +598,33 @@ impl Scenario {
         })
     }
 }
+
+/// The scenario text `src` with `[agents]` replaced by the state `pt` at t = 0 (positions,
+/// higher states and estimates), every other field kept: the scenario of a witness whose
+/// configuration defines its own graph G. Comments are not kept.
+pub fn source_with_initial(src: &str, pt: &Point<f64>, m: usize, p: usize) -> Result<String> {
+    let bad = |e: String| CorralError::Parse { path: "scenario".into(), message: e };
+    let mut table: toml::Table = src.parse().map_err(|e: toml::de::Error| bad(e.to_string()))?;
+    let n = pt.x.len() / m;
+    let point = |q: [f64; 2]| toml::Value::Array(vec![toml::Value::Float(q[0]), toml::Value::Float(q[1])]);
+    let mut agents = toml::Table::new();
+    agents.insert("positions".into(), toml::Value::Array((0..n).map(|i| point(pt.x[i * m])).collect()));
+    if m > 1 {
+        agents.insert(
+            "higher_states".into(),
+            toml::Value::Array(
+                (0..n).map(|i| toml::Value::Array((1..m).map(|k| point(pt.x[i * m + k])).collect())).collect(),
+            ),
+        );
+    }
+    agents.insert(
+        "theta_hat".into(),
+        toml::Value::Array(
+            (0..n)
+                .map(|i| toml::Value::Array(pt.th[i * p..(i + 1) * p].iter().map(|&v| toml::Value::Float(v)).collect()))
+                .collect(),
+        ),
+    );
+    table.insert("agents".into(), toml::Value::Table(agents));
+    toml::to_string(&table).map_err(|e| bad(e.to_string()))
+}

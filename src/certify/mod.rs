@@ -9,6 +9,7 @@
 
 pub mod claims;
 pub mod continuity;
+pub mod equilibrium;
 pub mod scp;
 pub mod spec;
 pub mod trajectory;
@@ -147,6 +148,27 @@ pub struct Witness {
     pub crossing: Option<continuity::Crossing>,
     /// the re-check's violation and error bound
     pub recheck: [f64; 2],
+    /// for a spurious equilibrium: the configuration, its classification and the
+    /// simulated check that it is a trajectory of the closed loop
+    #[serde(default)]
+    pub equilibrium: Option<EquilibriumEvidence>,
+}
+
+/// What an equilibrium witness carries beyond its state.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct EquilibriumEvidence {
+    /// the configuration and its classification
+    pub equilibrium: equilibrium::Equilibrium,
+    /// the closed loop simulated from it
+    pub stationarity: equilibrium::Stationarity,
+}
+
+/// The figure a witness carries.
+enum WitnessFigure<'a> {
+    /// the witness state
+    State(&'a Point<f64>),
+    /// a simulated run, the worst time and the pair to mark
+    Run(&'a crate::sim::Run, f64, Option<(usize, usize)>),
 }
 
 /// Settings from the command line.
@@ -208,6 +230,21 @@ pub fn replay(w: &Witness) -> Result<(bool, f64, f64)> {
             gaps.push(last / 10.0);
             let again = continuity::measure(sys, &pt, c.agent, c.partner, c.dir, &gaps);
             Ok((again.discontinuous(w.threshold), again.worst(), 0.0))
+        }
+        "region_convergence" if w.equilibrium.is_some() => {
+            // the configuration is an equilibrium again, of the same kind, and the closed
+            // loop re-simulated at tighter tolerances keeps an agent outside at t_end
+            let ev = w.equilibrium.as_ref().expect("checked");
+            let m = sys.m();
+            let c = sys.region.centre(pt.t);
+            let p: Vec<[f64; 2]> = (0..sys.n).map(|i| [pt.x[i * m][0] - c[0], pt.x[i * m][1] - c[1]]).collect();
+            let again = equilibrium::classify(sys, &p);
+            let mut set = s.sim.clone();
+            set.rtol *= 0.01;
+            set.atol *= 0.01;
+            let g = trajectory::margins(sys, &pt, &set, 0.0, None);
+            let same = again.kind == ev.equilibrium.kind && again.relative_residual <= 1e-8;
+            Ok((same && g.region < 0.0, -g.region, again.relative_residual))
         }
         "collision_avoidance" | "connectivity" | "region_convergence" => {
             // re-simulate at tolerances a hundred times tighter
@@ -337,8 +374,9 @@ fn search_pointwise(
                 method: method.into(),
                 crossing: None,
                 recheck: [rv, err],
+                equilibrium: None,
             };
-            witness = Some(write_witness(&run.out, &w, sys, &pt)?);
+            witness = Some(write_witness(&run.out, &w.property.clone(), &w, sys, WitnessFigure::State(&pt))?);
             first = Some(at);
             break;
         }
@@ -534,11 +572,12 @@ fn search_continuity(s: &Scenario, spec: &PropertySpec, run: &RunSettings, progr
             method: "switching-surface root finding".into(),
             crossing: Some(c.clone()),
             recheck: [0.0, 0.0],
+            equilibrium: None,
         };
         let (ok, v, e) = replay(&w)?;
         if ok {
             w.recheck = [v, e];
-            witness = Some(write_witness(&run.out, &w, sys, &pt)?);
+            witness = Some(write_witness(&run.out, &w.property.clone(), &w, sys, WitnessFigure::State(&pt))?);
             break;
         }
         spurious += 1;
@@ -623,8 +662,8 @@ fn search_potentials(pot: &Potentials, run: &RunSettings) -> ClaimReport {
 }
 
 /// The trajectory claims: the scenario's own run first, then sampled initial conditions
-/// (derivative-free: a simulation's gradient with respect to its initial state would need
-/// sensitivities through a discontinuous right-hand side with the paper's potentials).
+/// (derivative-free: see [`trajectory`] for the measured comparison with finite-difference
+/// gradients), and for region_convergence the search for spurious equilibria.
 fn search_trajectories(
     s: &Scenario,
     spec: &PropertySpec,
@@ -641,20 +680,20 @@ fn search_trajectories(
             trajectory::draw_initial(sys, &s.initial, &dom, &mut SplitMix::stream(run.seed ^ 0x7A7, k as u64))
         }))
         .collect();
-    let mut results: Vec<(Point<f64>, trajectory::Margins)> = Vec::new();
+    let mut results: Vec<(Point<f64>, trajectory::Margins, crate::sim::Run)> = Vec::new();
     let deadline = start + std::time::Duration::from_secs_f64(run.time_limit);
     for chunk in inits.chunks(2) {
         if elapsed_over(&start, run.time_limit) && !results.is_empty() {
             break;
         }
-        let got: Vec<trajectory::Margins> =
-            chunk.par_iter().map(|p| trajectory::margins(sys, p, &s.sim, safety, Some(deadline))).collect();
-        results.extend(chunk.iter().cloned().zip(got));
+        let got: Vec<(trajectory::Margins, crate::sim::Run)> =
+            chunk.par_iter().map(|p| trajectory::simulate_margins(sys, p, &s.sim, safety, Some(deadline))).collect();
+        results.extend(chunk.iter().cloned().zip(got).map(|(p, (g, r))| (p, g, r)));
         progress("trajectories", results.len(), inits.len());
     }
     let mut out = Vec::new();
     for (name, pick, threshold, what) in [
-        ("collision_avoidance", 0usize, safety, format!("min over all pairs (not only collision pairs) and time of distance − {safety} m (0.1·r)")),
+        ("collision_avoidance", 0usize, safety, format!("min over all pairs (not only collision pairs) and time of distance − {safety} m ({}·r)", spec.safety_fraction)),
         ("connectivity", 1, 0.0, "min over time of R − largest neighbour distance (m); G stays connected while every pair of G is closer than R".to_string()),
         ("region_convergence", 2, 0.0, "r_0 − largest distance of an agent from q_0 at t_end (m); a run that stopped early counts as not inside".to_string()),
     ] {
@@ -664,7 +703,7 @@ fn search_trajectories(
         let mut witness = None;
         let mut spurious = 0;
         let mut first = None;
-        for (k, (p, g)) in results.iter().enumerate() {
+        for (k, (p, g, r)) in results.iter().enumerate() {
             if margin(g).is_nan() || margin(g) >= 0.0 {
                 continue;
             }
@@ -679,12 +718,18 @@ fn search_trajectories(
                 method: if k == 0 { "scenario initial state".into() } else { "sampled initial condition".into() },
                 crossing: None,
                 recheck: [0.0, 0.0],
+                equilibrium: None,
             };
             let (ok, v, _) = replay(&w)?;
             if ok {
                 let mut w = w;
                 w.recheck = [v, 0.0];
-                witness = Some(write_witness(&run.out, &w, sys, p)?);
+                let (at, mark) = match pick {
+                    0 => (g.collision_at.2, Some((g.collision_at.0, g.collision_at.1))),
+                    1 => (g.connectivity_at.2, Some((g.connectivity_at.0, g.connectivity_at.1))),
+                    _ => (r.samples.last().map(|x| x.point.t).unwrap_or(0.0), None),
+                };
+                witness = Some(write_witness(&run.out, name, &w, sys, WitnessFigure::Run(r, at, mark))?);
                 first = Some(k + 1);
                 break;
             }
@@ -698,7 +743,7 @@ fn search_trajectories(
             }
             _ => String::new(),
         };
-        out.push(ClaimReport {
+        let mut report = ClaimReport {
             name: name.into(),
             status: if witness.is_some() { Status::Falsified } else { Status::Holds },
             checked: results.len(),
@@ -711,11 +756,15 @@ fn search_trajectories(
             clarabel_statuses: BTreeMap::new(),
             spurious,
             note: Some(format!(
-                "margin = {what}{extra}; {} of {} runs cut by the time limit; no equilibrium search yet",
+                "margin = {what}{extra}; {} of {} runs cut by the time limit",
                 results.iter().filter(|r| r.1.truncated).count(),
                 results.len()
             )),
-        });
+        };
+        if name == "region_convergence" {
+            search_equilibria(s, spec, run, &mut report, progress)?;
+        }
+        out.push(report);
     }
     let max_th = results.iter().map(|r| r.1.max_theta_hat).fold(0.0, f64::max);
     let finite = results.iter().all(|r| r.1.max_theta_hat.is_finite());
@@ -736,16 +785,175 @@ fn search_trajectories(
     Ok(out)
 }
 
-/// Write a witness JSON (atomically) and its figure; returns the relative path.
-fn write_witness<M: Dynamics>(out: &Path, w: &Witness, sys: &System<M>, pt: &Point<f64>) -> Result<String> {
+/// Starting configurations (positions relative to q_0) for the equilibrium search: the
+/// scenario's formation, then formations drawn as for the trajectory claims and
+/// formations contracted towards q_0 with jitter.
+pub fn equilibrium_starts(s: &Scenario, spec: &PropertySpec, seed: u64) -> Vec<Vec<[f64; 2]>> {
+    let sys = &s.system;
+    let m = sys.m();
+    let c0 = sys.region.centre(s.initial.t);
+    let rel =
+        |x: &[[f64; 2]]| -> Vec<[f64; 2]> { (0..sys.n).map(|i| [x[i * m][0] - c0[0], x[i * m][1] - c0[1]]).collect() };
+    let dom = spec.domain();
+    let mut starts = vec![rel(&s.initial.x)];
+    for k in 1..spec.equilibria.starts.max(1) {
+        let mut rng = SplitMix::stream(seed ^ 0xE0, k as u64);
+        if k % 2 == 1 {
+            if let Some(p) = trajectory::draw_initial(sys, &s.initial, &dom, &mut rng) {
+                starts.push(rel(&p.x));
+            }
+        } else {
+            let f = rng.range(0.5, 1.0);
+            let p: Vec<[f64; 2]> = starts[0]
+                .iter()
+                .map(|q| [f * q[0] + rng.range(-dom.jitter, dom.jitter), f * q[1] + rng.range(-dom.jitter, dom.jitter)])
+                .collect();
+            starts.push(p);
+        }
+    }
+    starts
+}
+
+/// The equilibrium search for region_convergence: every start searched, each equilibrium
+/// found classified, simulated from its closed-loop state, and the first one that replays
+/// written as `counterexamples/region_convergence_equilibrium.json`.
+fn search_equilibria(
+    s: &Scenario,
+    spec: &PropertySpec,
+    run: &RunSettings,
+    report: &mut ClaimReport,
+    progress: Progress,
+) -> Result<()> {
+    let sys = &s.system;
+    let start = Instant::now();
+    let e = &spec.equilibria;
+    let set = equilibrium::EqSettings {
+        steps: e.steps,
+        radius: e.radius,
+        outside_margin: e.outside_margin,
+        eps: spec.domain.eps,
+        tol: e.tol,
+    };
+    let starts = equilibrium_starts(s, spec, run.seed);
+    let mut outcomes: Vec<equilibrium::Outcome> = Vec::new();
+    for chunk in starts.chunks(4) {
+        if elapsed_over(&start, run.time_limit) {
+            break;
+        }
+        outcomes.extend(chunk.par_iter().map(|p| equilibrium::search(sys, p, &set)).collect::<Vec<_>>());
+        progress("equilibria", outcomes.len(), starts.len());
+    }
+    let steps: usize = outcomes.iter().map(|o| o.steps).sum();
+    for o in &outcomes {
+        for (k, v) in &o.statuses {
+            *report.clarabel_statuses.entry(k.clone()).or_insert(0) += v;
+        }
+    }
+    let rejected = outcomes.iter().filter(|o| o.rejected.is_some()).count();
+    let best = outcomes.iter().map(|o| o.best_relative_residual).fold(f64::INFINITY, f64::min);
+    // distinct equilibria (by energy: rotations of one are the same)
+    let mut found: Vec<equilibrium::Equilibrium> = Vec::new();
+    for eq in outcomes.iter().filter_map(|o| o.found.clone()) {
+        if !found.iter().any(|f| (f.energy - eq.energy).abs() <= 1e-9 * (1.0 + eq.energy.abs())) {
+            found.push(eq);
+        }
+    }
+    // local minima first: they are counterexamples on an open set
+    found.sort_by_key(|f| !f.attracts_open_set());
+    report.method.push_str(" + equilibrium search (constrained Levenberg–Marquardt, Clarabel QPs)");
+    report.evaluations += steps;
+    report.checked += outcomes.len();
+    let mut lines = vec![format!(
+        "equilibrium search: {} starts ({} rejected), {steps} LM steps, {} distinct equilibria with an agent outside Ω; smallest relative residual reached {best:.1e}",
+        outcomes.len(),
+        rejected,
+        found.len()
+    )];
+    let mut eq_witness = None;
+    for eq in found.iter().take(3) {
+        let sys_eq = equilibrium::system_for(sys, &eq.positions);
+        let pt = equilibrium::closed_loop_state(&sys_eq, &eq.positions, 0.0);
+        let st = equilibrium::stationarity(&sys_eq, &eq.positions, &pt, &s.sim);
+        lines.push(format!(
+            "{}; from its closed-loop state (z = 0, Θ̂ = Θ) the agents stay within {:.1e} m of it over {} s ({})",
+            eq.describe(),
+            st.max_drift,
+            st.horizon,
+            st.stop
+        ));
+        if eq_witness.is_some() {
+            continue;
+        }
+        let src = crate::scenario::source_with_initial(&s.source, &pt, sys.m(), sys.p())?;
+        let margin = -eq.outside.iter().map(|o| o.1).fold(0.0, f64::max);
+        let w = Witness {
+            property: "region_convergence".into(),
+            corral_version: env!("CARGO_PKG_VERSION").into(),
+            scenario_source: src,
+            options: options(s),
+            state: StateFile::from_point(&sys_eq, &pt),
+            value: -margin,
+            threshold: 0.0,
+            method: "equilibrium search".into(),
+            crossing: None,
+            recheck: [0.0, 0.0],
+            equilibrium: Some(EquilibriumEvidence { equilibrium: eq.clone(), stationarity: st }),
+        };
+        let (ok, v, _) = replay(&w)?;
+        if ok {
+            let mut w = w;
+            w.recheck = [v, 0.0];
+            eq_witness = Some(write_witness(
+                &run.out,
+                "region_convergence_equilibrium",
+                &w,
+                &sys_eq,
+                WitnessFigure::State(&pt),
+            )?);
+        } else {
+            report.spurious += 1;
+        }
+    }
+    if let Some(w) = eq_witness {
+        lines.push(format!("equilibrium witness: [{w}]({w})"));
+        if report.witness.is_none() {
+            report.witness = Some(w);
+            report.first_counterexample_at = Some(report.checked);
+        }
+        report.status = Status::Falsified;
+    }
+    let note = report.note.take().unwrap_or_default();
+    report.note = Some(format!("{note}. {}", lines.join(". ")));
+    Ok(())
+}
+
+/// Write a witness JSON (atomically) as `counterexamples/{stem}.json` and its figure
+/// `{stem}.png`; returns the relative path.
+fn write_witness<M: Dynamics>(
+    out: &Path,
+    stem: &str,
+    w: &Witness,
+    sys: &System<M>,
+    fig: WitnessFigure,
+) -> Result<String> {
     let dir = out.join("counterexamples");
     crate::sim::ensure_dir(&dir)?;
-    let name = format!("{}.json", w.property);
+    let name = format!("{stem}.json");
     let json =
         serde_json::to_string_pretty(w).map_err(|e| CorralError::invalid("witness", &w.property, e.to_string()))?;
     crate::sim::write_atomic(&dir.join(&name), json.as_bytes())?;
-    let title = format!("{} counterexample: violation {:.3e} (threshold {:.1e})", w.property, w.value, w.threshold);
-    crate::figures::witness_figure(&dir.join(format!("{}.png", w.property)), sys, pt, &title)?;
+    let png = dir.join(format!("{stem}.png"));
+    match fig {
+        WitnessFigure::State(pt) => {
+            let title =
+                format!("{} counterexample: violation {:.3e} (threshold {:.1e})", w.property, w.value, w.threshold);
+            crate::figures::witness_figure(&png, sys, pt, &title)?
+        }
+        WitnessFigure::Run(r, at, mark) => {
+            let title = format!("{}: margin {:.3e} m, worst at t = {at:.2} s", w.property, -w.value);
+            crate::figures::trajectory_witness_figure(&png, sys, r, at, mark, &title)?
+        }
+    }
     Ok(format!("counterexamples/{name}"))
 }
 

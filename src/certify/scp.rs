@@ -33,7 +33,32 @@ impl Convex {
 
 /// Solve max gᵀδ s.t. the constraints and ‖δ‖ ≤ Δ.
 pub fn subproblem(g: &[f64], c: &Convex, radius: f64) -> (Option<Vec<f64>>, SolverStatus) {
-    let n = g.len();
+    let q: Vec<f64> = g.iter().map(|x| -x).collect();
+    solve(CscMatrix::zeros((g.len(), g.len())), &q, c, radius, 1e-8)
+}
+
+/// Solve min ½δᵀPδ + qᵀδ s.t. the constraints and ‖δ‖ ≤ Δ, with P positive semidefinite
+/// given by its upper triangle as (row, column, value) triplets, row ≤ column.
+pub fn minimise_quadratic(
+    p_upper: &[(usize, usize, f64)],
+    q: &[f64],
+    c: &Convex,
+    radius: f64,
+) -> (Option<Vec<f64>>, SolverStatus) {
+    let n = q.len();
+    let (mut ii, mut jj, mut vv) = (Vec::new(), Vec::new(), Vec::new());
+    for &(r, col, v) in p_upper {
+        ii.push(r);
+        jj.push(col);
+        vv.push(v);
+    }
+    solve(CscMatrix::new_from_triplets(n, n, ii, jj, vv), q, c, radius, 1e-11)
+}
+
+/// Assemble the constraints (linear rows, then each cone as (t, M, v) ↦ (t, v − Mδ) in
+/// a second-order cone, then the trust-region ball) and solve with Clarabel.
+fn solve(p: CscMatrix<f64>, q: &[f64], c: &Convex, radius: f64, tol: f64) -> (Option<Vec<f64>>, SolverStatus) {
+    let n = q.len();
     let (mut ii, mut jj, mut vv) = (Vec::new(), Vec::new(), Vec::new());
     let mut b = Vec::new();
     let mut cones = Vec::new();
@@ -50,10 +75,8 @@ pub fn subproblem(g: &[f64], c: &Convex, radius: f64) -> (Option<Vec<f64>>, Solv
     if !c.linear.is_empty() {
         cones.push(SupportedConeT::NonnegativeConeT(c.linear.len()));
     }
-    let mut socs: Vec<Cone> = c.soc.clone();
-    // trust region ‖δ‖ ≤ Δ
-    socs.push((radius, (0..n).map(|j| vec![(j, 1.0)]).collect(), vec![0.0; n]));
-    for (t, m, v) in &socs {
+    let ball: Cone = (radius, (0..n).map(|j| vec![(j, 1.0)]).collect(), vec![0.0; n]);
+    for (t, m, v) in c.soc.iter().chain(std::iter::once(&ball)) {
         b.push(*t);
         row += 1;
         for (r, mr) in m.iter().enumerate() {
@@ -68,13 +91,18 @@ pub fn subproblem(g: &[f64], c: &Convex, radius: f64) -> (Option<Vec<f64>>, Solv
         cones.push(SupportedConeT::SecondOrderConeT(m.len() + 1));
     }
     let a = CscMatrix::new_from_triplets(row, n, ii, jj, vv);
-    let p = CscMatrix::zeros((n, n));
-    let q: Vec<f64> = g.iter().map(|x| -x).collect();
-    let settings = match DefaultSettingsBuilder::default().verbose(false).max_iter(200).build() {
+    let settings = match DefaultSettingsBuilder::default()
+        .verbose(false)
+        .max_iter(200)
+        .tol_gap_abs(tol)
+        .tol_gap_rel(tol)
+        .tol_feas(tol)
+        .build()
+    {
         Ok(s) => s,
         Err(_) => return (None, SolverStatus::Unsolved),
     };
-    let mut solver = match DefaultSolver::new(&p, &q, &a, &b, &cones, settings) {
+    let mut solver = match DefaultSolver::new(&p, q, &a, &b, &cones, settings) {
         Ok(s) => s,
         Err(_) => return (None, SolverStatus::Unsolved),
     };

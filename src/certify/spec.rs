@@ -73,6 +73,55 @@ pub struct ContinuitySpec {
     pub gaps: Vec<f64>,
 }
 
+/// `[equilibria]`: the search for spurious equilibria (region_convergence).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EquilibriaSpec {
+    /// starting configurations (the scenario's formation is the first)
+    #[serde(default = "default_eq_starts")]
+    pub starts: usize,
+    /// Levenberg–Marquardt steps per start
+    #[serde(default = "default_eq_steps")]
+    pub steps: usize,
+    /// initial trust radius (m)
+    #[serde(default = "default_eq_radius")]
+    pub radius: f64,
+    /// the agent kept outside stays this far outside ∂Ω (m)
+    #[serde(default = "default_eq_margin")]
+    pub outside_margin: f64,
+    /// converged when max_i |g_i| ≤ tol · (largest sum of |terms| of one g_i)
+    #[serde(default = "default_eq_tol")]
+    pub tol: f64,
+}
+
+impl Default for EquilibriaSpec {
+    fn default() -> Self {
+        EquilibriaSpec {
+            starts: default_eq_starts(),
+            steps: default_eq_steps(),
+            radius: default_eq_radius(),
+            outside_margin: default_eq_margin(),
+            tol: default_eq_tol(),
+        }
+    }
+}
+
+fn default_eq_starts() -> usize {
+    12
+}
+fn default_eq_steps() -> usize {
+    80
+}
+fn default_eq_radius() -> f64 {
+    0.2
+}
+fn default_eq_margin() -> f64 {
+    0.01
+}
+fn default_eq_tol() -> f64 {
+    1e-11
+}
+
 /// A property spec.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -97,6 +146,9 @@ pub struct PropertySpec {
     /// safety distance for collision_avoidance, as a fraction of r
     #[serde(default = "default_safety")]
     pub safety_fraction: f64,
+    /// the equilibrium search
+    #[serde(default)]
+    pub equilibria: EquilibriaSpec,
     /// claims not to search (reported `not_applicable` with this reason)
     #[serde(default)]
     pub skip: Vec<String>,
@@ -166,6 +218,9 @@ impl PropertySpec {
         pos("tolerances.continuity", s.tolerances.continuity)?;
         pos("scp.radius", s.scp.radius)?;
         pos("safety_fraction", s.safety_fraction)?;
+        pos("equilibria.radius", s.equilibria.radius)?;
+        pos("equilibria.outside_margin", s.equilibria.outside_margin)?;
+        pos("equilibria.tol", s.equilibria.tol)?;
         if s.continuity.gaps.len() < 2
             || s.continuity.gaps.windows(2).any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Less))
             || s.continuity.gaps.iter().any(|g| !(g.is_finite() && *g > 0.0))

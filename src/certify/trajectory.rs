@@ -18,6 +18,8 @@ pub struct Margins {
     pub collision_at: (usize, usize, f64),
     /// min over time of (R − largest neighbour distance) (m)
     pub connectivity: f64,
+    /// the neighbour pair (0-based) and time of that minimum
+    pub connectivity_at: (usize, usize, f64),
     /// r_0 − largest distance of an agent from q_0 at the final time (m)
     pub region: f64,
     /// largest |θ̂_{i,l}| seen
@@ -36,12 +38,24 @@ pub fn margins<M: Dynamics>(
     safety: f64,
     deadline: Option<std::time::Instant>,
 ) -> Margins {
+    simulate_margins(sys, initial, set, safety, deadline).0
+}
+
+/// [`margins`], with the simulated run.
+pub fn simulate_margins<M: Dynamics>(
+    sys: &System<M>,
+    initial: &Point<f64>,
+    set: &SimSettings,
+    safety: f64,
+    deadline: Option<std::time::Instant>,
+) -> (Margins, sim::Run) {
     let run = sim::simulate_until(sys, initial, set, deadline, |_| {});
     let truncated = matches!(&run.stop, crate::integrator::Stop::Event { reason, .. } if reason == sim::DEADLINE);
     let mut g = Margins {
         collision: f64::INFINITY,
         collision_at: (0, 0, 0.0),
         connectivity: f64::INFINITY,
+        connectivity_at: (0, 0, 0.0),
         region: f64::NEG_INFINITY,
         max_theta_hat: 0.0,
         complete: run.stop == crate::integrator::Stop::ReachedEnd,
@@ -53,7 +67,10 @@ pub fn margins<M: Dynamics>(
             g.collision = d.min_pair - safety;
             g.collision_at = (d.min_pair_agents.0, d.min_pair_agents.1, s.point.t);
         }
-        g.connectivity = g.connectivity.min(sys.pot.big_r - d.max_neighbor);
+        if sys.pot.big_r - d.max_neighbor < g.connectivity {
+            g.connectivity = sys.pot.big_r - d.max_neighbor;
+            g.connectivity_at = (d.max_neighbor_agents.0, d.max_neighbor_agents.1, s.point.t);
+        }
         g.max_theta_hat = s.point.th.iter().fold(g.max_theta_hat, |a, b| a.max(b.abs()));
     }
     if let Some(last) = run.samples.last() {
@@ -70,7 +87,7 @@ pub fn margins<M: Dynamics>(
         // a run that stopped early (a barrier breach, a blow-up) did not end inside Ω
         g.region = g.region.min(-0.0);
     }
-    g
+    (g, run)
 }
 
 /// An initial condition satisfying the scenario's assumptions: the formation jittered

@@ -1,0 +1,279 @@
+//! The trajectory claims and the equilibrium search (claims 4–6 of math.md §6): a
+//! two-agent collision constructed by hand is found; a connectivity claim that the proof
+//! does establish (smooth potentials, exact controller) holds; a spurious equilibrium that
+//! can be solved by hand (a ring of sixteen agents around the region) is found, classified
+//! by an independent Hessian, shown to be a trajectory of the closed loop, and replays.
+
+use corral::certify::equilibrium::{self, EqSettings, Kind};
+use corral::certify::{self, spec::PropertySpec, RunSettings, Status, Witness};
+use corral::scenario::{Overrides, Scenario};
+use std::f64::consts::PI;
+use std::path::PathBuf;
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("corral-eq-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn ring() -> Scenario {
+    Scenario::load(std::path::Path::new("scenarios/ring.toml"), &Overrides::default()).unwrap()
+}
+
+/// A spec that searches only the named trajectory claims, with few simulations.
+fn trajectory_spec(keep: &[&str], trajectories: usize, starts: usize) -> PropertySpec {
+    let mut sp = PropertySpec::parse(certify::spec::DEFAULT_SPEC).unwrap();
+    sp.trajectories = trajectories;
+    sp.equilibria.starts = starts;
+    sp.skip = certify::spec::PROPERTIES.iter().filter(|p| !keep.contains(p)).map(|p| p.to_string()).collect();
+    sp
+}
+
+fn claim<'a>(r: &'a certify::Report, name: &str) -> &'a certify::ClaimReport {
+    r.properties.iter().find(|p| p.name == name).unwrap()
+}
+
+fn witness(out: &std::path::Path, path: &str) -> Witness {
+    serde_json::from_str(&std::fs::read_to_string(out.join(path)).unwrap()).unwrap()
+}
+
+// ---- the hand-built collision -------------------------------------------------------
+
+/// Two first-order agents inside a static region, neighbours, with a strong barrier gain
+/// and a weak collision gain. Inside Ω only the pair acts: g_1 = 2∇P_12 + 2∇Q_12 = 0 at
+/// the distance d* where C' d²/(R² − d²) = 2 C_ij ln(r²/d²) (paper shape φ = s²), and the
+/// closed loop drives g to zero, so the pair closes to d* ≈ 0.033 m: inside the safety
+/// distance 0.1·r = 0.05 m, although no potential is ever infinite.
+const PAIR: &str = r#"name = "pair"
+[dynamics]
+model = "integrator-chain-lip"
+order = 1
+theta = [0.1]
+[region]
+radius = 2.5
+[agents]
+positions = [[-0.4, 0.0], [0.4, 0.0]]
+[ranges]
+danger = 0.5
+communication = 1.0
+[gains]
+target = 0.05
+collision = 1e-4
+barrier = 1.0
+kappa = [1.0]
+gamma = 1.0
+[options]
+potentials = "paper"
+collision_pairs = "neighbors"
+[simulation]
+t_end = 40.0
+"#;
+
+fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+    assert!(f(lo) * f(hi) < 0.0, "no sign change");
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if (f(mid) > 0.0) == (f(hi) > 0.0) {
+            hi = mid
+        } else {
+            lo = mid
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+#[test]
+fn hand_built_two_agent_collision_is_found() {
+    let (cb, cij, big_r, r) = (1.0, 1e-4, 1.0, 0.5);
+    let d_star = bisect(|d| cb * d * d / (big_r * big_r - d * d) - 2.0 * cij * (r * r / (d * d)).ln(), 1e-4, 0.4);
+    let s = Scenario::parse(PAIR, &Overrides::default()).unwrap();
+    let out = tmp("pair");
+    let rs = RunSettings { seed: 1, budget: 10, time_limit: 60.0, out: out.clone() };
+    let r = certify::certify(&s, &trajectory_spec(&["collision_avoidance"], 1, 1), &rs, &|_, _, _| {}).unwrap();
+    let c = claim(&r, "collision_avoidance");
+    assert_eq!(c.status, Status::Falsified);
+    assert_eq!(c.first_counterexample_at, Some(1), "the scenario's own initial state is the first trajectory");
+    // the margin is the closest approach minus the safety distance: d* − 0.05 by hand
+    let worst = c.worst.unwrap();
+    assert!((worst - (d_star - 0.05)).abs() < 1e-3, "margin {worst}, by hand {}", d_star - 0.05);
+    let w = witness(&out, c.witness.as_ref().unwrap());
+    let (ok, v, _) = certify::replay(&w).unwrap();
+    assert!(ok && (v - (0.05 - d_star)).abs() < 1e-3, "replay: {v}");
+    assert!(out.join("counterexamples/collision_avoidance.png").exists());
+}
+
+#[test]
+fn connectivity_holds_with_smooth_potentials_and_the_exact_controller() {
+    // V_m never increases there, so every Q_ij stays below V_m(0): the proof's argument
+    let s = Scenario::load(
+        std::path::Path::new("scenarios/paper.toml"),
+        &Overrides { potentials: Some("smooth".into()), ..Overrides::default() },
+    )
+    .unwrap();
+    let out = tmp("conn");
+    let rs = RunSettings { seed: 2, budget: 10, time_limit: 120.0, out: out.clone() };
+    let r = certify::certify(&s, &trajectory_spec(&["connectivity"], 3, 1), &rs, &|_, _, _| {}).unwrap();
+    let c = claim(&r, "connectivity");
+    assert_eq!(c.status, Status::Holds);
+    assert_eq!(c.checked, 3);
+    // a margin, not a vacuous pass: the closest approach to R is measured and positive
+    let worst = c.worst.unwrap();
+    assert!(worst > 0.0 && worst < 1.0, "R − max neighbour distance = {worst}");
+}
+
+// ---- the ring -----------------------------------------------------------------------
+
+/// The radial component of g_i on a regular ring of N agents of radius ρ about q_0, by
+/// hand (paper shape φ(s) = s²): adjacent agents at d = 2ρ sin(π/N) are neighbours and
+/// collision pairs, the next ones are farther than R (checked below).
+fn radial_force(rho: f64, n: usize) -> f64 {
+    let (c, cij, cb, r0, r, big_r) = (0.05, 0.3, 0.01, 1.1, 0.5, 0.9);
+    let delta = 2.0 * PI / n as f64;
+    let d = 2.0 * rho * (delta / 2.0).sin();
+    let radial = rho * (1.0 - delta.cos());
+    let s = if d < r { (r * r / (d * d)).ln() } else { 0.0 };
+    2.0 * c * rho * (rho * rho - r0 * r0) - 8.0 * cij * s * radial / (d * d)
+        + 4.0 * cb * radial / (big_r * big_r - d * d)
+}
+
+/// U of the ring scenario written out by hand: target, collision and barrier terms with
+/// each unordered pair counted twice (eq. (9)), G = the adjacent pairs.
+fn ring_energy(p: &[[f64; 2]]) -> f64 {
+    let (c, cij, cb, r0, r, big_r) = (0.05, 0.3, 0.01, 1.1, 0.5, 0.9);
+    let n = p.len();
+    let mut u = 0.0;
+    for q in p {
+        let f = q[0] * q[0] + q[1] * q[1] - r0 * r0;
+        if f > 0.0 {
+            u += 0.5 * c * f * f;
+        }
+    }
+    for i in 0..n {
+        let j = (i + 1) % n;
+        let d2 = (p[i][0] - p[j][0]).powi(2) + (p[i][1] - p[j][1]).powi(2);
+        if d2 < r * r {
+            u += 2.0 * 0.5 * cij * (r * r / d2).ln().powi(2);
+        }
+        u += 2.0 * 0.5 * cb * (big_r * big_r / (big_r * big_r - d2)).ln();
+    }
+    u
+}
+
+fn ring_radius() -> f64 {
+    // between ∂Ω and the radius at which adjacent agents reach r
+    bisect(|rho| radial_force(rho, 16), 1.1 + 1e-9, 0.5 / (2.0 * (PI / 16.0).sin()) - 1e-9)
+}
+
+#[test]
+fn ring_equilibrium_is_found_where_the_hand_solution_puts_it() {
+    let s = ring();
+    let sys = &s.system;
+    let rho = ring_radius();
+    assert!(2.0 * rho * (2.0 * PI / 16.0).sin() > 0.9, "next-but-one agents are not neighbours");
+    let c0 = sys.region.centre(0.0);
+    let start: Vec<[f64; 2]> = s.initial.x.iter().step_by(3).map(|q| [q[0] - c0[0], q[1] - c0[1]]).collect();
+    let out = equilibrium::search(sys, &start, &EqSettings::default());
+    assert!(out.statuses.keys().all(|k| k == "Solved" || k == "AlmostSolved"), "{:?}", out.statuses);
+    let e = out.found.expect("the ring equilibrium");
+    assert_eq!(e.outside.len(), 16, "every agent outside Ω");
+    for q in &e.positions {
+        let r = (q[0] * q[0] + q[1] * q[1]).sqrt();
+        assert!((r - rho).abs() < 1e-9, "radius {r} against {rho} by hand");
+    }
+    assert!(e.relative_residual < 1e-11);
+}
+
+#[test]
+fn ring_equilibrium_is_classified_by_an_independent_hessian() {
+    let s = ring();
+    let rho = ring_radius();
+    let p: Vec<[f64; 2]> =
+        (0..16).map(|k| [rho * (2.0 * PI * k as f64 / 16.0).cos(), rho * (2.0 * PI * k as f64 / 16.0).sin()]).collect();
+    let sys = equilibrium::system_for(&s.system, &p);
+    let e = equilibrium::classify(&sys, &p);
+    // the Hessian by central differences of the hand-written U (step 1e-4: error ~1e-8·U'''')
+    let n2 = 32;
+    let h = 1e-4;
+    let at = |v: &[f64]| ring_energy(&v.chunks(2).map(|c| [c[0], c[1]]).collect::<Vec<_>>());
+    let x0: Vec<f64> = p.iter().flat_map(|q| [q[0], q[1]]).collect();
+    let mut fd = nalgebra::DMatrix::zeros(n2, n2);
+    for a in 0..n2 {
+        for b in 0..n2 {
+            let mut v = x0.clone();
+            let mut val = |da: f64, db: f64| {
+                v.copy_from_slice(&x0);
+                v[a] += da;
+                v[b] += db;
+                at(&v)
+            };
+            fd[(a, b)] = (val(h, h) - val(h, -h) - val(-h, h) + val(-h, -h)) / (4.0 * h * h);
+        }
+    }
+    let ad = equilibrium::hessian(&sys, &p);
+    let scale = ad.amax();
+    assert!((&ad - &fd).amax() < 1e-5 * scale, "AD and FD Hessians differ by {}", (&ad - &fd).amax());
+    let mut lam: Vec<f64> = nalgebra::SymmetricEigen::new(fd).eigenvalues.iter().copied().collect();
+    lam.sort_by(f64::total_cmp);
+    let negative = lam.iter().filter(|&&l| l < -1e-4 * scale).count();
+    assert!(negative > 0);
+    assert_eq!(e.kind, Kind::Saddle { index: negative });
+    for (a, b) in lam.iter().zip(&e.eigenvalues) {
+        assert!((a - b).abs() < 1e-4 * scale, "eigenvalue {b} against {a} by differences");
+    }
+    // exactly one zero mode, the rotation about q_0
+    assert_eq!(e.zero_modes, vec!["rotation of the swarm about q_0".to_string()]);
+    assert_eq!(e.eigenvalues.iter().filter(|l| l.abs() <= e.zero_tolerance).count(), 1);
+    // and U does go down along the most negative direction: it is not a minimum
+    let ev = nalgebra::SymmetricEigen::new(ad);
+    let k = (0..n2).min_by(|&a, &b| ev.eigenvalues[a].total_cmp(&ev.eigenvalues[b])).unwrap();
+    let dir = ev.eigenvectors.column(k);
+    let moved: Vec<f64> = x0.iter().zip(dir.iter()).map(|(a, d)| a + 1e-2 * d).collect();
+    assert!(at(&moved) < at(&x0));
+}
+
+#[test]
+fn ring_equilibrium_is_a_trajectory_of_the_closed_loop() {
+    let s = ring();
+    let rho = ring_radius();
+    let p: Vec<[f64; 2]> =
+        (0..16).map(|k| [rho * (2.0 * PI * k as f64 / 16.0).cos(), rho * (2.0 * PI * k as f64 / 16.0).sin()]).collect();
+    let sys = equilibrium::system_for(&s.system, &p);
+    let pt = equilibrium::closed_loop_state(&sys, &p, 0.0);
+    // every z_ρ vanishes there and the estimates are exact
+    let ev = corral::lyapunov::evaluate(&sys, &pt);
+    assert!(ev.control.z.iter().flatten().all(|z| z[0].abs() + z[1].abs() < 1e-12));
+    assert!(ev.control.theta_hat_dot.iter().all(|v| v.abs() < 1e-12));
+    // the higher states follow q_0's derivatives: q_{i,2} = ẏ_0 for the integrator chain
+    let y1 = sys.region.derivative(0.0, 1);
+    assert!((pt.x[1][0] - y1[0]).abs() < 1e-12 && (pt.x[1][1] - y1[1]).abs() < 1e-12);
+    let mut set = s.sim.clone();
+    set.t_end = 5.0;
+    let st = equilibrium::stationarity(&sys, &p, &pt, &set);
+    assert!(st.max_drift < 1e-8, "drift {} m", st.max_drift);
+    assert!(st.max_estimate_change < 1e-8);
+}
+
+#[test]
+fn certify_reports_the_ring_equilibrium_with_a_witness_that_replays() {
+    let s = ring();
+    let out = tmp("ring");
+    let rs = RunSettings { seed: 1, budget: 10, time_limit: 60.0, out: out.clone() };
+    let r = certify::certify(&s, &trajectory_spec(&["region_convergence"], 1, 2), &rs, &|_, _, _| {}).unwrap();
+    let c = claim(&r, "region_convergence");
+    assert_eq!(c.status, Status::Falsified);
+    let path = "counterexamples/region_convergence_equilibrium.json";
+    assert!(c.note.as_ref().unwrap().contains("saddle"), "{:?}", c.note);
+    let w = witness(&out, path);
+    let ev = w.equilibrium.as_ref().unwrap();
+    assert_eq!(ev.equilibrium.outside.len(), 16);
+    let (ok, v, resid) = certify::replay(&w).unwrap();
+    assert!(ok && v > 0.1 && resid < 1e-11, "replay: outside by {v}, residual {resid}");
+    // a planted change: the same configuration pulled 5 cm inwards is no equilibrium
+    let mut bad = w.clone();
+    for q in &mut bad.state.q {
+        let c = s.system.region.centre(0.0);
+        q[0] = vec![c[0] + 0.96 * (q[0][0] - c[0]), c[1] + 0.96 * (q[0][1] - c[1])];
+    }
+    let (ok, _, resid) = certify::replay(&bad).unwrap();
+    assert!(!ok && resid > 1e-6, "a non-equilibrium must not replay (residual {resid})");
+}
