@@ -1,5 +1,6 @@
 //! Right-hand-side and simulation cost: the paper scenario, the vessel, and lattice
-//! swarms of N = 4 … 1000 triple integrators (cost per agent must stay flat in N).
+//! swarms of N = 4 … 1000 triple integrators (cost per agent must stay flat in N); one
+//! step of the equilibrium search on rings of N = 16 and 50 agents.
 
 use corral::scenario::{Overrides, Scenario};
 use corral::sim;
@@ -74,5 +75,59 @@ fn bench_simulate(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_rhs, bench_simulate);
+/// N agents on a ring of radius ρ = N·0.48 m / 2π (adjacent agents 0.48 m apart, inside
+/// r = 0.5 and R = 0.9; the next ones beyond R + ε) around a region of radius ρ − 0.2: the setting of scenarios/ring.toml.
+pub fn ring(n: usize) -> (Scenario, Vec<[f64; 2]>) {
+    let rho = n as f64 * 0.48 / std::f64::consts::TAU;
+    let p: Vec<[f64; 2]> = (0..n)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            [rho * a.cos(), rho * a.sin()]
+        })
+        .collect();
+    let pos: Vec<String> = p.iter().map(|q| format!("[{}, {}]", q[0], q[1])).collect();
+    let text = format!(
+        r#"name = "ring{n}"
+[dynamics]
+model = "integrator-chain-lip"
+order = 3
+theta = [0.1, 0.5, 0.5]
+[region]
+radius = {r0}
+[agents]
+positions = [{pos}]
+[ranges]
+danger = 0.5
+communication = 0.9
+[gains]
+target = 0.05
+collision = 0.3
+barrier = 0.01
+kappa = [0.5, 4.0, 4.0]
+gamma = 5.0
+"#,
+        r0 = rho - 0.2,
+        pos = pos.join(", ")
+    );
+    (Scenario::parse(&text, &Overrides::default()).expect("ring scenario"), p)
+}
+
+fn bench_equilibrium(c: &mut Criterion) {
+    use corral::certify::equilibrium::{self, EqSettings};
+    let mut g = c.benchmark_group("equilibrium_step");
+    g.sample_size(10);
+    for n in [16usize, 50] {
+        let (s, p) = ring(n);
+        // one Levenberg–Marquardt step (Hessian by duals, one Clarabel QP, the checks)
+        let set = EqSettings { steps: 1, ..EqSettings::default() };
+        let o = equilibrium::search(&s.system, &p, &set);
+        assert!(o.rejected.is_none() && o.steps == 1, "the benchmark must take a real step: {:?}", o.rejected);
+        g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter(|| equilibrium::search(&s.system, black_box(&p), &set))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_rhs, bench_simulate, bench_equilibrium);
 criterion_main!(benches);

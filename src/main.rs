@@ -114,14 +114,20 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
-    /// Evaluations to the first counterexample of a pointwise claim, SCP against pure
-    /// random sampling, over seeds 1..=N under the same budget (a Markdown table row).
+    /// Evaluations to the first counterexample, a gradient method against pure random
+    /// sampling, over seeds 1..=N under the same budget (Markdown table rows): SCP on
+    /// states for lyapunov_identity / lyapunov_decrease; finite-difference-gradient SCP
+    /// on initial positions for collision_avoidance / connectivity / region_convergence
+    /// (evaluations are then simulations).
     Compare {
         #[command(flatten)]
         scenario: ScenarioArgs,
-        /// lyapunov_identity or lyapunov_decrease.
+        /// lyapunov_identity, lyapunov_decrease, collision_avoidance, connectivity or region_convergence.
         #[arg(long)]
         property: String,
+        /// Property spec (TOML); default: properties/paper.toml (compiled in).
+        #[arg(long)]
+        properties: Option<PathBuf>,
         /// Number of seeds.
         #[arg(long, default_value_t = 10)]
         seeds: u64,
@@ -388,13 +394,27 @@ fn certify(
     Ok(report.properties.iter().any(|p| p.status == Status::Falsified))
 }
 
-fn compare(args: &ScenarioArgs, property: &str, seeds: u64, budget: usize) -> Result<()> {
+fn compare(
+    args: &ScenarioArgs,
+    properties: Option<&std::path::Path>,
+    property: &str,
+    seeds: u64,
+    budget: usize,
+) -> Result<()> {
     if seeds == 0 || budget == 0 {
         return Err(CorralError::invalid("--seeds/--budget", format!("{seeds}/{budget}"), "must be at least 1"));
     }
     let s = args.load()?;
-    let spec = corral::certify::spec::PropertySpec::parse(corral::certify::spec::DEFAULT_SPEC)?;
-    let rows = corral::certify::compare(&s, &spec, property, seeds, budget)?;
+    let spec = match properties {
+        Some(p) => corral::certify::spec::PropertySpec::load(p)?,
+        None => corral::certify::spec::PropertySpec::parse(corral::certify::spec::DEFAULT_SPEC)?,
+    };
+    let rows = match property {
+        "collision_avoidance" | "connectivity" | "region_convergence" => {
+            corral::certify::compare_trajectory(&s, &spec, property, seeds, budget)?
+        }
+        _ => corral::certify::compare(&s, &spec, property, seeds, budget)?,
+    };
     for r in rows {
         println!(
             "| {} | {} | {} | {} | {} | {}/{} | {} |",
@@ -439,7 +459,9 @@ fn main() -> ExitCode {
                 Err(e) => Err(e),
             }
         }
-        Command::Compare { scenario, property, seeds, budget } => compare(scenario, property, *seeds, *budget),
+        Command::Compare { scenario, properties, property, seeds, budget } => {
+            compare(scenario, properties.as_deref(), property, *seeds, *budget)
+        }
         Command::Replay { witness } => match replay(witness) {
             Ok(true) => Ok(()),
             Ok(false) => return ExitCode::from(1),

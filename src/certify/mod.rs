@@ -1136,17 +1136,136 @@ pub fn compare(
             run_scp(sys, spec, claim, x0, &settings, budget - warm, threshold).first_hit.map(|h| h + warm)
         })
         .collect();
-    let row = |method: &str, hits: &[Option<usize>]| {
-        let mut v: Vec<f64> = hits.iter().flatten().map(|&h| h as f64).collect();
-        v.sort_by(f64::total_cmp);
-        let median = (!v.is_empty()).then(|| {
-            if v.len() % 2 == 1 {
-                v[v.len() / 2]
-            } else {
-                0.5 * (v[v.len() / 2 - 1] + v[v.len() / 2])
-            }
-        });
-        CompareRow { method: method.into(), falsified: v.len(), seeds: hits.len(), median_evaluations: median }
+    Ok(vec![median_row("random", &random), median_row("scp", &scp_hits)])
+}
+
+/// The margin a trajectory claim is judged by (negative = falsified).
+fn trajectory_margin(g: &trajectory::Margins, property: &str) -> f64 {
+    match property {
+        "collision_avoidance" => g.collision,
+        "connectivity" => g.connectivity,
+        _ => g.region,
+    }
+}
+
+/// Simulations to the first counterexample of a trajectory claim from sampled initial
+/// conditions (the scenario's own initial state excluded), over seeds 1..=seeds: pure
+/// random sampling against trust-region steps on the initial positions whose gradient is
+/// taken by forward differences of the simulated margin (2N + 1 simulations per
+/// gradient), each step a Clarabel SOCP that keeps the neighbour graph. Both methods
+/// count simulations.
+pub fn compare_trajectory(
+    s: &Scenario,
+    spec: &PropertySpec,
+    property: &str,
+    seeds: u64,
+    budget: usize,
+) -> Result<Vec<CompareRow>> {
+    if !["collision_avoidance", "connectivity", "region_convergence"].contains(&property) {
+        return Err(CorralError::invalid("--property", format!("\"{property}\""), "is not a trajectory claim"));
+    }
+    let sys = &s.system;
+    let dom = spec.domain();
+    let safety = spec.safety_fraction * sys.pot.r;
+    let m = sys.m();
+    let n = sys.n;
+    let draw = |seed: u64, k: usize| {
+        trajectory::draw_initial(sys, &s.initial, &dom, &mut SplitMix::stream(seed ^ 0xC0B, k as u64 + 1))
     };
-    Ok(vec![row("random", &random), row("scp", &scp_hits)])
+    let margin_of = |pt: &Point<f64>| trajectory_margin(&trajectory::margins(sys, pt, &s.sim, safety, None), property);
+    let random: Vec<Option<usize>> = (1..=seeds)
+        .into_par_iter()
+        .map(|seed| (0..budget).find(|&k| draw(seed, k).is_some_and(|pt| margin_of(&pt) < 0.0)).map(|k| k + 1))
+        .collect();
+    // the initial positions as the search variable; everything else as in the scenario
+    let with_positions = |base: &Point<f64>, x: &[f64]| {
+        let mut pt = base.clone();
+        for i in 0..n {
+            pt.x[i * m] = [x[2 * i], x[2 * i + 1]];
+        }
+        pt
+    };
+    let keeps_graph = |x: &[f64]| {
+        (0..n).all(|i| {
+            (i + 1..n).all(|j| {
+                let d = ((x[2 * i] - x[2 * j]).powi(2) + (x[2 * i + 1] - x[2 * j + 1]).powi(2)).sqrt();
+                d > dom.eps
+                    && if sys.neighbors[i].binary_search(&j).is_ok() {
+                        d < sys.pot.big_r - dom.eps
+                    } else {
+                        d > sys.pot.big_r + dom.eps
+                    }
+            })
+        })
+    };
+    let graph_constraints = |x: &[f64]| {
+        let mut c = scp::Convex::default();
+        for i in 0..n {
+            for j in (i + 1)..n {
+                let d = [x[2 * i] - x[2 * j], x[2 * i + 1] - x[2 * j + 1]];
+                let nrm = (d[0] * d[0] + d[1] * d[1]).sqrt().max(1e-12);
+                let nh = [d[0] / nrm, d[1] / nrm];
+                let row = vec![(2 * i, -nh[0]), (2 * i + 1, -nh[1]), (2 * j, nh[0]), (2 * j + 1, nh[1])];
+                if sys.neighbors[i].binary_search(&j).is_ok() {
+                    let rows = (0..2).map(|comp| vec![(2 * i + comp, 1.0), (2 * j + comp, -1.0)]).collect();
+                    c.soc.push((sys.pot.big_r - dom.eps, rows, d.to_vec()));
+                    c.linear.push((row, nrm - dom.eps));
+                } else {
+                    c.linear.push((row, nrm - sys.pot.big_r - dom.eps));
+                }
+            }
+        }
+        c
+    };
+    let settings = scp::ScpSettings { steps: budget, radius: spec.scp.radius * 2.0, min_radius: 1e-6 };
+    let gradient: Vec<Option<usize>> = (1..=seeds)
+        .into_par_iter()
+        .map(|seed| {
+            let warm = 2.min(budget);
+            let mut best: Option<(Point<f64>, f64)> = None;
+            for k in 0..warm {
+                if let Some(pt) = draw(seed, k) {
+                    let v = margin_of(&pt);
+                    if v < 0.0 {
+                        return Some(k + 1);
+                    }
+                    if best.as_ref().is_none_or(|b| v < b.1) {
+                        best = Some((pt, v));
+                    }
+                }
+            }
+            let (base, _) = best?;
+            let x0: Vec<f64> = (0..n).flat_map(|i| base.x[i * m]).collect();
+            let value = |x: &[f64]| -margin_of(&with_positions(&base, x));
+            let grad = |x: &[f64]| {
+                let v = value(x);
+                let h = 1e-5;
+                let g = (0..x.len())
+                    .map(|k| {
+                        let mut y = x.to_vec();
+                        y[k] += h;
+                        (value(&y) - v) / h
+                    })
+                    .collect();
+                (v, g)
+            };
+            scp::maximise(x0, &value, &grad, &graph_constraints, &keeps_graph, &settings, budget - warm, 0.0)
+                .first_hit
+                .map(|h| h + warm)
+        })
+        .collect();
+    Ok(vec![median_row("random", &random), median_row("fd-gradient scp", &gradient)])
+}
+
+fn median_row(method: &str, hits: &[Option<usize>]) -> CompareRow {
+    let mut v: Vec<f64> = hits.iter().flatten().map(|&h| h as f64).collect();
+    v.sort_by(f64::total_cmp);
+    let median = (!v.is_empty()).then(|| {
+        if v.len() % 2 == 1 {
+            v[v.len() / 2]
+        } else {
+            0.5 * (v[v.len() / 2 - 1] + v[v.len() / 2])
+        }
+    });
+    CompareRow { method: method.into(), falsified: v.len(), seeds: hits.len(), median_evaluations: median }
 }
