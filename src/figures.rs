@@ -107,6 +107,23 @@ fn plane_size(x: (f64, f64), y: (f64, f64), width: u32) -> (u32, u32) {
     (width, h.clamp(320.0, 1400.0) as u32)
 }
 
+/// [`plane_size`], with the shorter range widened about its middle where the height was
+/// clamped, so that a metre is as long across as up (circles stay circles).
+fn plane_frame(x: (f64, f64), y: (f64, f64), width: u32) -> ((f64, f64), (f64, f64), (u32, u32)) {
+    let size = plane_size(x, y, width);
+    let (pw, ph) = (size.0 as f64 - 90.0, size.1 as f64 - 110.0);
+    let (ux, uy) = ((x.1 - x.0) / pw, (y.1 - y.0) / ph);
+    let widen = |r: (f64, f64), span: f64| {
+        let mid = 0.5 * (r.0 + r.1);
+        (mid - 0.5 * span, mid + 0.5 * span)
+    };
+    if uy < ux {
+        (x, widen(y, ux * ph), size)
+    } else {
+        (widen(x, uy * pw), y, size)
+    }
+}
+
 /// Fig. 1: paths of all agents and of the region centre, start and end marked.
 fn fig1<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB, Shift>, d: &FigureData<M>) -> DResult {
     let m = d.sys.m();
@@ -503,7 +520,7 @@ fn witness_plot<M: Dynamics>(
     let ys = paths.iter().flatten().chain(centre).map(|p| p.1);
     let xr = range(pos.iter().map(|p| p[0]).chain([c[0] - r0, c[0] + r0]).chain(xs), 0.08);
     let yr = range(pos.iter().map(|p| p[1]).chain([c[1] - r0, c[1] + r0]).chain(ys), 0.08);
-    let size = plane_size(xr, yr, 800);
+    let (xr, yr, size) = plane_frame(xr, yr, if paths.is_empty() { 800 } else { 1200 });
     let tmp = path.with_extension("tmp.png");
     let draw = || -> DResult {
         let root = BitMapBackend::new(&tmp, size).into_drawing_area();

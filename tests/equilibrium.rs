@@ -277,3 +277,54 @@ fn certify_reports_the_ring_equilibrium_with_a_witness_that_replays() {
     let (ok, _, resid) = certify::replay(&bad).unwrap();
     assert!(!ok && resid > 1e-6, "a non-equilibrium must not replay (residual {resid})");
 }
+
+/// The radial component of g_i on the ring with the smooth shape φ(s) = s⁴/(1 + s)² of
+/// order m = 3 (math.md §2), by hand: φ'(s) = s³(4 + 2s)/(1 + s)³.
+fn radial_force_smooth(rho: f64) -> f64 {
+    let (c, cij, cb, r0, r, big_r) = (0.05, 0.3, 0.01, 1.1, 0.5, 0.9);
+    let dphi = |s: f64| s.powi(3) * (4.0 + 2.0 * s) / (1.0 + s).powi(3);
+    let delta = 2.0 * PI / 16.0;
+    let d = 2.0 * rho * (delta / 2.0).sin();
+    let radial = rho * (1.0 - delta.cos());
+    let f = rho * rho - r0 * r0;
+    let s = if d < r { (r * r / (d * d)).ln() } else { 0.0 };
+    c * dphi(f) * rho - 4.0 * cij * dphi(s) * radial / (d * d) + 4.0 * cb * radial / (big_r * big_r - d * d)
+}
+
+#[test]
+fn smooth_ring_is_a_local_minimum_that_traps_an_open_set() {
+    let s = Scenario::load(
+        std::path::Path::new("scenarios/ring.toml"),
+        &Overrides { potentials: Some("smooth".into()), ..Overrides::default() },
+    )
+    .unwrap();
+    let rho = bisect(radial_force_smooth, 1.1 + 1e-9, 1.28);
+    // next-but-one agents just beyond R: not neighbours, no potential between them
+    assert!(2.0 * rho * (2.0 * PI / 16.0).sin() > 0.9);
+    let c0 = s.system.region.centre(0.0);
+    let start: Vec<[f64; 2]> = s.initial.x.iter().step_by(3).map(|q| [q[0] - c0[0], q[1] - c0[1]]).collect();
+    let e = equilibrium::search(&s.system, &start, &EqSettings::default()).found.expect("the smooth ring");
+    for q in &e.positions {
+        let r = (q[0] * q[0] + q[1] * q[1]).sqrt();
+        assert!((r - rho).abs() < 1e-9, "radius {r} against {rho} by hand");
+    }
+    assert_eq!(e.kind, Kind::LocalMinimum);
+    assert_eq!(e.zero_modes, vec!["rotation of the swarm about q_0".to_string()]);
+    let smallest = e.eigenvalues.iter().copied().filter(|&l| l > e.zero_tolerance).fold(f64::INFINITY, f64::min);
+    assert!(smallest > 1e3 * e.zero_tolerance, "a clear gap above zero: {smallest}");
+    // an open set: every agent moved up to 1 cm, the closed loop still ends with all
+    // sixteen outside Ω
+    let sys = equilibrium::system_for(&s.system, &e.positions);
+    let mut rng = corral::sampling::SplitMix(7);
+    let moved: Vec<[f64; 2]> =
+        e.positions.iter().map(|q| [q[0] + rng.range(-0.01, 0.01), q[1] + rng.range(-0.01, 0.01)]).collect();
+    let pt = equilibrium::closed_loop_state(&sys, &moved, 0.0);
+    let run = corral::sim::simulate(&sys, &pt, &s.sim, |_| {});
+    let last = &run.samples.last().unwrap().point;
+    let c = sys.region.centre(last.t);
+    let inside = (0..16).filter(|i| {
+        let q = last.x[3 * i];
+        ((q[0] - c[0]).powi(2) + (q[1] - c[1]).powi(2)).sqrt() <= 1.1
+    });
+    assert_eq!(inside.count(), 0, "t = {}", last.t);
+}

@@ -58,7 +58,7 @@ pub struct EqSettings {
 
 impl Default for EqSettings {
     fn default() -> Self {
-        EqSettings { steps: 80, radius: 0.2, outside_margin: 0.01, eps: 0.02, tol: 1e-11 }
+        EqSettings { steps: 80, radius: 0.2, outside_margin: 0.01, eps: 1e-4, tol: 1e-11 }
     }
 }
 
@@ -156,6 +156,8 @@ pub struct Outcome {
     pub statuses: BTreeMap<String, usize>,
     /// why the start was not searched, if it was not
     pub rejected: Option<String>,
+    /// where the search ended (relative to q_0)
+    pub last: Vec<[f64; 2]>,
 }
 
 /// The system with G replaced by the graph of a configuration.
@@ -288,7 +290,6 @@ fn lm_step(
     let nk = dist(pk, [0.0, 0.0]).max(1e-300);
     c.linear
         .push((vec![(2 * k, -pk[0] / nk * radius), (2 * k + 1, -pk[1] / nk * radius)], nk - r0 - set.outside_margin));
-    let n = p.len();
     let reach = 2.0 * radius;
     for (i, j) in graph::pairs_within(p, big_r + set.eps + reach, false) {
         let d = v2::sub(p[i], p[j]);
@@ -317,7 +318,6 @@ fn lm_step(
             c.linear.push(lin(big_r + set.eps));
         }
     }
-    let _ = n;
     let (d, status) = scp::minimise_quadratic(&upper, &qs, &c, 1.0);
     (d.map(|d| d.iter().map(|v| v * radius).collect()), status)
 }
@@ -330,6 +330,7 @@ pub fn search<M: Dynamics + Clone>(sys: &System<M>, start: &[[f64; 2]], set: &Eq
         steps: 0,
         statuses: BTreeMap::new(),
         rejected: None,
+        last: start.to_vec(),
     };
     let (big_r, r0) = (sys.pot.big_r, sys.pot.r0);
     let nb = graph::neighbors(start, big_r);
@@ -411,6 +412,7 @@ pub fn search<M: Dynamics + Clone>(sys: &System<M>, start: &[[f64; 2]], set: &Eq
     }
     let scale = force_scale(&sys, &p).max(1e-300);
     out.best_relative_residual = out.best_relative_residual.min(gn / scale);
+    out.last = p.clone();
     let outside: Vec<(usize, f64)> =
         p.iter().enumerate().map(|(i, q)| (i, dist(*q, [0.0; 2]) - r0)).filter(|o| o.1 > 0.0).collect();
     if gn <= set.tol * scale && !outside.is_empty() {

@@ -739,7 +739,12 @@ fn search_trajectories(
             "collision_avoidance" => {
                 let (i, j, t) = results.iter().min_by(|a, b| a.1.collision.total_cmp(&b.1.collision)).map(|r| r.1.collision_at).unwrap_or((0, 0, 0.0));
                 let nb = sys.neighbors[i].binary_search(&j).is_ok();
-                format!("; closest: agents {} and {} at t = {t:.2} s ({})", i + 1, j + 1, if nb { "neighbours" } else { "not neighbours: no potential between them with collision_pairs = \"neighbors\"" })
+                let kind = match (nb, sys.collision_pairs) {
+                    (true, _) => "neighbours",
+                    (false, crate::system::CollisionPairs::Neighbors) => "not neighbours: no potential between them with collision_pairs = \"neighbors\"",
+                    (false, crate::system::CollisionPairs::Sensed) => "not neighbours; a collision pair whenever closer than r (\"sensed\")",
+                };
+                format!("; closest: agents {} and {} at t = {t:.2} s ({kind})", i + 1, j + 1)
             }
             _ => String::new(),
         };
@@ -831,7 +836,7 @@ fn search_equilibria(
         steps: e.steps,
         radius: e.radius,
         outside_margin: e.outside_margin,
-        eps: spec.domain.eps,
+        eps: e.eps,
         tol: e.tol,
     };
     let starts = equilibrium_starts(s, spec, run.seed);
@@ -950,7 +955,8 @@ fn write_witness<M: Dynamics>(
             crate::figures::witness_figure(&png, sys, pt, &title)?
         }
         WitnessFigure::Run(r, at, mark) => {
-            let title = format!("{}: margin {:.3e} m, worst at t = {at:.2} s", w.property, -w.value);
+            let pair = mark.map(|(i, j)| format!(", agents {} and {} (red)", i + 1, j + 1)).unwrap_or_default();
+            let title = format!("{}: margin {:.3e} m, worst at t = {at:.2} s{pair}", w.property, -w.value);
             crate::figures::trajectory_witness_figure(&png, sys, r, at, mark, &title)?
         }
     }

@@ -92,6 +92,10 @@ pub struct EquilibriaSpec {
     /// converged when max_i |g_i| ≤ tol · (largest sum of |terms| of one g_i)
     #[serde(default = "default_eq_tol")]
     pub tol: f64,
+    /// the configuration's graph is kept with this margin: neighbour pairs closer than
+    /// R − eps, other pairs farther than R + eps, every pair farther than eps (m)
+    #[serde(default = "default_eq_eps")]
+    pub eps: f64,
 }
 
 impl Default for EquilibriaSpec {
@@ -102,6 +106,7 @@ impl Default for EquilibriaSpec {
             radius: default_eq_radius(),
             outside_margin: default_eq_margin(),
             tol: default_eq_tol(),
+            eps: default_eq_eps(),
         }
     }
 }
@@ -120,6 +125,9 @@ fn default_eq_margin() -> f64 {
 }
 fn default_eq_tol() -> f64 {
     1e-11
+}
+fn default_eq_eps() -> f64 {
+    1e-4
 }
 
 /// A property spec.
@@ -221,6 +229,7 @@ impl PropertySpec {
         pos("equilibria.radius", s.equilibria.radius)?;
         pos("equilibria.outside_margin", s.equilibria.outside_margin)?;
         pos("equilibria.tol", s.equilibria.tol)?;
+        pos("equilibria.eps", s.equilibria.eps)?;
         if s.continuity.gaps.len() < 2
             || s.continuity.gaps.windows(2).any(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Less))
             || s.continuity.gaps.iter().any(|g| !(g.is_finite() && *g > 0.0))
