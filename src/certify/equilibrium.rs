@@ -234,14 +234,7 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
 
 /// Whether `p` keeps the graph `nb` with margin ε, all pairs apart, agent k outside.
 fn feasible(p: &[[f64; 2]], nb: &[Vec<usize>], big_r: f64, r0: f64, k: usize, set: &EqSettings) -> bool {
-    let n = p.len();
-    let ok_pairs = (0..n).all(|i| {
-        (i + 1..n).all(|j| {
-            let d = dist(p[i], p[j]);
-            d > set.eps && if nb[i].binary_search(&j).is_ok() { d < big_r - set.eps } else { d > big_r + set.eps }
-        })
-    });
-    ok_pairs && dist(p[k], [0.0, 0.0]) >= r0 + set.outside_margin
+    super::trajectory::keeps_graph(p, nb, big_r, set.eps) && dist(p[k], [0.0, 0.0]) >= r0 + set.outside_margin
 }
 
 fn norm_inf(g: &[[f64; 2]]) -> f64 {

@@ -251,12 +251,7 @@ pub fn replay(w: &Witness) -> Result<(bool, f64, f64)> {
             let mut set = s.sim.clone();
             set.rtol *= 0.01;
             set.atol *= 0.01;
-            let g = trajectory::margins(sys, &pt, &set, w.threshold, None);
-            let margin = match w.property.as_str() {
-                "collision_avoidance" => g.collision,
-                "connectivity" => g.connectivity,
-                _ => g.region,
-            };
+            let margin = trajectory_margin(&trajectory::margins(sys, &pt, &set, w.threshold, None), &w.property);
             Ok((margin < 0.0, -margin, 0.0))
         }
         other => Err(CorralError::invalid("property", format!("\"{other}\""), "has no replay")),
@@ -697,7 +692,7 @@ fn search_trajectories(
         ("connectivity", 1, 0.0, "min over time of R − largest neighbour distance (m); G stays connected while every pair of G is closer than R".to_string()),
         ("region_convergence", 2, 0.0, "r_0 − largest distance of an agent from q_0 at t_end (m); a run that stopped early counts as not inside".to_string()),
     ] {
-        let margin = |g: &trajectory::Margins| [g.collision, g.connectivity, g.region][pick];
+        let margin = |g: &trajectory::Margins| trajectory_margin(g, name);
         // NaN margins (runs cut by the wall clock, for region_convergence) are skipped
         let worst = results.iter().map(|r| margin(&r.1)).filter(|v| !v.is_nan()).fold(f64::INFINITY, f64::min);
         let mut witness = None;
@@ -761,9 +756,14 @@ fn search_trajectories(
             clarabel_statuses: BTreeMap::new(),
             spurious,
             note: Some(format!(
-                "margin = {what}{extra}; {} of {} runs cut by the time limit",
+                "margin = {what}{extra}; {} of {} runs cut by the time limit{}",
                 results.iter().filter(|r| r.1.truncated).count(),
-                results.len()
+                results.len(),
+                if pick == 2 && results.iter().all(|r| r.1.truncated) {
+                    " (no run reached t_end: the claim at t_end is unchecked)"
+                } else {
+                    ""
+                }
             )),
         };
         if name == "region_convergence" {
@@ -1192,17 +1192,8 @@ pub fn compare_trajectory(
         pt
     };
     let keeps_graph = |x: &[f64]| {
-        (0..n).all(|i| {
-            (i + 1..n).all(|j| {
-                let d = ((x[2 * i] - x[2 * j]).powi(2) + (x[2 * i + 1] - x[2 * j + 1]).powi(2)).sqrt();
-                d > dom.eps
-                    && if sys.neighbors[i].binary_search(&j).is_ok() {
-                        d < sys.pot.big_r - dom.eps
-                    } else {
-                        d > sys.pot.big_r + dom.eps
-                    }
-            })
-        })
+        let pos: Vec<[f64; 2]> = x.chunks(2).map(|c| [c[0], c[1]]).collect();
+        trajectory::keeps_graph(&pos, &sys.neighbors, sys.pot.big_r, dom.eps)
     };
     let graph_constraints = |x: &[f64]| {
         let mut c = scp::Convex::default();

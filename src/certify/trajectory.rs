@@ -109,14 +109,8 @@ pub fn draw_initial<M: Dynamics>(
         x[i * m][1] += rad * ang.sin();
     }
     let keeps_graph = |x: &[[f64; 2]]| {
-        (0..sys.n).all(|i| {
-            (i + 1..sys.n).all(|j| {
-                let (a, b) = (x[i * m], x[j * m]);
-                let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
-                let nb = sys.neighbors[i].binary_search(&j).is_ok();
-                d > dom.eps && if nb { d < sys.pot.big_r - dom.eps } else { d > sys.pot.big_r + dom.eps }
-            })
-        })
+        let pos: Vec<[f64; 2]> = x.iter().step_by(m).copied().collect();
+        keeps_graph(&pos, &sys.neighbors, sys.pot.big_r, dom.eps)
     };
     for i in 0..sys.n {
         for _ in 0..16 {
@@ -129,4 +123,17 @@ pub fn draw_initial<M: Dynamics>(
         }
     }
     keeps_graph(&x).then(|| Point { t: initial.t, x, th: initial.th.clone() })
+}
+
+/// Whether positions keep the graph `nb` with margin ε: neighbour pairs closer than R − ε,
+/// other pairs farther than R + ε, every pair farther than ε.
+pub fn keeps_graph(pos: &[[f64; 2]], nb: &[Vec<usize>], big_r: f64, eps: f64) -> bool {
+    let n = pos.len();
+    (0..n).all(|i| {
+        (i + 1..n).all(|j| {
+            let (a, b) = (pos[i], pos[j]);
+            let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
+            d > eps && if nb[i].binary_search(&j).is_ok() { d < big_r - eps } else { d > big_r + eps }
+        })
+    })
 }
