@@ -328,3 +328,21 @@ fn smooth_ring_is_a_local_minimum_that_traps_an_open_set() {
     });
     assert_eq!(inside.count(), 0, "t = {}", last.t);
 }
+
+#[test]
+fn trajectory_comparison_counts_simulations() {
+    // every admissible start of the hand-built pair ends inside the safety distance, so
+    // both methods find a counterexample with their first simulation, on every seed
+    let s = Scenario::parse(PAIR, &Overrides::default()).unwrap();
+    let sp = PropertySpec::parse(certify::spec::DEFAULT_SPEC).unwrap();
+    let rows = certify::compare_trajectory(&s, &sp, "collision_avoidance", 3, 4).unwrap();
+    assert_eq!(rows.len(), 2);
+    for r in &rows {
+        assert_eq!((r.falsified, r.seeds, r.median_evaluations), (3, 3, Some(1.0)), "{}", r.method);
+    }
+    // connectivity cannot fail there (one pair, V_m non-increasing keeps it within R):
+    // nothing is found and no median is reported
+    let rows = certify::compare_trajectory(&s, &sp, "connectivity", 2, 3).unwrap();
+    assert!(rows.iter().all(|r| r.falsified == 0 && r.median_evaluations.is_none()));
+    assert!(certify::compare_trajectory(&s, &sp, "lyapunov_identity", 1, 1).is_err());
+}

@@ -668,6 +668,8 @@ fn search_trajectories(
     let sys = &s.system;
     let start = Instant::now();
     let safety = spec.safety_fraction * sys.pot.r;
+    // V_m at a run's initial state: the c of its certified bounds (math.md §5)
+    let run_v0 = |p: &Point<f64>| crate::lyapunov::lyapunov(sys, &sys.structure(&p.x), p);
     let dom = spec.domain();
     let n = spec.trajectories.max(1);
     let inits: Vec<Point<f64>> = std::iter::once(s.initial.clone())
@@ -739,7 +741,22 @@ fn search_trajectories(
                     (false, crate::system::CollisionPairs::Neighbors) => "not neighbours: no potential between them with collision_pairs = \"neighbors\"",
                     (false, crate::system::CollisionPairs::Sensed) => "not neighbours; a collision pair whenever closer than r (\"sensed\")",
                 };
-                format!("; closest: agents {} and {} at t = {t:.2} s ({kind})", i + 1, j + 1)
+                let held = results.iter().filter(|r| r.1.min_collision_pair >= sys.pot.certified_min_separation(run_v0(&r.0))).count();
+                let closest_cp = results.iter().map(|r| r.1.min_collision_pair).fold(f64::INFINITY, f64::min);
+                format!(
+                    "; closest: agents {} and {} at t = {t:.2} s ({kind}); collision pairs came no closer than {closest_cp:.3e} m; the certified separation of math.md §5 (c = V_m(0) of each run) held on {held} of {} runs",
+                    i + 1,
+                    j + 1,
+                    results.len()
+                )
+            }
+            "connectivity" => {
+                let held = results.iter().filter(|r| r.1.max_neighbor <= sys.pot.certified_max_neighbor_distance(run_v0(&r.0))).count();
+                let far = results.iter().map(|r| r.1.max_neighbor).fold(0.0, f64::max);
+                format!(
+                    "; neighbour pairs came no farther apart than {far:.6} m; the certified distance bound of math.md §5 (c = V_m(0) of each run) held on {held} of {} runs",
+                    results.len()
+                )
             }
             _ => String::new(),
         };

@@ -16,6 +16,10 @@ pub struct Margins {
     pub collision: f64,
     /// the pair (0-based) and time of that minimum
     pub collision_at: (usize, usize, f64),
+    /// min over time of the distance between collision pairs (m; ∞ if none came within r)
+    pub min_collision_pair: f64,
+    /// max over time of the largest neighbour distance (m)
+    pub max_neighbor: f64,
     /// min over time of (R − largest neighbour distance) (m)
     pub connectivity: f64,
     /// the neighbour pair (0-based) and time of that minimum
@@ -54,6 +58,8 @@ pub fn simulate_margins<M: Dynamics>(
     let mut g = Margins {
         collision: f64::INFINITY,
         collision_at: (0, 0, 0.0),
+        min_collision_pair: f64::INFINITY,
+        max_neighbor: 0.0,
         connectivity: f64::INFINITY,
         connectivity_at: (0, 0, 0.0),
         region: f64::NEG_INFINITY,
@@ -67,6 +73,8 @@ pub fn simulate_margins<M: Dynamics>(
             g.collision = d.min_pair - safety;
             g.collision_at = (d.min_pair_agents.0, d.min_pair_agents.1, s.point.t);
         }
+        g.min_collision_pair = g.min_collision_pair.min(d.min_collision_pair);
+        g.max_neighbor = g.max_neighbor.max(d.max_neighbor);
         if sys.pot.big_r - d.max_neighbor < g.connectivity {
             g.connectivity = sys.pot.big_r - d.max_neighbor;
             g.connectivity_at = (d.max_neighbor_agents.0, d.max_neighbor_agents.1, s.point.t);
