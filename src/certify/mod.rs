@@ -1085,6 +1085,10 @@ pub fn report_md(r: &Report) -> String {
             let png = w.replace(".json", ".png");
             s.push_str(&format!("\n  ![{}]({png})\n\n", p.name));
         }
+        let eq = "counterexamples/region_convergence_equilibrium";
+        if p.note.as_deref().is_some_and(|n| n.contains(eq)) && p.witness.as_deref() != Some(&format!("{eq}.json")) {
+            s.push_str(&format!("\n  ![the equilibrium]({eq}.png)\n\n"));
+        }
     }
     s
 }
