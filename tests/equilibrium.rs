@@ -159,6 +159,11 @@ fn ring_energy(p: &[[f64; 2]]) -> f64 {
     u
 }
 
+/// Sixteen agents on a regular ring of radius ρ about q_0.
+fn ring_positions(rho: f64) -> Vec<[f64; 2]> {
+    (0..16).map(|k| [rho * (2.0 * PI * k as f64 / 16.0).cos(), rho * (2.0 * PI * k as f64 / 16.0).sin()]).collect()
+}
+
 fn ring_radius() -> f64 {
     // between ∂Ω and the radius at which adjacent agents reach r
     bisect(|rho| radial_force(rho, 16), 1.1 + 1e-9, 0.5 / (2.0 * (PI / 16.0).sin()) - 1e-9)
@@ -187,8 +192,7 @@ fn ring_equilibrium_is_found_where_the_hand_solution_puts_it() {
 fn ring_equilibrium_is_classified_by_an_independent_hessian() {
     let s = ring();
     let rho = ring_radius();
-    let p: Vec<[f64; 2]> =
-        (0..16).map(|k| [rho * (2.0 * PI * k as f64 / 16.0).cos(), rho * (2.0 * PI * k as f64 / 16.0).sin()]).collect();
+    let p = ring_positions(rho);
     let sys = equilibrium::system_for(&s.system, &p);
     let e = equilibrium::classify(&sys, &p);
     // the Hessian by central differences of the hand-written U (step 1e-4: error ~1e-8·U'''')
@@ -235,8 +239,7 @@ fn ring_equilibrium_is_classified_by_an_independent_hessian() {
 fn ring_equilibrium_is_a_trajectory_of_the_closed_loop() {
     let s = ring();
     let rho = ring_radius();
-    let p: Vec<[f64; 2]> =
-        (0..16).map(|k| [rho * (2.0 * PI * k as f64 / 16.0).cos(), rho * (2.0 * PI * k as f64 / 16.0).sin()]).collect();
+    let p = ring_positions(rho);
     let sys = equilibrium::system_for(&s.system, &p);
     let pt = equilibrium::closed_loop_state(&sys, &p, 0.0);
     // every z_ρ vanishes there and the estimates are exact

@@ -246,11 +246,12 @@ fn flat(g: &[[f64; 2]]) -> Vec<f64> {
 }
 
 /// The QP of one LM step in the scaled step d = δ/Δ (so that Clarabel works on numbers of
-/// order one however small the step): min ½dᵀ(Δ²P)d + (Δq)ᵀd within the constraints.
+/// order one however small the step): min ½dᵀ(Δ²P)d + (Δq)ᵀd within the constraints,
+/// with P = H² + μI (`pm`) and q = Hg.
 fn lm_step(
     h: &DMatrix<f64>,
+    pm: &DMatrix<f64>,
     g: &[f64],
-    mu: f64,
     p: &[[f64; 2]],
     nb: &[Vec<usize>],
     big_r: f64,
@@ -260,12 +261,7 @@ fn lm_step(
     set: &EqSettings,
 ) -> (Option<Vec<f64>>, clarabel::solver::SolverStatus) {
     let n2 = g.len();
-    let gv = nalgebra::DVector::from_column_slice(g);
-    let mut pm = h * h;
-    for j in 0..n2 {
-        pm[(j, j)] += mu;
-    }
-    let q = h * &gv;
+    let q = h * nalgebra::DVector::from_column_slice(g);
     let scale = (radius * q.amax() + radius * radius * pm.amax()).max(1e-300);
     let mut upper = Vec::new();
     for c in 0..n2 {
@@ -368,7 +364,7 @@ pub fn search<M: Dynamics + Clone>(sys: &System<M>, start: &[[f64; 2]], set: &Eq
         let rhs = -(&h * nalgebra::DVector::from_column_slice(&gf));
         let free = pm.clone().cholesky().map(|c| c.solve(&rhs).norm()).unwrap_or(radius);
         let r = radius.min(2.0 * free).max(1e-15);
-        let (step, status) = lm_step(&h, &gf, mu, &p, &nb, big_r, r0, k, r, set);
+        let (step, status) = lm_step(&h, &pm, &gf, &p, &nb, big_r, r0, k, r, set);
         *out.statuses.entry(format!("{status:?}")).or_insert(0) += 1;
         let Some(d) = step else {
             radius *= 0.5;
@@ -476,7 +472,6 @@ pub fn classify<M: Dynamics>(sys: &System<M>, p: &[[f64; 2]]) -> Equilibrium {
     let residual = norm_inf(&g);
     let graph_pairs: Vec<(usize, usize)> =
         (0..n).flat_map(|i| sys.neighbors[i].iter().filter(move |&&j| j > i).map(move |&j| (i, j))).collect();
-    let x = plant(sys, p);
     let energy = crate::field::potential(sys, &inter, &x, [0.0, 0.0]).total();
     Equilibrium {
         positions: p.to_vec(),

@@ -1147,20 +1147,13 @@ pub fn compare(
         .into_par_iter()
         .map(|seed| {
             let warm = 8.min(budget);
-            let mut best: Option<(Vec<f64>, f64)> = None;
-            for k in 0..warm {
-                if let Some(pt) = draw(seed, k) {
-                    let v = claims::violation(sys, claim, &pt);
-                    if v > threshold {
-                        return Some(k + 1);
-                    }
-                    if best.as_ref().is_none_or(|b| v > b.1) {
-                        best = Some((claims::to_vec(&pt), v));
-                    }
-                }
-            }
-            let (x0, _) = best?;
-            run_scp(sys, spec, claim, x0, &settings, budget - warm, threshold).first_hit.map(|h| h + warm)
+            let pt = match warm_start(warm, |k| draw(seed, k), |pt| claims::violation(sys, claim, pt), threshold) {
+                Ok(hit) => return Some(hit),
+                Err(best) => best?,
+            };
+            run_scp(sys, spec, claim, claims::to_vec(&pt), &settings, budget - warm, threshold)
+                .first_hit
+                .map(|h| h + warm)
         })
         .collect();
     Ok(vec![median_row("random", &random), median_row("scp", &scp_hits)])
@@ -1240,19 +1233,11 @@ pub fn compare_trajectory(
         .into_par_iter()
         .map(|seed| {
             let warm = 2.min(budget);
-            let mut best: Option<(Point<f64>, f64)> = None;
-            for k in 0..warm {
-                if let Some(pt) = draw(seed, k) {
-                    let v = margin_of(&pt);
-                    if v < 0.0 {
-                        return Some(k + 1);
-                    }
-                    if best.as_ref().is_none_or(|b| v < b.1) {
-                        best = Some((pt, v));
-                    }
-                }
-            }
-            let (base, _) = best?;
+            // violation = −margin: a counterexample when it exceeds 0
+            let base = match warm_start(warm, |k| draw(seed, k), |pt| -margin_of(pt), 0.0) {
+                Ok(hit) => return Some(hit),
+                Err(best) => best?,
+            };
             let x0: Vec<f64> = (0..n).flat_map(|i| base.x[i * m]).collect();
             let value = |x: &[f64]| -margin_of(&with_positions(&base, x));
             let grad = |x: &[f64]| {
@@ -1273,6 +1258,30 @@ pub fn compare_trajectory(
         })
         .collect();
     Ok(vec![median_row("random", &random), median_row("fd-gradient scp", &gradient)])
+}
+
+/// The first `warm` draws of a comparison: `Ok(k + 1)` at the first draw whose violation
+/// exceeds `threshold`, else `Err` with the draw of the largest violation (the start of the
+/// gradient method), if any draw was admissible.
+fn warm_start<T>(
+    warm: usize,
+    draw: impl Fn(usize) -> Option<T>,
+    violation: impl Fn(&T) -> f64,
+    threshold: f64,
+) -> std::result::Result<usize, Option<T>> {
+    let mut best: Option<(T, f64)> = None;
+    for k in 0..warm {
+        if let Some(pt) = draw(k) {
+            let v = violation(&pt);
+            if v > threshold {
+                return Ok(k + 1);
+            }
+            if best.as_ref().is_none_or(|b| v > b.1) {
+                best = Some((pt, v));
+            }
+        }
+    }
+    Err(best.map(|b| b.0))
 }
 
 fn median_row(method: &str, hits: &[Option<usize>]) -> CompareRow {
