@@ -1,4 +1,5 @@
-//! Errors: bad input (a field, its value and the rule it breaks) and I/O.
+//! Errors: bad input (a field, its value and the rule it breaks), I/O, and failures to
+//! produce an output (serialising a report, drawing a figure), which are not bad input.
 
 use thiserror::Error;
 
@@ -23,6 +24,15 @@ pub enum CorralError {
         /// What the parser said, on one line.
         message: String,
     },
+    /// An output could not be produced (a report that does not serialise, a figure that
+    /// does not draw): a fault of corral or of the machine, not of the input.
+    #[error("{what}: {message}")]
+    Output {
+        /// The output (file or figure).
+        what: String,
+        /// What failed.
+        message: String,
+    },
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {
@@ -38,6 +48,10 @@ impl CorralError {
     /// A rule violation.
     pub fn invalid(field: impl Into<String>, value: impl std::fmt::Display, rule: impl Into<String>) -> Self {
         CorralError::Invalid { field: field.into(), value: value.to_string(), rule: rule.into() }
+    }
+    /// An output that could not be produced.
+    pub fn output(what: impl Into<String>, message: impl Into<String>) -> Self {
+        CorralError::Output { what: what.into(), message: message.into() }
     }
     /// An I/O failure on a path.
     pub fn io(path: impl AsRef<std::path::Path>, source: std::io::Error) -> Self {

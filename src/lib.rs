@@ -5,8 +5,14 @@
 //! Dynamics", implemented exactly for any order m and any number of agents, with the
 //! Lyapunov function and the claims of its proof as checkable quantities.
 //!
-//! The mathematics follows `../shared/design/math.md`; equation numbers "(n)" are the
-//! paper's.
+//! The mathematics is written out in `proofs/` (the exact controller, the paper's
+//! controller, region convergence); equation numbers "(n)" are the paper's.
+//!
+//! The way from a scenario to a report runs downwards: [`scenario`] reads and checks a
+//! file into a [`system::System`] (plant [`model`], [`region`], [`potential`]s, [`graph`]);
+//! [`controller`] computes u and θ̂̇ on it; [`lyapunov`] gives V_m and its derivative;
+//! [`sim`] integrates the closed loop; [`certify`] searches the claims; [`io`] and
+//! [`figures`] write the results.
 //!
 //! ```
 //! use corral::{lyapunov, scenario::{Overrides, Scenario}};
@@ -22,22 +28,22 @@ pub mod controller;
 pub mod error;
 pub mod field;
 pub mod figures;
+pub mod geometry;
 pub mod graph;
-pub mod integrator;
-mod integrator_coeffs;
+pub mod io;
 pub mod lyapunov;
 pub mod model;
 pub mod models;
+pub mod point;
 pub mod potential;
 pub mod region;
-pub mod sampling;
 pub mod scalar;
 pub mod scenario;
 pub mod sim;
-pub mod state;
 pub mod system;
 
 pub use error::{CorralError, Result};
 pub use model::Dynamics;
 pub use scalar::Scalar;
-pub use system::{Point, System};
+pub use point::{Layout, Point};
+pub use system::System;

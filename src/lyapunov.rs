@@ -6,7 +6,9 @@ use crate::controller::{self, Control};
 use crate::field::{self, PotentialParts};
 use crate::model::Dynamics;
 use crate::scalar::{v2, Scalar, P2};
-use crate::system::{Point, Structure, System};
+use crate::controller::Structure;
+use crate::point::Point;
+use crate::system::System;
 
 /// V_m = U + ½ Θ̃ᵀ Γ⁻¹ Θ̃ + Σ_{ρ=2}^{m} ½ |z_ρ|², Θ̃ = Θ̂ − Θ, eq. (9).
 pub fn lyapunov<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>) -> D {

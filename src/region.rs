@@ -21,10 +21,10 @@ pub struct Sinusoid {
 #[serde(deny_unknown_fields)]
 pub struct Axis {
     /// c0 + c1 t + c2 t² + …
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub poly: Vec<f64>,
     /// Σ amp·sin(freq·t + phase)
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub sin: Vec<Sinusoid>,
 }
 

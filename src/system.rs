@@ -1,11 +1,15 @@
 //! A validated closed-loop system: plant, region, potentials, gains and sets, and the
 //! state it acts on.
 
-use crate::graph::{self, Coloring};
+use crate::controller::Controller;
+use crate::graph;
 use crate::model::Dynamics;
+use crate::point::Layout;
 use crate::potential::Potentials;
 use crate::region::Region;
 use crate::scalar::{v2, Scalar, P2};
+
+pub use crate::point::Point;
 
 /// Which pairs carry a collision potential (math.md §2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -14,19 +18,6 @@ pub enum CollisionPairs {
     Neighbors,
     /// Every agent j ≠ i within r.
     Sensed,
-}
-
-/// Which controller computes u and θ̂̇.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ControllerKind {
-    /// The stacked tuning-function design of math.md §3.
-    Exact,
-    /// Equations (10)–(16) as printed (math.md §4).
-    Paper,
-    /// A planted bug for testing the checker: the exact controller with the
-    /// −G_1ᵀ e_1 term of α_2 dropped (`controller = "mutant-alpha2"`). `certify` must
-    /// falsify the Lyapunov identity for it.
-    MutantAlpha2,
 }
 
 /// How the sparse Jacobian products of the exact controller are taken.
@@ -64,54 +55,9 @@ pub struct System<M: Dynamics> {
     /// Collision-pair option.
     pub collision_pairs: CollisionPairs,
     /// Controller.
-    pub controller: ControllerKind,
+    pub controller: Controller,
     /// Jacobian products: coloured (default) or dense.
     pub jacobian: JacobianMode,
-}
-
-/// A state of the closed loop: time, plant states and estimates.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Point<D> {
-    /// t (s)
-    pub t: D,
-    /// q_{i,k}, agent-major: index `i*m + (k−1)`.
-    pub x: Vec<P2<D>>,
-    /// θ̂_i, flattened: index `i*p + l`.
-    pub th: Vec<D>,
-}
-
-impl<D: Scalar> Point<D> {
-    /// A zero point (used for directions).
-    pub fn zeros(n: usize, m: usize, p: usize) -> Self {
-        Point { t: D::zero(), x: vec![v2::zero(); n * m], th: vec![D::zero(); n * p] }
-    }
-    /// `self + ε·dir` one level up.
-    pub fn seed(&self, dir: &Point<D>) -> Point<D::Lift> {
-        Point {
-            t: D::seed(self.t, dir.t),
-            x: self.x.iter().zip(&dir.x).map(|(a, b)| [D::seed(a[0], b[0]), D::seed(a[1], b[1])]).collect(),
-            th: self.th.iter().zip(&dir.th).map(|(&a, &b)| D::seed(a, b)).collect(),
-        }
-    }
-    /// Real parts.
-    pub fn val(&self) -> Point<f64> {
-        Point {
-            t: self.t.val(),
-            x: self.x.iter().map(|a| v2::val(*a)).collect(),
-            th: self.th.iter().map(|a| a.val()).collect(),
-        }
-    }
-}
-
-impl Point<f64> {
-    /// Constants over any scalar.
-    pub fn lift<D: Scalar>(&self) -> Point<D> {
-        Point {
-            t: D::c(self.t),
-            x: self.x.iter().map(|a| v2::c(*a)).collect(),
-            th: self.th.iter().map(|&a| D::c(a)).collect(),
-        }
-    }
 }
 
 /// The pairs that carry potentials at one state (i < j), and the interaction graph.
@@ -125,20 +71,6 @@ pub struct Interactions {
     pub adj: Vec<Vec<usize>>,
 }
 
-/// The footprint structure of the exact controller at one state: per backstepping level
-/// the hop radius of α_ρ's dependence and the colouring used for its Jacobian products.
-#[derive(Debug, Clone)]
-pub struct Structure {
-    /// Interactions at this state.
-    pub inter: Interactions,
-    /// hop radius of α_ρ (index ρ−1).
-    pub h_alpha: Vec<usize>,
-    /// hop radius of τ_ρ (index ρ−1).
-    pub h_tau: Vec<usize>,
-    /// Colouring for the products of α_ρ (index ρ−1), built where needed.
-    pub colorings: Vec<Option<Coloring>>,
-}
-
 impl<M: Dynamics> System<M> {
     /// Order m.
     pub fn m(&self) -> usize {
@@ -147,6 +79,15 @@ impl<M: Dynamics> System<M> {
     /// Parameters per agent p.
     pub fn p(&self) -> usize {
         self.model.n_params()
+    }
+    /// The state layout (N, m, p).
+    pub fn layout(&self) -> Layout {
+        Layout { n: self.n, m: self.m(), p: self.p() }
+    }
+    /// j ∈ G_i.
+    #[inline]
+    pub fn is_neighbor(&self, i: usize, j: usize) -> bool {
+        crate::geometry::is_neighbor(&self.neighbors, i, j)
     }
 
     /// Γ v for the stacked Γ = diag(Γ_i).
@@ -179,15 +120,14 @@ impl<M: Dynamics> System<M> {
 
     /// Positions q_{i,1} (real parts).
     pub fn positions<D: Scalar>(&self, x: &[P2<D>]) -> Vec<[f64; 2]> {
-        let m = self.m();
-        (0..self.n).map(|i| v2::val(x[i * m])).collect()
+        let l = self.layout();
+        (0..self.n).map(|i| v2::val(x[l.pos(i)])).collect()
     }
 
     /// The potential-carrying pairs at a state.
     pub fn interactions<D: Scalar>(&self, x: &[P2<D>]) -> Interactions {
         let pos = self.positions(x);
-        let barrier: Vec<(usize, usize)> =
-            (0..self.n).flat_map(|i| self.neighbors[i].iter().filter(move |&&j| j > i).map(move |&j| (i, j))).collect();
+        let barrier = crate::geometry::graph_pairs(&self.neighbors);
         let r2 = self.pot.r * self.pot.r;
         let close = |&(i, j): &(usize, usize)| {
             let (a, b) = (pos[i], pos[j]);
@@ -212,62 +152,6 @@ impl<M: Dynamics> System<M> {
         !(1..rho).all(|k| self.model.phi_vanishes(k))
     }
 
-    /// Footprint hop radii and colourings at a state (see math.md §3 and proofs/).
-    pub fn structure<D: Scalar>(&self, x: &[P2<D>]) -> Structure {
-        let inter = self.interactions(x);
-        let m = self.m();
-        let mut h_alpha = vec![1usize; m];
-        let mut h_tau = vec![1usize; m];
-        let mut h_beta = vec![0usize; m];
-        for rho in 2..=m {
-            let ha = h_alpha[rho - 2];
-            let vjp_x = self.unmatched_below(rho);
-            let b_terms = !self.theta_free(rho - 1);
-            let w_beta = rho >= 3 && !self.theta_free(rho - 2);
-            let mut ht = h_tau[rho - 2].max(ha);
-            if vjp_x {
-                ht = ht.max(2 * ha);
-            }
-            h_tau[rho - 1] = ht;
-            let mut h = ha;
-            if b_terms {
-                h = h.max(ha + ht);
-                h_beta[rho - 1] = h_beta[rho - 2].max(2 * ha);
-            } else {
-                h_beta[rho - 1] = h_beta[rho - 2];
-            }
-            if w_beta {
-                h = h.max(ha + h_beta[rho - 2]);
-            }
-            h_alpha[rho - 1] = h;
-        }
-        // colourings for α_{ρ−1} where level ρ takes vector–Jacobian products
-        let mut colorings = vec![None; m];
-        for rho in 2..=m {
-            let needs =
-                self.unmatched_below(rho) || !self.theta_free(rho - 1) || self.controller == ControllerKind::Paper;
-            if needs {
-                colorings[rho - 2] = Some(match self.jacobian {
-                    JacobianMode::Dense => Coloring::dense(self.n),
-                    JacobianMode::Colored => {
-                        let h = h_alpha[rho - 2];
-                        let balls: Vec<Vec<usize>> = (0..self.n).map(|j| graph::ball(&inter.adj, j, h)).collect();
-                        Coloring::new(&inter.adj, &balls, h)
-                    }
-                });
-            }
-        }
-        Structure { inter, h_alpha, h_tau, colorings }
-    }
-
-    /// The information footprint of u_i at a state: the agents whose states (or
-    /// estimates) can enter u_i, sorted. A structural superset: the hop radius is an upper
-    /// bound (for the vessel, h_α(2) = 3 where a direct count gives 2), never too small.
-    pub fn footprint(&self, x: &[P2<f64>], i: usize) -> Vec<usize> {
-        let s = self.structure(x);
-        graph::ball(&s.inter.adj, i, s.h_alpha[self.m() - 1])
-    }
-
     /// The true closed-loop plant field Ẋ for input u (true θ), eq. (1).
     pub fn plant_field<D: Scalar>(&self, x: &[P2<D>], u: &[P2<D>]) -> Vec<P2<D>> {
         let m = self.m();
@@ -285,4 +169,52 @@ impl<M: Dynamics> System<M> {
         }
         out
     }
+}
+
+/// Distances that the claims are about, at one state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Distances {
+    /// min over all pairs (∞ for N = 1)
+    pub min_pair: f64,
+    /// the pair (0-based) attaining it
+    pub min_pair_agents: (usize, usize),
+    /// min over the pairs that carry a collision potential (neighbours, or all with "sensed")
+    pub min_collision_pair: f64,
+    /// max over neighbour pairs (0 when there are none)
+    pub max_neighbor: f64,
+    /// the neighbour pair attaining it
+    pub max_neighbor_agents: (usize, usize),
+}
+
+impl<M: Dynamics> System<M> {
+    /// Pair distances at positions `x` (agent-major plant states).
+    pub fn distances(&self, x: &[[f64; 2]]) -> Distances {
+    let sys = self;
+    let l = sys.layout();
+    let mut d = Distances {
+        min_pair: f64::INFINITY,
+        min_pair_agents: (0, 0),
+        min_collision_pair: f64::INFINITY,
+        max_neighbor: 0.0,
+        max_neighbor_agents: (0, 0),
+    };
+    for i in 0..sys.n {
+        for j in (i + 1)..sys.n {
+            let dist = crate::geometry::dist(x[l.pos(i)], x[l.pos(j)]);
+            if dist < d.min_pair {
+                d.min_pair = dist;
+                d.min_pair_agents = (i, j);
+            }
+            let neighbor = sys.is_neighbor(i, j);
+            if neighbor || sys.collision_pairs == CollisionPairs::Sensed {
+                d.min_collision_pair = d.min_collision_pair.min(dist);
+            }
+            if neighbor && dist > d.max_neighbor {
+                d.max_neighbor = dist;
+                d.max_neighbor_agents = (i, j);
+            }
+        }
+    }
+    d
+}
 }

@@ -3,18 +3,50 @@
 //! of V_m is measured against the gap between them. A jump that does not shrink with the
 //! gap is a discontinuity.
 
+use super::property::{Claim, Kind, Property};
+use super::report::ClaimReport;
+use super::sampling::{self, SplitMix};
+use super::witness::{Replay, View, Witness, WitnessPlot};
+use super::{elapsed_over, Context};
 use crate::controller;
+use crate::error::{CorralError, Result};
 use crate::lyapunov;
 use crate::model::Dynamics;
-use crate::sampling::{self, SplitMix};
-use crate::system::{CollisionPairs, Point, System};
+use crate::point::Point;
+use crate::scenario::Scenario;
+use crate::system::{CollisionPairs, System};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::time::Instant;
+
+/// `continuity`: u and V_m do not jump across the switching surfaces.
+pub struct Continuity;
+
+impl Claim for Continuity {
+    const KIND: Kind = Kind::Surface;
+    fn search(ctx: &Context) -> Result<ClaimReport> {
+        search_continuity(ctx)
+    }
+    fn replay(s: &Scenario, w: &Witness) -> Result<Replay> {
+        let sys = &s.system;
+        let pt = w.state.to_point(sys)?;
+        let c = w
+            .crossing
+            .as_ref()
+            .ok_or_else(|| CorralError::invalid("crossing", "null", "a continuity witness needs its crossing"))?;
+        let mut gaps = c.gaps.clone();
+        let last = *gaps.last().unwrap_or(&1e-6);
+        gaps.push(last / 10.0);
+        let again = measure(sys, &pt, c.agent, c.partner, c.dir, &gaps);
+        Ok(Replay { confirmed: again.discontinuous(w.threshold), violation: again.worst(), error: 0.0 })
+    }
+}
 
 /// A crossing of a switching surface and the jumps measured across it.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Crossing {
     /// the state on the surface
-    pub state: crate::state::StateFile,
+    pub state: crate::io::StateFile,
     /// the agent moved (0-based)
     pub agent: usize,
     /// the partner for a pair surface, None for ∂Ω
@@ -88,7 +120,7 @@ pub fn measure<M: Dynamics>(
         jv.push((vp - vm).abs() / (1.0 + vp.abs()));
     }
     Crossing {
-        state: crate::state::StateFile::from_point(sys, base),
+        state: crate::io::StateFile::from_point(sys, base),
         agent,
         partner,
         dir,
@@ -139,3 +171,89 @@ pub fn draw<M: Dynamics>(
     }
     Some(measure(sys, &base, agent, partner, dir, gaps))
 }
+
+/// The continuity claim.
+fn search_continuity(ctx: &Context) -> Result<ClaimReport> {
+    let (s, spec, run, progress) = (ctx.scenario, ctx.spec, ctx.run, ctx.progress);
+    let sys = &s.system;
+    let start = Instant::now();
+    let dom = &spec.domain;
+    let gaps = &spec.continuity.gaps;
+    let cost = 2 * gaps.len();
+    let draws = (run.budget / cost).max(1);
+    let tol = spec.tolerances.continuity;
+    let mut found: Vec<(usize, Crossing)> = Vec::new();
+    let mut checked = 0;
+    let mut worst = 0.0_f64;
+    let mut k0 = 0;
+    let mut first_hit = None;
+    while k0 < draws && !elapsed_over(&start, run.time_limit) {
+        let k1 = (k0 + 32).min(draws);
+        let got: Vec<Option<Crossing>> = (k0..k1)
+            .into_par_iter()
+            .map(|k| {
+                let mut rng = SplitMix::stream(run.seed ^ 0xC0A7, k as u64);
+                draw(sys, &s.initial, dom, gaps, &mut rng)
+            })
+            .collect();
+        for (k, c) in (k0..k1).zip(got) {
+            if let Some(c) = c {
+                checked += 1;
+                worst = worst.max(c.worst());
+                if c.discontinuous(tol) {
+                    if first_hit.is_none() {
+                        first_hit = Some((k + 1) * cost);
+                    }
+                    if found.len() < 3 {
+                        found.push((k, c));
+                    }
+                }
+            }
+        }
+        progress("continuity", k1 * cost, run.budget);
+        k0 = k1;
+        if !found.is_empty() {
+            break;
+        }
+    }
+    let mut spurious = 0;
+    let mut witness = None;
+    for (_, c) in found {
+        let pt = c.state.to_point(sys)?;
+        let mut w =
+            Witness::new(Property::Continuity, s, c.state.clone(), c.worst(), tol, "switching-surface root finding")?;
+        w.crossing = Some(c.clone());
+        let r = Continuity::replay(s, &w)?;
+        if r.confirmed {
+            w.recheck = [r.violation, r.error];
+            witness = Some(w.write(&run.out, "continuity")?);
+            ctx.plot(WitnessPlot {
+                stem: "continuity".into(),
+                title: w.state_title(),
+                system: sys.clone(),
+                view: View::State(pt),
+            });
+            break;
+        }
+        spurious += 1;
+    }
+    let note = Some(match sys.pot.shape {
+        crate::potential::Shape::Paper if sys.m() >= 2 => {
+            "the paper's potentials are C¹ only: u needs their m-th derivatives".to_string()
+        }
+        _ => format!("jump of u and V_m across ∂Ω and |q̃_ij| = r at gaps {gaps:?}"),
+    });
+    Ok(ClaimReport {
+        status: ClaimReport::status_from_witness(&witness),
+        checked,
+        worst: Some(worst),
+        threshold: Some(tol),
+        witness,
+        evaluations: k0 * cost,
+        first_counterexample_at: first_hit,
+        spurious,
+        note,
+        ..ClaimReport::new(Property::Continuity, "switching-surface root finding")
+    })
+}
+

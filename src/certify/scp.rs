@@ -124,6 +124,13 @@ pub struct ScpSettings {
     pub min_radius: f64,
 }
 
+impl ScpSettings {
+    /// The settings of a spec's `[scp]` table, with `factor` times its steps.
+    pub fn from_spec(spec: &super::spec::Scp, factor: usize, min_radius: f64) -> Self {
+        ScpSettings { steps: spec.steps * factor, radius: spec.radius, min_radius }
+    }
+}
+
 /// What one SCP run found.
 #[derive(Debug, Clone)]
 pub struct ScpResult {

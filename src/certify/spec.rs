@@ -1,27 +1,16 @@
-//! Property specs (TOML): what `corral certify` searches, validated like scenarios.
+//! Property specs (TOML): what `corral certify` searches, validated like scenarios. The
+//! settings structs are deserialised directly, with their defaults beside their fields,
+//! and checked once by [`PropertySpec::parse`].
 
+use super::property::Property;
 use crate::error::{CorralError, Result};
-use crate::sampling::Domain;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// The property names of contract.md, in report order.
-pub const PROPERTIES: [&str; 9] = [
-    "potential_properties",
-    "pair_cancellation",
-    "lyapunov_identity",
-    "lyapunov_decrease",
-    "continuity",
-    "collision_avoidance",
-    "connectivity",
-    "region_convergence",
-    "bounded_estimates",
-];
-
-/// `[domain]`
-#[derive(Debug, Clone, Deserialize)]
+/// `[domain]`: where and how widely admissible states are sampled.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct DomainSpec {
+pub struct Domain {
     /// times searched (s)
     pub t_range: [f64; 2],
     /// formation offset from the region centre, up to (m)
@@ -40,7 +29,7 @@ pub struct DomainSpec {
 }
 
 /// `[tolerances]`
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Tolerances {
     /// |V̇ − V̇_claimed| / (1 + Σ|terms of (17)|)
@@ -54,9 +43,9 @@ pub struct Tolerances {
 }
 
 /// `[scp]`
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct ScpSpec {
+pub struct Scp {
     /// restarts from the worst samples
     pub restarts: usize,
     /// trust-region steps per restart
@@ -66,7 +55,7 @@ pub struct ScpSpec {
 }
 
 /// `[continuity]`
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ContinuitySpec {
     /// gaps between the two states either side of a switching surface (m), decreasing
@@ -74,9 +63,9 @@ pub struct ContinuitySpec {
 }
 
 /// `[equilibria]`: the search for spurious equilibria (region_convergence).
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct EquilibriaSpec {
+pub struct EqSettings {
     /// starting configurations (the scenario's formation is the first)
     #[serde(default = "default_eq_starts")]
     pub starts: usize,
@@ -98,9 +87,9 @@ pub struct EquilibriaSpec {
     pub eps: f64,
 }
 
-impl Default for EquilibriaSpec {
+impl Default for EqSettings {
     fn default() -> Self {
-        EquilibriaSpec {
+        EqSettings {
             starts: default_eq_starts(),
             steps: default_eq_steps(),
             radius: default_eq_radius(),
@@ -131,7 +120,7 @@ fn default_eq_eps() -> f64 {
 }
 
 /// A property spec.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PropertySpec {
     /// default seed
@@ -141,11 +130,11 @@ pub struct PropertySpec {
     /// wall-clock limit per claim (s)
     pub time_limit: f64,
     /// the searched domain
-    pub domain: DomainSpec,
+    pub domain: Domain,
     /// thresholds
     pub tolerances: Tolerances,
     /// SCP settings
-    pub scp: ScpSpec,
+    pub scp: Scp,
     /// continuity settings
     pub continuity: ContinuitySpec,
     /// simulations for the trajectory claims (the scenario's own initial state is the first)
@@ -156,7 +145,7 @@ pub struct PropertySpec {
     pub safety_fraction: f64,
     /// the equilibrium search
     #[serde(default)]
-    pub equilibria: EquilibriaSpec,
+    pub equilibria: EqSettings,
     /// claims not to search (reported `not_applicable` with this reason)
     #[serde(default)]
     pub skip: Vec<String>,
@@ -194,7 +183,7 @@ impl PropertySpec {
     pub fn parse(src: &str) -> Result<PropertySpec> {
         let s: PropertySpec = toml::from_str(src).map_err(|e| CorralError::Parse {
             path: "properties".into(),
-            message: crate::scenario::toml_message(src, &e),
+            message: crate::scenario::schema::toml_message(src, &e),
         })?;
         if s.budget == 0 {
             return Err(CorralError::invalid("budget", 0, "must be at least 1 evaluation"));
@@ -241,27 +230,19 @@ impl PropertySpec {
             ));
         }
         for k in &s.skip {
-            if !PROPERTIES.contains(&k.as_str()) {
+            if Property::from_name(k).is_none() {
                 return Err(CorralError::invalid(
                     "skip",
                     format!("\"{k}\""),
-                    format!("must name properties of: {}", PROPERTIES.join(", ")),
+                    format!("must name properties of: {}", Property::names().join(", ")),
                 ));
             }
         }
         Ok(s)
     }
 
-    /// The sampling domain.
-    pub fn domain(&self) -> Domain {
-        let d = &self.domain;
-        Domain {
-            t_range: (d.t_range[0], d.t_range[1]),
-            offset: d.offset,
-            jitter: d.jitter,
-            higher: d.higher,
-            estimate: d.estimate,
-            eps: d.eps,
-        }
+    /// Whether the spec skips a claim.
+    pub fn skips(&self, p: Property) -> bool {
+        self.skip.iter().any(|k| k == p.name())
     }
 }

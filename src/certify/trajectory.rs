@@ -3,11 +3,91 @@
 //! runs from the scenario's own initial state and from sampled initial conditions that
 //! keep the scenario's assumptions (the same neighbour graph, no pair at R).
 
+use super::property::{Claim, Kind, Property};
+use super::report::{ClaimReport, Status};
+use super::sampling::{self, SplitMix};
+use super::witness::{Replay, View, Witness, WitnessPlot};
+use super::{elapsed_over, Context};
+use crate::error::{CorralError, Result};
+use crate::geometry;
+use crate::io::StateFile;
 use crate::model::Dynamics;
-use crate::sampling::{self, SplitMix};
-use crate::scenario::SimSettings;
-use crate::sim;
-use crate::system::{Point, System};
+use crate::point::Point;
+use crate::scenario::Scenario;
+use crate::sim::{self, SimSettings};
+use crate::system::{CollisionPairs, System};
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// `collision_avoidance`: no two agents (any pair) come closer than the safety distance.
+pub struct CollisionAvoidance;
+/// `connectivity`: neighbour pairs stay closer than R, so G stays connected.
+pub struct Connectivity;
+/// `bounded_estimates`: Θ̂ stays bounded (reported on the finite horizon).
+pub struct BoundedEstimates;
+
+impl Claim for CollisionAvoidance {
+    const KIND: Kind = Kind::Trajectory;
+    fn search(ctx: &Context) -> Result<ClaimReport> {
+        claim_report(ctx, Property::CollisionAvoidance)
+    }
+    fn replay(s: &Scenario, w: &Witness) -> Result<Replay> {
+        replay_run(s, w, Property::CollisionAvoidance)
+    }
+}
+
+impl Claim for Connectivity {
+    const KIND: Kind = Kind::Trajectory;
+    fn search(ctx: &Context) -> Result<ClaimReport> {
+        claim_report(ctx, Property::Connectivity)
+    }
+    fn replay(s: &Scenario, w: &Witness) -> Result<Replay> {
+        replay_run(s, w, Property::Connectivity)
+    }
+}
+
+impl Claim for BoundedEstimates {
+    const KIND: Kind = Kind::Trajectory;
+    fn search(ctx: &Context) -> Result<ClaimReport> {
+        let results = ctx.trajectory_runs();
+        let max_th = results.iter().map(|r| r.margins.max_theta_hat).fold(0.0, f64::max);
+        let finite = results.iter().all(|r| r.margins.max_theta_hat.is_finite());
+        Ok(ClaimReport {
+            status: if finite { Status::Holds } else { Status::Falsified },
+            checked: results.len(),
+            worst: Some(max_th),
+            evaluations: results.len(),
+            note: Some(format!("largest |θ̂_i,l| along the {} simulated runs (finite horizon: boundedness for all time is not provable by simulation)", results.len())),
+            ..ClaimReport::new(Property::BoundedEstimates, "simulation")
+        })
+    }
+    fn replay(_s: &Scenario, _w: &Witness) -> Result<Replay> {
+        Err(CorralError::invalid("property", "\"bounded_estimates\"", "has no witnesses to replay"))
+    }
+}
+
+/// Re-simulate a trajectory witness at tolerances a hundred times tighter and measure its
+/// margin again.
+pub(crate) fn replay_run(s: &Scenario, w: &Witness, p: Property) -> Result<Replay> {
+    let sys = &s.system;
+    let pt = w.state.to_point(sys)?;
+    let mut set = s.sim.clone();
+    set.rtol *= 0.01;
+    set.atol *= 0.01;
+    let margin = trajectory_margin(&margins(sys, &pt, &set, w.threshold, None), p);
+    Ok(Replay { confirmed: margin < 0.0, violation: -margin, error: 0.0 })
+}
+
+/// One simulated run of the trajectory claims: its initial state, margins and samples.
+#[derive(Debug, Clone)]
+pub struct TrajectoryRun {
+    /// the initial state
+    pub initial: Point<f64>,
+    /// its margins
+    pub margins: Margins,
+    /// the run
+    pub run: sim::Run,
+}
 
 /// Robustness margins of one run (negative = the claim fails on it).
 #[derive(Debug, Clone)]
@@ -54,7 +134,7 @@ pub fn simulate_margins<M: Dynamics>(
     deadline: Option<std::time::Instant>,
 ) -> (Margins, sim::Run) {
     let run = sim::simulate_until(sys, initial, set, deadline, |_| {});
-    let truncated = matches!(&run.stop, crate::integrator::Stop::Event { reason, .. } if reason == sim::DEADLINE);
+    let truncated = matches!(run.stop, sim::Stop::Deadline { .. });
     let mut g = Margins {
         collision: f64::INFINITY,
         collision_at: (0, 0, 0.0),
@@ -64,7 +144,7 @@ pub fn simulate_margins<M: Dynamics>(
         connectivity_at: (0, 0, 0.0),
         region: f64::NEG_INFINITY,
         max_theta_hat: 0.0,
-        complete: run.stop == crate::integrator::Stop::ReachedEnd,
+        complete: run.stop == sim::Stop::ReachedEnd,
         truncated,
     };
     for s in &run.samples {
@@ -82,11 +162,9 @@ pub fn simulate_margins<M: Dynamics>(
         g.max_theta_hat = s.point.th.iter().fold(g.max_theta_hat, |a, b| a.max(b.abs()));
     }
     if let Some(last) = run.samples.last() {
-        let m = sys.m();
+        let l = sys.layout();
         let c = sys.region.centre(last.point.t);
-        let far = (0..sys.n)
-            .map(|i| ((last.point.x[i * m][0] - c[0]).powi(2) + (last.point.x[i * m][1] - c[1]).powi(2)).sqrt())
-            .fold(0.0, f64::max);
+        let far = (0..sys.n).map(|i| geometry::dist(last.point.x[l.pos(i)], c)).fold(0.0, f64::max);
         g.region = sys.pot.r0 - far;
     }
     if truncated {
@@ -118,7 +196,7 @@ pub fn draw_initial<M: Dynamics>(
     }
     let keeps_graph = |x: &[[f64; 2]]| {
         let pos: Vec<[f64; 2]> = x.iter().step_by(m).copied().collect();
-        keeps_graph(&pos, &sys.neighbors, sys.pot.big_r, dom.eps)
+        geometry::keeps_graph(&pos, &sys.neighbors, sys.pot.big_r, dom.eps)
     };
     for i in 0..sys.n {
         for _ in 0..16 {
@@ -133,15 +211,136 @@ pub fn draw_initial<M: Dynamics>(
     keeps_graph(&x).then(|| Point { t: initial.t, x, th: initial.th.clone() })
 }
 
-/// Whether positions keep the graph `nb` with margin ε: neighbour pairs closer than R − ε,
-/// other pairs farther than R + ε, every pair farther than ε.
-pub fn keeps_graph(pos: &[[f64; 2]], nb: &[Vec<usize>], big_r: f64, eps: f64) -> bool {
-    let n = pos.len();
-    (0..n).all(|i| {
-        (i + 1..n).all(|j| {
-            let (a, b) = (pos[i], pos[j]);
-            let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
-            d > eps && if nb[i].binary_search(&j).is_ok() { d < big_r - eps } else { d > big_r + eps }
-        })
+/// The runs of the trajectory claims: the scenario's own initial state first, then
+/// sampled initial conditions, two at a time, until the count or the time limit.
+pub(crate) fn simulate_runs(ctx: &Context) -> Vec<TrajectoryRun> {
+    let (s, spec, run, progress) = (ctx.scenario, ctx.spec, ctx.run, ctx.progress);
+    let sys = &s.system;
+    let start = Instant::now();
+    let safety = spec.safety_fraction * sys.pot.r;
+    let dom = &spec.domain;
+    let n = spec.trajectories.max(1);
+    let inits: Vec<Point<f64>> = std::iter::once(s.initial.clone())
+        .chain((1..n).filter_map(|k| draw_initial(sys, &s.initial, dom, &mut SplitMix::stream(run.seed ^ 0x7A7, k as u64))))
+        .collect();
+    let mut results: Vec<TrajectoryRun> = Vec::new();
+    let deadline = start + std::time::Duration::from_secs_f64(run.time_limit);
+    for chunk in inits.chunks(2) {
+        if elapsed_over(&start, run.time_limit) && !results.is_empty() {
+            break;
+        }
+        let got: Vec<(Margins, sim::Run)> =
+            chunk.par_iter().map(|p| simulate_margins(sys, p, &s.sim, safety, Some(deadline))).collect();
+        results.extend(chunk.iter().cloned().zip(got).map(|(initial, (margins, run))| TrajectoryRun { initial, margins, run }));
+        progress("trajectories", results.len(), inits.len());
+    }
+    results
+}
+
+/// The margin a trajectory claim is judged by (negative = falsified).
+pub(crate) fn trajectory_margin(g: &Margins, p: Property) -> f64 {
+    match p {
+        Property::CollisionAvoidance => g.collision,
+        Property::Connectivity => g.connectivity,
+        _ => g.region,
+    }
+}
+
+/// The report of one trajectory claim over the runs: the worst margin, the first run
+/// whose violation replays as the witness, and what the runs say about the certified
+/// bounds.
+pub(crate) fn claim_report(ctx: &Context, name: Property) -> Result<ClaimReport> {
+    let (s, spec, run) = (ctx.scenario, ctx.spec, ctx.run);
+    let sys = &s.system;
+    let safety = spec.safety_fraction * sys.pot.r;
+    // V_m at a run's initial state: the c of its certified bounds (proofs/exact-controller.md)
+    let run_v0 = |p: &Point<f64>| crate::lyapunov::lyapunov(sys, &sys.structure(&p.x), p);
+    let results = ctx.trajectory_runs();
+    let (threshold, what) = match name {
+        Property::CollisionAvoidance => (safety, format!("min over all pairs (not only collision pairs) and time of distance − {safety} m ({}·r)", spec.safety_fraction)),
+        Property::Connectivity => (0.0, "min over time of R − largest neighbour distance (m); G stays connected while every pair of G is closer than R".to_string()),
+        _ => (0.0, "r_0 − largest distance of an agent from q_0 at t_end (m); a run that stopped early counts as not inside".to_string()),
+    };
+    let margin = |g: &Margins| trajectory_margin(g, name);
+    // NaN margins (runs cut by the wall clock, for region_convergence) are skipped
+    let worst = results.iter().map(|r| margin(&r.margins)).filter(|v| !v.is_nan()).fold(f64::INFINITY, f64::min);
+    let mut witness = None;
+    let mut spurious = 0;
+    let mut first = None;
+    for (k, tr) in results.iter().enumerate() {
+        let (p, g, r) = (&tr.initial, &tr.margins, &tr.run);
+        if margin(g).is_nan() || margin(g) >= 0.0 {
+            continue;
+        }
+        let method = if k == 0 { "scenario initial state" } else { "sampled initial condition" };
+        let mut w = Witness::new(name, s, StateFile::from_point(sys, p), -margin(g), threshold, method)?;
+        let again = replay_run(s, &w, name)?;
+        if again.confirmed {
+            w.recheck = [again.violation, 0.0];
+            let (at, mark) = match name {
+                Property::CollisionAvoidance => (g.collision_at.2, Some((g.collision_at.0, g.collision_at.1))),
+                Property::Connectivity => (g.connectivity_at.2, Some((g.connectivity_at.0, g.connectivity_at.1))),
+                _ => (r.samples.last().map(|x| x.point.t).unwrap_or(0.0), None),
+            };
+            witness = Some(w.write(&run.out, name.name())?);
+            ctx.plot(WitnessPlot {
+                stem: name.name().into(),
+                title: w.run_title(at, mark),
+                system: sys.clone(),
+                view: View::Run { run: r.clone(), at, mark },
+            });
+            first = Some(k + 1);
+            break;
+        }
+        spurious += 1;
+    }
+    let extra = match name {
+        Property::CollisionAvoidance => {
+            let (i, j, t) = results.iter().min_by(|a, b| a.margins.collision.total_cmp(&b.margins.collision)).map(|r| r.margins.collision_at).unwrap_or((0, 0, 0.0));
+            let nb = sys.is_neighbor(i, j);
+            let kind = match (nb, sys.collision_pairs) {
+                (true, _) => "neighbours",
+                (false, CollisionPairs::Neighbors) => "not neighbours: no potential between them with collision_pairs = \"neighbors\"",
+                (false, CollisionPairs::Sensed) => "not neighbours; a collision pair whenever closer than r (\"sensed\")",
+            };
+            let held = results.iter().filter(|r| r.margins.min_collision_pair >= sys.pot.certified_min_separation(run_v0(&r.initial))).count();
+            let closest_cp = results.iter().map(|r| r.margins.min_collision_pair).fold(f64::INFINITY, f64::min);
+            format!(
+                "; closest: agents {} and {} at t = {t:.2} s ({kind}); collision pairs came no closer than {closest_cp:.3e} m; the certified separation of math.md §5 (c = V_m(0) of each run) held on {held} of {} runs",
+                i + 1,
+                j + 1,
+                results.len()
+            )
+        }
+        Property::Connectivity => {
+            let held = results.iter().filter(|r| r.margins.max_neighbor <= sys.pot.certified_max_neighbor_distance(run_v0(&r.initial))).count();
+            let far = results.iter().map(|r| r.margins.max_neighbor).fold(0.0, f64::max);
+            format!(
+                "; neighbour pairs came no farther apart than {far:.6} m; the certified distance bound of math.md §5 (c = V_m(0) of each run) held on {held} of {} runs",
+                results.len()
+            )
+        }
+        _ => String::new(),
+    };
+    Ok(ClaimReport {
+        status: ClaimReport::status_from_witness(&witness),
+        checked: results.len(),
+        worst: worst.is_finite().then_some(worst),
+        threshold: Some(0.0),
+        witness,
+        evaluations: results.len(),
+        first_counterexample_at: first,
+        spurious,
+        note: Some(format!(
+            "margin = {what}{extra}; {} of {} runs cut by the time limit{}",
+            results.iter().filter(|r| r.margins.truncated).count(),
+            results.len(),
+            if name == Property::RegionConvergence && results.iter().all(|r| r.margins.truncated) {
+                " (no run reached t_end: the claim at t_end is unchecked)"
+            } else {
+                ""
+            }
+        )),
+        ..ClaimReport::new(name, "simulation (scenario's initial state, then sampled initial conditions)")
     })
 }

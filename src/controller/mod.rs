@@ -1,17 +1,82 @@
 //! Controllers: u_i and the update law θ̂̇_i at one state.
+//!
+//! A control law is a [`Law`]: the backstepping tower it computes, over any scalar. The
+//! laws a scenario can name are registered once, in the `controllers!` list below; to add
+//! one, write a file with a type that implements [`Law`] and add one line there.
 
 pub mod exact;
+pub mod mutants;
 pub mod paper;
+pub mod structure;
+pub mod tower;
+
+pub use structure::Structure;
+pub use tower::Tower;
 
 use crate::model::Dynamics;
+use crate::point::Point;
 use crate::scalar::{Scalar, P2};
-use crate::system::{ControllerKind, Point, Structure, System};
+use crate::system::System;
 
-/// The backstepping tower of the selected controller up to level ρ.
-pub fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> exact::Tower<D> {
-    match sys.controller {
-        ControllerKind::Exact | ControllerKind::MutantAlpha2 => exact::tower(sys, st, pt, rho),
-        ControllerKind::Paper => paper::tower(sys, st, pt, rho),
+/// A control law: the backstepping tower α_1..α_ρ, z, τ, β up to a level.
+pub trait Law {
+    /// The name a scenario file uses (`options.controller`).
+    const NAME: &'static str;
+    /// One line for `--help`.
+    const ABOUT: &'static str;
+    /// Whether the law takes Jacobian products at every level, so that colourings are
+    /// needed even where the exact design's products vanish structurally.
+    const PRODUCTS_AT_EVERY_LEVEL: bool = false;
+    /// The tower up to level ρ (1 ≤ ρ ≤ m) at `pt`.
+    fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> Tower<D>;
+}
+
+macro_rules! controllers {
+    ($($variant:ident => $law:ty),* $(,)?) => {
+        /// The control laws a scenario can select (`options.controller`).
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub enum Controller {
+            $(#[doc = concat!("[`", stringify!($law), "`]")] $variant),*
+        }
+
+        impl Controller {
+            /// Every registered law, in registration order.
+            pub const ALL: &'static [Controller] = &[$(Controller::$variant),*];
+            /// The name in scenario files.
+            pub fn name(self) -> &'static str {
+                match self { $(Controller::$variant => <$law as Law>::NAME),* }
+            }
+            /// One line describing the law.
+            pub fn about(self) -> &'static str {
+                match self { $(Controller::$variant => <$law as Law>::ABOUT),* }
+            }
+            /// See [`Law::PRODUCTS_AT_EVERY_LEVEL`].
+            pub fn products_at_every_level(self) -> bool {
+                match self { $(Controller::$variant => <$law as Law>::PRODUCTS_AT_EVERY_LEVEL),* }
+            }
+        }
+
+        /// The backstepping tower of the selected controller up to level ρ.
+        pub fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> Tower<D> {
+            match sys.controller { $(Controller::$variant => <$law as Law>::tower(sys, st, pt, rho)),* }
+        }
+    };
+}
+
+controllers! {
+    Exact => exact::Exact,
+    Paper => paper::Paper,
+    MutantAlpha2 => mutants::MutantAlpha2,
+}
+
+impl Controller {
+    /// The law of a scenario name.
+    pub fn from_name(name: &str) -> Option<Controller> {
+        Controller::ALL.iter().copied().find(|c| c.name() == name)
+    }
+    /// The registered names, for messages.
+    pub fn names() -> Vec<&'static str> {
+        Controller::ALL.iter().map(|c| c.name()).collect()
     }
 }
 

@@ -23,136 +23,111 @@
 //! directional derivative seeded on the agents of one colour class, so agents whose
 //! masks could interfere are never seeded together.
 
-use super::exact::{step1, Tower};
+use super::structure::Structure;
+use super::tower::{assemble_alpha, jvp, phi_column_products, step1, theta_unit_products, z_of, Recursion, Tower};
+use super::Law;
 use crate::model::Dynamics;
+use crate::point::Point;
 use crate::scalar::{v2, Scalar, MAX_LEVEL, P2};
-use crate::system::{Point, Structure, System};
+use crate::system::System;
 
-fn jvp<M: Dynamics, D: Scalar>(
-    sys: &System<M>,
-    st: &Structure,
-    pt: &Point<D>,
-    dir: &Point<D>,
-    rho: usize,
-) -> Vec<P2<D>> {
-    Tower::<D>::split(tower::<M, D::Lift>(sys, st, &pt.seed(dir), rho)).1
+/// The paper-literal controller (`controller = "paper"`).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Paper;
+
+impl Law for Paper {
+    const NAME: &'static str = "paper";
+    const ABOUT: &'static str = "equations (10)-(16) as printed (proofs/paper-controller.md)";
+    const PRODUCTS_AT_EVERY_LEVEL: bool = true;
+    fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> Tower<D> {
+        Paper.tower(sys, st, pt, rho)
+    }
 }
 
 /// N[i] = {i} ∪ G_i contains a.
 fn in_closed_nbhd<M: Dynamics>(sys: &System<M>, i: usize, a: usize) -> bool {
-    a == i || sys.neighbors[i].binary_search(&a).is_ok()
+    a == i || sys.is_neighbor(i, a)
 }
 
-/// The paper-literal backstepping tower up to level ρ.
-///
-/// # Panics
-/// As [`super::exact::tower`], past the compiled nesting levels.
-pub fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> Tower<D> {
-    assert!(D::LEVEL + rho - 1 <= MAX_LEVEL, "order too high for the nesting levels compiled in");
-    if rho == 1 {
-        return step1(sys, st, pt);
-    }
-    let (n, m, p) = (sys.n, sys.m(), sys.p());
-    let low = tower::<M, D>(sys, st, pt, rho - 1);
-    let col = st.colorings[rho - 2].as_ref().expect("colourings are built for the paper controller");
-    let z: Vec<P2<D>> = (0..n).map(|i| v2::sub(pt.x[i * m + rho - 1], low.alpha[rho - 2][i])).collect();
-    // θ̂_a − Γ_a β_a
-    let gb = sys.gamma_mul(&low.beta);
-    let th_corr: Vec<D> = pt.th.iter().zip(&gb).map(|(&a, &b)| a - b).collect();
-
-    // drift: one product per colour, seeded on N[i] of each agent i of the class
-    let mut drift = vec![v2::zero::<D>(); n];
-    for class in &col.classes {
-        let mut d = Point::zeros(n, m, p);
-        d.t = D::one();
-        for &i in class {
-            for a in std::iter::once(i).chain(sys.neighbors[i].iter().copied()) {
-                for k in 1..rho {
-                    let qb = sys.qbar(&pt.x, a, k);
-                    let gk = sys.model.gain(k, qb);
-                    d.x[a * m + k - 1] =
-                        v2::add(sys.model.phi_mul(k, qb, &th_corr[a * p..(a + 1) * p]), v2::mat(&gk, pt.x[a * m + k]));
-                }
-            }
+impl Recursion for Paper {
+    /// The paper-literal backstepping tower up to level ρ.
+    ///
+    /// # Panics
+    /// As the exact controller's, past the compiled nesting levels.
+    fn tower<M: Dynamics, D: Scalar>(&self, sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> Tower<D> {
+        assert!(D::LEVEL + rho - 1 <= MAX_LEVEL, "order too high for the nesting levels compiled in");
+        if rho == 1 {
+            return step1(sys, st, pt);
         }
-        let jv = jvp(sys, st, pt, &d, rho - 1);
-        for &i in class {
-            drift[i] = jv[i];
-        }
-    }
+        let l = sys.layout();
+        let n = l.n;
+        let low = self.tower::<M, D>(sys, st, pt, rho - 1);
+        let col = st.colorings[rho - 2].as_ref().expect("colourings are built for the paper controller");
+        let z = z_of(sys, pt, &low.alpha[rho - 2], rho);
+        // θ̂_a − Γ_a β_a
+        let gb = sys.gamma_mul(&low.beta);
+        let th_corr: Vec<D> = pt.th.iter().zip(&gb).map(|(&a, &b)| a - b).collect();
 
-    // τ_{i,ρ} (16)
-    let mut tau = low.tau.clone();
-    for i in 0..n {
-        sys.model.phi_tr_mul(rho, sys.qbar(&pt.x, i, rho), z[i], &mut tau[i * p..(i + 1) * p]);
-    }
-    let mut cols = vec![v2::zero(); p];
-    for (c, class) in col.classes.iter().enumerate() {
-        for l in 0..p {
-            let mut d = Point::zeros(n, m, p);
+        // drift: one product per colour, seeded on N[i] of each agent i of the class
+        let mut drift = vec![v2::zero::<D>(); n];
+        for class in &col.classes {
+            let mut d = Point::zeros(l);
+            d.t = D::one();
             for &i in class {
-                for k in 1..rho {
-                    sys.model.phi(k, sys.qbar(&pt.x, i, k), &mut cols);
-                    d.x[i * m + k - 1] = cols[l];
+                for a in std::iter::once(i).chain(sys.neighbors[i].iter().copied()) {
+                    for k in 1..rho {
+                        let qb = sys.qbar(&pt.x, a, k);
+                        let gk = sys.model.gain(k, qb);
+                        d.x[l.q(a, k)] = v2::add(
+                            sys.model.phi_mul(k, qb, &th_corr[l.theta_range(a)]),
+                            v2::mat(&gk, pt.x[l.q(a, k + 1)]),
+                        );
+                    }
                 }
             }
-            if d.x.iter().all(|q| q[0] == D::zero() && q[1] == D::zero()) {
-                continue;
+            let jv = jvp(self, sys, st, pt, &d, rho - 1);
+            for &i in class {
+                drift[i] = jv[i];
             }
-            let jv = jvp(sys, st, pt, &d, rho - 1);
+        }
+
+        // τ_{i,ρ} (16)
+        let mut tau = low.tau.clone();
+        for i in 0..n {
+            sys.model.phi_tr_mul(rho, sys.qbar(&pt.x, i, rho), z[i], &mut tau[l.theta_range(i)]);
+        }
+        phi_column_products(self, sys, st, pt, col, rho, |c, par, jv| {
             for &(j, i) in &col.members[c] {
                 if in_closed_nbhd(sys, i, j) {
-                    tau[i * p + l] -= v2::dot(z[j], jv[j]);
+                    tau[l.theta(i, par)] -= v2::dot(z[j], jv[j]);
+                }
+            }
+        });
+
+        // (∂α_{i,ρ−1}/∂θ̂_i) Γ_i τ_{i,ρ}, and β_i += (∂α_{i,ρ−1}/∂θ̂_i)ᵀ z_{i,ρ}
+        let gtau = sys.gamma_mul(&tau);
+        let mut b_term = vec![v2::zero::<D>(); n];
+        let mut beta = low.beta.clone();
+        if !sys.theta_free(rho - 1) {
+            for (c, class) in col.classes.iter().enumerate() {
+                let mut d = Point::zeros(l);
+                for &i in class {
+                    d.th[l.theta_range(i)].copy_from_slice(&gtau[l.theta_range(i)]);
+                }
+                let jv = jvp(self, sys, st, pt, &d, rho - 1);
+                for &i in class {
+                    b_term[i] = jv[i];
+                }
+                if rho < l.m {
+                    theta_unit_products(self, sys, st, pt, &col.classes, c, rho, |par, jv| {
+                        for &i in class {
+                            beta[l.theta(i, par)] += v2::dot(z[i], jv[i]);
+                        }
+                    });
                 }
             }
         }
+        let alpha: Vec<P2<D>> = assemble_alpha(sys, pt, rho, &z, &low.e[rho - 2], &th_corr, &drift, &b_term, true);
+        low.push(alpha, z, tau, beta)
     }
-
-    // (∂α_{i,ρ−1}/∂θ̂_i) Γ_i τ_{i,ρ}, and β_i += (∂α_{i,ρ−1}/∂θ̂_i)ᵀ z_{i,ρ}
-    let gtau = sys.gamma_mul(&tau);
-    let mut b_term = vec![v2::zero::<D>(); n];
-    let mut beta = low.beta.clone();
-    if !sys.theta_free(rho - 1) {
-        for class in &col.classes {
-            let mut d = Point::zeros(n, m, p);
-            for &i in class {
-                d.th[i * p..(i + 1) * p].copy_from_slice(&gtau[i * p..(i + 1) * p]);
-            }
-            let jv = jvp(sys, st, pt, &d, rho - 1);
-            for &i in class {
-                b_term[i] = jv[i];
-            }
-            if rho < m {
-                for l in 0..p {
-                    let mut d = Point::zeros(n, m, p);
-                    for &i in class {
-                        d.th[i * p + l] = D::one();
-                    }
-                    let jv = jvp(sys, st, pt, &d, rho - 1);
-                    for &i in class {
-                        beta[i * p + l] += v2::dot(z[i], jv[i]);
-                    }
-                }
-            }
-        }
-    }
-
-    let kr = D::c(sys.kappa[rho - 1]);
-    let alpha: Vec<P2<D>> = (0..n)
-        .map(|i| {
-            let qb = sys.qbar(&pt.x, i, rho);
-            let g_prev = sys.model.gain(rho - 1, sys.qbar(&pt.x, i, rho - 1));
-            let mut rhs = v2::scale(-kr, z[i]);
-            rhs = v2::sub(rhs, v2::mat_t(&g_prev, low.e[rho - 2][i]));
-            rhs = v2::sub(rhs, sys.model.phi_mul(rho, qb, &th_corr[i * p..(i + 1) * p]));
-            rhs = v2::add(rhs, v2::add(drift[i], b_term[i]));
-            v2::solve(&sys.model.gain(rho, qb), rhs)
-        })
-        .collect();
-    let mut t = low;
-    t.alpha.push(alpha);
-    t.e.push(z);
-    t.tau = tau;
-    t.beta = beta;
-    t
 }

@@ -1,4 +1,6 @@
-//! Built-in plant models and the enum the scenario file selects them with.
+//! Built-in plant models, registered once: the `models!` list below is the only table of
+//! model names (the scenario reads `dynamics.model` through it). To add a model, write a
+//! file with a type that implements [`Dynamics`] and [`Builtin`], and add one line there.
 
 mod chain;
 mod vessel;
@@ -6,55 +8,77 @@ mod vessel;
 pub use chain::IntegratorChainLip;
 pub use vessel::Vessel;
 
+use crate::error::{CorralError, Result};
 use crate::model::Dynamics;
 use crate::scalar::{Scalar, P2};
 
-/// The models a scenario file can name.
-#[derive(Debug, Clone, PartialEq)]
-pub enum BuiltinModel {
-    /// `integrator-chain-lip`
-    Chain(IntegratorChainLip),
-    /// `vessel`
-    Vessel(Vessel),
+/// A model a scenario file can name.
+pub trait Builtin: Dynamics + Sized {
+    /// The name in `dynamics.model`.
+    const NAME: &'static str;
+    /// The model of order m, or the rule that m breaks (as the `rule` of a refusal of
+    /// `dynamics.order`).
+    fn with_order(m: usize) -> std::result::Result<Self, String>;
 }
 
-impl BuiltinModel {
-    /// The names a scenario may use in `dynamics.model`.
-    pub const NAMES: [&'static str; 2] = ["integrator-chain-lip", "vessel"];
-}
+macro_rules! models {
+    ($($variant:ident => $model:ty),* $(,)?) => {
+        /// The models a scenario file can name.
+        #[derive(Debug, Clone, PartialEq)]
+        pub enum BuiltinModel {
+            $(#[doc = concat!("[`", stringify!($model), "`]")] $variant($model)),*
+        }
 
-macro_rules! dispatch {
-    ($self:ident, $m:ident => $e:expr) => {
-        match $self {
-            BuiltinModel::Chain($m) => $e,
-            BuiltinModel::Vessel($m) => $e,
+        impl BuiltinModel {
+            /// The names a scenario may use in `dynamics.model`.
+            pub const NAMES: &'static [&'static str] = &[$(<$model as Builtin>::NAME),*];
+
+            /// The model `name` of order m.
+            pub fn from_name(name: &str, m: usize) -> Result<BuiltinModel> {
+                $(if name == <$model as Builtin>::NAME {
+                    return <$model as Builtin>::with_order(m)
+                        .map(BuiltinModel::$variant)
+                        .map_err(|rule| CorralError::invalid("dynamics.order", m, rule));
+                })*
+                Err(CorralError::invalid(
+                    "dynamics.model",
+                    format!("\"{name}\""),
+                    format!("must be one of {}", Self::NAMES.join(", ")),
+                ))
+            }
+        }
+
+        impl Dynamics for BuiltinModel {
+            fn name(&self) -> &str {
+                match self { $(BuiltinModel::$variant(m) => m.name()),* }
+            }
+            fn order(&self) -> usize {
+                match self { $(BuiltinModel::$variant(m) => m.order()),* }
+            }
+            fn n_params(&self) -> usize {
+                match self { $(BuiltinModel::$variant(m) => m.n_params()),* }
+            }
+            fn phi_vanishes(&self, k: usize) -> bool {
+                match self { $(BuiltinModel::$variant(m) => m.phi_vanishes(k)),* }
+            }
+            fn phi<D: Scalar>(&self, k: usize, qbar: &[P2<D>], cols: &mut [P2<D>]) {
+                match self { $(BuiltinModel::$variant(m) => m.phi(k, qbar, cols)),* }
+            }
+            fn gain<D: Scalar>(&self, k: usize, qbar: &[P2<D>]) -> [[D; 2]; 2] {
+                match self { $(BuiltinModel::$variant(m) => m.gain(k, qbar)),* }
+            }
+            fn phi_mul<D: Scalar>(&self, k: usize, qbar: &[P2<D>], v: &[D]) -> P2<D> {
+                match self { $(BuiltinModel::$variant(m) => m.phi_mul(k, qbar, v)),* }
+            }
+            fn phi_tr_mul<D: Scalar>(&self, k: usize, qbar: &[P2<D>], z: P2<D>, out: &mut [D]) {
+                match self { $(BuiltinModel::$variant(m) => m.phi_tr_mul(k, qbar, z, out)),* }
+            }
         }
     };
 }
 
-impl Dynamics for BuiltinModel {
-    fn name(&self) -> &str {
-        dispatch!(self, m => m.name())
-    }
-    fn order(&self) -> usize {
-        dispatch!(self, m => m.order())
-    }
-    fn n_params(&self) -> usize {
-        dispatch!(self, m => m.n_params())
-    }
-    fn phi_vanishes(&self, k: usize) -> bool {
-        dispatch!(self, m => m.phi_vanishes(k))
-    }
-    fn phi<D: Scalar>(&self, k: usize, qbar: &[P2<D>], cols: &mut [P2<D>]) {
-        dispatch!(self, m => m.phi(k, qbar, cols))
-    }
-    fn gain<D: Scalar>(&self, k: usize, qbar: &[P2<D>]) -> [[D; 2]; 2] {
-        dispatch!(self, m => m.gain(k, qbar))
-    }
-    fn phi_mul<D: Scalar>(&self, k: usize, qbar: &[P2<D>], v: &[D]) -> P2<D> {
-        dispatch!(self, m => m.phi_mul(k, qbar, v))
-    }
-    fn phi_tr_mul<D: Scalar>(&self, k: usize, qbar: &[P2<D>], z: P2<D>, out: &mut [D]) {
-        dispatch!(self, m => m.phi_tr_mul(k, qbar, z, out))
-    }
+models! {
+    Chain => IntegratorChainLip,
+    Vessel => Vessel,
 }
+

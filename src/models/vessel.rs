@@ -60,3 +60,14 @@ impl Dynamics for Vessel {
         }
     }
 }
+
+impl super::Builtin for Vessel {
+    const NAME: &'static str = "vessel";
+    fn with_order(m: usize) -> std::result::Result<Self, String> {
+        if m == 3 {
+            Ok(Vessel)
+        } else {
+            Err("the vessel model has order 3".into())
+        }
+    }
+}

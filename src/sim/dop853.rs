@@ -10,20 +10,25 @@
 //! tests read), and counts of steps and evaluations. Its order of accuracy is tested on an
 //! ODE with a known solution.
 
-use crate::integrator_coeffs::{A, B, BHH, C, E};
+use super::dop853_coeffs::{A, B, BHH, C, E};
 
-/// Why an integration stopped.
+/// Why an integration stopped; `E` is what the caller's check reports.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
-pub enum Stop {
+pub enum Stop<E> {
     /// The end time was reached.
     ReachedEnd,
-    /// The caller's check stopped the run (a barrier breach, …) at time t.
+    /// The caller's check stopped the run at time t (a barrier breach, …).
     Event {
         /// time (s)
         t: f64,
         /// what happened
-        reason: String,
+        event: E,
+    },
+    /// The wall-clock deadline passed before the end time was reached.
+    Deadline {
+        /// time reached (s)
+        t: f64,
     },
     /// A state or derivative became non-finite at an accepted step.
     NonFinite {
@@ -74,13 +79,13 @@ pub struct Counts {
 
 /// The outcome of [`integrate`]: states at the output times that were reached.
 #[derive(Debug, Clone)]
-pub struct Solution {
+pub struct Solution<E> {
     /// output times t_k = t0 + k·Δt (and the stop time, when a run stops between them)
     pub t: Vec<f64>,
     /// states at those times
     pub y: Vec<Vec<f64>>,
     /// why it stopped
-    pub stop: Stop,
+    pub stop: Stop<E>,
     /// counters
     pub counts: Counts,
 }
@@ -89,16 +94,16 @@ pub struct Solution {
 ///
 /// `f(t, y, dy)` writes the derivative; `check(t, y)` runs after every accepted step and
 /// returns a reason to stop; `progress(t)` is told the time after every output sample.
-pub fn integrate(
+pub fn integrate<E>(
     mut f: impl FnMut(f64, &[f64], &mut [f64]),
     t0: f64,
     y0: &[f64],
     t_end: f64,
     dt: f64,
     s: &Settings,
-    mut check: impl FnMut(f64, &[f64]) -> Option<String>,
+    mut check: impl FnMut(f64, &[f64]) -> Option<E>,
     mut progress: impl FnMut(f64),
-) -> Solution {
+) -> Solution<E> {
     let n = y0.len();
     let mut counts = Counts::default();
     let mut eval = |t: f64, y: &[f64], dy: &mut [f64], counts: &mut Counts| {
@@ -125,7 +130,7 @@ pub fn integrate(
             break Stop::StepLimit { t, steps: counts.steps };
         }
         if s.deadline.is_some_and(|d| std::time::Instant::now() > d) {
-            break Stop::Event { t, reason: crate::sim::DEADLINE.to_string() };
+            break Stop::Deadline { t };
         }
         if 0.1 * h.abs() <= f64::EPSILON * t.abs().max(1.0) {
             break Stop::StepSizeCollapsed { t, h };
@@ -161,8 +166,8 @@ pub fn integrate(
             if !all_finite(&y) || !all_finite(&k[0]) {
                 break Stop::NonFinite { t };
             }
-            let reason = check(t, &y);
-            if landing || reason.is_some() {
+            let event = check(t, &y);
+            if landing || event.is_some() {
                 out_t.push(t);
                 out_y.push(y.clone());
                 if landing {
@@ -170,8 +175,8 @@ pub fn integrate(
                     progress(t);
                 }
             }
-            if let Some(reason) = reason {
-                break Stop::Event { t, reason };
+            if let Some(event) = event {
+                break Stop::Event { t, event };
             }
             if landing && target >= t_end {
                 break Stop::ReachedEnd;

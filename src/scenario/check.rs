@@ -1,234 +1,18 @@
-//! Scenario files (TOML): read, check every rule of contract.md, build a [`System`].
+//! The rules of a scenario file, checked once when it is read; a [`RawScenario`] that
+//! passes becomes a [`Scenario`] with its [`System`].
 
+use super::schema::{GammaSpec, ParamList, RawScenario};
+use super::{Options, Scenario};
+use crate::controller::Controller;
 use crate::error::{CorralError, Result};
 use crate::graph;
-use crate::models::{BuiltinModel, IntegratorChainLip, Vessel};
+use crate::models::BuiltinModel;
+use crate::point::Point;
 use crate::potential::{Potentials, Shape};
 use crate::region::{Axis, Region};
 use crate::scalar::MAX_ORDER;
-use crate::system::{CollisionPairs, ControllerKind, JacobianMode, Point, System};
-use serde::Deserialize;
-use std::path::Path;
-
-/// A list of parameters: one for all agents, or one per agent.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(untagged)]
-pub enum ParamList {
-    /// The same list for every agent.
-    Shared(Vec<f64>),
-    /// One list per agent.
-    PerAgent(Vec<Vec<f64>>),
-}
-
-/// Γ_i: a scalar (γ·I) or a p×p matrix.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(untagged)]
-pub enum GammaSpec {
-    /// γ·I
-    Scalar(f64),
-    /// A p×p matrix, by rows.
-    Matrix(Vec<Vec<f64>>),
-}
-
-/// `[dynamics]`
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawDynamics {
-    /// model name
-    pub model: String,
-    /// m
-    pub order: i64,
-    /// θ
-    pub theta: ParamList,
-}
-
-/// `[region]`
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawRegion {
-    /// r_0
-    pub radius: f64,
-    /// x(t)
-    #[serde(default)]
-    pub x: Axis,
-    /// y(t)
-    #[serde(default)]
-    pub y: Axis,
-}
-
-/// `[agents]`
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawAgents {
-    /// q_{i,1}(0)
-    pub positions: Vec<Vec<f64>>,
-    /// q_{i,2..m}(0)
-    #[serde(default)]
-    pub higher_states: Option<Vec<Vec<Vec<f64>>>>,
-    /// θ̂_i(0)
-    #[serde(default)]
-    pub theta_hat: Option<ParamList>,
-}
-
-/// `[ranges]`
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawRanges {
-    /// r
-    pub danger: f64,
-    /// R
-    pub communication: f64,
-}
-
-/// `[gains]`
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawGains {
-    /// C_i
-    pub target: f64,
-    /// C_ij
-    pub collision: f64,
-    /// C'_ij
-    pub barrier: f64,
-    /// κ_{·,1..m}
-    pub kappa: Vec<f64>,
-    /// Γ_i
-    pub gamma: GammaSpec,
-}
-
-/// `[options]`
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawOptions {
-    /// "exact" | "paper"
-    #[serde(default = "default_controller")]
-    pub controller: String,
-    /// "paper" | "smooth"
-    #[serde(default = "default_potentials")]
-    pub potentials: String,
-    /// "neighbors" | "sensed"
-    #[serde(default = "default_pairs")]
-    pub collision_pairs: String,
-}
-
-fn default_controller() -> String {
-    "exact".into()
-}
-fn default_potentials() -> String {
-    "paper".into()
-}
-fn default_pairs() -> String {
-    "neighbors".into()
-}
-
-impl Default for RawOptions {
-    fn default() -> Self {
-        RawOptions {
-            controller: default_controller(),
-            potentials: default_potentials(),
-            collision_pairs: default_pairs(),
-        }
-    }
-}
-
-/// `[simulation]`
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawSimulation {
-    /// end time (s)
-    #[serde(default = "d_t_end")]
-    pub t_end: f64,
-    /// relative tolerance
-    #[serde(default = "d_tol")]
-    pub rtol: f64,
-    /// absolute tolerance
-    #[serde(default = "d_tol")]
-    pub atol: f64,
-    /// output interval (s)
-    #[serde(default = "d_dt")]
-    pub output_dt: f64,
-}
-fn d_t_end() -> f64 {
-    20.0
-}
-fn d_tol() -> f64 {
-    1e-9
-}
-fn d_dt() -> f64 {
-    0.01
-}
-impl Default for RawSimulation {
-    fn default() -> Self {
-        RawSimulation { t_end: d_t_end(), rtol: d_tol(), atol: d_tol(), output_dt: d_dt() }
-    }
-}
-
-/// A scenario file as written.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct RawScenario {
-    /// name
-    pub name: String,
-    /// `[dynamics]`
-    pub dynamics: RawDynamics,
-    /// `[region]`
-    pub region: RawRegion,
-    /// `[agents]`
-    pub agents: RawAgents,
-    /// `[ranges]`
-    pub ranges: RawRanges,
-    /// `[gains]`
-    pub gains: RawGains,
-    /// `[options]`
-    #[serde(default)]
-    pub options: RawOptions,
-    /// `[simulation]`
-    #[serde(default)]
-    pub simulation: RawSimulation,
-}
-
-/// Command-line overrides of `[options]`.
-#[derive(Debug, Clone, Default)]
-pub struct Overrides {
-    /// `--controller`
-    pub controller: Option<String>,
-    /// `--potentials`
-    pub potentials: Option<String>,
-    /// `--collision-pairs`
-    pub collision_pairs: Option<String>,
-}
-
-/// Integration settings.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SimSettings {
-    /// end time (s)
-    pub t_end: f64,
-    /// relative tolerance
-    pub rtol: f64,
-    /// absolute tolerance
-    pub atol: f64,
-    /// output interval (s)
-    pub output_dt: f64,
-}
-
-/// A validated scenario.
-#[derive(Debug, Clone)]
-pub struct Scenario {
-    /// name
-    pub name: String,
-    /// the closed loop
-    pub system: System<BuiltinModel>,
-    /// the initial state at t = 0
-    pub initial: Point<f64>,
-    /// integration settings
-    pub sim: SimSettings,
-    /// option names as selected (after overrides)
-    pub options: RawOptions,
-    /// warnings (printed on stderr by the CLI)
-    pub warnings: Vec<String>,
-    /// the file as read (kept so that a witness can carry its scenario)
-    pub source: String,
-}
+use crate::sim::SimSettings;
+use crate::system::{CollisionPairs, JacobianMode, System};
 
 fn finite(field: &str, v: f64) -> Result<f64> {
     if v.is_finite() {
@@ -309,56 +93,8 @@ fn check_axis(field: &str, a: &Axis) -> Result<()> {
     Ok(())
 }
 
-/// One line from a TOML error: `line L: message`.
-pub(crate) fn toml_message(src: &str, e: &toml::de::Error) -> String {
-    let msg = e.message().replace('\n', " ");
-    match e.span() {
-        Some(span) => {
-            let line = src[..span.start.min(src.len())].matches('\n').count() + 1;
-            format!("line {line}: {msg}")
-        }
-        None => msg,
-    }
-}
-
-impl Scenario {
-    /// Read and validate a scenario file.
-    pub fn load(path: &Path, ov: &Overrides) -> Result<Scenario> {
-        let src = std::fs::read_to_string(path).map_err(|e| CorralError::io(path, e))?;
-        Self::parse(&src, ov).map_err(|e| match e {
-            CorralError::Parse { message, .. } => CorralError::Parse { path: path.display().to_string(), message },
-            other => other,
-        })
-    }
-
-    /// Parse and validate scenario text.
-    pub fn parse(src: &str, ov: &Overrides) -> Result<Scenario> {
-        Self::build(Self::raw(src)?, ov, src)
-    }
-
-    /// Parse scenario text without validating it.
-    pub fn raw(src: &str) -> Result<RawScenario> {
-        toml::from_str(src).map_err(|e| CorralError::Parse { path: "scenario".into(), message: toml_message(src, &e) })
-    }
-
-    /// Apply overrides to a parsed scenario and validate it; `src` is kept as its source.
-    pub fn build(mut raw: RawScenario, ov: &Overrides, src: &str) -> Result<Scenario> {
-        if let Some(c) = &ov.controller {
-            raw.options.controller = c.clone();
-        }
-        if let Some(c) = &ov.potentials {
-            raw.options.potentials = c.clone();
-        }
-        if let Some(c) = &ov.collision_pairs {
-            raw.options.collision_pairs = c.clone();
-        }
-        let mut s = Self::from_raw(raw)?;
-        s.source = src.to_string();
-        Ok(s)
-    }
-
-    /// Validate a parsed scenario.
-    pub fn from_raw(raw: RawScenario) -> Result<Scenario> {
+/// Validate a parsed scenario: every rule of the format, then the system it defines.
+pub(super) fn validate(raw: RawScenario) -> Result<Scenario> {
         let mut warnings = Vec::new();
         // dynamics
         if raw.dynamics.order < 1 || raw.dynamics.order > MAX_ORDER as i64 {
@@ -369,22 +105,7 @@ impl Scenario {
             ));
         }
         let m = raw.dynamics.order as usize;
-        let model = match raw.dynamics.model.as_str() {
-            "integrator-chain-lip" => BuiltinModel::Chain(IntegratorChainLip { m }),
-            "vessel" => {
-                if m != 3 {
-                    return Err(CorralError::invalid("dynamics.order", m, "the vessel model has order 3"));
-                }
-                BuiltinModel::Vessel(Vessel)
-            }
-            other => {
-                return Err(CorralError::invalid(
-                    "dynamics.model",
-                    format!("\"{other}\""),
-                    format!("must be one of {}", BuiltinModel::NAMES.join(", ")),
-                ))
-            }
-        };
+        let model = BuiltinModel::from_name(&raw.dynamics.model, m)?;
         use crate::model::Dynamics;
         let p = model.n_params();
 
@@ -451,7 +172,7 @@ impl Scenario {
 
         // pairs at t = 0
         for (i, j) in graph::pairs_within(&pos, big_r, true) {
-            let d = ((pos[i][0] - pos[j][0]).powi(2) + (pos[i][1] - pos[j][1]).powi(2)).sqrt();
+            let d = crate::geometry::dist(pos[i], pos[j]);
             if d == 0.0 {
                 return Err(CorralError::invalid(
                     format!("agents.positions[{j}]"),
@@ -538,15 +259,8 @@ impl Scenario {
         let gamma_inv: Vec<f64> = (0..p * p).map(|k| gi[(k / p, k % p)]).collect();
 
         // options
-        let controller = option(
-            "options.controller",
-            &raw.options.controller,
-            &[
-                ("exact", ControllerKind::Exact),
-                ("paper", ControllerKind::Paper),
-                ("mutant-alpha2", ControllerKind::MutantAlpha2),
-            ],
-        )?;
+        let controllers: Vec<(&str, Controller)> = Controller::ALL.iter().map(|c| (c.name(), *c)).collect();
+        let controller = option("options.controller", &raw.options.controller, &controllers)?;
         let shape = option(
             "options.potentials",
             &raw.options.potentials,
@@ -592,39 +306,9 @@ impl Scenario {
             system,
             initial: Point { t: 0.0, x, th: theta_hat },
             sim,
-            options: raw.options.clone(),
+            options: Options { controller, potentials: shape, collision_pairs },
             warnings,
-            source: String::new(),
+            schema: raw,
         })
-    }
 }
 
-/// The scenario text `src` with `[agents]` replaced by the state `pt` at t = 0 (positions,
-/// higher states and estimates), every other field kept: the scenario of a witness whose
-/// configuration defines its own graph G. Comments are not kept.
-pub fn source_with_initial(src: &str, pt: &Point<f64>, m: usize, p: usize) -> Result<String> {
-    let bad = |e: String| CorralError::Parse { path: "scenario".into(), message: e };
-    let mut table: toml::Table = src.parse().map_err(|e: toml::de::Error| bad(e.to_string()))?;
-    let n = pt.x.len() / m;
-    let point = |q: [f64; 2]| toml::Value::Array(vec![toml::Value::Float(q[0]), toml::Value::Float(q[1])]);
-    let mut agents = toml::Table::new();
-    agents.insert("positions".into(), toml::Value::Array((0..n).map(|i| point(pt.x[i * m])).collect()));
-    if m > 1 {
-        agents.insert(
-            "higher_states".into(),
-            toml::Value::Array(
-                (0..n).map(|i| toml::Value::Array((1..m).map(|k| point(pt.x[i * m + k])).collect())).collect(),
-            ),
-        );
-    }
-    agents.insert(
-        "theta_hat".into(),
-        toml::Value::Array(
-            (0..n)
-                .map(|i| toml::Value::Array(pt.th[i * p..(i + 1) * p].iter().map(|&v| toml::Value::Float(v)).collect()))
-                .collect(),
-        ),
-    );
-    table.insert("agents".into(), toml::Value::Table(agents));
-    toml::to_string(&table).map_err(|e| bad(e.to_string()))
-}

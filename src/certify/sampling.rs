@@ -1,8 +1,11 @@
 //! Seeded sampling of admissible states: the baseline of every search, and the sampler
 //! behind `corral residuals`.
 
+pub use super::spec::Domain;
+use crate::geometry;
 use crate::model::Dynamics;
-use crate::system::{Point, System};
+use crate::point::Point;
+use crate::system::System;
 
 /// SplitMix64: a small, fast, reproducible generator (the same seed gives the same
 /// stream on every machine).
@@ -34,42 +37,12 @@ impl SplitMix {
     }
 }
 
-/// Where and how widely states are sampled.
-#[derive(Debug, Clone)]
-pub struct Domain {
-    /// times t ∈ [t_min, t_max]
-    pub t_range: (f64, f64),
-    /// the formation's offset from the region centre, up to this radius (m)
-    pub offset: f64,
-    /// each position moves up to this much from the initial formation (m)
-    pub jitter: f64,
-    /// higher states q_{i,2..m} ∈ [−h, h]²
-    pub higher: f64,
-    /// estimates θ̂ ∈ θ + [−e, e]
-    pub estimate: f64,
-    /// margin ε: every pair farther than ε, every neighbour pair closer than R − ε
-    pub eps: f64,
-}
-
-impl Default for Domain {
-    fn default() -> Self {
-        Domain { t_range: (0.0, 5.0), offset: 4.5, jitter: 0.05, higher: 1.0, estimate: 1.0, eps: 0.02 }
-    }
-}
-
 /// True when every pair is farther than ε and every neighbour pair closer than R − ε.
+/// `x` holds the plant states (agent-major).
 pub fn admissible<M: Dynamics>(sys: &System<M>, x: &[[f64; 2]], eps: f64) -> bool {
-    let m = sys.m();
-    for i in 0..sys.n {
-        for j in (i + 1)..sys.n {
-            let (a, b) = (x[i * m], x[j * m]);
-            let d = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
-            if d <= eps || (sys.neighbors[i].binary_search(&j).is_ok() && d >= sys.pot.big_r - eps) {
-                return false;
-            }
-        }
-    }
-    true
+    let l = sys.layout();
+    let pos: Vec<[f64; 2]> = (0..l.n).map(|i| x[l.pos(i)]).collect();
+    geometry::admissible(&pos, &sys.neighbors, sys.pot.big_r, eps)
 }
 
 /// One draw: the initial formation jittered and moved to a random place around the
@@ -81,7 +54,7 @@ pub fn draw<M: Dynamics>(
     rng: &mut SplitMix,
 ) -> Option<Point<f64>> {
     let m = sys.m();
-    let t = rng.range(dom.t_range.0, dom.t_range.1);
+    let t = rng.range(dom.t_range[0], dom.t_range[1]);
     let c = sys.region.centre(t);
     let ang = rng.range(0.0, std::f64::consts::TAU);
     let rad = dom.offset * rng.uniform().sqrt();
@@ -116,15 +89,14 @@ pub fn draw<M: Dynamics>(
 
 /// Distance of a state from the switching surfaces |q − q_0| = r_0 and |q̃_ij| = r.
 pub fn distance_to_switching<M: Dynamics>(sys: &System<M>, pt: &Point<f64>) -> f64 {
-    let m = sys.m();
+    let l = sys.layout();
     let c = sys.region.centre(pt.t);
     let mut dmin = f64::INFINITY;
     for i in 0..sys.n {
-        let q = pt.x[i * m];
-        dmin = dmin.min((((q[0] - c[0]).powi(2) + (q[1] - c[1]).powi(2)).sqrt() - sys.pot.r0).abs());
+        let q = pt.x[l.pos(i)];
+        dmin = dmin.min((geometry::dist(q, c) - sys.pot.r0).abs());
         for j in (i + 1)..sys.n {
-            let p = pt.x[j * m];
-            dmin = dmin.min((((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt() - sys.pot.r).abs());
+            dmin = dmin.min((geometry::dist(q, pt.x[l.pos(j)]) - sys.pot.r).abs());
         }
     }
     dmin

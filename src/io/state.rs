@@ -4,7 +4,8 @@
 
 use crate::error::{CorralError, Result};
 use crate::model::Dynamics;
-use crate::system::{CollisionPairs, Point, System};
+use crate::point::Point;
+use crate::system::System;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -23,11 +24,11 @@ pub struct StateFile {
 impl StateFile {
     /// The file for a point.
     pub fn from_point<M: Dynamics>(sys: &System<M>, pt: &Point<f64>) -> StateFile {
-        let (m, p) = (sys.m(), sys.p());
+        let l = sys.layout();
         StateFile {
             t: pt.t,
-            q: (0..sys.n).map(|i| (0..m).map(|k| pt.x[i * m + k].to_vec()).collect()).collect(),
-            theta_hat: (0..sys.n).map(|i| pt.th[i * p..(i + 1) * p].to_vec()).collect(),
+            q: (0..l.n).map(|i| (1..=l.m).map(|k| pt.x[l.q(i, k)].to_vec()).collect()).collect(),
+            theta_hat: (0..l.n).map(|i| pt.th[l.theta_range(i)].to_vec()).collect(),
         }
     }
 
@@ -98,11 +99,9 @@ impl StateFile {
 /// The potentials are defined only where neighbour pairs are closer than R and
 /// collision pairs farther than 0.
 pub fn check_domain<M: Dynamics>(sys: &System<M>, pt: &Point<f64>) -> Result<()> {
-    let m = sys.m();
-    let dist = |i: usize, j: usize| {
-        let (a, b) = (pt.x[i * m], pt.x[j * m]);
-        ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
-    };
+    let l = sys.layout();
+    let m = l.m;
+    let dist = |i: usize, j: usize| crate::geometry::dist(pt.x[l.pos(i)], pt.x[l.pos(j)]);
     for i in 0..sys.n {
         for &j in sys.neighbors[i].iter().filter(|&&j| j > i) {
             let d = dist(i, j);
@@ -130,6 +129,5 @@ pub fn check_domain<M: Dynamics>(sys: &System<M>, pt: &Point<f64>) -> Result<()>
             ));
         }
     }
-    let _ = CollisionPairs::Sensed;
     Ok(())
 }

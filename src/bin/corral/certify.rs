@@ -1,0 +1,71 @@
+//! `corral certify`: search every claim; write DIR/report.json, DIR/report.md and
+//! DIR/counterexamples/*.json with their figures.
+
+use crate::args::{progress_bar, ScenarioArgs};
+use crate::Outcome;
+use corral::certify::{self, spec::PropertySpec, RunSettings, Status};
+use corral::error::{CorralError, Result};
+use std::path::Path;
+
+pub fn run(
+    args: &ScenarioArgs,
+    properties: Option<&Path>,
+    budget: Option<usize>,
+    seed: Option<u64>,
+    time_limit: Option<f64>,
+    threads: Option<usize>,
+    out: &Path,
+) -> Result<Outcome> {
+    let s = args.load()?;
+    let spec = match properties {
+        Some(p) => PropertySpec::load(p)?,
+        None => PropertySpec::parse(certify::spec::DEFAULT_SPEC)?,
+    };
+    if let Some(t) = threads {
+        if t == 0 {
+            return Err(CorralError::invalid("--threads", 0, "must be at least 1"));
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global()
+            .map_err(|e| CorralError::invalid("--threads", t, e.to_string()))?;
+    }
+    if let Some(t) = time_limit {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(CorralError::invalid("--time-limit", t, "must be a positive number of seconds"));
+        }
+    }
+    if budget == Some(0) {
+        return Err(CorralError::invalid("--budget", 0, "must be at least 1 evaluation"));
+    }
+    let run = RunSettings {
+        seed: seed.unwrap_or(spec.seed),
+        budget: budget.unwrap_or(spec.budget),
+        time_limit: time_limit.unwrap_or(spec.time_limit),
+        out: out.to_path_buf(),
+    };
+    let pb = progress_bar(0.0, "certify");
+    let progress = |name: &str, done: usize, total: usize| {
+        if let Some(pb) = &pb {
+            pb.set_length(total as u64);
+            pb.set_position(done as u64);
+            pb.set_message(name.to_string());
+        }
+    };
+    let done = certify::certify(&s, &spec, &run, &progress)?;
+    if let Some(pb) = pb {
+        pb.finish_and_clear();
+    }
+    corral::figures::witness::draw_all(out, &done.plots)?;
+    for p in &done.report.properties {
+        println!(
+            "{:<22} {:<15} checked {:>6}  worst {}",
+            p.name.name(),
+            format!("{:?}", p.status),
+            p.checked,
+            p.worst.map(|w| format!("{w:.3e}")).unwrap_or("–".into())
+        );
+    }
+    let falsified = done.report.properties.iter().any(|p| p.status == Status::Falsified);
+    Ok(if falsified { Outcome::Fails } else { Outcome::Success })
+}

@@ -1,0 +1,39 @@
+//! `corral compare`: evaluations to the first counterexample, a gradient method against
+//! random sampling, over seeds (Markdown table rows).
+
+use crate::args::ScenarioArgs;
+use crate::Outcome;
+use corral::certify::{self, spec::PropertySpec};
+use corral::error::{CorralError, Result};
+use std::path::Path;
+
+pub fn run(args: &ScenarioArgs, properties: Option<&Path>, property: &str, seeds: u64, budget: usize) -> Result<Outcome> {
+    if seeds == 0 || budget == 0 {
+        return Err(CorralError::invalid("--seeds/--budget", format!("{seeds}/{budget}"), "must be at least 1"));
+    }
+    let s = args.load()?;
+    let spec = match properties {
+        Some(p) => PropertySpec::load(p)?,
+        None => PropertySpec::parse(certify::spec::DEFAULT_SPEC)?,
+    };
+    let rows = match property {
+        "collision_avoidance" | "connectivity" | "region_convergence" => {
+            certify::compare_trajectory(&s, &spec, property, seeds, budget)?
+        }
+        _ => certify::compare(&s, &spec, property, seeds, budget)?,
+    };
+    for r in rows {
+        println!(
+            "| {} | {} | {} | {} | {} | {}/{} | {} |",
+            s.name,
+            s.options.controller.name(),
+            s.options.potentials.name(),
+            property,
+            r.method,
+            r.falsified,
+            r.seeds,
+            r.median_evaluations.map(|m| format!("{m}")).unwrap_or("–".into())
+        );
+    }
+    Ok(Outcome::Success)
+}

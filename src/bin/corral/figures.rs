@@ -1,0 +1,40 @@
+//! `corral figures`: simulate the scenario and the same with the other potentials; write
+//! the paper's Figs. 1–3, the verification figures, trajectory.csv and both summaries.
+
+use crate::args::{simulate_with_progress, ScenarioArgs};
+use crate::Outcome;
+use corral::error::Result;
+use corral::potential::Shape;
+use corral::scenario::Overrides;
+use corral::{io, sim};
+use std::path::Path;
+
+pub fn run(args: &ScenarioArgs, out: &Path) -> Result<Outcome> {
+    let s = args.load()?;
+    io::ensure_dir(out)?;
+    let other_name = match s.options.potentials {
+        Shape::Paper => "smooth",
+        Shape::Smooth { .. } => "paper",
+    };
+    let other = s.with_options(&Overrides { potentials: Some(other_name.into()), ..Overrides::default() })?;
+    let run = simulate_with_progress(&s, &format!("simulate ({} potentials)", s.options.potentials.name()));
+    let other_run = simulate_with_progress(&other, &format!("simulate ({other_name} potentials)"));
+    let summary = sim::summarize(&s, &s.system, &run);
+    let other_summary = sim::summarize(&other, &other.system, &other_run);
+    io::write_atomic(&out.join("trajectory.csv"), io::csv::trajectory(&s.system, &run).as_bytes())?;
+    io::write_json(&out.join("summary.json"), &summary)?;
+    io::write_json(&out.join(format!("summary_{other_name}_potentials.json")), &other_summary)?;
+    let data = corral::figures::FigureData {
+        sys: &s.system,
+        run: &run,
+        summary: &summary,
+        other: &other_run,
+        shape: s.system.pot.shape,
+    };
+    corral::figures::write_all(out, &data)?;
+    println!("{}", io::to_json("summary", &summary)?);
+    for f in corral::figures::FIGURES {
+        eprintln!("wrote {}/{f}.png and .svg", out.display());
+    }
+    Ok(Outcome::Success)
+}

@@ -1,0 +1,49 @@
+//! The `corral` command line: dispatch only; each command is a file of its own.
+
+mod args;
+mod certify;
+mod compare;
+mod eval;
+mod figures;
+mod replay;
+mod residuals;
+mod simulate;
+
+use args::{Cli, Command};
+use clap::Parser;
+use std::process::ExitCode;
+
+/// What a command ended with, beyond success: the exit status it asks for.
+pub enum Outcome {
+    /// exit 0
+    Success,
+    /// exit 1: a claim falsified (certify) or a witness not confirmed (replay)
+    Fails,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Eval { scenario, state } => eval::run(scenario, state),
+        Command::Simulate { scenario, out } => simulate::run(scenario, out),
+        Command::Figures { scenario, out } => figures::run(scenario, out),
+        Command::Certify { scenario, properties, budget, seed, time_limit, threads, out } => {
+            certify::run(scenario, properties.as_deref(), *budget, *seed, *time_limit, *threads, out)
+        }
+        Command::Compare { scenario, properties, property, seeds, budget } => {
+            compare::run(scenario, properties.as_deref(), property, *seeds, *budget)
+        }
+        Command::Replay { witness } => replay::run(witness),
+        Command::Residuals { scenario, samples, seed, order, jitter } => {
+            residuals::run(scenario, *samples, *seed, *order, *jitter)
+        }
+    };
+    match result {
+        Ok(Outcome::Success) => ExitCode::SUCCESS,
+        Ok(Outcome::Fails) => ExitCode::from(1),
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}

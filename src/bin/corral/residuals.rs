@@ -1,0 +1,23 @@
+//! `corral residuals`: the residual of the Lyapunov identity (17) over sampled states, for
+//! both controllers and both potentials (a Markdown table).
+
+use crate::args::ScenarioArgs;
+use crate::Outcome;
+use corral::certify::residuals;
+use corral::error::{CorralError, Result};
+use corral::scenario::RawScenario;
+
+pub fn run(args: &ScenarioArgs, samples: usize, seed: u64, order: Option<usize>, jitter: f64) -> Result<Outcome> {
+    let path = &args.scenario;
+    let src = std::fs::read_to_string(path).map_err(|e| CorralError::io(path, e))?;
+    let mut raw = RawScenario::parse(&src).map_err(|e| match e {
+        CorralError::Parse { message, .. } => CorralError::Parse { path: path.display().to_string(), message },
+        other => other,
+    })?;
+    if let Some(m) = order {
+        raw = residuals::with_order(raw, m)?;
+    }
+    let rows = residuals::table(&raw, &args.overrides(), samples, seed, jitter)?;
+    print!("{}", residuals::markdown(&rows));
+    Ok(Outcome::Success)
+}

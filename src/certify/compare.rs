@@ -1,0 +1,212 @@
+//! A gradient method against pure random sampling: evaluations to the first
+//! counterexample over seeds, under the same budget (as ARCH-COMP reports falsifiers).
+//! The measurement behind the choice of method in [`super::pointwise`] (SCP after
+//! sampling) and [`super::trajectory`] (derivative-free).
+
+use super::pointwise::{margin_ok, run_scp, violation, Pointwise};
+use super::property::Property;
+use super::sampling::{self, SplitMix};
+use super::spec::PropertySpec;
+use super::{scp, trajectory};
+use crate::error::{CorralError, Result};
+use crate::point::Point;
+use crate::scenario::Scenario;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// One row of the SCP-against-random comparison.
+#[derive(Debug, Clone, Serialize)]
+pub struct CompareRow {
+    /// "random" or "scp"
+    pub method: String,
+    /// seeds whose search found a counterexample within the budget
+    pub falsified: usize,
+    /// seeds run
+    pub seeds: usize,
+    /// median evaluations to the first counterexample over the seeds that found one
+    pub median_evaluations: Option<f64>,
+}
+
+/// Evaluations to the first counterexample of a pointwise claim by pure random sampling
+/// and by SCP (8 samples, then trust-region steps from the best), over seeds 1..=seeds
+/// under the same budget, as ARCH-COMP reports falsifiers.
+pub fn compare(
+    s: &Scenario,
+    spec: &PropertySpec,
+    property: &str,
+    seeds: u64,
+    budget: usize,
+) -> Result<Vec<CompareRow>> {
+    let claim = match property {
+        "lyapunov_identity" => Pointwise::Identity,
+        "lyapunov_decrease" => Pointwise::Decrease,
+        other => {
+            return Err(CorralError::invalid(
+                "--property",
+                format!("\"{other}\""),
+                "must be lyapunov_identity or lyapunov_decrease",
+            ))
+        }
+    };
+    let sys = &s.system;
+    let dom = &spec.domain;
+    let threshold = claim.threshold(spec);
+    let draw = |seed: u64, k: usize| {
+        let mut rng = SplitMix::stream(seed, k as u64);
+        sampling::draw(sys, &s.initial, dom, &mut rng).filter(|pt| margin_ok(sys, spec, pt))
+    };
+    let random: Vec<Option<usize>> = (1..=seeds)
+        .into_par_iter()
+        .map(|seed| {
+            (0..budget)
+                .find(|&k| draw(seed, k).is_some_and(|pt| violation(sys, claim, &pt) > threshold))
+                .map(|k| k + 1)
+        })
+        .collect();
+    let settings = scp::ScpSettings::from_spec(&spec.scp, 4, 1e-7);
+    let scp_hits: Vec<Option<usize>> = (1..=seeds)
+        .into_par_iter()
+        .map(|seed| {
+            let warm = 8.min(budget);
+            let pt = match warm_start(warm, |k| draw(seed, k), |pt| violation(sys, claim, pt), threshold) {
+                Ok(hit) => return Some(hit),
+                Err(best) => best?,
+            };
+            run_scp(sys, spec, claim, pt.to_decision(), &settings, budget - warm, threshold)
+                .first_hit
+                .map(|h| h + warm)
+        })
+        .collect();
+    Ok(vec![median_row("random", &random), median_row("scp", &scp_hits)])
+}
+
+/// Simulations to the first counterexample of a trajectory claim from sampled initial
+/// conditions (the scenario's own initial state excluded), over seeds 1..=seeds: pure
+/// random sampling against trust-region steps on the initial positions whose gradient is
+/// taken by forward differences of the simulated margin (2N + 1 simulations per
+/// gradient), each step a Clarabel SOCP that keeps the neighbour graph. Both methods
+/// count simulations.
+pub fn compare_trajectory(
+    s: &Scenario,
+    spec: &PropertySpec,
+    property: &str,
+    seeds: u64,
+    budget: usize,
+) -> Result<Vec<CompareRow>> {
+    let claim = match Property::from_name(property) {
+        Some(p @ (Property::CollisionAvoidance | Property::Connectivity | Property::RegionConvergence)) => p,
+        _ => return Err(CorralError::invalid("--property", format!("\"{property}\""), "is not a trajectory claim")),
+    };
+    let sys = &s.system;
+    let dom = &spec.domain;
+    let safety = spec.safety_fraction * sys.pot.r;
+    let l = sys.layout();
+    let n = sys.n;
+    let draw = |seed: u64, k: usize| {
+        trajectory::draw_initial(sys, &s.initial, dom, &mut SplitMix::stream(seed ^ 0xC0B, k as u64 + 1))
+    };
+    let margin_of =
+        |pt: &Point<f64>| trajectory::trajectory_margin(&trajectory::margins(sys, pt, &s.sim, safety, None), claim);
+    let random: Vec<Option<usize>> = (1..=seeds)
+        .into_par_iter()
+        .map(|seed| (0..budget).find(|&k| draw(seed, k).is_some_and(|pt| margin_of(&pt) < 0.0)).map(|k| k + 1))
+        .collect();
+    // the initial positions as the search variable; everything else as in the scenario
+    let with_positions = |base: &Point<f64>, x: &[f64]| {
+        let mut pt = base.clone();
+        for i in 0..n {
+            pt.x[l.pos(i)] = [x[2 * i], x[2 * i + 1]];
+        }
+        pt
+    };
+    let keeps_graph = |x: &[f64]| {
+        let pos: Vec<[f64; 2]> = x.chunks(2).map(|c| [c[0], c[1]]).collect();
+        crate::geometry::keeps_graph(&pos, &sys.neighbors, sys.pot.big_r, dom.eps)
+    };
+    let graph_constraints = |x: &[f64]| {
+        let mut c = scp::Convex::default();
+        for i in 0..n {
+            for j in (i + 1)..n {
+                let d = [x[2 * i] - x[2 * j], x[2 * i + 1] - x[2 * j + 1]];
+                let nrm = (d[0] * d[0] + d[1] * d[1]).sqrt().max(1e-12);
+                let nh = [d[0] / nrm, d[1] / nrm];
+                let row = vec![(2 * i, -nh[0]), (2 * i + 1, -nh[1]), (2 * j, nh[0]), (2 * j + 1, nh[1])];
+                if sys.is_neighbor(i, j) {
+                    let rows = (0..2).map(|comp| vec![(2 * i + comp, 1.0), (2 * j + comp, -1.0)]).collect();
+                    c.soc.push((sys.pot.big_r - dom.eps, rows, d.to_vec()));
+                    c.linear.push((row, nrm - dom.eps));
+                } else {
+                    c.linear.push((row, nrm - sys.pot.big_r - dom.eps));
+                }
+            }
+        }
+        c
+    };
+    let settings = scp::ScpSettings { steps: budget, radius: spec.scp.radius * 2.0, min_radius: 1e-6 };
+    let gradient: Vec<Option<usize>> = (1..=seeds)
+        .into_par_iter()
+        .map(|seed| {
+            let warm = 2.min(budget);
+            // violation = −margin: a counterexample when it exceeds 0
+            let base = match warm_start(warm, |k| draw(seed, k), |pt| -margin_of(pt), 0.0) {
+                Ok(hit) => return Some(hit),
+                Err(best) => best?,
+            };
+            let x0: Vec<f64> = (0..n).flat_map(|i| base.x[l.pos(i)]).collect();
+            let value = |x: &[f64]| -margin_of(&with_positions(&base, x));
+            let grad = |x: &[f64]| {
+                let v = value(x);
+                let h = 1e-5;
+                let g = (0..x.len())
+                    .map(|k| {
+                        let mut y = x.to_vec();
+                        y[k] += h;
+                        (value(&y) - v) / h
+                    })
+                    .collect();
+                (v, g)
+            };
+            scp::maximise(x0, &value, &grad, &graph_constraints, &keeps_graph, &settings, budget - warm, 0.0)
+                .first_hit
+                .map(|h| h + warm)
+        })
+        .collect();
+    Ok(vec![median_row("random", &random), median_row("fd-gradient scp", &gradient)])
+}
+
+/// The first `warm` draws of a comparison: `Ok(k + 1)` at the first draw whose violation
+/// exceeds `threshold`, else `Err` with the draw of the largest violation (the start of the
+/// gradient method), if any draw was admissible.
+fn warm_start<T>(
+    warm: usize,
+    draw: impl Fn(usize) -> Option<T>,
+    violation: impl Fn(&T) -> f64,
+    threshold: f64,
+) -> std::result::Result<usize, Option<T>> {
+    let mut best: Option<(T, f64)> = None;
+    for k in 0..warm {
+        if let Some(pt) = draw(k) {
+            let v = violation(&pt);
+            if v > threshold {
+                return Ok(k + 1);
+            }
+            if best.as_ref().is_none_or(|b| v > b.1) {
+                best = Some((pt, v));
+            }
+        }
+    }
+    Err(best.map(|b| b.0))
+}
+
+fn median_row(method: &str, hits: &[Option<usize>]) -> CompareRow {
+    let mut v: Vec<f64> = hits.iter().flatten().map(|&h| h as f64).collect();
+    v.sort_by(f64::total_cmp);
+    let median = (!v.is_empty()).then(|| {
+        if v.len() % 2 == 1 {
+            v[v.len() / 2]
+        } else {
+            0.5 * (v[v.len() / 2 - 1] + v[v.len() / 2])
+        }
+    });
+    CompareRow { method: method.into(), falsified: v.len(), seeds: hits.len(), median_evaluations: median }
+}

@@ -1,0 +1,96 @@
+//! The claims `corral certify` checks, registered once in the `properties!` list below.
+//! Each is a type implementing [`Claim`] in the file of its method: its search and its
+//! replay. To add a property, write that file and add one line to the list.
+
+use super::report::ClaimReport;
+use super::witness::{Replay, Witness};
+use super::Context;
+use crate::error::Result;
+use crate::scenario::Scenario;
+use serde::{Deserialize, Serialize};
+
+/// What kind of statement a claim is, which decides how it can be checked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Kind {
+    /// A fact about the potentials as functions.
+    Function,
+    /// An identity or inequality at every admissible state: checked state by state.
+    Pointwise,
+    /// A property of the control law across the switching surfaces.
+    Surface,
+    /// A statement about every trajectory, checked on simulated runs over their horizon.
+    Trajectory,
+    /// A statement about the limit t → ∞, checked on runs and by its invariant sets.
+    Asymptotic,
+}
+
+/// One claim: how it is searched and how a witness of it is re-checked.
+pub trait Claim {
+    /// What kind of statement it is.
+    const KIND: Kind;
+    /// Search for a counterexample within the context's budget and limits.
+    fn search(ctx: &Context) -> Result<ClaimReport>;
+    /// Re-check a witness of this claim against the scenario it embeds.
+    fn replay(s: &Scenario, w: &Witness) -> Result<Replay>;
+}
+
+macro_rules! properties {
+    ($($variant:ident = $name:literal => $claim:ty),* $(,)?) => {
+        /// The claims, in report order (names as in report.json).
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+        pub enum Property {
+            $(#[doc = concat!("`", $name, "`: [`", stringify!($claim), "`]")] #[serde(rename = $name)] $variant),*
+        }
+
+        impl Property {
+            /// Every claim, in report order.
+            pub const ALL: &'static [Property] = &[$(Property::$variant),*];
+            /// The name in report.json, property specs and witnesses.
+            pub fn name(self) -> &'static str {
+                match self { $(Property::$variant => $name),* }
+            }
+            /// What kind of statement it is.
+            pub fn kind(self) -> Kind {
+                match self { $(Property::$variant => <$claim as Claim>::KIND),* }
+            }
+            /// Search the claim.
+            pub fn search(self, ctx: &Context) -> Result<ClaimReport> {
+                match self { $(Property::$variant => <$claim as Claim>::search(ctx)),* }
+            }
+            /// Re-check a witness of the claim.
+            pub fn replay(self, s: &Scenario, w: &Witness) -> Result<Replay> {
+                match self { $(Property::$variant => <$claim as Claim>::replay(s, w)),* }
+            }
+        }
+    };
+}
+
+properties! {
+    PotentialProperties = "potential_properties" => super::potentials::PotentialProperties,
+    PairCancellation = "pair_cancellation" => super::pointwise::PairCancellation,
+    LyapunovIdentity = "lyapunov_identity" => super::pointwise::LyapunovIdentity,
+    LyapunovDecrease = "lyapunov_decrease" => super::pointwise::LyapunovDecrease,
+    Continuity = "continuity" => super::continuity::Continuity,
+    CollisionAvoidance = "collision_avoidance" => super::trajectory::CollisionAvoidance,
+    Connectivity = "connectivity" => super::trajectory::Connectivity,
+    RegionConvergence = "region_convergence" => super::equilibrium::RegionConvergence,
+    BoundedEstimates = "bounded_estimates" => super::trajectory::BoundedEstimates,
+}
+
+impl Property {
+    /// The claim of a name.
+    pub fn from_name(name: &str) -> Option<Property> {
+        Property::ALL.iter().copied().find(|p| p.name() == name)
+    }
+    /// Every name, for messages.
+    pub fn names() -> Vec<&'static str> {
+        Property::ALL.iter().map(|p| p.name()).collect()
+    }
+}
+
+impl std::fmt::Display for Property {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}

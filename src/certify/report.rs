@@ -1,0 +1,171 @@
+//! What `certify` reports: the verdict and evidence per claim ([`ClaimReport`]), the
+//! whole report ([`Report`], report.json) and its Markdown rendering (report.md).
+
+use super::property::Property;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// The verdict on a claim.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// nothing found within the budget — no stronger word
+    Holds,
+    /// a counterexample that survived the independent re-check
+    Falsified,
+    /// not searched, with the reason
+    NotApplicable,
+}
+
+/// The evidence on one claim.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ClaimReport {
+    /// property name
+    pub name: Property,
+    /// verdict
+    pub status: Status,
+    /// states (or crossings) checked
+    pub checked: usize,
+    /// the largest violation seen (same units as `threshold`)
+    pub worst: Option<f64>,
+    /// the threshold a violation must exceed
+    pub threshold: Option<f64>,
+    /// witness file (relative to the report), if falsified
+    pub witness: Option<String>,
+    /// methods used
+    pub method: String,
+    /// evaluations spent
+    pub evaluations: usize,
+    /// evaluations to the first confirmed counterexample
+    pub first_counterexample_at: Option<usize>,
+    /// Clarabel statuses of the SCP subproblems
+    pub clarabel_statuses: BTreeMap<String, usize>,
+    /// candidates that did not survive the re-check
+    pub spurious: usize,
+    /// why not applicable, or what the verdict means
+    pub note: Option<String>,
+}
+
+impl ClaimReport {
+    /// An empty report on `name` searched by `method`: holds, nothing checked yet; the
+    /// searches fill in the rest (`ClaimReport { checked, .., ..ClaimReport::new(..) }`).
+    pub fn new(name: Property, method: impl Into<String>) -> Self {
+        ClaimReport {
+            name,
+            status: Status::Holds,
+            checked: 0,
+            worst: None,
+            threshold: None,
+            witness: None,
+            method: method.into(),
+            evaluations: 0,
+            first_counterexample_at: None,
+            clarabel_statuses: BTreeMap::new(),
+            spurious: 0,
+            note: None,
+        }
+    }
+    /// Not searched, with the reason.
+    pub fn not_applicable(name: Property, why: &str) -> Self {
+        ClaimReport { status: Status::NotApplicable, note: Some(why.into()), ..Self::new(name, "none") }
+    }
+    /// Falsified when a witness was written, else holds.
+    pub fn status_from_witness(witness: &Option<String>) -> Status {
+        if witness.is_some() {
+            Status::Falsified
+        } else {
+            Status::Holds
+        }
+    }
+}
+
+/// report.json
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Report {
+    /// scenario name
+    pub scenario: String,
+    /// controller option
+    pub controller: String,
+    /// potentials option
+    pub potentials: String,
+    /// collision-pairs option
+    pub collision_pairs: String,
+    /// seed
+    pub seed: u64,
+    /// evaluations per claim
+    pub budget: usize,
+    /// corral version
+    pub corral_version: String,
+    /// V_m at the scenario's initial state and the certified bounds it gives (math.md §5)
+    pub certified: Certified,
+    /// one entry per property of contract.md
+    pub properties: Vec<ClaimReport>,
+}
+
+/// The certified bounds of math.md §5 at the scenario's initial state.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Certified {
+    /// c = V_m(0)
+    pub v0: f64,
+    /// lower bound on collision-pair distances while V_m ≤ c
+    pub min_collision_pair_distance: f64,
+    /// upper bound on neighbour distances while V_m ≤ c
+    pub max_neighbor_distance: f64,
+    /// which pairs the bounds cover
+    pub note: String,
+}
+
+fn fmt_opt(v: Option<f64>) -> String {
+    v.map(|x| format!("{x:.3e}")).unwrap_or_else(|| "–".into())
+}
+
+/// report.md: the table of verdicts, then each claim's evidence and witness figure.
+pub fn markdown(r: &Report) -> String {
+    let mut s = format!(
+        "# Certificate report: {} (controller {}, potentials {}, collision pairs {})\n\nseed {}, budget {} evaluations per claim, corral {}.\n\n\
+         Verdicts: `holds` means nothing was found within the budget, no stronger word; `falsified` comes with a witness that \
+         survived an independent re-check and replays with `corral replay`.\n\n\
+         | property | status | checked | worst | threshold | method | evaluations | spurious | witness |\n|---|---|---|---|---|---|---|---|---|\n",
+        r.scenario, r.controller, r.potentials, r.collision_pairs, r.seed, r.budget, r.corral_version
+    );
+    for p in &r.properties {
+        s.push_str(&format!(
+            "| {} | {:?} | {} | {} | {} | {} | {} | {} | {} |\n",
+            p.name,
+            p.status,
+            p.checked,
+            fmt_opt(p.worst),
+            fmt_opt(p.threshold),
+            p.method,
+            p.evaluations,
+            p.spurious,
+            p.witness.as_deref().map(|w| format!("[{w}]({w})")).unwrap_or_else(|| "–".into())
+        ));
+    }
+    s.push_str(&format!(
+        "\n## Certified bounds (math.md §5)\n\nV_m(0) = {:.6e}: collision pairs stay farther than {:.3e} m and neighbour pairs closer than {:.6} m while V_m does not increase. {}\n",
+        r.certified.v0, r.certified.min_collision_pair_distance, r.certified.max_neighbor_distance, r.certified.note
+    ));
+    s.push_str("\n## Notes per claim\n\n");
+    for p in &r.properties {
+        let statuses = if p.clarabel_statuses.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " Clarabel statuses: {}.",
+                p.clarabel_statuses.iter().map(|(k, v)| format!("{k} × {v}")).collect::<Vec<_>>().join(", ")
+            )
+        };
+        s.push_str(&format!("- **{}** ({:?}): {}{}\n", p.name, p.status, p.note.as_deref().unwrap_or(""), statuses));
+        if let Some(w) = &p.witness {
+            let png = w.replace(".json", ".png");
+            s.push_str(&format!("\n  ![{}]({png})\n\n", p.name));
+        }
+        let eq = "counterexamples/region_convergence_equilibrium";
+        if p.note.as_deref().is_some_and(|n| n.contains(eq)) && p.witness.as_deref() != Some(&format!("{eq}.json")) {
+            s.push_str(&format!("\n  ![the equilibrium]({eq}.png)\n\n"));
+        }
+    }
+    s
+}
+

@@ -1,0 +1,172 @@
+//! The witness file: everything `corral replay` needs to re-check a counterexample, and
+//! what a replay found. No plotting here: a witness's figure is described by a
+//! [`WitnessPlot`] and drawn at the edge (`corral::figures::witness`).
+
+use super::continuity::Crossing;
+use super::equilibrium::{Equilibrium, Stationarity};
+use super::property::Property;
+use crate::error::{CorralError, Result};
+use crate::io::StateFile;
+use crate::models::BuiltinModel;
+use crate::point::Point;
+use crate::scenario::{Overrides, Scenario};
+use crate::sim::Run;
+use crate::system::System;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// A counterexample file: everything `corral replay` needs.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Witness {
+    /// property name
+    pub property: String,
+    /// corral version that found it
+    pub corral_version: String,
+    /// the scenario file's text
+    pub scenario_source: String,
+    /// controller, potentials, collision pairs
+    pub options: BTreeMap<String, String>,
+    /// the state (pointwise claims) or the state on the surface (continuity)
+    pub state: StateFile,
+    /// the violation found
+    pub value: f64,
+    /// the threshold
+    pub threshold: f64,
+    /// the method that found it
+    pub method: String,
+    /// the crossing, for continuity
+    pub crossing: Option<Crossing>,
+    /// the re-check's violation and error bound
+    pub recheck: [f64; 2],
+    /// for a spurious equilibrium: the configuration, its classification and the
+    /// simulated check that it is a trajectory of the closed loop
+    #[serde(default)]
+    pub equilibrium: Option<EquilibriumEvidence>,
+}
+
+/// What an equilibrium witness carries beyond its state.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct EquilibriumEvidence {
+    /// the configuration and its classification
+    pub equilibrium: Equilibrium,
+    /// the closed loop simulated from it
+    pub stationarity: Stationarity,
+}
+
+/// What a replay found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Replay {
+    /// the violation is confirmed
+    pub confirmed: bool,
+    /// the violation measured again
+    pub violation: f64,
+    /// its error bound (or, for an equilibrium, the relative residual)
+    pub error: f64,
+}
+
+impl Witness {
+    /// A witness of `property` at `state` for scenario `s`, found by `method`.
+    pub fn new(property: Property, s: &Scenario, state: StateFile, value: f64, threshold: f64, method: &str) -> Result<Self> {
+        Ok(Witness {
+            property: property.name().into(),
+            corral_version: env!("CARGO_PKG_VERSION").into(),
+            scenario_source: s.to_toml()?,
+            options: options(s),
+            state,
+            value,
+            threshold,
+            method: method.into(),
+            crossing: None,
+            recheck: [0.0, 0.0],
+            equilibrium: None,
+        })
+    }
+
+    /// The title of a figure of the witness state.
+    pub fn state_title(&self) -> String {
+        format!("{} counterexample: violation {:.3e} (threshold {:.1e})", self.property, self.value, self.threshold)
+    }
+
+    /// The title of a figure of a witness run, worst at `at` with the pair `mark`.
+    pub fn run_title(&self, at: f64, mark: Option<(usize, usize)>) -> String {
+        let pair = mark.map(|(i, j)| format!(", agents {} and {} (red)", i + 1, j + 1)).unwrap_or_default();
+        format!("{}: margin {:.3e} m, worst at t = {at:.2} s{pair}", self.property, -self.value)
+    }
+
+    /// The claim it is a witness of.
+    pub fn claim(&self) -> Result<Property> {
+        Property::from_name(&self.property).ok_or_else(|| {
+            CorralError::invalid(
+                "property",
+                format!("\"{}\"", self.property),
+                format!("must be one of {}", Property::names().join(", ")),
+            )
+        })
+    }
+
+    /// Rebuild the witness's scenario from the text and options it carries.
+    pub fn scenario(&self) -> Result<Scenario> {
+        let ov = Overrides {
+            controller: self.options.get("controller").cloned(),
+            potentials: self.options.get("potentials").cloned(),
+            collision_pairs: self.options.get("collision_pairs").cloned(),
+        };
+        Scenario::parse(&self.scenario_source, &ov)
+    }
+
+    /// Write as `DIR/counterexamples/{stem}.json` (atomically); returns the path relative
+    /// to DIR.
+    pub fn write(&self, out: &Path, stem: &str) -> Result<String> {
+        let dir = out.join("counterexamples");
+        crate::io::ensure_dir(&dir)?;
+        let name = format!("{stem}.json");
+        crate::io::write_json(&dir.join(&name), self)?;
+        Ok(format!("counterexamples/{name}"))
+    }
+}
+
+/// The options of a scenario as a witness stores them.
+pub fn options(s: &Scenario) -> BTreeMap<String, String> {
+    BTreeMap::from([
+        ("controller".to_string(), s.options.controller.name().to_string()),
+        ("potentials".to_string(), s.options.potentials.name().to_string()),
+        ("collision_pairs".to_string(), s.options.collision_pairs.name().to_string()),
+    ])
+}
+
+/// Re-check a witness from its contents alone.
+pub fn replay(w: &Witness) -> Result<Replay> {
+    let claim = w.claim()?;
+    let s = w.scenario()?;
+    claim.replay(&s, w)
+}
+
+/// What a witness's figure shows.
+#[derive(Debug, Clone)]
+pub enum View {
+    /// the witness state
+    State(Point<f64>),
+    /// a simulated run, the worst time and the pair (0-based) to mark
+    Run {
+        /// the run
+        run: Run,
+        /// the worst time (s)
+        at: f64,
+        /// the pair to mark
+        mark: Option<(usize, usize)>,
+    },
+}
+
+/// A witness figure to draw: `DIR/counterexamples/{stem}.png`.
+#[derive(Debug, Clone)]
+pub struct WitnessPlot {
+    /// file stem
+    pub stem: String,
+    /// title
+    pub title: String,
+    /// the system the witness lives in (its graph may be the witness's own)
+    pub system: System<BuiltinModel>,
+    /// what to show
+    pub view: View,
+}

@@ -1,0 +1,188 @@
+//! What the exact and the paper-literal controllers share: the backstepping quantities
+//! up to a level ([`Tower`]), step 1 of the design (eqs. (10), (15)), the directional
+//! derivative of a lower level by a dual-number evaluation one level up ([`jvp`]), the
+//! compressed products over colour classes, and the assembly of α_ρ from its terms.
+
+use crate::graph::Coloring;
+use crate::model::Dynamics;
+use crate::point::Point;
+use crate::scalar::{v2, Scalar, P2};
+use crate::system::System;
+
+use super::structure::Structure;
+
+/// The backstepping quantities up to level ρ at one state.
+#[derive(Debug, Clone)]
+pub struct Tower<D> {
+    /// α_1 … α_ρ (index k−1), each per agent.
+    pub alpha: Vec<Vec<P2<D>>>,
+    /// e_1 = g, e_k = z_k for k = 2..ρ (index k−1).
+    pub e: Vec<Vec<P2<D>>>,
+    /// τ_ρ, flattened per agent.
+    pub tau: Vec<D>,
+    /// β_ρ = Σ_{k=2}^{ρ} B_{k−1}ᵀ z_k, flattened per agent (zero where α is Θ̂-free).
+    pub beta: Vec<D>,
+}
+
+impl<D: Scalar> Tower<D> {
+    /// Split a tower computed one level up into its real parts and the ε part of its top α.
+    pub(crate) fn split(t: Tower<D::Lift>) -> (Tower<D>, Vec<P2<D>>) {
+        let sp = |v: &P2<D::Lift>| {
+            let (a, da) = D::split(v[0]);
+            let (b, db) = D::split(v[1]);
+            ([a, b], [da, db])
+        };
+        let re_vec = |v: &[P2<D::Lift>]| v.iter().map(|x| sp(x).0).collect::<Vec<_>>();
+        let eps = t.alpha.last().map(|a| a.iter().map(|x| sp(x).1).collect()).unwrap_or_default();
+        let tower = Tower {
+            alpha: t.alpha.iter().map(|a| re_vec(a)).collect(),
+            e: t.e.iter().map(|a| re_vec(a)).collect(),
+            tau: t.tau.iter().map(|&x| D::split(x).0).collect(),
+            beta: t.beta.iter().map(|&x| D::split(x).0).collect(),
+        };
+        (tower, eps)
+    }
+
+    /// The tower one level higher: α_ρ, z_ρ, τ_ρ and β_ρ appended to this one.
+    pub(crate) fn push(mut self, alpha: Vec<P2<D>>, z: Vec<P2<D>>, tau: Vec<D>, beta: Vec<D>) -> Tower<D> {
+        self.alpha.push(alpha);
+        self.e.push(z);
+        self.tau = tau;
+        self.beta = beta;
+        self
+    }
+}
+
+/// A recursion that computes the tower of one control law over any scalar; the products
+/// of a level are derivatives of the level below taken through it.
+pub(crate) trait Recursion {
+    /// The tower up to level ρ at `pt`.
+    fn tower<M: Dynamics, D: Scalar>(&self, sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> Tower<D>;
+}
+
+/// Dα_ρ(pt)·dir: the directional derivative of α_ρ at `pt` along `dir`.
+pub(crate) fn jvp<R: Recursion, M: Dynamics, D: Scalar>(
+    law: &R,
+    sys: &System<M>,
+    st: &Structure,
+    pt: &Point<D>,
+    dir: &Point<D>,
+    rho: usize,
+) -> Vec<P2<D>> {
+    Tower::<D>::split(law.tower::<M, D::Lift>(sys, st, &pt.seed(dir), rho)).1
+}
+
+/// Step 1 of the design: e_1 = g, α_1 = G_1⁻¹(−Φ_1 Θ̂ + 1⊗y_1 − K_1 g), τ_1 = Φ_1ᵀ g.
+pub(crate) fn step1<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>) -> Tower<D> {
+    let (n, p) = (sys.n, sys.p());
+    let l = sys.layout();
+    let y0 = sys.region.centre(pt.t);
+    let y1 = sys.region.derivative(pt.t, 1);
+    let g = crate::field::gradient(sys, &st.inter, &pt.x, y0);
+    let k1 = D::c(sys.kappa[0]);
+    let mut alpha = Vec::with_capacity(n);
+    let mut tau = vec![D::zero(); n * p];
+    for i in 0..n {
+        let qb = sys.qbar(&pt.x, i, 1);
+        let th = &pt.th[l.theta_range(i)];
+        let rhs = v2::sub(v2::sub(y1, v2::scale(k1, g[i])), sys.model.phi_mul(1, qb, th));
+        alpha.push(v2::solve(&sys.model.gain(1, qb), rhs));
+        sys.model.phi_tr_mul(1, qb, g[i], &mut tau[l.theta_range(i)]);
+    }
+    Tower { alpha: vec![alpha], e: vec![g], tau, beta: vec![D::zero(); n * p] }
+}
+
+/// z_ρ = X_ρ − α_{ρ−1}.
+pub(crate) fn z_of<M: Dynamics, D: Scalar>(sys: &System<M>, pt: &Point<D>, a_prev: &[P2<D>], rho: usize) -> Vec<P2<D>> {
+    let l = sys.layout();
+    (0..sys.n).map(|i| v2::sub(pt.x[l.q(i, rho)], a_prev[i])).collect()
+}
+
+/// The compressed products A_kᵀ-style over Φ's columns: for each colour class c and
+/// parameter l, the direction (Φ_{a,k} e_l)_{a ∈ class, k < ρ}, its product through α_{ρ−1},
+/// handed to `take(c, l, jv)`; a direction that vanishes (Φ_k e_l ≡ 0 on the class) is
+/// skipped.
+pub(crate) fn phi_column_products<R: Recursion, M: Dynamics, D: Scalar>(
+    law: &R,
+    sys: &System<M>,
+    st: &Structure,
+    pt: &Point<D>,
+    col: &Coloring,
+    rho: usize,
+    mut take: impl FnMut(usize, usize, &[P2<D>]),
+) {
+    let l = sys.layout();
+    let mut cols = vec![v2::zero(); l.p];
+    for (c, class) in col.classes.iter().enumerate() {
+        for par in 0..l.p {
+            let mut d = Point::zeros(l);
+            for &i in class {
+                for k in 1..rho {
+                    sys.model.phi(k, sys.qbar(&pt.x, i, k), &mut cols);
+                    d.x[l.q(i, k)] = cols[par];
+                }
+            }
+            // Φ_k e_l ≡ 0 for every k < ρ (e.g. a parameter entering only higher orders):
+            // the product vanishes, skip it
+            if d.x.iter().all(|q| q[0] == D::zero() && q[1] == D::zero()) {
+                continue;
+            }
+            let jv = jvp(law, sys, st, pt, &d, rho - 1);
+            take(c, par, &jv);
+        }
+    }
+}
+
+/// The products along unit Θ̂-directions: for each colour class c and parameter l, the
+/// direction e_l on every agent of the class, its product through α_{ρ−1}, handed to
+/// `take(c, l, jv)`.
+pub(crate) fn theta_unit_products<R: Recursion, M: Dynamics, D: Scalar>(
+    law: &R,
+    sys: &System<M>,
+    st: &Structure,
+    pt: &Point<D>,
+    classes: &[Vec<usize>],
+    c: usize,
+    rho: usize,
+    mut take: impl FnMut(usize, &[P2<D>]),
+) {
+    let l = sys.layout();
+    for par in 0..l.p {
+        let mut d = Point::zeros(l);
+        for &i in &classes[c] {
+            d.th[l.theta(i, par)] = D::one();
+        }
+        let jv = jvp(law, sys, st, pt, &d, rho - 1);
+        take(par, &jv);
+    }
+}
+
+/// α_ρ from its terms: G_ρ α_ρ = −K_ρ z_ρ − G_{ρ−1}ᵀ e_{ρ−1} − Φ_ρ θ + (a + b), with the
+/// coupling term −G_{ρ−1}ᵀ e_{ρ−1} left out when `coupling` is false (a planted bug).
+pub(crate) fn assemble_alpha<M: Dynamics, D: Scalar>(
+    sys: &System<M>,
+    pt: &Point<D>,
+    rho: usize,
+    z: &[P2<D>],
+    e_prev: &[P2<D>],
+    theta: &[D],
+    a: &[P2<D>],
+    b: &[P2<D>],
+    coupling: bool,
+) -> Vec<P2<D>> {
+    let l = sys.layout();
+    let kr = D::c(sys.kappa[rho - 1]);
+    (0..sys.n)
+        .map(|i| {
+            let qb = sys.qbar(&pt.x, i, rho);
+            let g_prev = sys.model.gain(rho - 1, sys.qbar(&pt.x, i, rho - 1));
+            let mut rhs = v2::scale(-kr, z[i]);
+            if coupling {
+                rhs = v2::sub(rhs, v2::mat_t(&g_prev, e_prev[i]));
+            }
+            rhs = v2::sub(rhs, sys.model.phi_mul(rho, qb, &theta[l.theta_range(i)]));
+            rhs = v2::add(rhs, v2::add(a[i], b[i]));
+            v2::solve(&sys.model.gain(rho, qb), rhs)
+        })
+        .collect()
+}

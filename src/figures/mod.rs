@@ -1,0 +1,72 @@
+//! The figures, as PNG and SVG (plotters): the paper's Figs. 1–3 ([`paper`]), the
+//! verification figures ([`verification`]) and the witness figures of `certify`
+//! ([`witness`]); what they share is in [`style`].
+
+mod paper;
+mod style;
+mod verification;
+pub mod witness;
+
+use crate::error::{CorralError, Result};
+use crate::model::Dynamics;
+use crate::potential::Shape;
+use crate::sim::{Run, Summary};
+use crate::system::System;
+use paper::{fig1, fig2, fig3, plane_extent};
+use plotters::prelude::*;
+use std::path::Path;
+use style::{plane_size, register_font};
+use verification::{fig_distances, fig_estimates, fig_lyapunov};
+
+/// Everything the figures are drawn from.
+pub struct FigureData<'a, M: Dynamics> {
+    /// the system
+    pub sys: &'a System<M>,
+    /// the run of the scenario as given
+    pub run: &'a Run,
+    /// its summary
+    pub summary: &'a Summary,
+    /// the same scenario with the other potentials (for the V_m comparison)
+    pub other: &'a Run,
+    /// which potentials the main run used
+    pub shape: Shape,
+}
+
+macro_rules! render {
+    ($dir:expr, $name:expr, $size:expr, $f:ident, $d:expr) => {{
+        let png = $dir.join(format!("{}.png", $name));
+        let svg = $dir.join(format!("{}.svg", $name));
+        let tmp_png = $dir.join(format!(".{}.tmp.png", $name));
+        let tmp_svg = $dir.join(format!(".{}.tmp.svg", $name));
+        let fail = |e: String| CorralError::output(format!("figure {}", $name), e);
+        $f(BitMapBackend::new(&tmp_png, $size).into_drawing_area(), $d).map_err(fail)?;
+        $f(SVGBackend::new(&tmp_svg, $size).into_drawing_area(), $d).map_err(fail)?;
+        std::fs::rename(&tmp_png, &png).map_err(|e| CorralError::io(&png, e))?;
+        std::fs::rename(&tmp_svg, &svg).map_err(|e| CorralError::io(&svg, e))?;
+    }};
+}
+
+/// The names of the figures written, without extension.
+pub const FIGURES: [&str; 6] = [
+    "fig1_trajectories",
+    "fig2_region_snapshots",
+    "fig3_potentials",
+    "fig4_lyapunov",
+    "fig5_distances",
+    "fig6_estimates",
+];
+
+/// Write every figure as PNG and SVG into `dir`.
+pub fn write_all<M: Dynamics>(dir: &Path, d: &FigureData<M>) -> Result<()> {
+    register_font();
+    let (xr, yr) = plane_extent(d);
+    let plane = plane_size(xr, yr, 1200);
+    render!(dir, FIGURES[0], plane, fig1, d);
+    render!(dir, FIGURES[1], plane, fig2, d);
+    render!(dir, FIGURES[2], (900, 700), fig3, d);
+    render!(dir, FIGURES[3], (1200, 450), fig_lyapunov, d);
+    render!(dir, FIGURES[4], (1200, 450), fig_distances, d);
+    render!(dir, FIGURES[5], (1200, 420), fig_estimates, d);
+    Ok(())
+}
+

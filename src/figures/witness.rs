@@ -1,0 +1,125 @@
+//! Witness figures: the agents at a witness state, or a witness run's paths with the
+//! agents and the region at the worst time; the pair in question in red.
+
+use super::style::*;
+use crate::certify::{View, WitnessPlot};
+use crate::error::{CorralError, Result};
+use crate::model::Dynamics;
+use crate::point::Point;
+use crate::system::System;
+use plotters::prelude::*;
+use std::path::Path;
+
+/// Draw every witness figure a certification asked for, as `DIR/counterexamples/{stem}.png`.
+pub fn draw_all(out: &Path, plots: &[WitnessPlot]) -> Result<()> {
+    for p in plots {
+        let png = out.join("counterexamples").join(format!("{}.png", p.stem));
+        match &p.view {
+            View::State(pt) => state_figure(&png, &p.system, pt, &p.title)?,
+            View::Run { run, at, mark } => run_figure(&png, &p.system, run, *at, *mark, &p.title)?,
+        }
+    }
+    Ok(())
+}
+
+/// A witness's figure: the agents at the witness state, neighbour links, the region and
+/// the danger discs, the closest pair marked.
+pub fn state_figure<M: Dynamics>(path: &Path, sys: &System<M>, pt: &Point<f64>, title: &str) -> Result<()> {
+    let d = sys.distances(&pt.x);
+    witness_plot(path, sys, pt, &[], &[], (sys.n > 1).then_some(d.min_pair_agents), title)
+}
+
+/// A trajectory witness's figure: every agent's path and the region centre's, the agents
+/// and the region at the worst time `at`, the pair `mark` (0-based) in red.
+pub fn run_figure<M: Dynamics>(
+    path: &Path,
+    sys: &System<M>,
+    run: &crate::sim::Run,
+    at: f64,
+    mark: Option<(usize, usize)>,
+    title: &str,
+) -> Result<()> {
+    let l = sys.layout();
+    let paths: Vec<Vec<(f64, f64)>> = (0..sys.n)
+        .map(|i| run.samples.iter().map(|s| (s.point.x[l.pos(i)][0], s.point.x[l.pos(i)][1])).collect())
+        .collect();
+    let centre: Vec<(f64, f64)> = run
+        .samples
+        .iter()
+        .map(|s| {
+            let c = sys.region.centre(s.point.t);
+            (c[0], c[1])
+        })
+        .collect();
+    let worst = run
+        .samples
+        .iter()
+        .min_by(|a, b| (a.point.t - at).abs().total_cmp(&(b.point.t - at).abs()))
+        .map(|s| s.point.clone())
+        .ok_or_else(|| CorralError::output(path.display().to_string(), "the run has no samples"))?;
+    witness_plot(path, sys, &worst, &paths, &centre, mark, title)
+}
+
+fn witness_plot<M: Dynamics>(
+    path: &Path,
+    sys: &System<M>,
+    pt: &Point<f64>,
+    paths: &[Vec<(f64, f64)>],
+    centre: &[(f64, f64)],
+    mark: Option<(usize, usize)>,
+    title: &str,
+) -> Result<()> {
+    register_font();
+    let pos = pt.positions(sys.layout());
+    let c = sys.region.centre(pt.t);
+    let r0 = sys.pot.r0;
+    let xs = paths.iter().flatten().chain(centre).map(|p| p.0);
+    let ys = paths.iter().flatten().chain(centre).map(|p| p.1);
+    let xr = range(pos.iter().map(|p| p[0]).chain([c[0] - r0, c[0] + r0]).chain(xs), 0.08);
+    let yr = range(pos.iter().map(|p| p[1]).chain([c[1] - r0, c[1] + r0]).chain(ys), 0.08);
+    let (xr, yr, size) = plane_frame(xr, yr, if paths.is_empty() { 800 } else { 1200 });
+    let tmp = path.with_extension("tmp.png");
+    let draw = || -> DResult {
+        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+        root.fill(&WHITE).map_err(e2s)?;
+        let mut ch = ChartBuilder::on(&root)
+            .caption(title, font(16))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
+            .map_err(e2s)?;
+        ch.configure_mesh()
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .label_style(font(13))
+            .light_line_style(RGBColor(238, 238, 238))
+            .draw()
+            .map_err(e2s)?;
+        if !centre.is_empty() {
+            ch.draw_series(LineSeries::new(centre.iter().copied(), BLACK.mix(0.4).stroke_width(1))).map_err(e2s)?;
+        }
+        for (i, p) in paths.iter().enumerate() {
+            ch.draw_series(LineSeries::new(p.iter().copied(), color(i).mix(0.7).stroke_width(1))).map_err(e2s)?;
+        }
+        ch.draw_series(LineSeries::new(circle_pts(c, r0), BLACK.stroke_width(1))).map_err(e2s)?;
+        for i in 0..sys.n {
+            for &j in sys.neighbors[i].iter().filter(|&&j| j > i) {
+                let link = vec![(pos[i][0], pos[i][1]), (pos[j][0], pos[j][1])];
+                ch.draw_series(LineSeries::new(link, RGBColor(160, 160, 160))).map_err(e2s)?;
+            }
+        }
+        if let Some((a, b)) = mark {
+            ch.draw_series(LineSeries::new(vec![(pos[a][0], pos[a][1]), (pos[b][0], pos[b][1])], RED.stroke_width(3)))
+                .map_err(e2s)?;
+        }
+        for (i, p) in pos.iter().enumerate() {
+            ch.draw_series(LineSeries::new(circle_pts(*p, sys.pot.r), color(i).mix(0.5))).map_err(e2s)?;
+            ch.draw_series([Circle::new((p[0], p[1]), 5, color(i).filled())]).map_err(e2s)?;
+            ch.draw_series([Text::new(format!("{}", i + 1), (p[0] + 0.05, p[1] + 0.05), font(14))]).map_err(e2s)?;
+        }
+        root.present().map_err(e2s)
+    };
+    draw().map_err(|e| CorralError::output(path.display().to_string(), e))?;
+    std::fs::rename(&tmp, path).map_err(|e| CorralError::io(path, e))
+}

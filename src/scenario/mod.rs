@@ -1,0 +1,140 @@
+//! Scenarios: a file's [`schema`], its [`check`]s, and the validated [`Scenario`] with
+//! typed options and builders, so that no caller goes back through text to change one.
+
+pub mod check;
+pub mod schema;
+
+pub use crate::sim::SimSettings;
+pub use schema::{
+    GammaSpec, ParamList, RawAgents, RawDynamics, RawGains, RawOptions, RawRanges, RawRegion, RawScenario,
+    RawSimulation,
+};
+
+use crate::controller::Controller;
+use crate::error::{CorralError, Result};
+use crate::models::BuiltinModel;
+use crate::point::Point;
+use crate::potential::Shape;
+use crate::system::{CollisionPairs, System};
+use std::path::Path;
+
+/// Command-line overrides of `[options]`.
+#[derive(Debug, Clone, Default)]
+pub struct Overrides {
+    /// `--controller`
+    pub controller: Option<String>,
+    /// `--potentials`
+    pub potentials: Option<String>,
+    /// `--collision-pairs`
+    pub collision_pairs: Option<String>,
+}
+
+impl Overrides {
+    /// Apply to a schema's `[options]`.
+    fn apply(&self, raw: &mut RawScenario) {
+        if let Some(c) = &self.controller {
+            raw.options.controller = c.clone();
+        }
+        if let Some(c) = &self.potentials {
+            raw.options.potentials = c.clone();
+        }
+        if let Some(c) = &self.collision_pairs {
+            raw.options.collision_pairs = c.clone();
+        }
+    }
+}
+
+/// The options of a scenario, typed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Options {
+    /// the control law
+    pub controller: Controller,
+    /// the potentials' shape
+    pub potentials: Shape,
+    /// which pairs carry collision potentials
+    pub collision_pairs: CollisionPairs,
+}
+
+/// A validated scenario.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// name
+    pub name: String,
+    /// the closed loop
+    pub system: System<BuiltinModel>,
+    /// the initial state at t = 0
+    pub initial: Point<f64>,
+    /// integration settings
+    pub sim: SimSettings,
+    /// the options in force (after overrides)
+    pub options: Options,
+    /// warnings (printed on stderr by the CLI)
+    pub warnings: Vec<String>,
+    /// the schema it was validated from, overrides applied
+    pub schema: RawScenario,
+}
+
+impl Scenario {
+    /// Read and validate a scenario file.
+    pub fn load(path: &Path, ov: &Overrides) -> Result<Scenario> {
+        let src = std::fs::read_to_string(path).map_err(|e| CorralError::io(path, e))?;
+        Self::parse(&src, ov).map_err(|e| match e {
+            CorralError::Parse { message, .. } => CorralError::Parse { path: path.display().to_string(), message },
+            other => other,
+        })
+    }
+
+    /// Parse and validate scenario text.
+    pub fn parse(src: &str, ov: &Overrides) -> Result<Scenario> {
+        Self::from_schema(RawScenario::parse(src)?, ov)
+    }
+
+    /// Apply overrides to a parsed scenario and validate it.
+    pub fn from_schema(mut raw: RawScenario, ov: &Overrides) -> Result<Scenario> {
+        ov.apply(&mut raw);
+        check::validate(raw)
+    }
+
+    /// The same scenario with other options.
+    pub fn with_options(&self, ov: &Overrides) -> Result<Scenario> {
+        Self::from_schema(self.schema.clone(), ov)
+    }
+
+    /// The same scenario started from `pt` (positions, higher states and estimates at
+    /// t = 0): its neighbour graph is that of `pt`'s positions.
+    pub fn with_initial(&self, pt: &Point<f64>) -> Result<Scenario> {
+        let l = self.system.layout();
+        let mut raw = self.schema.clone();
+        raw.agents.positions = (0..l.n).map(|i| pt.x[l.pos(i)].to_vec()).collect();
+        raw.agents.higher_states = (l.m > 1)
+            .then(|| (0..l.n).map(|i| (2..=l.m).map(|k| pt.x[l.q(i, k)].to_vec()).collect()).collect());
+        raw.agents.theta_hat =
+            Some(ParamList::PerAgent((0..l.n).map(|i| pt.th[l.theta_range(i)].to_vec()).collect()));
+        check::validate(raw)
+    }
+
+    /// The scenario as TOML text (its schema serialised): what a witness stores.
+    pub fn to_toml(&self) -> Result<String> {
+        self.schema.to_toml()
+    }
+}
+
+impl Shape {
+    /// The name in scenario files (`options.potentials`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Shape::Paper => "paper",
+            Shape::Smooth { .. } => "smooth",
+        }
+    }
+}
+
+impl CollisionPairs {
+    /// The name in scenario files (`options.collision_pairs`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            CollisionPairs::Neighbors => "neighbors",
+            CollisionPairs::Sensed => "sensed",
+        }
+    }
+}

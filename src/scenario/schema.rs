@@ -1,0 +1,210 @@
+//! The scenario file as written (TOML), field for field: what serde reads and writes.
+//! Validation is [`super::check`]'s; a [`super::Scenario`] keeps the schema it was built
+//! from, so that variants (other options, another initial state) are built from typed
+//! data and a witness stores its scenario by serialising this schema.
+
+use crate::region::Axis;
+use serde::{Deserialize, Serialize};
+
+/// A list of parameters: one for all agents, or one per agent.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ParamList {
+    /// The same list for every agent.
+    Shared(Vec<f64>),
+    /// One list per agent.
+    PerAgent(Vec<Vec<f64>>),
+}
+
+/// Γ_i: a scalar (γ·I) or a p×p matrix.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum GammaSpec {
+    /// γ·I
+    Scalar(f64),
+    /// A p×p matrix, by rows.
+    Matrix(Vec<Vec<f64>>),
+}
+
+/// `[dynamics]`
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawDynamics {
+    /// model name
+    pub model: String,
+    /// m
+    pub order: i64,
+    /// θ
+    pub theta: ParamList,
+}
+
+/// `[region]`
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRegion {
+    /// r_0
+    pub radius: f64,
+    /// x(t)
+    #[serde(default)]
+    pub x: Axis,
+    /// y(t)
+    #[serde(default)]
+    pub y: Axis,
+}
+
+/// `[agents]`
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawAgents {
+    /// q_{i,1}(0)
+    pub positions: Vec<Vec<f64>>,
+    /// q_{i,2..m}(0)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub higher_states: Option<Vec<Vec<Vec<f64>>>>,
+    /// θ̂_i(0)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub theta_hat: Option<ParamList>,
+}
+
+/// `[ranges]`
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawRanges {
+    /// r
+    pub danger: f64,
+    /// R
+    pub communication: f64,
+}
+
+/// `[gains]`
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawGains {
+    /// C_i
+    pub target: f64,
+    /// C_ij
+    pub collision: f64,
+    /// C'_ij
+    pub barrier: f64,
+    /// κ_{·,1..m}
+    pub kappa: Vec<f64>,
+    /// Γ_i
+    pub gamma: GammaSpec,
+}
+
+/// `[options]`
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawOptions {
+    /// "exact" | "paper"
+    #[serde(default = "default_controller")]
+    pub controller: String,
+    /// "paper" | "smooth"
+    #[serde(default = "default_potentials")]
+    pub potentials: String,
+    /// "neighbors" | "sensed"
+    #[serde(default = "default_pairs")]
+    pub collision_pairs: String,
+}
+
+fn default_controller() -> String {
+    "exact".into()
+}
+fn default_potentials() -> String {
+    "paper".into()
+}
+fn default_pairs() -> String {
+    "neighbors".into()
+}
+
+impl Default for RawOptions {
+    fn default() -> Self {
+        RawOptions {
+            controller: default_controller(),
+            potentials: default_potentials(),
+            collision_pairs: default_pairs(),
+        }
+    }
+}
+
+/// `[simulation]`
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSimulation {
+    /// end time (s)
+    #[serde(default = "d_t_end")]
+    pub t_end: f64,
+    /// relative tolerance
+    #[serde(default = "d_tol")]
+    pub rtol: f64,
+    /// absolute tolerance
+    #[serde(default = "d_tol")]
+    pub atol: f64,
+    /// output interval (s)
+    #[serde(default = "d_dt")]
+    pub output_dt: f64,
+}
+fn d_t_end() -> f64 {
+    20.0
+}
+fn d_tol() -> f64 {
+    1e-9
+}
+fn d_dt() -> f64 {
+    0.01
+}
+impl Default for RawSimulation {
+    fn default() -> Self {
+        RawSimulation { t_end: d_t_end(), rtol: d_tol(), atol: d_tol(), output_dt: d_dt() }
+    }
+}
+
+/// A scenario file as written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawScenario {
+    /// name
+    pub name: String,
+    /// `[dynamics]`
+    pub dynamics: RawDynamics,
+    /// `[region]`
+    pub region: RawRegion,
+    /// `[agents]`
+    pub agents: RawAgents,
+    /// `[ranges]`
+    pub ranges: RawRanges,
+    /// `[gains]`
+    pub gains: RawGains,
+    /// `[options]`
+    #[serde(default)]
+    pub options: RawOptions,
+    /// `[simulation]`
+    #[serde(default)]
+    pub simulation: RawSimulation,
+}
+
+
+impl RawScenario {
+    /// Parse scenario text (no validation beyond the format).
+    pub fn parse(src: &str) -> crate::Result<RawScenario> {
+        toml::from_str(src)
+            .map_err(|e| crate::CorralError::Parse { path: "scenario".into(), message: toml_message(src, &e) })
+    }
+    /// The scenario as TOML text.
+    pub fn to_toml(&self) -> crate::Result<String> {
+        toml::to_string(self).map_err(|e| crate::CorralError::output("scenario", e.to_string()))
+    }
+}
+
+/// One line from a TOML error: `line L: message`.
+pub(crate) fn toml_message(src: &str, e: &toml::de::Error) -> String {
+    let msg = e.message().replace('\n', " ");
+    match e.span() {
+        Some(span) => {
+            let line = src[..span.start.min(src.len())].matches('\n').count() + 1;
+            format!("line {line}: {msg}")
+        }
+        None => msg,
+    }
+}
+

@@ -1,0 +1,157 @@
+//! Closed-loop simulation: plant + controller + adaptation law, integrated by DOP853
+//! ([`dop853`]), with the per-sample quantities; [`summary`] condenses a run into the
+//! fields of summary.json.
+
+pub mod dop853;
+mod dop853_coeffs;
+pub mod summary;
+
+pub use dop853::Counts;
+pub use summary::{summarize, Summary};
+
+use crate::controller;
+use crate::field;
+use crate::lyapunov;
+use crate::model::Dynamics;
+use crate::point::Point;
+use crate::system::{Distances, System};
+use dop853::Settings;
+use serde::Serialize;
+
+/// Integration settings of a scenario (`[simulation]`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimSettings {
+    /// end time (s)
+    pub t_end: f64,
+    /// relative tolerance
+    pub rtol: f64,
+    /// absolute tolerance
+    pub atol: f64,
+    /// output interval (s)
+    pub output_dt: f64,
+}
+
+/// A barrier breach: the state left the potentials' domain at an accepted step.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "breach", rename_all = "snake_case")]
+pub enum Breach {
+    /// Neighbours reached distance R: the barrier potential (8) is infinite.
+    Neighbors {
+        /// the agents (1-based)
+        agents: [usize; 2],
+        /// their distance (m)
+        distance: f64,
+    },
+    /// A collision pair reached distance 0.
+    Collision,
+}
+
+/// Why a simulation stopped.
+pub type Stop = dop853::Stop<Breach>;
+
+/// The closed-loop right-hand side (Ẋ, Θ̂̇) at a state. Outside the potentials' domain the
+/// derivative is NaN, which makes the integrator reject the trial step.
+pub fn rhs<M: Dynamics>(sys: &System<M>, t: f64, y: &[f64], dy: &mut [f64]) {
+    let pt = Point::from_state(sys.layout(), t, y);
+    let st = sys.structure(&pt.x);
+    let c = controller::control(sys, &st, &pt);
+    let xd = sys.plant_field(&pt.x, &c.u);
+    for (k, v) in xd.iter().enumerate() {
+        dy[2 * k] = v[0];
+        dy[2 * k + 1] = v[1];
+    }
+    dy[2 * xd.len()..].copy_from_slice(&c.theta_hat_dot);
+}
+
+/// One output sample of a simulation.
+#[derive(Debug, Clone)]
+pub struct Sample {
+    /// the state
+    pub point: Point<f64>,
+    /// V_m
+    pub v: f64,
+    /// Σ_i P_{i,0}
+    pub sum_target: f64,
+    /// Σ_i Σ_{j∈H_i} P_{i,j}
+    pub sum_collision: f64,
+    /// pair distances
+    pub dist: Distances,
+    /// every agent inside Ω
+    pub all_inside: bool,
+}
+
+/// A simulated run.
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// samples at the output times
+    pub samples: Vec<Sample>,
+    /// why it stopped
+    pub stop: Stop,
+    /// integrator counters
+    pub counts: Counts,
+    /// wall-clock time (s)
+    pub wall_seconds: f64,
+}
+
+/// Evaluate the sample quantities at a state.
+pub fn sample<M: Dynamics>(sys: &System<M>, point: Point<f64>) -> Sample {
+    let st = sys.structure(&point.x);
+    let v = lyapunov::lyapunov(sys, &st, &point);
+    let c = sys.region.centre(point.t);
+    let parts = field::potential(sys, &st.inter, &point.x, c);
+    let dist = sys.distances(&point.x);
+    let l = sys.layout();
+    let all_inside = (0..sys.n)
+        .all(|i| sys.pot.target_function([point.x[l.pos(i)][0] - c[0], point.x[l.pos(i)][1] - c[1]]) <= 0.0);
+    Sample { point, v, sum_target: parts.target, sum_collision: parts.collision, dist, all_inside }
+}
+
+/// Simulate the closed loop from `initial` with the scenario's settings.
+pub fn simulate<M: Dynamics>(
+    sys: &System<M>,
+    initial: &Point<f64>,
+    set: &SimSettings,
+    progress: impl FnMut(f64),
+) -> Run {
+    simulate_until(sys, initial, set, None, progress)
+}
+
+/// [`simulate`], stopped ([`dop853::Stop::Deadline`]) once the wall clock passes `deadline`.
+pub fn simulate_until<M: Dynamics>(
+    sys: &System<M>,
+    initial: &Point<f64>,
+    set: &SimSettings,
+    deadline: Option<std::time::Instant>,
+    progress: impl FnMut(f64),
+) -> Run {
+    let start = std::time::Instant::now();
+    let settings =
+        Settings { rtol: set.rtol, atol: set.atol, h_max: set.output_dt.max(0.1), max_steps: 5_000_000, deadline };
+    let y0 = initial.to_state();
+    let layout = sys.layout();
+    let check = |t: f64, y: &[f64]| {
+        let pt = Point::from_state(layout, t, y);
+        let d = sys.distances(&pt.x);
+        if d.max_neighbor >= sys.pot.big_r {
+            let (i, j) = d.max_neighbor_agents;
+            return Some(Breach::Neighbors { agents: [i + 1, j + 1], distance: d.max_neighbor });
+        }
+        if d.min_collision_pair <= 0.0 {
+            return Some(Breach::Collision);
+        }
+        None
+    };
+    let sol = dop853::integrate(
+        |t, y, dy| rhs(sys, t, y, dy),
+        initial.t,
+        &y0,
+        initial.t + set.t_end,
+        set.output_dt,
+        &settings,
+        check,
+        progress,
+    );
+    let samples = sol.t.iter().zip(&sol.y).map(|(&t, y)| sample(sys, Point::from_state(layout, t, y))).collect();
+    Run { samples, stop: sol.stop, counts: sol.counts, wall_seconds: start.elapsed().as_secs_f64() }
+}
+

@@ -1,0 +1,113 @@
+//! summary.json of `corral simulate`: a run condensed into the fields of the file format.
+
+use super::{Run, Stop};
+use crate::model::Dynamics;
+use crate::scenario::Scenario;
+use crate::system::System;
+use serde::Serialize;
+
+/// summary.json of `corral simulate` (field names as in contract.md).
+#[derive(Debug, Clone, Serialize)]
+#[allow(non_snake_case)]
+pub struct Summary {
+    /// scenario name
+    pub scenario: String,
+    /// controller, potentials, collision pairs
+    pub controller: String,
+    /// potentials option
+    pub potentials: String,
+    /// collision-pairs option
+    pub collision_pairs: String,
+    /// final time reached (s)
+    pub t_end: f64,
+    /// why the run stopped
+    pub stop: Stop,
+    /// first sample time after which every agent stays in Ω (null if never)
+    pub all_inside_time: Option<f64>,
+    /// Σ_i P_{i,0} at the end
+    pub final_sum_target_potential: f64,
+    /// Σ P_{i,j} at the end
+    pub final_sum_collision_potential: f64,
+    /// min over all pairs and all samples (m)
+    pub min_pair_distance: f64,
+    /// the agents (1-based) of that pair
+    pub min_pair_agents: [usize; 2],
+    /// min over collision pairs (m)
+    pub min_collision_pair_distance: f64,
+    /// max over neighbour pairs (m)
+    pub max_neighbor_distance: f64,
+    /// V_m(0)
+    pub V0: f64,
+    /// largest rise of V_m between consecutive samples (0 if it never rose)
+    pub max_V_increase: f64,
+    /// the time at which that rise ends (null if none)
+    pub max_V_increase_time: Option<f64>,
+    /// certified lower bound on collision-pair distances from V_m ≤ V0 (math.md §5)
+    pub certified_min_separation: f64,
+    /// certified upper bound on neighbour distances from V_m ≤ V0
+    pub certified_max_neighbor_distance: f64,
+    /// did every sample respect the certified bounds
+    pub certified_bounds_respected: bool,
+    /// accepted integrator steps
+    pub steps: usize,
+    /// rejected integrator steps
+    pub rejected_steps: usize,
+    /// right-hand-side evaluations
+    pub rhs_evaluations: usize,
+    /// wall-clock seconds of the integration and sampling
+    pub wall_seconds: f64,
+}
+
+/// The summary of a run.
+pub fn summarize<M: Dynamics>(s: &Scenario, sys: &System<M>, run: &Run) -> Summary {
+    let first = &run.samples[0];
+    let last = run.samples.last().unwrap_or(first);
+    let v0 = first.v;
+    let mut all_inside_time = None;
+    for smp in run.samples.iter().rev() {
+        if smp.all_inside {
+            all_inside_time = Some(smp.point.t);
+        } else {
+            break;
+        }
+    }
+    let (mut max_inc, mut max_inc_t) = (0.0_f64, None);
+    for w in run.samples.windows(2) {
+        let d = w[1].v - w[0].v;
+        if d > max_inc {
+            max_inc = d;
+            max_inc_t = Some(w[1].point.t);
+        }
+    }
+    let min_pair = run.samples.iter().min_by(|a, b| a.dist.min_pair.total_cmp(&b.dist.min_pair)).unwrap_or(first);
+    let min_cp = run.samples.iter().map(|x| x.dist.min_collision_pair).fold(f64::INFINITY, f64::min);
+    let max_nb = run.samples.iter().map(|x| x.dist.max_neighbor).fold(0.0, f64::max);
+    let sep = sys.pot.certified_min_separation(v0);
+    let nbd = sys.pot.certified_max_neighbor_distance(v0);
+    Summary {
+        scenario: s.name.clone(),
+        controller: s.options.controller.name().into(),
+        potentials: s.options.potentials.name().into(),
+        collision_pairs: s.options.collision_pairs.name().into(),
+        t_end: last.point.t,
+        stop: run.stop.clone(),
+        all_inside_time,
+        final_sum_target_potential: last.sum_target,
+        final_sum_collision_potential: last.sum_collision,
+        min_pair_distance: min_pair.dist.min_pair,
+        min_pair_agents: [min_pair.dist.min_pair_agents.0 + 1, min_pair.dist.min_pair_agents.1 + 1],
+        min_collision_pair_distance: min_cp,
+        max_neighbor_distance: max_nb,
+        V0: v0,
+        max_V_increase: max_inc,
+        max_V_increase_time: max_inc_t,
+        certified_min_separation: sep,
+        certified_max_neighbor_distance: nbd,
+        certified_bounds_respected: min_cp >= sep && max_nb <= nbd,
+        steps: run.counts.steps,
+        rejected_steps: run.counts.rejected,
+        rhs_evaluations: run.counts.rhs_evaluations,
+        wall_seconds: run.wall_seconds,
+    }
+}
+
