@@ -7,11 +7,12 @@
 //! Run with `cargo run --example custom_model`; it prints V̇ (by differentiating V_m)
 //! beside V̇ claimed by eq. (17) at a few states.
 
+use corral::controller::Controller;
 use corral::model::identity;
 use corral::potential::{Potentials, Shape};
 use corral::region::{Axis, Region, Sinusoid};
 use corral::scalar::{v2, Scalar, P2};
-use corral::system::{CollisionPairs, ControllerKind, JacobianMode};
+use corral::system::{CollisionPairs, JacobianMode};
 use corral::{lyapunov, Dynamics, Point, System};
 
 struct DampedDrag;
@@ -76,7 +77,7 @@ fn main() {
         gamma_inv: vec![2.0, 0.0, 0.0, 2.0],
         neighbors,
         collision_pairs: CollisionPairs::Neighbors,
-        controller: ControllerKind::Exact,
+        controller: Controller::Exact,
         jacobian: JacobianMode::Colored,
     };
     for k in 0..4 {

@@ -31,6 +31,7 @@ pub mod figures;
 pub mod geometry;
 pub mod graph;
 pub mod io;
+pub mod laws;
 pub mod lyapunov;
 pub mod model;
 pub mod models;
@@ -44,6 +45,6 @@ pub mod system;
 
 pub use error::{CorralError, Result};
 pub use model::Dynamics;
-pub use scalar::Scalar;
 pub use point::{Layout, Point};
+pub use scalar::Scalar;
 pub use system::System;

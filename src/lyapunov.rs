@@ -2,12 +2,12 @@
 //! (computed independently of the controller's algebra) and the derivative claimed by
 //! eq. (17).
 
+use crate::controller::Structure;
 use crate::controller::{self, Control};
 use crate::field::{self, PotentialParts};
 use crate::model::Dynamics;
-use crate::scalar::{v2, Scalar, P2};
-use crate::controller::Structure;
 use crate::point::Point;
+use crate::scalar::{v2, Scalar, P2};
 use crate::system::System;
 
 /// V_m = U + ½ Θ̃ᵀ Γ⁻¹ Θ̃ + Σ_{ρ=2}^{m} ½ |z_ρ|², Θ̃ = Θ̂ − Θ, eq. (9).

@@ -74,6 +74,16 @@ impl Shape {
     }
 }
 
+impl Shape {
+    /// The name in scenario files (`options.potentials`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Shape::Paper => "paper",
+            Shape::Smooth { .. } => "smooth",
+        }
+    }
+}
+
 /// The parameters of all potentials of a scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Potentials {

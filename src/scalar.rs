@@ -40,19 +40,6 @@ pub trait Scalar: DualNum<Primitive = f64> + Copy + Send + Sync {
     }
 }
 
-impl Scalar for f64 {
-    type Lift = Dual<f64>;
-    const LEVEL: usize = 0;
-    #[inline]
-    fn seed(re: Self, eps: Self) -> Self::Lift {
-        Dual::new(re, eps)
-    }
-    #[inline]
-    fn split(x: Self::Lift) -> (Self, Self) {
-        (x.re, x.eps)
-    }
-}
-
 macro_rules! levels {
     ($lvl:expr, $t:ty => $up:ty) => {
         impl Scalar for $t {
@@ -87,6 +74,7 @@ pub type L7 = Dual<L6>;
 /// Nesting level 8, the top: it lifts to itself and must never be seeded.
 pub type L8 = Dual<L7>;
 
+levels!(0, f64 => L1);
 levels!(1, L1 => L2);
 levels!(2, L2 => L3);
 levels!(3, L3 => L4);

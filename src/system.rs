@@ -1,8 +1,8 @@
 //! A validated closed-loop system: plant, region, potentials, gains and sets, and the
 //! state it acts on.
 
-use crate::controller::Controller;
 use crate::graph;
+use crate::laws::Controller;
 use crate::model::Dynamics;
 use crate::point::Layout;
 use crate::potential::Potentials;
@@ -18,6 +18,16 @@ pub enum CollisionPairs {
     Neighbors,
     /// Every agent j ≠ i within r.
     Sensed,
+}
+
+impl CollisionPairs {
+    /// The name in scenario files (`options.collision_pairs`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            CollisionPairs::Neighbors => "neighbors",
+            CollisionPairs::Sensed => "sensed",
+        }
+    }
 }
 
 /// How the sparse Jacobian products of the exact controller are taken.
@@ -189,32 +199,32 @@ pub struct Distances {
 impl<M: Dynamics> System<M> {
     /// Pair distances at positions `x` (agent-major plant states).
     pub fn distances(&self, x: &[[f64; 2]]) -> Distances {
-    let sys = self;
-    let l = sys.layout();
-    let mut d = Distances {
-        min_pair: f64::INFINITY,
-        min_pair_agents: (0, 0),
-        min_collision_pair: f64::INFINITY,
-        max_neighbor: 0.0,
-        max_neighbor_agents: (0, 0),
-    };
-    for i in 0..sys.n {
-        for j in (i + 1)..sys.n {
-            let dist = crate::geometry::dist(x[l.pos(i)], x[l.pos(j)]);
-            if dist < d.min_pair {
-                d.min_pair = dist;
-                d.min_pair_agents = (i, j);
-            }
-            let neighbor = sys.is_neighbor(i, j);
-            if neighbor || sys.collision_pairs == CollisionPairs::Sensed {
-                d.min_collision_pair = d.min_collision_pair.min(dist);
-            }
-            if neighbor && dist > d.max_neighbor {
-                d.max_neighbor = dist;
-                d.max_neighbor_agents = (i, j);
+        let sys = self;
+        let l = sys.layout();
+        let mut d = Distances {
+            min_pair: f64::INFINITY,
+            min_pair_agents: (0, 0),
+            min_collision_pair: f64::INFINITY,
+            max_neighbor: 0.0,
+            max_neighbor_agents: (0, 0),
+        };
+        for i in 0..sys.n {
+            for j in (i + 1)..sys.n {
+                let dist = crate::geometry::dist(x[l.pos(i)], x[l.pos(j)]);
+                if dist < d.min_pair {
+                    d.min_pair = dist;
+                    d.min_pair_agents = (i, j);
+                }
+                let neighbor = sys.is_neighbor(i, j);
+                if neighbor || sys.collision_pairs == CollisionPairs::Sensed {
+                    d.min_collision_pair = d.min_collision_pair.min(dist);
+                }
+                if neighbor && dist > d.max_neighbor {
+                    d.max_neighbor = dist;
+                    d.max_neighbor_agents = (i, j);
+                }
             }
         }
+        d
     }
-    d
-}
 }

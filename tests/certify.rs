@@ -3,65 +3,46 @@
 //! jump of the paper's potentials and none with the smooth ones; reports do not depend
 //! on the thread count.
 
-use corral::certify::{self, scp, spec::PropertySpec, RunSettings, Status, Witness};
-use corral::scenario::{Overrides, Scenario};
-use std::path::PathBuf;
+mod common;
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("corral-cert-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-fn spec() -> PropertySpec {
-    PropertySpec::parse(certify::spec::DEFAULT_SPEC).unwrap()
-}
+use common::{claim, shipped, single_agent, spec, tmp, witness};
+use corral::certify::{self, scp, spec::PropertySpec, Property, Report, Status};
+use corral::scenario::Scenario;
 
 /// Certify with the default spec; the vessel's simulations take a minute each, so the
 /// trajectory claims are skipped for it here.
-fn run(s: &Scenario, budget: usize, out: &std::path::Path) -> certify::Report {
-    let rs = RunSettings { seed: 3, budget, time_limit: 120.0, out: out.to_path_buf() };
+fn run(s: &Scenario, budget: usize, out: &std::path::Path) -> Report {
     let mut sp = spec();
     if s.name == "vessel" {
         sp.skip = ["collision_avoidance", "connectivity", "region_convergence", "bounded_estimates"]
             .map(String::from)
             .to_vec();
     }
-    certify::certify(s, &sp, &rs, &|_, _, _| {}).unwrap()
+    common::certify(s, &sp, 3, budget, out).report
 }
 
-fn status(r: &certify::Report, name: &str) -> Status {
-    r.properties.iter().find(|p| p.name == name).unwrap().status
-}
-
-fn load(path: &str, controller: &str, potentials: &str) -> Scenario {
-    Scenario::load(
-        path.as_ref(),
-        &Overrides { controller: Some(controller.into()), potentials: Some(potentials.into()), collision_pairs: None },
-    )
-    .unwrap()
+fn status(r: &Report, p: Property) -> Status {
+    claim(r, p).status
 }
 
 #[test]
 fn planted_bug_is_falsified_and_replays() {
-    let s = load("scenarios/paper.toml", "mutant-alpha2", "smooth");
+    let s = shipped("paper", Some("mutant-alpha2"), Some("smooth"), None);
     let out = tmp("mutant");
     let r = run(&s, 300, &out);
-    assert_eq!(status(&r, "lyapunov_identity"), Status::Falsified);
-    let p = r.properties.iter().find(|p| p.name == "lyapunov_identity").unwrap();
-    let w: Witness =
-        serde_json::from_str(&std::fs::read_to_string(out.join(p.witness.as_ref().unwrap())).unwrap()).unwrap();
-    let (ok, v, err) = certify::replay(&w).unwrap();
-    assert!(ok && v - err > w.threshold, "replay: {v} ± {err}");
+    assert_eq!(status(&r, Property::LyapunovIdentity), Status::Falsified);
+    let w = witness(&out, claim(&r, Property::LyapunovIdentity));
+    let again = certify::replay(&w).unwrap();
+    assert!(again.confirmed && again.violation - again.error > w.threshold, "replay: {again:?}");
     // the same state under the exact controller does not violate the identity
     let mut fixed = w.clone();
     fixed.options.insert("controller".into(), "exact".into());
-    let (ok, v, _) = certify::replay(&fixed).unwrap();
-    assert!(!ok && v < 1e-8, "exact at the witness: {v}");
+    let again = certify::replay(&fixed).unwrap();
+    assert!(!again.confirmed && again.violation < 1e-8, "exact at the witness: {again:?}");
     // from the command line too: exit 0 confirmed
     let out_cli = std::process::Command::new(env!("CARGO_BIN_EXE_corral"))
         .arg("replay")
-        .arg(out.join(p.witness.as_ref().unwrap()))
+        .arg(out.join(claim(&r, Property::LyapunovIdentity).witness.as_ref().unwrap()))
         .output()
         .unwrap();
     assert_eq!(out_cli.status.code(), Some(0));
@@ -70,15 +51,13 @@ fn planted_bug_is_falsified_and_replays() {
 
 #[test]
 fn exact_smooth_holds_on_pointwise_claims() {
-    for path in ["scenarios/paper.toml", "scenarios/vessel.toml"] {
-        let s = load(path, "exact", "smooth");
+    for path in ["paper", "vessel"] {
+        let s = shipped(path, Some("exact"), Some("smooth"), None);
         let out = tmp("exact-smooth");
         let r = run(&s, 200, &out);
-        for name in
-            ["potential_properties", "pair_cancellation", "lyapunov_identity", "lyapunov_decrease", "continuity"]
-        {
+        for &name in &Property::ALL[..5] {
             assert_eq!(status(&r, name), Status::Holds, "{path}: {name}");
-            assert!(r.properties.iter().find(|p| p.name == name).unwrap().checked > 0);
+            assert!(claim(&r, name).checked > 0);
         }
         // every property of contract.md is in the report, none silently skipped
         assert_eq!(r.properties.len(), 9);
@@ -111,55 +90,24 @@ fn scp_finds_a_known_maximum() {
     assert!(r.statuses.get("Solved").copied().unwrap_or(0) > 0);
 }
 
-fn single_agent(m: usize, potentials: &str) -> Scenario {
-    let kappa: Vec<String> = (0..m).map(|_| "1.0".to_string()).collect();
-    let theta: Vec<String> = (0..m).map(|_| "0.2".to_string()).collect();
-    let text = format!(
-        r#"name = "one"
-[dynamics]
-model = "integrator-chain-lip"
-order = {m}
-theta = [{}]
-[region]
-radius = 2.0
-[agents]
-positions = [[2.5, 0.0]]
-[ranges]
-danger = 0.5
-communication = 1.0
-[gains]
-target = 0.05
-collision = 0.3
-barrier = 0.01
-kappa = [{}]
-gamma = 1.0
-[options]
-potentials = "{potentials}"
-"#,
-        theta.join(", "),
-        kappa.join(", ")
-    );
-    Scenario::parse(&text, &Overrides::default()).unwrap()
-}
-
 #[test]
 fn continuity_finds_the_jump_of_the_paper_potentials() {
     for m in [2, 3] {
         let out = tmp("cont");
         let r = run(&single_agent(m, "paper"), 400, &out);
-        assert_eq!(status(&r, "continuity"), Status::Falsified, "m = {m}");
+        assert_eq!(status(&r, Property::Continuity), Status::Falsified, "m = {m}");
         let _ = std::fs::remove_dir_all(&out);
         let out = tmp("cont-smooth");
         let r = run(&single_agent(m, "smooth"), 400, &out);
-        assert_eq!(status(&r, "continuity"), Status::Holds, "m = {m}");
-        assert!(r.properties.iter().find(|p| p.name == "continuity").unwrap().checked >= 10);
+        assert_eq!(status(&r, Property::Continuity), Status::Holds, "m = {m}");
+        assert!(claim(&r, Property::Continuity).checked >= 10);
         let _ = std::fs::remove_dir_all(&out);
     }
 }
 
 #[test]
 fn report_is_the_same_for_any_thread_count() {
-    let s = load("scenarios/vessel.toml", "paper", "smooth");
+    let s = shipped("vessel", Some("paper"), Some("smooth"), None);
     let mut reports = Vec::new();
     for threads in [1, 2] {
         let out = tmp(&format!("threads{threads}"));
@@ -193,16 +141,14 @@ fn bad_specs_are_refused() {
 /// such a pair closer than the safety distance, and the witness replays by re-simulation.
 #[test]
 fn trajectory_search_finds_the_unprotected_pair() {
-    let s = load("scenarios/paper.toml", "exact", "smooth");
+    let s = shipped("paper", Some("exact"), Some("smooth"), None);
     let out = tmp("traj");
     let r = run(&s, 100, &out);
-    let p = r.properties.iter().find(|p| p.name == "collision_avoidance").unwrap();
+    let p = claim(&r, Property::CollisionAvoidance);
     assert_eq!(p.status, Status::Falsified);
     assert!(p.note.as_ref().unwrap().contains("not neighbours"));
-    let w: Witness =
-        serde_json::from_str(&std::fs::read_to_string(out.join(p.witness.as_ref().unwrap())).unwrap()).unwrap();
-    assert!(certify::replay(&w).unwrap().0);
-    assert_eq!(status(&r, "connectivity"), Status::Holds);
-    assert_eq!(status(&r, "bounded_estimates"), Status::Holds);
+    assert!(certify::replay(&witness(&out, p)).unwrap().confirmed);
+    assert_eq!(status(&r, Property::Connectivity), Status::Holds);
+    assert_eq!(status(&r, Property::BoundedEstimates), Status::Holds);
     let _ = std::fs::remove_dir_all(&out);
 }

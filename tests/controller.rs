@@ -4,51 +4,12 @@
 
 mod common;
 
-use common::Lcg;
+use common::{distance_to_switching, formation, generated, line, state};
+use corral::certify::sampling::SplitMix;
 use corral::lyapunov::{self, Evaluation};
-use corral::scenario::Scenario;
 use corral::system::JacobianMode;
 use corral::{Point, Scalar};
 use proptest::prelude::*;
-
-/// A random admissible state of scenario `s`: positions within 0.05 of the initial ones
-/// (so that neighbour pairs stay below R − ε and all pairs above ε, checked), the swarm
-/// shifted to a random place around the region, random higher states and estimates.
-fn random_state(s: &Scenario, rng: &mut Lcg, eps: f64) -> Option<Point<f64>> {
-    let sys = &s.system;
-    let m = sys.m();
-    let t = rng.range(0.0, 5.0);
-    let c = sys.region.centre(t);
-    let ang = rng.range(0.0, std::f64::consts::TAU);
-    let rad = rng.range(0.0, 4.5);
-    let shift = [c[0] + rad * ang.cos() - s.initial.x[0][0], c[1] + rad * ang.sin() - s.initial.x[0][1]];
-    let mut x = s.initial.x.clone();
-    for (k, q) in x.iter_mut().enumerate() {
-        if k % m == 0 {
-            q[0] += shift[0] + rng.range(-0.05, 0.05);
-            q[1] += shift[1] + rng.range(-0.05, 0.05);
-        } else {
-            q[0] = rng.range(-1.0, 1.0);
-            q[1] = rng.range(-1.0, 1.0);
-        }
-    }
-    let th = (0..s.initial.th.len()).map(|_| rng.range(-1.0, 1.0)).collect();
-    let pt = Point { t, x, th };
-    let pos: Vec<[f64; 2]> = (0..sys.n).map(|i| pt.x[i * m]).collect();
-    for i in 0..sys.n {
-        for j in (i + 1)..sys.n {
-            let d = ((pos[i][0] - pos[j][0]).powi(2) + (pos[i][1] - pos[j][1]).powi(2)).sqrt();
-            if d < eps || (sys.neighbors[i].contains(&j) && d > sys.pot.big_r - eps) {
-                return None;
-            }
-        }
-    }
-    Some(pt)
-}
-
-fn distance_to_switching(s: &Scenario, pt: &Point<f64>) -> f64 {
-    corral::sampling::distance_to_switching(&s.system, pt)
-}
 
 // The identity is checked as |V̇ − V̇_claimed| ≤ 1e-8 · (1 + Σ_terms), where Σ_terms is the
 // sum of the magnitudes of the terms of (17), κ_1|g_i|² + Σ κ_ρ|z_{i,ρ}|². Why this scale:
@@ -78,11 +39,9 @@ proptest! {
     /// N = 1..6, both collision-pair options, smooth potentials.
     #[test]
     fn lyapunov_identity_smooth(seed in 0u64..1_000_000, m in 1usize..=4, n in 1usize..=6, vessel in any::<bool>(), sensed in any::<bool>()) {
-        let mut rng = Lcg(seed);
         let (model, m) = if vessel { ("vessel", 3) } else { ("integrator-chain-lip", m) };
-        let pos = common::connected_positions(&mut rng, n, [0.0, 0.0], 0.02);
-        let s = common::build(model, m, &pos, "smooth", if sensed { "sensed" } else { "neighbors" });
-        if let Some(pt) = random_state(&s, &mut rng, 0.02) {
+        let s = generated(model, m, &formation(seed, n, [0.0, 0.0], 0.02), "smooth", if sensed { "sensed" } else { "neighbors" });
+        if let Some(pt) = state(&s, seed) {
             check_identity(&lyapunov::evaluate(&s.system, &pt))?;
         }
     }
@@ -90,11 +49,9 @@ proptest! {
     /// With the paper's potentials the identity holds away from the switching surfaces.
     #[test]
     fn lyapunov_identity_paper_potentials(seed in 0u64..1_000_000, m in 1usize..=4, n in 1usize..=6, vessel in any::<bool>(), sensed in any::<bool>()) {
-        let mut rng = Lcg(seed);
         let (model, m) = if vessel { ("vessel", 3) } else { ("integrator-chain-lip", m) };
-        let pos = common::connected_positions(&mut rng, n, [0.0, 0.0], 0.02);
-        let s = common::build(model, m, &pos, "paper", if sensed { "sensed" } else { "neighbors" });
-        if let Some(pt) = random_state(&s, &mut rng, 0.02) {
+        let s = generated(model, m, &formation(seed, n, [0.0, 0.0], 0.02), "paper", if sensed { "sensed" } else { "neighbors" });
+        if let Some(pt) = state(&s, seed) {
             if distance_to_switching(&s, &pt) > 1e-3 {
                 check_identity(&lyapunov::evaluate(&s.system, &pt))?;
             }
@@ -104,14 +61,13 @@ proptest! {
     /// The directional derivative of u by dual numbers equals central finite differences.
     #[test]
     fn du_matches_finite_differences(seed in 0u64..1_000_000, vessel in any::<bool>()) {
-        let mut rng = Lcg(seed);
         let (model, m) = if vessel { ("vessel", 3) } else { ("integrator-chain-lip", 3) };
-        let pos = common::connected_positions(&mut rng, 3, [0.0, 0.0], 0.02);
-        let s = common::build(model, m, &pos, "smooth", "neighbors");
+        let s = generated(model, m, &formation(seed, 3, [0.0, 0.0], 0.02), "smooth", "neighbors");
         let sys = &s.system;
-        let Some(pt) = random_state(&s, &mut rng, 0.05) else { return Ok(()) };
+        let Some(pt) = state(&s, seed) else { return Ok(()) };
         if distance_to_switching(&s, &pt) < 1e-2 { return Ok(()); }
-        let mut dir = Point::<f64>::zeros(sys.n, m, sys.p());
+        let mut rng = SplitMix::stream(seed, 0xD1);
+        let mut dir = Point::<f64>::zeros(sys.layout());
         dir.t = rng.range(-1.0, 1.0);
         for q in dir.x.iter_mut() { *q = [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)]; }
         for t in dir.th.iter_mut() { *t = rng.range(-1.0, 1.0); }
@@ -136,13 +92,14 @@ proptest! {
 /// Orders up to 6 (the compiled maximum) satisfy the identity too.
 #[test]
 fn identity_high_orders() {
-    let mut rng = Lcg(7);
     for m in 5..=6 {
-        let pos = common::connected_positions(&mut rng, 3, [0.0, 0.0], 0.02);
-        let s = common::build("integrator-chain-lip", m, &pos, "smooth", "neighbors");
+        let s =
+            generated("integrator-chain-lip", m, &formation(7 + m as u64, 3, [0.0, 0.0], 0.02), "smooth", "neighbors");
         let mut checked = 0;
+        let mut seed = 0;
         while checked < 5 {
-            if let Some(pt) = random_state(&s, &mut rng, 0.02) {
+            seed += 1;
+            if let Some(pt) = state(&s, seed) {
                 let ev = lyapunov::evaluate(&s.system, &pt);
                 assert!(ev.identity_residual() <= 1e-8, "m = {m}: residual {}", ev.identity_residual());
                 checked += 1;
@@ -151,16 +108,11 @@ fn identity_high_orders() {
     }
 }
 
-/// A line of agents: agent i neighbours i ± 1 only.
-fn line(n: usize) -> Vec<[f64; 2]> {
-    (0..n).map(|i| [0.8 * i as f64, 0.05 * (i % 2) as f64]).collect()
-}
-
 /// With matched uncertainty u_i depends on agent i and its neighbours only: perturbing
 /// an agent two hops away leaves u_i bit-for-bit unchanged, perturbing a neighbour does not.
 #[test]
 fn footprint_matched_is_one_hop() {
-    let s = common::build("integrator-chain-lip", 3, &line(6), "smooth", "neighbors");
+    let s = generated("integrator-chain-lip", 3, &line(6), "smooth", "neighbors");
     let sys = &s.system;
     let mut pt = s.initial.clone();
     pt.x[1] = [0.3, -0.2];
@@ -181,7 +133,7 @@ fn footprint_matched_is_one_hop() {
 /// outside it do not affect u_i, and it is reported exactly in hops.
 #[test]
 fn footprint_unmatched_is_respected() {
-    let s = common::build("vessel", 3, &line(12), "smooth", "neighbors");
+    let s = generated("vessel", 3, &line(12), "smooth", "neighbors");
     let sys = &s.system;
     let pt = s.initial.clone();
     let fp = sys.footprint(&pt.x, 0);
@@ -196,8 +148,8 @@ fn footprint_unmatched_is_respected() {
 /// The coloured (compressed) Jacobian products agree with the dense reference.
 #[test]
 fn colored_matches_dense() {
-    let mut s = common::build("vessel", 3, &line(12), "smooth", "sensed");
-    let mut rng = Lcg(3);
+    let mut s = generated("vessel", 3, &line(12), "smooth", "sensed");
+    let mut rng = SplitMix(3);
     let mut pt = s.initial.clone();
     for (k, q) in pt.x.iter_mut().enumerate() {
         if k % 3 != 0 {
@@ -225,16 +177,20 @@ fn colored_matches_dense() {
     assert!(colored.identity_residual() < 1e-8 && dense.identity_residual() < 1e-8);
 }
 
-/// The state sampler behind the identity properties is not vacuous: most draws are
+/// The library's sampler behind the identity properties is not vacuous: most draws are
 /// admissible, and with the paper's potentials most are away from the switching surfaces.
 #[test]
 fn sampler_yields_admissible_states() {
-    let mut rng = Lcg(11);
     let (mut ok, mut away) = (0, 0);
-    for k in 0..200 {
-        let pos = common::connected_positions(&mut rng, 1 + k % 6, [0.0, 0.0], 0.02);
-        let s = common::build("integrator-chain-lip", 3, &pos, "paper", "neighbors");
-        if let Some(pt) = random_state(&s, &mut rng, 0.02) {
+    for k in 0..200u64 {
+        let s = generated(
+            "integrator-chain-lip",
+            3,
+            &formation(k, 1 + k as usize % 6, [0.0, 0.0], 0.02),
+            "paper",
+            "neighbors",
+        );
+        if let Some(pt) = state(&s, k) {
             ok += 1;
             if distance_to_switching(&s, &pt) > 1e-3 {
                 away += 1;

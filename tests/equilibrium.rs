@@ -4,70 +4,30 @@
 //! can be solved by hand (a ring of sixteen agents around the region) is found, classified
 //! by an independent Hessian, shown to be a trajectory of the closed loop, and replays.
 
+mod common;
+
+use common::{claim, ring, spec_only, tmp, witness};
 use corral::certify::equilibrium::{self, EqSettings, Kind};
-use corral::certify::{self, spec::PropertySpec, RunSettings, Status, Witness};
-use corral::scenario::{Overrides, Scenario};
+use corral::certify::{self, spec::PropertySpec, Property, Report, Status};
+use corral::scenario::Scenario;
 use std::f64::consts::PI;
-use std::path::PathBuf;
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("corral-eq-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
-}
-
-fn ring() -> Scenario {
-    Scenario::load(std::path::Path::new("scenarios/ring.toml"), &Overrides::default()).unwrap()
-}
 
 /// A spec that searches only the named trajectory claims, with few simulations.
-fn trajectory_spec(keep: &[&str], trajectories: usize, starts: usize) -> PropertySpec {
-    let mut sp = PropertySpec::parse(certify::spec::DEFAULT_SPEC).unwrap();
+fn trajectory_spec(keep: &[Property], trajectories: usize, starts: usize) -> PropertySpec {
+    let mut sp = spec_only(keep);
     sp.trajectories = trajectories;
     sp.equilibria.starts = starts;
-    sp.skip = certify::spec::PROPERTIES.iter().filter(|p| !keep.contains(p)).map(|p| p.to_string()).collect();
     sp
 }
 
-fn claim<'a>(r: &'a certify::Report, name: &str) -> &'a certify::ClaimReport {
-    r.properties.iter().find(|p| p.name == name).unwrap()
-}
-
-fn witness(out: &std::path::Path, path: &str) -> Witness {
-    serde_json::from_str(&std::fs::read_to_string(out.join(path)).unwrap()).unwrap()
+fn run(s: &Scenario, sp: &PropertySpec, seed: u64, out: &std::path::Path) -> Report {
+    common::certify(s, sp, seed, 10, out).report
 }
 
 // ---- the hand-built collision -------------------------------------------------------
-
-/// Two first-order agents inside a static region, neighbours, with a strong barrier gain
-/// and a weak collision gain. Inside Ω only the pair acts: g_1 = 2∇P_12 + 2∇Q_12 = 0 at
-/// the distance d* where C' d²/(R² − d²) = 2 C_ij ln(r²/d²) (paper shape φ = s²), and the
-/// closed loop drives g to zero, so the pair closes to d* ≈ 0.033 m: inside the safety
-/// distance 0.1·r = 0.05 m, although no potential is ever infinite.
-const PAIR: &str = r#"name = "pair"
-[dynamics]
-model = "integrator-chain-lip"
-order = 1
-theta = [0.1]
-[region]
-radius = 2.5
-[agents]
-positions = [[-0.4, 0.0], [0.4, 0.0]]
-[ranges]
-danger = 0.5
-communication = 1.0
-[gains]
-target = 0.05
-collision = 1e-4
-barrier = 1.0
-kappa = [1.0]
-gamma = 1.0
-[options]
-potentials = "paper"
-collision_pairs = "neighbors"
-[simulation]
-t_end = 40.0
-"#;
+// (the pair reference problem of the harness: two first-order neighbours whose closest
+// approach d* solves C' d²/(R² − d²) = 2 C_ij ln(r²/d²), inside the safety distance
+// 0.1·r = 0.05 m although no potential is ever infinite)
 
 fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
     assert!(f(lo) * f(hi) < 0.0, "no sign change");
@@ -86,34 +46,27 @@ fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
 fn hand_built_two_agent_collision_is_found() {
     let (cb, cij, big_r, r) = (1.0, 1e-4, 1.0, 0.5);
     let d_star = bisect(|d| cb * d * d / (big_r * big_r - d * d) - 2.0 * cij * (r * r / (d * d)).ln(), 1e-4, 0.4);
-    let s = Scenario::parse(PAIR, &Overrides::default()).unwrap();
+    let s = common::pair();
     let out = tmp("pair");
-    let rs = RunSettings { seed: 1, budget: 10, time_limit: 60.0, out: out.clone() };
-    let r = certify::certify(&s, &trajectory_spec(&["collision_avoidance"], 1, 1), &rs, &|_, _, _| {}).unwrap();
-    let c = claim(&r, "collision_avoidance");
+    let r = run(&s, &trajectory_spec(&[Property::CollisionAvoidance], 1, 1), 1, &out);
+    let c = claim(&r, Property::CollisionAvoidance);
     assert_eq!(c.status, Status::Falsified);
     assert_eq!(c.first_counterexample_at, Some(1), "the scenario's own initial state is the first trajectory");
     // the margin is the closest approach minus the safety distance: d* − 0.05 by hand
     let worst = c.worst.unwrap();
     assert!((worst - (d_star - 0.05)).abs() < 1e-3, "margin {worst}, by hand {}", d_star - 0.05);
-    let w = witness(&out, c.witness.as_ref().unwrap());
-    let (ok, v, _) = certify::replay(&w).unwrap();
-    assert!(ok && (v - (0.05 - d_star)).abs() < 1e-3, "replay: {v}");
+    let again = certify::replay(&witness(&out, c)).unwrap();
+    assert!(again.confirmed && (again.violation - (0.05 - d_star)).abs() < 1e-3, "replay: {again:?}");
     assert!(out.join("counterexamples/collision_avoidance.png").exists());
 }
 
 #[test]
 fn connectivity_holds_with_smooth_potentials_and_the_exact_controller() {
     // V_m never increases there, so every Q_ij stays below V_m(0): the proof's argument
-    let s = Scenario::load(
-        std::path::Path::new("scenarios/paper.toml"),
-        &Overrides { potentials: Some("smooth".into()), ..Overrides::default() },
-    )
-    .unwrap();
+    let s = common::shipped("paper", None, Some("smooth"), None);
     let out = tmp("conn");
-    let rs = RunSettings { seed: 2, budget: 10, time_limit: 120.0, out: out.clone() };
-    let r = certify::certify(&s, &trajectory_spec(&["connectivity"], 3, 1), &rs, &|_, _, _| {}).unwrap();
-    let c = claim(&r, "connectivity");
+    let r = run(&s, &trajectory_spec(&[Property::Connectivity], 3, 1), 2, &out);
+    let c = claim(&r, Property::Connectivity);
     assert_eq!(c.status, Status::Holds);
     assert_eq!(c.checked, 3);
     // a margin, not a vacuous pass: the closest approach to R is measured and positive
@@ -260,25 +213,24 @@ fn ring_equilibrium_is_a_trajectory_of_the_closed_loop() {
 fn certify_reports_the_ring_equilibrium_with_a_witness_that_replays() {
     let s = ring();
     let out = tmp("ring");
-    let rs = RunSettings { seed: 1, budget: 10, time_limit: 60.0, out: out.clone() };
-    let r = certify::certify(&s, &trajectory_spec(&["region_convergence"], 1, 2), &rs, &|_, _, _| {}).unwrap();
-    let c = claim(&r, "region_convergence");
+    let r = run(&s, &trajectory_spec(&[Property::RegionConvergence], 1, 2), 1, &out);
+    let c = claim(&r, Property::RegionConvergence);
     assert_eq!(c.status, Status::Falsified);
-    let path = "counterexamples/region_convergence_equilibrium.json";
+    let path = out.join("counterexamples/region_convergence_equilibrium.json");
     assert!(c.note.as_ref().unwrap().contains("saddle"), "{:?}", c.note);
-    let w = witness(&out, path);
+    let w: certify::Witness = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let ev = w.equilibrium.as_ref().unwrap();
     assert_eq!(ev.equilibrium.outside.len(), 16);
-    let (ok, v, resid) = certify::replay(&w).unwrap();
-    assert!(ok && v > 0.1 && resid < 1e-11, "replay: outside by {v}, residual {resid}");
+    let again = certify::replay(&w).unwrap();
+    assert!(again.confirmed && again.violation > 0.1 && again.error < 1e-11, "replay: {again:?}");
     // a planted change: the same configuration pulled 5 cm inwards is no equilibrium
     let mut bad = w.clone();
     for q in &mut bad.state.q {
         let c = s.system.region.centre(0.0);
         q[0] = vec![c[0] + 0.96 * (q[0][0] - c[0]), c[1] + 0.96 * (q[0][1] - c[1])];
     }
-    let (ok, _, resid) = certify::replay(&bad).unwrap();
-    assert!(!ok && resid > 1e-6, "a non-equilibrium must not replay (residual {resid})");
+    let again = certify::replay(&bad).unwrap();
+    assert!(!again.confirmed && again.error > 1e-6, "a non-equilibrium must not replay ({again:?})");
 }
 
 /// The radial component of g_i on the ring with the smooth shape φ(s) = s⁴/(1 + s)² of
@@ -296,11 +248,7 @@ fn radial_force_smooth(rho: f64) -> f64 {
 
 #[test]
 fn smooth_ring_is_a_local_minimum_that_traps_an_open_set() {
-    let s = Scenario::load(
-        std::path::Path::new("scenarios/ring.toml"),
-        &Overrides { potentials: Some("smooth".into()), ..Overrides::default() },
-    )
-    .unwrap();
+    let s = common::shipped("ring", None, Some("smooth"), None);
     let rho = bisect(radial_force_smooth, 1.1 + 1e-9, 1.28);
     // next-but-one agents just beyond R: not neighbours, no potential between them
     assert!(2.0 * rho * (2.0 * PI / 16.0).sin() > 0.9);
@@ -318,7 +266,7 @@ fn smooth_ring_is_a_local_minimum_that_traps_an_open_set() {
     // an open set: every agent moved up to 1 cm, the closed loop still ends with all
     // sixteen outside Ω
     let sys = equilibrium::system_for(&s.system, &e.positions);
-    let mut rng = corral::sampling::SplitMix(7);
+    let mut rng = corral::certify::sampling::SplitMix(7);
     let moved: Vec<[f64; 2]> =
         e.positions.iter().map(|q| [q[0] + rng.range(-0.01, 0.01), q[1] + rng.range(-0.01, 0.01)]).collect();
     let pt = equilibrium::closed_loop_state(&sys, &moved, 0.0);
@@ -336,8 +284,8 @@ fn smooth_ring_is_a_local_minimum_that_traps_an_open_set() {
 fn trajectory_comparison_counts_simulations() {
     // every admissible start of the hand-built pair ends inside the safety distance, so
     // both methods find a counterexample with their first simulation, on every seed
-    let s = Scenario::parse(PAIR, &Overrides::default()).unwrap();
-    let sp = PropertySpec::parse(certify::spec::DEFAULT_SPEC).unwrap();
+    let s = common::pair();
+    let sp = common::spec();
     let rows = certify::compare_trajectory(&s, &sp, "collision_avoidance", 3, 4).unwrap();
     assert_eq!(rows.len(), 2);
     for r in &rows {

@@ -4,40 +4,24 @@
 
 mod common;
 
+use common::{formation, generated, rel, state, state_in, with_controller};
+use corral::certify::sampling;
 use corral::lyapunov;
-use corral::sampling::{self, Domain, SplitMix};
-use corral::scenario::{Overrides, Scenario};
-
-fn with_controller(s: &Scenario, controller: &str) -> Scenario {
-    Scenario::parse(
-        &s.source,
-        &Overrides {
-            controller: Some(controller.into()),
-            potentials: Some(s.options.potentials.clone()),
-            collision_pairs: Some(s.options.collision_pairs.clone()),
-        },
-    )
-    .unwrap()
-}
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b).abs() / (1.0 + a.abs().max(b.abs()))
-}
 
 /// Matched uncertainty and H_i ⊂ G_i: u and θ̂̇ agree to rounding for m = 1..4.
 #[test]
 fn paper_equals_exact_for_matched_chains() {
-    let mut rng = common::Lcg(5);
     for m in 1..=4 {
         for n in [1usize, 3, 5] {
-            let pos = common::connected_positions(&mut rng, n, [0.0, 0.0], 0.02);
+            let pos = formation(5 + m as u64 * 10 + n as u64, n, [0.0, 0.0], 0.02);
             for pot in ["smooth", "paper"] {
-                let exact = common::build("integrator-chain-lip", m, &pos, pot, "neighbors");
+                let exact = generated("integrator-chain-lip", m, &pos, pot, "neighbors");
                 let paper = with_controller(&exact, "paper");
-                let mut srng = SplitMix(m as u64 * 100 + n as u64);
                 let mut checked = 0;
+                let mut seed = m as u64 * 100 + n as u64;
                 while checked < 10 {
-                    let Some(pt) = sampling::draw(&exact.system, &exact.initial, &Domain::default(), &mut srng) else {
+                    seed += 1000;
+                    let Some(pt) = state(&exact, seed) else {
                         continue;
                     };
                     checked += 1;
@@ -69,12 +53,13 @@ fn paper_equals_exact_for_matched_chains() {
 /// u differs and (17) fails by far more than rounding.
 #[test]
 fn paper_differs_on_vessel() {
-    let exact = Scenario::load("scenarios/vessel.toml".as_ref(), &Overrides::default()).unwrap();
+    let exact = common::vessel();
     let paper = with_controller(&exact, "paper");
-    let mut rng = SplitMix(9);
     let mut checked = 0;
+    let mut seed = 9;
     while checked < 20 {
-        let Some(pt) = sampling::draw(&exact.system, &exact.initial, &Domain::default(), &mut rng) else { continue };
+        seed += 1;
+        let Some(pt) = state(&exact, seed) else { continue };
         checked += 1;
         let a = lyapunov::evaluate(&exact.system, &pt);
         let b = lyapunov::evaluate(&paper.system, &pt);
@@ -91,11 +76,7 @@ fn paper_differs_on_vessel() {
 /// sums over G_i: u_i differs and (17) fails; with that pair outside r they agree again.
 #[test]
 fn paper_differs_with_sensed_non_neighbour() {
-    let base = Scenario::load(
-        "scenarios/paper.toml".as_ref(),
-        &Overrides { collision_pairs: Some("sensed".into()), ..Default::default() },
-    )
-    .unwrap();
+    let base = common::shipped("paper", None, None, Some("sensed"));
     let paper = with_controller(&base, "paper");
     let mut pt = base.initial.clone();
     for (k, q) in pt.x.iter_mut().enumerate() {
@@ -121,12 +102,11 @@ fn paper_differs_with_sensed_non_neighbour() {
 /// Outside the cases it was written for the paper's controller still returns finite numbers.
 #[test]
 fn paper_controller_is_finite_everywhere() {
-    let mut rng = common::Lcg(17);
-    for k in 0..60 {
+    for k in 0..60usize {
         let vessel = k % 2 == 0;
         let (model, m) = if vessel { ("vessel", 3) } else { ("integrator-chain-lip", 1 + k % 4) };
-        let pos = common::connected_positions(&mut rng, 1 + k % 6, [0.0, 0.0], 0.02);
-        let s = common::build(
+        let pos = formation(17 + k as u64, 1 + k % 6, [0.0, 0.0], 0.02);
+        let s = generated(
             model,
             m,
             &pos,
@@ -134,9 +114,7 @@ fn paper_controller_is_finite_everywhere() {
             if k % 4 < 2 { "sensed" } else { "neighbors" },
         );
         let p = with_controller(&s, "paper");
-        let mut srng = SplitMix(k as u64);
-        let Some(pt) = sampling::draw(&p.system, &p.initial, &Domain { jitter: 0.3, ..Domain::default() }, &mut srng)
-        else {
+        let Some(pt) = state_in(&p, &corral::certify::residuals::domain(0.3), k as u64) else {
             continue;
         };
         let ev = lyapunov::evaluate(&p.system, &pt);

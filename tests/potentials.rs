@@ -154,16 +154,16 @@ proptest! {
     /// g = ∂U/∂q by AD of U, and the pair terms of Σ_i g_i cancel, eqs. (20)–(21).
     #[test]
     fn gradient_of_u_and_pair_cancellation(seed in 0u64..10_000, n in 1usize..7, sensed in any::<bool>(), smooth in any::<bool>()) {
-        let mut rng = common::Lcg(seed);
-        let pos = common::connected_positions(&mut rng, n, [0.0, 3.0], 1e-3);
-        let s = common::build("integrator-chain-lip", 2, &pos, if smooth { "smooth" } else { "paper" }, if sensed { "sensed" } else { "neighbors" });
+        let pos = common::formation(seed, n, [0.0, 3.0], 1e-3);
+        let s = common::generated("integrator-chain-lip", 2, &pos, if smooth { "smooth" } else { "paper" }, if sensed { "sensed" } else { "neighbors" });
         let sys = &s.system;
+        let mut rng = corral::certify::sampling::SplitMix::stream(seed, 0x90);
         let mut x = s.initial.x.clone();
         for q in x.iter_mut().step_by(2) {
             q[0] += rng.range(-0.05, 0.05);
             q[1] += rng.range(-0.05, 0.05);
         }
-        if corral::state::check_domain(sys, &corral::Point { t: 0.0, x: x.clone(), th: s.initial.th.clone() }).is_err() {
+        if corral::io::state::check_domain(sys, &corral::Point { t: 0.0, x: x.clone(), th: s.initial.th.clone() }).is_err() {
             return Ok(());
         }
         let inter = sys.interactions(&x);

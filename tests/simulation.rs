@@ -1,9 +1,11 @@
 //! The integrator's order, the closed-loop runs of the paper scenario, determinism, a
 //! closed-form single agent, and the command line's handling of bad output paths.
 
-use corral::integrator::{self, Settings, Stop};
+mod common;
+
 use corral::scenario::{Overrides, Scenario};
-use corral::sim;
+use corral::sim::dop853::{self as integrator, Settings};
+use corral::sim::{self, Stop};
 use std::process::Command;
 
 /// ẏ = y cos t, y(0) = 1: y(t) = exp(sin t). Halving the step must divide the error by
@@ -25,8 +27,8 @@ fn dop853_has_order_eight() {
 fn adaptive_meets_tolerance_and_lands_on_grid() {
     let f = |t: f64, y: &[f64], dy: &mut [f64]| dy[0] = y[0] * t.cos();
     let s = Settings { rtol: 1e-10, atol: 1e-10, h_max: 1.0, max_steps: 100_000, deadline: None };
-    let sol = integrator::integrate(f, 0.0, &[1.0], 10.0, 0.5, &s, |_, _| None, |_| {});
-    assert_eq!(sol.stop, Stop::ReachedEnd);
+    let sol = integrator::integrate(f, 0.0, &[1.0], 10.0, 0.5, &s, |_, _| None::<()>, |_| {});
+    assert_eq!(sol.stop, integrator::Stop::ReachedEnd);
     assert_eq!(sol.t.len(), 21);
     for (k, (&t, y)) in sol.t.iter().zip(&sol.y).enumerate() {
         assert_eq!(t, 0.5 * k as f64);
@@ -42,10 +44,12 @@ fn adaptive_meets_tolerance_and_lands_on_grid() {
 fn non_finite_state_stops_with_reason() {
     let f = |_t: f64, y: &[f64], dy: &mut [f64]| dy[0] = y[0] * y[0];
     let s = Settings { rtol: 1e-8, atol: 1e-8, h_max: 0.1, max_steps: 1_000_000, deadline: None };
-    let sol = integrator::integrate(f, 0.0, &[1.0], 2.0, 0.1, &s, |_, _| None, |_| {});
+    let sol = integrator::integrate(f, 0.0, &[1.0], 2.0, 0.1, &s, |_, _| None::<()>, |_| {});
     // y = 1/(1 − t) blows up at t = 1
     match sol.stop {
-        Stop::StepSizeCollapsed { t, .. } | Stop::NonFinite { t } | Stop::StepLimit { t, .. } => {
+        integrator::Stop::StepSizeCollapsed { t, .. }
+        | integrator::Stop::NonFinite { t }
+        | integrator::Stop::StepLimit { t, .. } => {
             assert!((t - 1.0).abs() < 1e-3, "{t}")
         }
         other => panic!("{other:?}"),
@@ -53,17 +57,13 @@ fn non_finite_state_stops_with_reason() {
     assert!(sol.y.iter().all(|y| y[0].is_finite()));
 }
 
-fn paper(ov: Overrides) -> Scenario {
-    Scenario::load("scenarios/paper.toml".as_ref(), &ov).unwrap()
-}
-
 /// The paper scenario as shipped (exact controller, paper potentials): every agent inside
 /// Ω well before t_end, no pair closer than 0.1 m, every neighbour pair closer than R.
 #[test]
 fn paper_scenario_reaches_region() {
-    let s = paper(Overrides::default());
+    let s = common::paper();
     let run = sim::simulate(&s.system, &s.initial, &s.sim, |_| {});
-    let sm = sim::summarize(&s, &s.system, &run);
+    let sm = sim::summarize(&s.name, &s.system, &run);
     assert_eq!(sm.stop, Stop::ReachedEnd);
     let inside = sm.all_inside_time.expect("all agents end inside Ω");
     assert!(inside < 0.75 * s.sim.t_end, "inside at {inside}");
@@ -75,9 +75,9 @@ fn paper_scenario_reaches_region() {
 /// pairs stay above the certified bound and neighbour pairs below theirs.
 #[test]
 fn paper_scenario_smooth_potentials_decrease_v() {
-    let s = paper(Overrides { potentials: Some("smooth".into()), ..Default::default() });
+    let s = common::shipped("paper", None, Some("smooth"), None);
     let run = sim::simulate(&s.system, &s.initial, &s.sim, |_| {});
-    let sm = sim::summarize(&s, &s.system, &run);
+    let sm = sim::summarize(&s.name, &s.system, &run);
     assert_eq!(sm.stop, Stop::ReachedEnd);
     // rtol = atol = 1e-9 on states of size ~10: a rise above 1e-6·V0 is not rounding
     assert!(sm.max_V_increase <= 1e-6 * sm.V0, "V rose by {}", sm.max_V_increase);
@@ -89,20 +89,20 @@ fn paper_scenario_smooth_potentials_decrease_v() {
 /// With the paper's potentials (C¹ only, order 3) V_m jumps: the run shows it.
 #[test]
 fn paper_potentials_show_a_rise_of_v() {
-    let s = paper(Overrides::default());
+    let s = common::paper();
     let run = sim::simulate(&s.system, &s.initial, &s.sim, |_| {});
-    let sm = sim::summarize(&s, &s.system, &run);
+    let sm = sim::summarize(&s.name, &s.system, &run);
     assert!(sm.max_V_increase > 1e-3 * sm.V0, "a rise of V_m: {}", sm.max_V_increase);
 }
 
 /// The same run twice gives byte-identical output.
 #[test]
 fn simulation_is_deterministic() {
-    let mut s = paper(Overrides::default());
+    let mut s = common::paper();
     s.sim.t_end = 3.0;
     let a = sim::simulate(&s.system, &s.initial, &s.sim, |_| {});
     let b = sim::simulate(&s.system, &s.initial, &s.sim, |_| {});
-    assert_eq!(sim::trajectory_csv(&s.system, &a), sim::trajectory_csv(&s.system, &b));
+    assert_eq!(corral::io::csv::trajectory(&s.system, &a), corral::io::csv::trajectory(&s.system, &b));
     assert_eq!(a.counts, b.counts);
 }
 
@@ -182,6 +182,11 @@ fn unwritable_file_keeps_previous_output() {
     assert!(err.contains("summary.json"), "{err}");
     let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
     assert_eq!(csv.lines().count(), 2002, "header and 2001 complete rows");
-    assert!(!dir.join("summary.json.tmp").exists() || dir.join("summary.json").is_dir());
+    let leftovers: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "no temporary file survives the error: {leftovers:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }

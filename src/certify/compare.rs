@@ -58,9 +58,7 @@ pub fn compare(
     let random: Vec<Option<usize>> = (1..=seeds)
         .into_par_iter()
         .map(|seed| {
-            (0..budget)
-                .find(|&k| draw(seed, k).is_some_and(|pt| violation(sys, claim, &pt) > threshold))
-                .map(|k| k + 1)
+            (0..budget).find(|&k| draw(seed, k).is_some_and(|pt| violation(sys, claim, &pt) > threshold)).map(|k| k + 1)
         })
         .collect();
     let settings = scp::ScpSettings::from_spec(&spec.scp, 4, 1e-7);
@@ -72,9 +70,7 @@ pub fn compare(
                 Ok(hit) => return Some(hit),
                 Err(best) => best?,
             };
-            run_scp(sys, spec, claim, pt.to_decision(), &settings, budget - warm, threshold)
-                .first_hit
-                .map(|h| h + warm)
+            run_scp(sys, spec, claim, pt.to_decision(), &settings, budget - warm, threshold).first_hit.map(|h| h + warm)
         })
         .collect();
     Ok(vec![median_row("random", &random), median_row("scp", &scp_hits)])

@@ -256,4 +256,3 @@ fn search_continuity(ctx: &Context) -> Result<ClaimReport> {
         ..ClaimReport::new(Property::Continuity, "switching-surface root finding")
     })
 }
-

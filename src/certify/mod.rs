@@ -7,7 +7,7 @@
 //! (the switching surfaces), [`trajectory`] (simulated runs) and [`equilibrium`]
 //! (spurious equilibria for region convergence). Every candidate is re-checked
 //! independently before it is reported; one that does not survive is counted as
-//! spurious. [`compare`] measures the gradient searches against random sampling and
+//! spurious. [`compare`](mod@compare) measures the gradient searches against random sampling and
 //! [`residuals`] tabulates the identity (17) over sampled states.
 
 pub mod compare;
@@ -138,4 +138,3 @@ pub fn certify(s: &Scenario, spec: &PropertySpec, run: &RunSettings, progress: P
     let plots = ctx.plots.into_inner().unwrap_or_else(|e| e.into_inner());
     Ok(Certification { report, plots })
 }
-

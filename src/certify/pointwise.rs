@@ -396,4 +396,3 @@ fn domain_constraints<M: Dynamics>(sys: &System<M>, spec: &PropertySpec, x: &[f6
     }
     c
 }
-

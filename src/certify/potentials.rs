@@ -76,4 +76,3 @@ fn search_potentials(pot: &Potentials, run: &RunSettings) -> ClaimReport {
         ..ClaimReport::new(Property::PotentialProperties, "sampling")
     }
 }
-

@@ -168,4 +168,3 @@ pub fn markdown(r: &Report) -> String {
     }
     s
 }
-

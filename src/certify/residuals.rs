@@ -10,15 +10,7 @@ use crate::scenario::{GammaSpec, Overrides, ParamList, RawScenario, Scenario};
 
 /// The sampling domain of `corral residuals`: states near the initial formation.
 pub fn domain(jitter: f64) -> Domain {
-    Domain {
-        t_range: [0.0, 5.0],
-        offset: 4.5,
-        jitter,
-        higher: 1.0,
-        estimate: 1.0,
-        eps: 0.02,
-        switching_margin: 1e-3,
-    }
+    Domain { t_range: [0.0, 5.0], offset: 4.5, jitter, higher: 1.0, estimate: 1.0, eps: 0.02, switching_margin: 1e-3 }
 }
 
 /// One row of the table.

@@ -101,3 +101,33 @@ pub fn distance_to_switching<M: Dynamics>(sys: &System<M>, pt: &Point<f64>) -> f
     }
     dmin
 }
+
+/// Positions of N agents whose communication graph (pairs within R) is connected: each new
+/// agent placed at a distance drawn from `spacing` (as fractions of R) from a random earlier
+/// one, kept only if it is farther than `min_dist` from every agent and no pair lies within
+/// `eps` of R. The generator behind the tests' random formations.
+pub fn connected_formation(
+    n: usize,
+    centre: [f64; 2],
+    big_r: f64,
+    spacing: (f64, f64),
+    min_dist: f64,
+    eps: f64,
+    rng: &mut SplitMix,
+) -> Vec<[f64; 2]> {
+    let mut pos = vec![centre];
+    while pos.len() < n {
+        let anchor = pos[(rng.uniform() * pos.len() as f64) as usize % pos.len()];
+        let d = rng.range(spacing.0, spacing.1) * big_r;
+        let a = rng.range(0.0, std::f64::consts::TAU);
+        let q = [anchor[0] + d * a.cos(), anchor[1] + d * a.sin()];
+        let ok = pos.iter().all(|p| {
+            let dd = geometry::dist(*p, q);
+            dd > min_dist && (dd - big_r).abs() > eps
+        });
+        if ok {
+            pos.push(q);
+        }
+    }
+    pos
+}

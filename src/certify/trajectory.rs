@@ -26,25 +26,21 @@ pub struct Connectivity;
 /// `bounded_estimates`: Θ̂ stays bounded (reported on the finite horizon).
 pub struct BoundedEstimates;
 
-impl Claim for CollisionAvoidance {
-    const KIND: Kind = Kind::Trajectory;
-    fn search(ctx: &Context) -> Result<ClaimReport> {
-        claim_report(ctx, Property::CollisionAvoidance)
-    }
-    fn replay(s: &Scenario, w: &Witness) -> Result<Replay> {
-        replay_run(s, w, Property::CollisionAvoidance)
-    }
+macro_rules! run_claim {
+    ($t:ty, $p:expr) => {
+        impl Claim for $t {
+            const KIND: Kind = Kind::Trajectory;
+            fn search(ctx: &Context) -> Result<ClaimReport> {
+                claim_report(ctx, $p)
+            }
+            fn replay(s: &Scenario, w: &Witness) -> Result<Replay> {
+                replay_run(s, w, $p)
+            }
+        }
+    };
 }
-
-impl Claim for Connectivity {
-    const KIND: Kind = Kind::Trajectory;
-    fn search(ctx: &Context) -> Result<ClaimReport> {
-        claim_report(ctx, Property::Connectivity)
-    }
-    fn replay(s: &Scenario, w: &Witness) -> Result<Replay> {
-        replay_run(s, w, Property::Connectivity)
-    }
-}
+run_claim!(CollisionAvoidance, Property::CollisionAvoidance);
+run_claim!(Connectivity, Property::Connectivity);
 
 impl Claim for BoundedEstimates {
     const KIND: Kind = Kind::Trajectory;
@@ -221,7 +217,10 @@ pub(crate) fn simulate_runs(ctx: &Context) -> Vec<TrajectoryRun> {
     let dom = &spec.domain;
     let n = spec.trajectories.max(1);
     let inits: Vec<Point<f64>> = std::iter::once(s.initial.clone())
-        .chain((1..n).filter_map(|k| draw_initial(sys, &s.initial, dom, &mut SplitMix::stream(run.seed ^ 0x7A7, k as u64))))
+        .chain(
+            (1..n)
+                .filter_map(|k| draw_initial(sys, &s.initial, dom, &mut SplitMix::stream(run.seed ^ 0x7A7, k as u64))),
+        )
         .collect();
     let mut results: Vec<TrajectoryRun> = Vec::new();
     let deadline = start + std::time::Duration::from_secs_f64(run.time_limit);
@@ -231,7 +230,11 @@ pub(crate) fn simulate_runs(ctx: &Context) -> Vec<TrajectoryRun> {
         }
         let got: Vec<(Margins, sim::Run)> =
             chunk.par_iter().map(|p| simulate_margins(sys, p, &s.sim, safety, Some(deadline))).collect();
-        results.extend(chunk.iter().cloned().zip(got).map(|(initial, (margins, run))| TrajectoryRun { initial, margins, run }));
+        results.extend(chunk.iter().cloned().zip(got).map(|(initial, (margins, run))| TrajectoryRun {
+            initial,
+            margins,
+            run,
+        }));
         progress("trajectories", results.len(), inits.len());
     }
     results
@@ -296,14 +299,25 @@ pub(crate) fn claim_report(ctx: &Context, name: Property) -> Result<ClaimReport>
     }
     let extra = match name {
         Property::CollisionAvoidance => {
-            let (i, j, t) = results.iter().min_by(|a, b| a.margins.collision.total_cmp(&b.margins.collision)).map(|r| r.margins.collision_at).unwrap_or((0, 0, 0.0));
+            let (i, j, t) = results
+                .iter()
+                .min_by(|a, b| a.margins.collision.total_cmp(&b.margins.collision))
+                .map(|r| r.margins.collision_at)
+                .unwrap_or((0, 0, 0.0));
             let nb = sys.is_neighbor(i, j);
             let kind = match (nb, sys.collision_pairs) {
                 (true, _) => "neighbours",
-                (false, CollisionPairs::Neighbors) => "not neighbours: no potential between them with collision_pairs = \"neighbors\"",
-                (false, CollisionPairs::Sensed) => "not neighbours; a collision pair whenever closer than r (\"sensed\")",
+                (false, CollisionPairs::Neighbors) => {
+                    "not neighbours: no potential between them with collision_pairs = \"neighbors\""
+                }
+                (false, CollisionPairs::Sensed) => {
+                    "not neighbours; a collision pair whenever closer than r (\"sensed\")"
+                }
             };
-            let held = results.iter().filter(|r| r.margins.min_collision_pair >= sys.pot.certified_min_separation(run_v0(&r.initial))).count();
+            let held = results
+                .iter()
+                .filter(|r| r.margins.min_collision_pair >= sys.pot.certified_min_separation(run_v0(&r.initial)))
+                .count();
             let closest_cp = results.iter().map(|r| r.margins.min_collision_pair).fold(f64::INFINITY, f64::min);
             format!(
                 "; closest: agents {} and {} at t = {t:.2} s ({kind}); collision pairs came no closer than {closest_cp:.3e} m; the certified separation of math.md §5 (c = V_m(0) of each run) held on {held} of {} runs",
@@ -313,7 +327,10 @@ pub(crate) fn claim_report(ctx: &Context, name: Property) -> Result<ClaimReport>
             )
         }
         Property::Connectivity => {
-            let held = results.iter().filter(|r| r.margins.max_neighbor <= sys.pot.certified_max_neighbor_distance(run_v0(&r.initial))).count();
+            let held = results
+                .iter()
+                .filter(|r| r.margins.max_neighbor <= sys.pot.certified_max_neighbor_distance(run_v0(&r.initial)))
+                .count();
             let far = results.iter().map(|r| r.margins.max_neighbor).fold(0.0, f64::max);
             format!(
                 "; neighbour pairs came no farther apart than {far:.6} m; the certified distance bound of math.md §5 (c = V_m(0) of each run) held on {held} of {} runs",

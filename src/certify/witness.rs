@@ -67,7 +67,14 @@ pub struct Replay {
 
 impl Witness {
     /// A witness of `property` at `state` for scenario `s`, found by `method`.
-    pub fn new(property: Property, s: &Scenario, state: StateFile, value: f64, threshold: f64, method: &str) -> Result<Self> {
+    pub fn new(
+        property: Property,
+        s: &Scenario,
+        state: StateFile,
+        value: f64,
+        threshold: f64,
+        method: &str,
+    ) -> Result<Self> {
         Ok(Witness {
             property: property.name().into(),
             corral_version: env!("CARGO_PKG_VERSION").into(),

@@ -1,8 +1,8 @@
 //! Controllers: u_i and the update law θ̂̇_i at one state.
 //!
 //! A control law is a [`Law`]: the backstepping tower it computes, over any scalar. The
-//! laws a scenario can name are registered once, in the `controllers!` list below; to add
-//! one, write a file with a type that implements [`Law`] and add one line there.
+//! laws a scenario can name are registered once, in [`crate::laws`]; to add one, write a
+//! file here with a type that implements [`Law`] and add one line there.
 
 pub mod exact;
 pub mod mutants;
@@ -31,53 +31,23 @@ pub trait Law {
     fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> Tower<D>;
 }
 
-macro_rules! controllers {
-    ($($variant:ident => $law:ty),* $(,)?) => {
-        /// The control laws a scenario can select (`options.controller`).
-        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-        pub enum Controller {
-            $(#[doc = concat!("[`", stringify!($law), "`]")] $variant),*
-        }
-
-        impl Controller {
-            /// Every registered law, in registration order.
-            pub const ALL: &'static [Controller] = &[$(Controller::$variant),*];
-            /// The name in scenario files.
-            pub fn name(self) -> &'static str {
-                match self { $(Controller::$variant => <$law as Law>::NAME),* }
-            }
-            /// One line describing the law.
-            pub fn about(self) -> &'static str {
-                match self { $(Controller::$variant => <$law as Law>::ABOUT),* }
-            }
-            /// See [`Law::PRODUCTS_AT_EVERY_LEVEL`].
-            pub fn products_at_every_level(self) -> bool {
-                match self { $(Controller::$variant => <$law as Law>::PRODUCTS_AT_EVERY_LEVEL),* }
-            }
-        }
-
-        /// The backstepping tower of the selected controller up to level ρ.
-        pub fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> Tower<D> {
-            match sys.controller { $(Controller::$variant => <$law as Law>::tower(sys, st, pt, rho)),* }
-        }
-    };
-}
-
-controllers! {
-    Exact => exact::Exact,
-    Paper => paper::Paper,
-    MutantAlpha2 => mutants::MutantAlpha2,
-}
+use crate::laws::with_law;
+pub use crate::laws::Controller;
 
 impl Controller {
-    /// The law of a scenario name.
-    pub fn from_name(name: &str) -> Option<Controller> {
-        Controller::ALL.iter().copied().find(|c| c.name() == name)
+    /// One line describing the law ([`Law::ABOUT`]).
+    pub fn about(self) -> &'static str {
+        with_law!(self, L => <L as Law>::ABOUT)
     }
-    /// The registered names, for messages.
-    pub fn names() -> Vec<&'static str> {
-        Controller::ALL.iter().map(|c| c.name()).collect()
+    /// See [`Law::PRODUCTS_AT_EVERY_LEVEL`].
+    pub fn products_at_every_level(self) -> bool {
+        with_law!(self, L => <L as Law>::PRODUCTS_AT_EVERY_LEVEL)
     }
+}
+
+/// The backstepping tower of the selected controller up to level ρ.
+pub fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> Tower<D> {
+    with_law!(sys.controller, L => <L as Law>::tower(sys, st, pt, rho))
 }
 
 /// What a controller returns at one state.

@@ -2,7 +2,7 @@
 //! on a known answer (`certify` must falsify the Lyapunov identity (17) for each).
 //!
 //! To add one: a unit struct here that implements [`Law`] (usually the exact tower with one
-//! term of [`Terms`] switched off), and one line in the registry of [`super`].
+//! term of [`Terms`] switched off), and one line in the registry, [`crate::laws`].
 
 use super::exact::Terms;
 use super::structure::Structure;

@@ -54,9 +54,8 @@ impl<M: Dynamics> System<M> {
         // colourings for α_{ρ−1} where level ρ takes vector–Jacobian products
         let mut colorings = vec![None; m];
         for rho in 2..=m {
-            let needs = self.unmatched_below(rho)
-                || !self.theta_free(rho - 1)
-                || self.controller.products_at_every_level();
+            let needs =
+                self.unmatched_below(rho) || !self.theta_free(rho - 1) || self.controller.products_at_every_level();
             if needs {
                 colorings[rho - 2] = Some(match self.jacobian {
                     JacobianMode::Dense => Coloring::dense(self.n),

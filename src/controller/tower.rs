@@ -1,6 +1,6 @@
 //! What the exact and the paper-literal controllers share: the backstepping quantities
 //! up to a level ([`Tower`]), step 1 of the design (eqs. (10), (15)), the directional
-//! derivative of a lower level by a dual-number evaluation one level up ([`jvp`]), the
+//! derivative of a lower level by a dual-number evaluation one level up (`jvp`), the
 //! compressed products over colour classes, and the assembly of α_ρ from its terms.
 
 use crate::graph::Coloring;

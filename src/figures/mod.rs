@@ -1,6 +1,6 @@
-//! The figures, as PNG and SVG (plotters): the paper's Figs. 1–3 ([`paper`]), the
-//! verification figures ([`verification`]) and the witness figures of `certify`
-//! ([`witness`]); what they share is in [`style`].
+//! The figures, as PNG and SVG (plotters): the paper's Figs. 1–3 (`paper`), the
+//! verification figures (`verification`) and the witness figures of `certify`
+//! ([`witness`]); what they share is in `style`.
 
 mod paper;
 mod style;
@@ -69,4 +69,3 @@ pub fn write_all<M: Dynamics>(dir: &Path, d: &FigureData<M>) -> Result<()> {
     render!(dir, FIGURES[5], (1200, 420), fig_estimates, d);
     Ok(())
 }
-

@@ -27,7 +27,7 @@ pub(super) fn fig1<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB, Shift>
     let l = d.sys.layout();
     let (xr, yr) = plane_extent(d);
     root.fill(&WHITE).map_err(e2s)?;
-    let mut ch = plane_chart(&root, "Trajectories of the agents and of the region centre", xr, yr)?;
+    let mut ch = plane_chart(&root, "Trajectories of the agents and of the region centre", xr, yr, Scale::Figure)?;
 
     let centre: Vec<(f64, f64)> =
         d.run.samples.iter().map(|s| d.sys.region.centre(s.point.t)).map(|c| (c[0], c[1])).collect();
@@ -64,7 +64,8 @@ pub(super) fn fig2<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB, Shift>
     let l = d.sys.layout();
     let (xr, yr) = plane_extent(d);
     root.fill(&WHITE).map_err(e2s)?;
-    let mut ch = plane_chart(&root, "All agents converging into and moving with the target region", xr, yr)?;
+    let mut ch =
+        plane_chart(&root, "All agents converging into and moving with the target region", xr, yr, Scale::Figure)?;
 
     let t_last = d.run.samples.last().map(|s| s.point.t).unwrap_or(0.0);
     let times: Vec<f64> = [0.0, 0.15, 0.3, 0.45, 0.6, 0.8, 1.0].iter().map(|f| f * t_last).collect();
@@ -119,4 +120,3 @@ pub(super) fn fig3<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB, Shift>
     )?;
     root.present().map_err(e2s)
 }
-

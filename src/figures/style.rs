@@ -3,8 +3,8 @@
 //! the plane, the time-series panel and the legend box.
 
 use crate::sim::Run;
-use plotters::coord::types::RangedCoordf64;
 use plotters::coord::ranged1d::{Ranged, ValueFormatter};
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -110,8 +110,10 @@ pub(super) fn panel<DB: DrawingBackend>(
         let (lo, hi) = pos.fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
         let (lo, hi) = if lo.is_finite() { (lo / 2.0, hi * 2.0) } else { (1e-3, 1.0) };
         let mut ch = b.build_cartesian_2d(x0..x1, (lo..hi).log_scale()).map_err(e2s)?;
-        let positive: Vec<_> =
-            series.iter().map(|(n, c, pts, l)| (n.clone(), *c, pts.iter().copied().filter(|p| p.1 > 0.0).collect(), *l)).collect();
+        let positive: Vec<_> = series
+            .iter()
+            .map(|(n, c, pts, l)| (n.clone(), *c, pts.iter().copied().filter(|p| p.1 > 0.0).collect(), *l))
+            .collect();
         draw_series(&mut ch, y_desc, &positive)
     } else {
         let (y0, y1) = range(series.iter().flat_map(|s| s.2.iter().map(|p| p.1)), 0.08);
@@ -141,7 +143,9 @@ where
     for (name, col, pts, look) in series {
         let col = *col;
         let s = match look {
-            Look::Dashed => ch.draw_series(DashedLineSeries::new(pts.clone(), 7, 5, col.stroke_width(2))).map_err(e2s)?,
+            Look::Dashed => {
+                ch.draw_series(DashedLineSeries::new(pts.clone(), 7, 5, col.stroke_width(2))).map_err(e2s)?
+            }
             Look::Line => ch.draw_series(LineSeries::new(pts.clone(), col.stroke_width(2))).map_err(e2s)?,
             Look::Points => ch.draw_series(pts.iter().map(|&p| Circle::new(p, 3, col.filled()))).map_err(e2s)?,
         };
@@ -156,28 +160,41 @@ where
     Ok(())
 }
 
-/// A chart of the plane with equal-aspect ranges, its mesh drawn.
+/// How large the text and margins of a chart of the plane are.
+#[derive(Clone, Copy, PartialEq)]
+pub(super) enum Scale {
+    /// the paper's figures
+    Figure,
+    /// a witness figure
+    Witness,
+}
+
+/// A chart of the plane with the given ranges (made equal-aspect by the caller), its mesh
+/// drawn.
 pub(super) fn plane_chart<'a, DB: DrawingBackend>(
     root: &'a DrawingArea<DB, Shift>,
     title: &str,
     xr: (f64, f64),
     yr: (f64, f64),
+    scale: Scale,
 ) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, String> {
+    let (caption, margin, xa, ya, label) = match scale {
+        Scale::Figure => (22, 12, 44, 56, 15),
+        Scale::Witness => (16, 10, 40, 50, 13),
+    };
     let mut ch = ChartBuilder::on(root)
-        .caption(title, font(22))
-        .margin(12)
-        .x_label_area_size(44)
-        .y_label_area_size(56)
+        .caption(title, font(caption))
+        .margin(margin)
+        .x_label_area_size(xa)
+        .y_label_area_size(ya)
         .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
         .map_err(e2s)?;
-    ch.configure_mesh()
-        .x_desc("x (m)")
-        .y_desc("y (m)")
-        .label_style(font(15))
-        .axis_desc_style(font(17))
-        .light_line_style(RGBColor(238, 238, 238))
-        .draw()
-        .map_err(e2s)?;
+    let mut mesh = ch.configure_mesh();
+    mesh.x_desc("x (m)").y_desc("y (m)").label_style(font(label)).light_line_style(RGBColor(238, 238, 238));
+    if scale == Scale::Figure {
+        mesh.axis_desc_style(font(17));
+    }
+    mesh.draw().map_err(e2s)?;
     Ok(ch)
 }
 

@@ -9,7 +9,10 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 /// V_m(t) on a log axis, paper and smooth potentials side by side.
-pub(super) fn fig_lyapunov<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB, Shift>, d: &FigureData<M>) -> DResult {
+pub(super) fn fig_lyapunov<DB: DrawingBackend, M: Dynamics>(
+    root: DrawingArea<DB, Shift>,
+    d: &FigureData<M>,
+) -> DResult {
     root.fill(&WHITE).map_err(e2s)?;
     let parts = root.split_evenly((1, 2));
     let (paper, smooth) = match d.shape {
@@ -31,7 +34,10 @@ pub(super) fn fig_lyapunov<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB
 }
 
 /// Distances against r, R and the certified bounds.
-pub(super) fn fig_distances<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB, Shift>, d: &FigureData<M>) -> DResult {
+pub(super) fn fig_distances<DB: DrawingBackend, M: Dynamics>(
+    root: DrawingArea<DB, Shift>,
+    d: &FigureData<M>,
+) -> DResult {
     root.fill(&WHITE).map_err(e2s)?;
     let parts = root.split_evenly((1, 2));
     let t: Vec<f64> = d.run.samples.iter().map(|s| s.point.t).collect();
@@ -73,7 +79,10 @@ pub(super) fn fig_distances<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<D
 }
 
 /// θ̂(t) against θ.
-pub(super) fn fig_estimates<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB, Shift>, d: &FigureData<M>) -> DResult {
+pub(super) fn fig_estimates<DB: DrawingBackend, M: Dynamics>(
+    root: DrawingArea<DB, Shift>,
+    d: &FigureData<M>,
+) -> DResult {
     root.fill(&WHITE).map_err(e2s)?;
     let lay = d.sys.layout();
     let p = lay.p;
@@ -81,7 +90,12 @@ pub(super) fn fig_estimates<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<D
     for l in 0..p {
         let mut series = Vec::new();
         for i in 0..d.sys.n {
-            series.push((format!("θ̂_{},{}", i + 1, l + 1), color(i), ts(d.run, |s| s.point.th[lay.theta(i, l)]), Look::Line));
+            series.push((
+                format!("θ̂_{},{}", i + 1, l + 1),
+                color(i),
+                ts(d.run, |s| s.point.th[lay.theta(i, l)]),
+                Look::Line,
+            ));
         }
         let t: Vec<(f64, f64)> = d.run.samples.iter().map(|s| (s.point.t, d.sys.theta[l])).collect();
         series.push((format!("θ_{} = {}", l + 1, d.sys.theta[l]), BLACK, t, Look::Dashed));
@@ -89,4 +103,3 @@ pub(super) fn fig_estimates<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<D
     }
     root.present().map_err(e2s)
 }
-

@@ -82,20 +82,7 @@ fn witness_plot<M: Dynamics>(
     let draw = || -> DResult {
         let root = BitMapBackend::new(&tmp, size).into_drawing_area();
         root.fill(&WHITE).map_err(e2s)?;
-        let mut ch = ChartBuilder::on(&root)
-            .caption(title, font(16))
-            .margin(10)
-            .x_label_area_size(40)
-            .y_label_area_size(50)
-            .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
-            .map_err(e2s)?;
-        ch.configure_mesh()
-            .x_desc("x (m)")
-            .y_desc("y (m)")
-            .label_style(font(13))
-            .light_line_style(RGBColor(238, 238, 238))
-            .draw()
-            .map_err(e2s)?;
+        let mut ch = plane_chart(&root, title, xr, yr, Scale::Witness)?;
         if !centre.is_empty() {
             ch.draw_series(LineSeries::new(centre.iter().copied(), BLACK.mix(0.4).stroke_width(1))).map_err(e2s)?;
         }

@@ -43,4 +43,3 @@ pub fn trajectory<M: Dynamics>(sys: &System<M>, run: &Run) -> String {
     }
     out
 }
-

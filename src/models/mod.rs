@@ -81,4 +81,3 @@ models! {
     Chain => IntegratorChainLip,
     Vessel => Vessel,
 }
-

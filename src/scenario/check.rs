@@ -95,220 +95,219 @@ fn check_axis(field: &str, a: &Axis) -> Result<()> {
 
 /// Validate a parsed scenario: every rule of the format, then the system it defines.
 pub(super) fn validate(raw: RawScenario) -> Result<Scenario> {
-        let mut warnings = Vec::new();
-        // dynamics
-        if raw.dynamics.order < 1 || raw.dynamics.order > MAX_ORDER as i64 {
+    let mut warnings = Vec::new();
+    // dynamics
+    if raw.dynamics.order < 1 || raw.dynamics.order > MAX_ORDER as i64 {
+        return Err(CorralError::invalid(
+            "dynamics.order",
+            raw.dynamics.order,
+            format!("must be an integer from 1 to {MAX_ORDER}"),
+        ));
+    }
+    let m = raw.dynamics.order as usize;
+    let model = BuiltinModel::from_name(&raw.dynamics.model, m)?;
+    use crate::model::Dynamics;
+    let p = model.n_params();
+
+    // agents
+    let n = raw.agents.positions.len();
+    if n == 0 {
+        return Err(CorralError::invalid("agents.positions", "[]", "needs at least one agent"));
+    }
+    let mut pos = Vec::with_capacity(n);
+    for (i, v) in raw.agents.positions.iter().enumerate() {
+        pos.push(point2(&format!("agents.positions[{i}]"), v)?);
+    }
+    let theta = params("dynamics.theta", &raw.dynamics.theta, n, p)?;
+    let theta_hat = match &raw.agents.theta_hat {
+        Some(l) => params("agents.theta_hat", l, n, p)?,
+        None => vec![0.0; n * p],
+    };
+    let mut x = vec![[0.0; 2]; n * m];
+    for (i, q) in pos.iter().enumerate() {
+        x[i * m] = *q;
+    }
+    if let Some(h) = &raw.agents.higher_states {
+        if h.len() != n {
             return Err(CorralError::invalid(
-                "dynamics.order",
-                raw.dynamics.order,
-                format!("must be an integer from 1 to {MAX_ORDER}"),
+                "agents.higher_states",
+                format!("{} lists", h.len()),
+                format!("needs one list per agent (N = {n})"),
             ));
         }
-        let m = raw.dynamics.order as usize;
-        let model = BuiltinModel::from_name(&raw.dynamics.model, m)?;
-        use crate::model::Dynamics;
-        let p = model.n_params();
-
-        // agents
-        let n = raw.agents.positions.len();
-        if n == 0 {
-            return Err(CorralError::invalid("agents.positions", "[]", "needs at least one agent"));
-        }
-        let mut pos = Vec::with_capacity(n);
-        for (i, v) in raw.agents.positions.iter().enumerate() {
-            pos.push(point2(&format!("agents.positions[{i}]"), v)?);
-        }
-        let theta = params("dynamics.theta", &raw.dynamics.theta, n, p)?;
-        let theta_hat = match &raw.agents.theta_hat {
-            Some(l) => params("agents.theta_hat", l, n, p)?,
-            None => vec![0.0; n * p],
-        };
-        let mut x = vec![[0.0; 2]; n * m];
-        for (i, q) in pos.iter().enumerate() {
-            x[i * m] = *q;
-        }
-        if let Some(h) = &raw.agents.higher_states {
-            if h.len() != n {
+        for (i, hi) in h.iter().enumerate() {
+            if hi.len() != m - 1 {
                 return Err(CorralError::invalid(
-                    "agents.higher_states",
-                    format!("{} lists", h.len()),
-                    format!("needs one list per agent (N = {n})"),
+                    format!("agents.higher_states[{i}]"),
+                    format!("{} points", hi.len()),
+                    format!("needs m − 1 = {} points q_2..q_m", m - 1),
                 ));
             }
-            for (i, hi) in h.iter().enumerate() {
-                if hi.len() != m - 1 {
-                    return Err(CorralError::invalid(
-                        format!("agents.higher_states[{i}]"),
-                        format!("{} points", hi.len()),
-                        format!("needs m − 1 = {} points q_2..q_m", m - 1),
-                    ));
-                }
-                for (k, q) in hi.iter().enumerate() {
-                    x[i * m + k + 1] = point2(&format!("agents.higher_states[{i}][{k}]"), q)?;
-                }
+            for (k, q) in hi.iter().enumerate() {
+                x[i * m + k + 1] = point2(&format!("agents.higher_states[{i}][{k}]"), q)?;
             }
         }
+    }
 
-        // ranges and region
-        let r = positive("ranges.danger", raw.ranges.danger)?;
-        let big_r = positive("ranges.communication", raw.ranges.communication)?;
-        if r >= big_r {
-            return Err(CorralError::invalid(
-                "ranges.danger",
-                r,
-                format!("must be smaller than ranges.communication = {big_r} (0 < r < R)"),
-            ));
-        }
-        let r0 = positive("region.radius", raw.region.radius)?;
-        if r0 <= big_r {
-            return Err(CorralError::invalid(
+    // ranges and region
+    let r = positive("ranges.danger", raw.ranges.danger)?;
+    let big_r = positive("ranges.communication", raw.ranges.communication)?;
+    if r >= big_r {
+        return Err(CorralError::invalid(
+            "ranges.danger",
+            r,
+            format!("must be smaller than ranges.communication = {big_r} (0 < r < R)"),
+        ));
+    }
+    let r0 = positive("region.radius", raw.region.radius)?;
+    if r0 <= big_r {
+        return Err(CorralError::invalid(
                 "region.radius",
                 r0,
                 format!("must exceed ranges.communication = {big_r}: the region must hold the agents and their communication ranges (Assumption 2.2)"),
             ));
-        }
-        check_axis("region.x", &raw.region.x)?;
-        check_axis("region.y", &raw.region.y)?;
+    }
+    check_axis("region.x", &raw.region.x)?;
+    check_axis("region.y", &raw.region.y)?;
 
-        // pairs at t = 0
-        for (i, j) in graph::pairs_within(&pos, big_r, true) {
-            let d = crate::geometry::dist(pos[i], pos[j]);
-            if d == 0.0 {
-                return Err(CorralError::invalid(
-                    format!("agents.positions[{j}]"),
-                    fmt_list(&pos[j]),
-                    format!("agents {} and {} are at distance 0 (a collision at t = 0)", i + 1, j + 1),
-                ));
-            }
-            if (d - big_r).abs() <= 1e-12 * big_r {
-                return Err(CorralError::invalid(
-                    format!("agents.positions[{j}]"),
-                    fmt_list(&pos[j]),
-                    format!(
-                        "agents {} and {} are at distance R = {big_r} at t = 0: the barrier potential (8) is infinite",
-                        i + 1,
-                        j + 1
-                    ),
-                ));
-            }
-        }
-        let neighbors = graph::neighbors(&pos, big_r);
-        if !graph::is_connected(&neighbors) {
-            let comp = graph::ball(&neighbors, 0, usize::MAX);
-            let out = (0..n).find(|k| !comp.contains(k)).unwrap_or(0);
+    // pairs at t = 0
+    for (i, j) in graph::pairs_within(&pos, big_r, true) {
+        let d = crate::geometry::dist(pos[i], pos[j]);
+        if d == 0.0 {
             return Err(CorralError::invalid(
-                "agents.positions",
-                format!("agent {} at {:?}", out + 1, pos[out]),
-                format!("the initial communication graph (pairs within R = {big_r}) is not connected (Assumption 2.1)"),
+                format!("agents.positions[{j}]"),
+                fmt_list(&pos[j]),
+                format!("agents {} and {} are at distance 0 (a collision at t = 0)", i + 1, j + 1),
             ));
         }
-        // Assumption 2.2: a hexagonal packing of spacing r fills (√3/2) r² per agent
-        let needed = n as f64 * 3f64.sqrt() / 2.0 * r * r;
-        let area = std::f64::consts::PI * r0 * r0;
-        if needed > area {
-            warnings.push(format!(
+        if (d - big_r).abs() <= 1e-12 * big_r {
+            return Err(CorralError::invalid(
+                format!("agents.positions[{j}]"),
+                fmt_list(&pos[j]),
+                format!(
+                    "agents {} and {} are at distance R = {big_r} at t = 0: the barrier potential (8) is infinite",
+                    i + 1,
+                    j + 1
+                ),
+            ));
+        }
+    }
+    let neighbors = graph::neighbors(&pos, big_r);
+    if !graph::is_connected(&neighbors) {
+        let comp = graph::ball(&neighbors, 0, usize::MAX);
+        let out = (0..n).find(|k| !comp.contains(k)).unwrap_or(0);
+        return Err(CorralError::invalid(
+            "agents.positions",
+            format!("agent {} at {:?}", out + 1, pos[out]),
+            format!("the initial communication graph (pairs within R = {big_r}) is not connected (Assumption 2.1)"),
+        ));
+    }
+    // Assumption 2.2: a hexagonal packing of spacing r fills (√3/2) r² per agent
+    let needed = n as f64 * 3f64.sqrt() / 2.0 * r * r;
+    let area = std::f64::consts::PI * r0 * r0;
+    if needed > area {
+        warnings.push(format!(
                 "warning: region.radius = {r0}: a hexagonal packing of spacing r = {r} needs {needed:.3} m² for {n} agents, the region has {area:.3} m² (Assumption 2.2 in doubt)"
             ));
-        }
+    }
 
-        // gains
-        let c_target = positive("gains.target", raw.gains.target)?;
-        let c_collision = positive("gains.collision", raw.gains.collision)?;
-        let c_barrier = positive("gains.barrier", raw.gains.barrier)?;
-        if raw.gains.kappa.len() != m {
-            return Err(CorralError::invalid(
-                "gains.kappa",
-                fmt_list(&raw.gains.kappa),
-                format!("needs m = {m} entries κ_1..κ_m"),
-            ));
+    // gains
+    let c_target = positive("gains.target", raw.gains.target)?;
+    let c_collision = positive("gains.collision", raw.gains.collision)?;
+    let c_barrier = positive("gains.barrier", raw.gains.barrier)?;
+    if raw.gains.kappa.len() != m {
+        return Err(CorralError::invalid(
+            "gains.kappa",
+            fmt_list(&raw.gains.kappa),
+            format!("needs m = {m} entries κ_1..κ_m"),
+        ));
+    }
+    for (k, &v) in raw.gains.kappa.iter().enumerate() {
+        positive(&format!("gains.kappa[{k}]"), v)?;
+    }
+    let gamma = match &raw.gains.gamma {
+        GammaSpec::Scalar(g) => {
+            let g = positive("gains.gamma", *g)?;
+            (0..p * p).map(|k| if k % (p + 1) == 0 { g } else { 0.0 }).collect::<Vec<f64>>()
         }
-        for (k, &v) in raw.gains.kappa.iter().enumerate() {
-            positive(&format!("gains.kappa[{k}]"), v)?;
-        }
-        let gamma = match &raw.gains.gamma {
-            GammaSpec::Scalar(g) => {
-                let g = positive("gains.gamma", *g)?;
-                (0..p * p).map(|k| if k % (p + 1) == 0 { g } else { 0.0 }).collect::<Vec<f64>>()
+        GammaSpec::Matrix(rows) => {
+            if rows.len() != p || rows.iter().any(|r| r.len() != p) {
+                return Err(CorralError::invalid(
+                    "gains.gamma",
+                    format!("{rows:?}"),
+                    format!("must be a number or a {p}×{p} matrix"),
+                ));
             }
-            GammaSpec::Matrix(rows) => {
-                if rows.len() != p || rows.iter().any(|r| r.len() != p) {
-                    return Err(CorralError::invalid(
-                        "gains.gamma",
-                        format!("{rows:?}"),
-                        format!("must be a number or a {p}×{p} matrix"),
-                    ));
+            let mut g = Vec::with_capacity(p * p);
+            for (a, row) in rows.iter().enumerate() {
+                for (b, &v) in row.iter().enumerate() {
+                    g.push(finite(&format!("gains.gamma[{a}][{b}]"), v)?);
                 }
-                let mut g = Vec::with_capacity(p * p);
-                for (a, row) in rows.iter().enumerate() {
-                    for (b, &v) in row.iter().enumerate() {
-                        g.push(finite(&format!("gains.gamma[{a}][{b}]"), v)?);
-                    }
-                }
-                g
             }
-        };
-        let gm = nalgebra::DMatrix::from_row_slice(p, p, &gamma);
-        let asym = (&gm - gm.transpose()).abs().max();
-        if asym > 1e-12 * gm.abs().max().max(1.0) {
-            return Err(CorralError::invalid("gains.gamma", format!("{gamma:?}"), "must be symmetric (Γ_i = Γ_iᵀ)"));
+            g
         }
-        let chol = nalgebra::Cholesky::new(gm.clone()).ok_or_else(|| {
-            CorralError::invalid("gains.gamma", format!("{gamma:?}"), "must be positive definite (Γ_i > 0)")
-        })?;
-        let gi = chol.inverse();
-        let gamma_inv: Vec<f64> = (0..p * p).map(|k| gi[(k / p, k % p)]).collect();
+    };
+    let gm = nalgebra::DMatrix::from_row_slice(p, p, &gamma);
+    let asym = (&gm - gm.transpose()).abs().max();
+    if asym > 1e-12 * gm.abs().max().max(1.0) {
+        return Err(CorralError::invalid("gains.gamma", format!("{gamma:?}"), "must be symmetric (Γ_i = Γ_iᵀ)"));
+    }
+    let chol = nalgebra::Cholesky::new(gm.clone()).ok_or_else(|| {
+        CorralError::invalid("gains.gamma", format!("{gamma:?}"), "must be positive definite (Γ_i > 0)")
+    })?;
+    let gi = chol.inverse();
+    let gamma_inv: Vec<f64> = (0..p * p).map(|k| gi[(k / p, k % p)]).collect();
 
-        // options
-        let controllers: Vec<(&str, Controller)> = Controller::ALL.iter().map(|c| (c.name(), *c)).collect();
-        let controller = option("options.controller", &raw.options.controller, &controllers)?;
-        let shape = option(
-            "options.potentials",
-            &raw.options.potentials,
-            &[("paper", Shape::Paper), ("smooth", Shape::Smooth { m })],
-        )?;
-        let collision_pairs = option(
-            "options.collision_pairs",
-            &raw.options.collision_pairs,
-            &[("neighbors", CollisionPairs::Neighbors), ("sensed", CollisionPairs::Sensed)],
-        )?;
+    // options
+    let controllers: Vec<(&str, Controller)> = Controller::ALL.iter().map(|c| (c.name(), *c)).collect();
+    let controller = option("options.controller", &raw.options.controller, &controllers)?;
+    let shape = option(
+        "options.potentials",
+        &raw.options.potentials,
+        &[("paper", Shape::Paper), ("smooth", Shape::Smooth { m })],
+    )?;
+    let collision_pairs = option(
+        "options.collision_pairs",
+        &raw.options.collision_pairs,
+        &[("neighbors", CollisionPairs::Neighbors), ("sensed", CollisionPairs::Sensed)],
+    )?;
 
-        // simulation
-        let sim = SimSettings {
-            t_end: positive("simulation.t_end", raw.simulation.t_end)?,
-            rtol: positive("simulation.rtol", raw.simulation.rtol)?,
-            atol: positive("simulation.atol", raw.simulation.atol)?,
-            output_dt: positive("simulation.output_dt", raw.simulation.output_dt)?,
-        };
-        if sim.output_dt > sim.t_end {
-            return Err(CorralError::invalid(
-                "simulation.output_dt",
-                sim.output_dt,
-                format!("must not exceed simulation.t_end = {}", sim.t_end),
-            ));
-        }
+    // simulation
+    let sim = SimSettings {
+        t_end: positive("simulation.t_end", raw.simulation.t_end)?,
+        rtol: positive("simulation.rtol", raw.simulation.rtol)?,
+        atol: positive("simulation.atol", raw.simulation.atol)?,
+        output_dt: positive("simulation.output_dt", raw.simulation.output_dt)?,
+    };
+    if sim.output_dt > sim.t_end {
+        return Err(CorralError::invalid(
+            "simulation.output_dt",
+            sim.output_dt,
+            format!("must not exceed simulation.t_end = {}", sim.t_end),
+        ));
+    }
 
-        let system = System {
-            model,
-            n,
-            theta,
-            region: Region { radius: r0, x: raw.region.x.clone(), y: raw.region.y.clone() },
-            pot: Potentials { shape, c_target, c_collision, c_barrier, r0, r, big_r },
-            kappa: raw.gains.kappa.clone(),
-            gamma,
-            gamma_inv,
-            neighbors,
-            collision_pairs,
-            controller,
-            jacobian: JacobianMode::Colored,
-        };
-        Ok(Scenario {
-            name: raw.name.clone(),
-            system,
-            initial: Point { t: 0.0, x, th: theta_hat },
-            sim,
-            options: Options { controller, potentials: shape, collision_pairs },
-            warnings,
-            schema: raw,
-        })
+    let system = System {
+        model,
+        n,
+        theta,
+        region: Region { radius: r0, x: raw.region.x.clone(), y: raw.region.y.clone() },
+        pot: Potentials { shape, c_target, c_collision, c_barrier, r0, r, big_r },
+        kappa: raw.gains.kappa.clone(),
+        gamma,
+        gamma_inv,
+        neighbors,
+        collision_pairs,
+        controller,
+        jacobian: JacobianMode::Colored,
+    };
+    Ok(Scenario {
+        name: raw.name.clone(),
+        system,
+        initial: Point { t: 0.0, x, th: theta_hat },
+        sim,
+        options: Options { controller, potentials: shape, collision_pairs },
+        warnings,
+        schema: raw,
+    })
 }
-

@@ -106,35 +106,14 @@ impl Scenario {
         let l = self.system.layout();
         let mut raw = self.schema.clone();
         raw.agents.positions = (0..l.n).map(|i| pt.x[l.pos(i)].to_vec()).collect();
-        raw.agents.higher_states = (l.m > 1)
-            .then(|| (0..l.n).map(|i| (2..=l.m).map(|k| pt.x[l.q(i, k)].to_vec()).collect()).collect());
-        raw.agents.theta_hat =
-            Some(ParamList::PerAgent((0..l.n).map(|i| pt.th[l.theta_range(i)].to_vec()).collect()));
+        raw.agents.higher_states =
+            (l.m > 1).then(|| (0..l.n).map(|i| (2..=l.m).map(|k| pt.x[l.q(i, k)].to_vec()).collect()).collect());
+        raw.agents.theta_hat = Some(ParamList::PerAgent((0..l.n).map(|i| pt.th[l.theta_range(i)].to_vec()).collect()));
         check::validate(raw)
     }
 
     /// The scenario as TOML text (its schema serialised): what a witness stores.
     pub fn to_toml(&self) -> Result<String> {
         self.schema.to_toml()
-    }
-}
-
-impl Shape {
-    /// The name in scenario files (`options.potentials`).
-    pub fn name(&self) -> &'static str {
-        match self {
-            Shape::Paper => "paper",
-            Shape::Smooth { .. } => "smooth",
-        }
-    }
-}
-
-impl CollisionPairs {
-    /// The name in scenario files (`options.collision_pairs`).
-    pub fn name(&self) -> &'static str {
-        match self {
-            CollisionPairs::Neighbors => "neighbors",
-            CollisionPairs::Sensed => "sensed",
-        }
     }
 }

@@ -183,7 +183,6 @@ pub struct RawScenario {
     pub simulation: RawSimulation,
 }
 
-
 impl RawScenario {
     /// Parse scenario text (no validation beyond the format).
     pub fn parse(src: &str) -> crate::Result<RawScenario> {
@@ -207,4 +206,3 @@ pub(crate) fn toml_message(src: &str, e: &toml::de::Error) -> String {
         None => msg,
     }
 }
-

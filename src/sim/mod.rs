@@ -101,8 +101,8 @@ pub fn sample<M: Dynamics>(sys: &System<M>, point: Point<f64>) -> Sample {
     let parts = field::potential(sys, &st.inter, &point.x, c);
     let dist = sys.distances(&point.x);
     let l = sys.layout();
-    let all_inside = (0..sys.n)
-        .all(|i| sys.pot.target_function([point.x[l.pos(i)][0] - c[0], point.x[l.pos(i)][1] - c[1]]) <= 0.0);
+    let all_inside =
+        (0..sys.n).all(|i| sys.pot.target_function([point.x[l.pos(i)][0] - c[0], point.x[l.pos(i)][1] - c[1]]) <= 0.0);
     Sample { point, v, sum_target: parts.target, sum_collision: parts.collision, dist, all_inside }
 }
 
@@ -154,4 +154,3 @@ pub fn simulate_until<M: Dynamics>(
     let samples = sol.t.iter().zip(&sol.y).map(|(&t, y)| sample(sys, Point::from_state(layout, t, y))).collect();
     Run { samples, stop: sol.stop, counts: sol.counts, wall_seconds: start.elapsed().as_secs_f64() }
 }
-

@@ -2,7 +2,6 @@
 
 use super::{Run, Stop};
 use crate::model::Dynamics;
-use crate::scenario::Scenario;
 use crate::system::System;
 use serde::Serialize;
 
@@ -54,12 +53,14 @@ pub struct Summary {
     pub rejected_steps: usize,
     /// right-hand-side evaluations
     pub rhs_evaluations: usize,
-    /// wall-clock seconds of the integration and sampling
-    pub wall_seconds: f64,
+    /// wall-clock seconds of the integration and sampling (left out of the copies that
+    /// `corral figures` writes, which are committed and must not change from run to run)
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wall_seconds: Option<f64>,
 }
 
-/// The summary of a run.
-pub fn summarize<M: Dynamics>(s: &Scenario, sys: &System<M>, run: &Run) -> Summary {
+/// The summary of a run of the scenario called `name`.
+pub fn summarize<M: Dynamics>(name: &str, sys: &System<M>, run: &Run) -> Summary {
     let first = &run.samples[0];
     let last = run.samples.last().unwrap_or(first);
     let v0 = first.v;
@@ -85,10 +86,10 @@ pub fn summarize<M: Dynamics>(s: &Scenario, sys: &System<M>, run: &Run) -> Summa
     let sep = sys.pot.certified_min_separation(v0);
     let nbd = sys.pot.certified_max_neighbor_distance(v0);
     Summary {
-        scenario: s.name.clone(),
-        controller: s.options.controller.name().into(),
-        potentials: s.options.potentials.name().into(),
-        collision_pairs: s.options.collision_pairs.name().into(),
+        scenario: name.into(),
+        controller: sys.controller.name().into(),
+        potentials: sys.pot.shape.name().into(),
+        collision_pairs: sys.collision_pairs.name().into(),
         t_end: last.point.t,
         stop: run.stop.clone(),
         all_inside_time,
@@ -107,7 +108,6 @@ pub fn summarize<M: Dynamics>(s: &Scenario, sys: &System<M>, run: &Run) -> Summa
         steps: run.counts.steps,
         rejected_steps: run.counts.rejected,
         rhs_evaluations: run.counts.rhs_evaluations,
-        wall_seconds: run.wall_seconds,
+        wall_seconds: Some(run.wall_seconds),
     }
 }
-

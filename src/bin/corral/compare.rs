@@ -7,7 +7,13 @@ use corral::certify::{self, spec::PropertySpec};
 use corral::error::{CorralError, Result};
 use std::path::Path;
 
-pub fn run(args: &ScenarioArgs, properties: Option<&Path>, property: &str, seeds: u64, budget: usize) -> Result<Outcome> {
+pub fn run(
+    args: &ScenarioArgs,
+    properties: Option<&Path>,
+    property: &str,
+    seeds: u64,
+    budget: usize,
+) -> Result<Outcome> {
     if seeds == 0 || budget == 0 {
         return Err(CorralError::invalid("--seeds/--budget", format!("{seeds}/{budget}"), "must be at least 1"));
     }

@@ -19,8 +19,10 @@ pub fn run(args: &ScenarioArgs, out: &Path) -> Result<Outcome> {
     let other = s.with_options(&Overrides { potentials: Some(other_name.into()), ..Overrides::default() })?;
     let run = simulate_with_progress(&s, &format!("simulate ({} potentials)", s.options.potentials.name()));
     let other_run = simulate_with_progress(&other, &format!("simulate ({other_name} potentials)"));
-    let summary = sim::summarize(&s, &s.system, &run);
-    let other_summary = sim::summarize(&other, &other.system, &other_run);
+    // the written summaries are reproducible to the byte: no wall-clock time in them
+    let seconds = run.wall_seconds + other_run.wall_seconds;
+    let summary = sim::Summary { wall_seconds: None, ..sim::summarize(&s.name, &s.system, &run) };
+    let other_summary = sim::Summary { wall_seconds: None, ..sim::summarize(&other.name, &other.system, &other_run) };
     io::write_atomic(&out.join("trajectory.csv"), io::csv::trajectory(&s.system, &run).as_bytes())?;
     io::write_json(&out.join("summary.json"), &summary)?;
     io::write_json(&out.join(format!("summary_{other_name}_potentials.json")), &other_summary)?;
@@ -36,5 +38,6 @@ pub fn run(args: &ScenarioArgs, out: &Path) -> Result<Outcome> {
     for f in corral::figures::FIGURES {
         eprintln!("wrote {}/{f}.png and .svg", out.display());
     }
+    eprintln!("simulated both runs in {seconds:.2} s of wall-clock time");
     Ok(Outcome::Success)
 }

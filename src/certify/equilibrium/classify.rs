@@ -289,12 +289,7 @@ pub struct Stationarity {
 }
 
 /// Simulate from the equilibrium's closed-loop state and measure the drift.
-pub fn stationarity<M: Dynamics>(
-    sys: &System<M>,
-    p: &[[f64; 2]],
-    pt: &Point<f64>,
-    set: &SimSettings,
-) -> Stationarity {
+pub fn stationarity<M: Dynamics>(sys: &System<M>, p: &[[f64; 2]], pt: &Point<f64>, set: &SimSettings) -> Stationarity {
     let run = crate::sim::simulate(sys, pt, set, |_| {});
     let l = sys.layout();
     let mut drift = 0.0_f64;

@@ -223,4 +223,3 @@ pub fn search<M: Dynamics + Clone>(sys: &System<M>, start: &[[f64; 2]], set: &Eq
     }
     out
 }
-

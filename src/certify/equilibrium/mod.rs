@@ -6,7 +6,7 @@
 //! relative to the region: positions q_0(t) + p_i, every z_ρ = 0 (the higher states are
 //! the stabilising functions α_ρ, which then follow q_0's derivatives), Θ̂ = Θ. Then
 //! V̇_m = −Σ κ_{i,1}|g_i|² = 0 and the agent outside stays outside for ever, whatever
-//! Theorem 1 says. [`lm`] finds such configurations, [`classify`] says what they are.
+//! Theorem 1 says. [`lm`] finds such configurations, [`classify`](mod@classify) says what they are.
 
 pub mod classify;
 pub mod lm;
@@ -64,7 +64,6 @@ fn replay_equilibrium(s: &Scenario, w: &Witness, ev: &EquilibriumEvidence) -> Re
     let same = again.kind == ev.equilibrium.kind && again.relative_residual <= 1e-8;
     Ok(Replay { confirmed: same && g.region < 0.0, violation: -g.region, error: again.relative_residual })
 }
-
 
 /// Starting configurations (positions relative to q_0) for the equilibrium search: the
 /// scenario's formation, then formations drawn as for the trajectory claims and
@@ -164,7 +163,12 @@ fn search_equilibria(ctx: &Context, report: &mut ClaimReport) -> Result<()> {
             w.recheck = [again.violation, 0.0];
             let stem = "region_convergence_equilibrium";
             eq_witness = Some(w.write(&run.out, stem)?);
-            ctx.plot(WitnessPlot { stem: stem.into(), title: w.state_title(), system: sys_eq.clone(), view: View::State(pt) });
+            ctx.plot(WitnessPlot {
+                stem: stem.into(),
+                title: w.state_title(),
+                system: sys_eq.clone(),
+                view: View::State(pt),
+            });
         } else {
             report.spurious += 1;
         }
@@ -181,4 +185,3 @@ fn search_equilibria(ctx: &Context, report: &mut ClaimReport) -> Result<()> {
     report.note = Some(format!("{note}. {}", lines.join(". ")));
     Ok(())
 }
-
