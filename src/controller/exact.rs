@@ -52,11 +52,13 @@ impl Law for Exact {
 pub struct Terms {
     /// −G_1ᵀ e_1 in α_2 (the coupling of step 2 to step 1).
     pub coupling_alpha2: bool,
+    /// B_{ρ−1} Γ τ_ρ in α_ρ (the tuning function's correction for the update law).
+    pub b_gamma_tau: bool,
 }
 
 impl Terms {
     /// Every term: the exact controller.
-    pub const ALL: Terms = Terms { coupling_alpha2: true };
+    pub const ALL: Terms = Terms { coupling_alpha2: true, b_gamma_tau: true };
 }
 
 impl Recursion for Terms {
@@ -109,9 +111,11 @@ impl Recursion for Terms {
             // B_{ρ−1} Γ τ_ρ
             let mut d = Point::zeros(l);
             d.th = sys.gamma_mul(&tau);
-            let jv = jvp(self, sys, st, pt, &d, rho - 1);
-            for (e, j) in extra.iter_mut().zip(&jv) {
-                *e = v2::add(*e, *j);
+            if self.b_gamma_tau {
+                let jv = jvp(self, sys, st, pt, &d, rho - 1);
+                for (e, j) in extra.iter_mut().zip(&jv) {
+                    *e = v2::add(*e, *j);
+                }
             }
             // β_ρ = β_{ρ−1} + B_{ρ−1}ᵀ z_ρ, needed by the levels above
             if rho < l.m {

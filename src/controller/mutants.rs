@@ -21,6 +21,6 @@ impl Law for MutantAlpha2 {
     const NAME: &'static str = "mutant-alpha2";
     const ABOUT: &'static str = "a planted bug: the exact controller without the -G_1^T e_1 term of alpha_2";
     fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> Tower<D> {
-        Terms { coupling_alpha2: false }.tower(sys, st, pt, rho)
+        Terms { coupling_alpha2: false, ..Terms::ALL }.tower(sys, st, pt, rho)
     }
 }
