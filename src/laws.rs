@@ -39,6 +39,7 @@ registry! { $
     Exact = "exact" => exact::Exact,
     Paper = "paper" => paper::Paper,
     MutantAlpha2 = "mutant-alpha2" => mutants::MutantAlpha2,
+    MutantBGammaTau = "mutant-b-gamma-tau" => mutants::MutantBGammaTau,
 }
 
 impl Controller {

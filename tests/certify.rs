@@ -152,3 +152,22 @@ fn trajectory_search_finds_the_unprotected_pair() {
     assert_eq!(status(&r, Property::BoundedEstimates), Status::Holds);
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// The second planted bug (the B_{ρ−1}Γτ_ρ term dropped) changes nothing where α does not
+/// depend on Θ̂ (the paper's matched example: the identity holds) and is found on the
+/// vessel, whose uncertainty enters at every order; its witness replays.
+#[test]
+fn planted_b_gamma_tau_is_found_where_alpha_depends_on_the_estimates() {
+    let only = common::spec_only(&[Property::LyapunovIdentity]);
+    let out = tmp("mutant-bgt-paper");
+    let s = shipped("paper", Some("mutant-b-gamma-tau"), Some("smooth"), None);
+    let r = common::certify(&s, &only, 3, 200, &out).report;
+    assert_eq!(status(&r, Property::LyapunovIdentity), Status::Holds);
+    let _ = std::fs::remove_dir_all(&out);
+    let out = tmp("mutant-bgt-vessel");
+    let s = shipped("vessel", Some("mutant-b-gamma-tau"), Some("smooth"), None);
+    let r = common::certify(&s, &only, 3, 200, &out).report;
+    assert_eq!(status(&r, Property::LyapunovIdentity), Status::Falsified);
+    assert!(certify::replay(&witness(&out, claim(&r, Property::LyapunovIdentity))).unwrap().confirmed);
+    let _ = std::fs::remove_dir_all(&out);
+}

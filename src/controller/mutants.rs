@@ -24,3 +24,18 @@ impl Law for MutantAlpha2 {
         Terms { coupling_alpha2: false, ..Terms::ALL }.tower(sys, st, pt, rho)
     }
 }
+
+/// The exact controller without the tuning function's B_{ρ−1} Γ τ_ρ term
+/// (`controller = "mutant-b-gamma-tau"`). It changes nothing where α_{ρ−1} does not depend
+/// on Θ̂ (matched uncertainty, as the paper's example), and breaks (17) where it does (the
+/// vessel).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct MutantBGammaTau;
+
+impl Law for MutantBGammaTau {
+    const NAME: &'static str = "mutant-b-gamma-tau";
+    const ABOUT: &'static str = "a planted bug: the exact controller without the B_{rho-1} Gamma tau_rho term";
+    fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> Tower<D> {
+        Terms { b_gamma_tau: false, ..Terms::ALL }.tower(sys, st, pt, rho)
+    }
+}
