@@ -23,7 +23,8 @@ pub struct ScenarioArgs {
     /// Scenario file (TOML).
     #[arg(long)]
     pub scenario: PathBuf,
-    /// Override options.controller ("exact" | "paper").
+    /// Override options.controller: "exact" | "paper" | the planted bugs "mutant-alpha2",
+    /// "mutant-b-gamma-tau".
     #[arg(long)]
     pub controller: Option<String>,
     /// Override options.potentials ("paper" | "smooth").
