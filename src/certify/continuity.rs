@@ -29,11 +29,21 @@ impl Claim for Continuity {
     }
     fn replay(s: &Scenario, w: &Witness) -> Result<Replay> {
         let sys = &s.system;
-        let pt = w.state.to_point(sys)?;
+        let spec = &w.spec;
+        w.expect_threshold(spec.tolerances.continuity, "tolerances.continuity")?;
         let c = w
             .crossing
             .as_ref()
             .ok_or_else(|| CorralError::invalid("crossing", "null", "a continuity witness needs its crossing"))?;
+        if c.gaps != spec.continuity.gaps {
+            return Err(CorralError::invalid(
+                "crossing.gaps",
+                format!("{:?}", c.gaps),
+                format!("must be the embedded spec's continuity.gaps = {:?}", spec.continuity.gaps),
+            ));
+        }
+        let pt = w.state.to_point(sys)?;
+        on_surface(sys, &pt, c, spec)?;
         let mut gaps = c.gaps.clone();
         let last = *gaps.last().unwrap_or(&1e-6);
         gaps.push(last / 10.0);
@@ -75,6 +85,64 @@ impl Crossing {
             last > tol && last >= 0.1 * first
         })
     }
+}
+
+/// Refuse a crossing that is not one: the agent and partner must exist (and the partner be
+/// a collision partner the option allows), the direction a unit vector, the state on the
+/// surface (to 1e-9 relative) and both sides admissible at the largest gap.
+fn on_surface<M: Dynamics>(
+    sys: &System<M>,
+    pt: &Point<f64>,
+    c: &Crossing,
+    spec: &super::spec::PropertySpec,
+) -> Result<()> {
+    let n = sys.n;
+    if c.agent >= n {
+        return Err(CorralError::invalid("crossing.agent", c.agent, format!("must be an agent index below N = {n}")));
+    }
+    if let Some(j) = c.partner {
+        let allowed =
+            j < n && j != c.agent && (sys.collision_pairs == CollisionPairs::Sensed || sys.is_neighbor(c.agent, j));
+        if !allowed {
+            return Err(CorralError::invalid(
+                "crossing.partner",
+                j,
+                format!("must be a collision partner of agent index {} (another agent, a neighbour unless pairs are sensed)", c.agent),
+            ));
+        }
+    }
+    let len = crate::geometry::norm(c.dir);
+    if !(len.is_finite() && (len - 1.0).abs() <= 1e-9) {
+        return Err(CorralError::invalid("crossing.dir", format!("{:?}", c.dir), "must be a unit vector"));
+    }
+    let l = sys.layout();
+    let q = pt.x[l.pos(c.agent)];
+    let (centre, rho) = match c.partner {
+        Some(j) => (pt.x[l.pos(j)], sys.pot.r),
+        None => (sys.region.centre(pt.t), sys.pot.r0),
+    };
+    let off = crate::geometry::dist(q, centre) - rho;
+    if off.abs() > 1e-9 * rho.max(1.0) {
+        return Err(CorralError::invalid(
+            "state.q",
+            format!("agent index {} at {off:.3e} m from the surface", c.agent),
+            "must lie on the switching surface of the crossing (to 1e-9 relative)",
+        ));
+    }
+    let g0 = c.gaps[0];
+    for sgn in [-0.5, 0.5] {
+        let mut x = pt.x.clone();
+        x[l.pos(c.agent)][0] += sgn * g0 * c.dir[0];
+        x[l.pos(c.agent)][1] += sgn * g0 * c.dir[1];
+        if !sampling::admissible(sys, &x, spec.domain.eps) {
+            return Err(CorralError::invalid(
+                "state.q",
+                "a side of the crossing",
+                format!("is not admissible at the gap {g0} (pairs within ε = {} m)", spec.domain.eps),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The smallest |s| with |p + s·d − c| = ρ, if any within |s| ≤ 2.
@@ -220,8 +288,15 @@ fn search_continuity(ctx: &Context) -> Result<ClaimReport> {
     let mut witness = None;
     for (_, c) in found {
         let pt = c.state.to_point(sys)?;
-        let mut w =
-            Witness::new(Property::Continuity, s, c.state.clone(), c.worst(), tol, "switching-surface root finding")?;
+        let mut w = Witness::new(
+            Property::Continuity,
+            s,
+            spec,
+            c.state.clone(),
+            c.worst(),
+            tol,
+            "switching-surface root finding",
+        )?;
         w.crossing = Some(c.clone());
         let r = Continuity::replay(s, &w)?;
         if r.confirmed {

@@ -37,9 +37,13 @@ macro_rules! pointwise_claim {
                 search_pointwise(ctx, $claim)
             }
             fn replay(s: &Scenario, w: &Witness) -> Result<Replay> {
-                let pt = w.state.to_point(&s.system)?;
-                let (v, err) = recheck_v_dot(&s.system, $claim, &pt);
-                Ok(Replay { confirmed: v - err > w.threshold, violation: v, error: err })
+                let claim = $claim;
+                let threshold = claim.threshold(&w.spec);
+                w.expect_threshold(threshold, claim.tolerance_field())?;
+                let pt = w.state.to_point(&s.system).map_err(|e| state_error(e))?;
+                in_domain(&s.system, &w.spec, &pt)?;
+                let (v, err) = recheck_v_dot(&s.system, claim, &pt);
+                Ok(Replay { confirmed: v - err > threshold, violation: v, error: err })
             }
         }
     };
@@ -70,6 +74,14 @@ impl Pointwise {
             Pointwise::Identity => Property::LyapunovIdentity,
             Pointwise::Decrease => Property::LyapunovDecrease,
             Pointwise::Cancellation => Property::PairCancellation,
+        }
+    }
+    /// The spec's field that holds the threshold.
+    pub fn tolerance_field(&self) -> &'static str {
+        match self {
+            Pointwise::Identity => "tolerances.identity",
+            Pointwise::Decrease => "tolerances.decrease",
+            Pointwise::Cancellation => "tolerances.cancellation",
         }
     }
     /// The threshold of the claim in a spec.
@@ -150,17 +162,56 @@ pub fn recheck_v_dot<M: Dynamics + Clone>(sys: &System<M>, claim: Pointwise, pt:
         };
         lyapunov::lyapunov(&dense, &st, &q)
     };
-    let d = |h: f64| (at(h) - at(-h)) / (2.0 * h);
     let h = 1e-4 / norm;
-    let (d1, d2) = (d(h), d(h / 2.0));
+    let (vp, vm, vp2, vm2) = (at(h), at(-h), at(h / 2.0), at(-h / 2.0));
+    let (d1, d2) = ((vp - vm) / (2.0 * h), (vp2 - vm2) / (h));
     let rich = (4.0 * d2 - d1) / 3.0;
-    let err = (d2 - d1).abs() + 1e-10 * scale;
+    // error bound: the truncation estimate |d2 − d1|, the rounding of the differences (each
+    // V_m taken as accurate to 1e-12 of the largest |V_m|: then rich errs by at most
+    // 3·1e-12·|V|/h), and a floor
+    let v_max = vp.abs().max(vm.abs()).max(vp2.abs()).max(vm2.abs());
+    let err = (d2 - d1).abs() + 3e-12 * v_max / h + 1e-10 * scale;
     let v = match claim {
         Pointwise::Identity => (rich - claimed).abs() / scale,
         Pointwise::Decrease => rich / scale,
         Pointwise::Cancellation => violation(&dense, claim, pt),
     };
     (v, err / scale)
+}
+
+/// A state-file error, said to be the witness's state.
+fn state_error(e: crate::error::CorralError) -> crate::error::CorralError {
+    match e {
+        crate::error::CorralError::Invalid { field, value, rule } => {
+            crate::error::CorralError::Invalid { field: format!("state.{field}"), value, rule }
+        }
+        other => other,
+    }
+}
+
+/// Refuse a state outside the claim's domain: every pair farther than the spec's ε,
+/// neighbours closer than R − ε, and with the paper's potentials at least the switching
+/// margin from the switching surfaces (where they are smooth enough for (17)).
+fn in_domain<M: Dynamics>(sys: &System<M>, spec: &PropertySpec, pt: &Point<f64>) -> Result<()> {
+    let eps = spec.domain.eps;
+    if !sampling::admissible(sys, &pt.x, eps) {
+        return Err(crate::error::CorralError::invalid(
+            "state.q",
+            "the positions",
+            format!("are not admissible: some pair is within ε = {eps} m of another agent, or a neighbour pair within ε of R"),
+        ));
+    }
+    if !margin_ok(sys, spec, pt) {
+        return Err(crate::error::CorralError::invalid(
+            "state.q",
+            format!("{:.3e} m from a switching surface", sampling::distance_to_switching(sys, pt)),
+            format!(
+                "must be at least domain.switching_margin = {} m from the switching surfaces with the paper's potentials",
+                spec.domain.switching_margin
+            ),
+        ));
+    }
+    Ok(())
 }
 
 pub(crate) fn margin_ok<M: Dynamics>(sys: &System<M>, spec: &PropertySpec, pt: &Point<f64>) -> bool {
@@ -250,7 +301,7 @@ fn search_pointwise(ctx: &Context, claim: Pointwise) -> Result<ClaimReport> {
         let pt = Point::from_decision(layout, &x);
         let (rv, err) = recheck_v_dot(sys, claim, &pt);
         if rv - err > threshold && sampling::admissible(sys, &pt.x, dom.eps) {
-            let mut w = Witness::new(claim.property(), s, StateFile::from_point(sys, &pt), v, threshold, method)?;
+            let mut w = Witness::new(claim.property(), s, spec, StateFile::from_point(sys, &pt), v, threshold, method)?;
             w.recheck = [rv, err];
             witness = Some(w.write(&run.out, claim.name())?);
             ctx.plot(WitnessPlot {

@@ -185,6 +185,13 @@ impl PropertySpec {
             path: "properties".into(),
             message: crate::scenario::schema::toml_message(src, &e),
         })?;
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// Check every rule of the format (a spec embedded in a witness is checked the same way).
+    pub fn validate(&self) -> Result<()> {
+        let s = self;
         if s.budget == 0 {
             return Err(CorralError::invalid("budget", 0, "must be at least 1 evaluation"));
         }
@@ -215,6 +222,13 @@ impl PropertySpec {
         pos("tolerances.continuity", s.tolerances.continuity)?;
         pos("scp.radius", s.scp.radius)?;
         pos("safety_fraction", s.safety_fraction)?;
+        if s.safety_fraction > 1.0 {
+            return Err(CorralError::invalid(
+                "safety_fraction",
+                s.safety_fraction,
+                "must not exceed 1: the safety distance is a fraction of the danger range r",
+            ));
+        }
         pos("equilibria.radius", s.equilibria.radius)?;
         pos("equilibria.outside_margin", s.equilibria.outside_margin)?;
         pos("equilibria.tol", s.equilibria.tol)?;
@@ -238,7 +252,7 @@ impl PropertySpec {
                 ));
             }
         }
-        Ok(s)
+        Ok(())
     }
 
     /// Whether the spec skips a claim.

@@ -66,11 +66,35 @@ impl Claim for BoundedEstimates {
 /// margin again.
 pub(crate) fn replay_run(s: &Scenario, w: &Witness, p: Property) -> Result<Replay> {
     let sys = &s.system;
+    let spec = &w.spec;
+    let threshold = match p {
+        Property::CollisionAvoidance => {
+            let safety = spec.safety_fraction * sys.pot.r;
+            w.expect_threshold(safety, "safety_fraction · ranges.danger")?;
+            safety
+        }
+        _ => {
+            w.expect_threshold(0.0, "claim (a margin against 0)")?;
+            0.0
+        }
+    };
     let pt = w.state.to_point(sys)?;
+    // the initial condition keeps the scenario's assumptions: its own initial state, or one
+    // with the same neighbour graph kept with the spec's margin
+    let pos = pt.positions(sys.layout());
+    if pos != s.initial.positions(sys.layout())
+        && !geometry::keeps_graph(&pos, &sys.neighbors, sys.pot.big_r, spec.domain.eps)
+    {
+        return Err(CorralError::invalid(
+            "state.q",
+            "the initial positions",
+            format!("must keep the scenario's neighbour graph with margin domain.eps = {} m", spec.domain.eps),
+        ));
+    }
     let mut set = s.sim.clone();
     set.rtol *= 0.01;
     set.atol *= 0.01;
-    let margin = trajectory_margin(&margins(sys, &pt, &set, w.threshold, None), p);
+    let margin = trajectory_margin(&margins(sys, &pt, &set, threshold, None), p);
     Ok(Replay { confirmed: margin < 0.0, violation: -margin, error: 0.0 })
 }
 
@@ -276,7 +300,7 @@ pub(crate) fn claim_report(ctx: &Context, name: Property) -> Result<ClaimReport>
             continue;
         }
         let method = if k == 0 { "scenario initial state" } else { "sampled initial condition" };
-        let mut w = Witness::new(name, s, StateFile::from_point(sys, p), -margin(g), threshold, method)?;
+        let mut w = Witness::new(name, s, spec, StateFile::from_point(sys, p), -margin(g), threshold, method)?;
         let again = replay_run(s, &w, name)?;
         if again.confirmed {
             w.recheck = [again.violation, 0.0];

@@ -5,6 +5,7 @@
 use super::continuity::Crossing;
 use super::equilibrium::{Equilibrium, Stationarity};
 use super::property::Property;
+use super::spec::PropertySpec;
 use crate::error::{CorralError, Result};
 use crate::io::StateFile;
 use crate::models::BuiltinModel;
@@ -27,6 +28,9 @@ pub struct Witness {
     pub scenario_source: String,
     /// controller, potentials, collision pairs
     pub options: BTreeMap<String, String>,
+    /// the property spec the witness was found under, in full: replay takes every number
+    /// that decides the verdict (tolerances, safety distance, gaps, margins) from it
+    pub spec: PropertySpec,
     /// the state (pointwise claims) or the state on the surface (continuity)
     pub state: StateFile,
     /// the violation found
@@ -66,10 +70,11 @@ pub struct Replay {
 }
 
 impl Witness {
-    /// A witness of `property` at `state` for scenario `s`, found by `method`.
+    /// A witness of `property` at `state` for scenario `s` under `spec`, found by `method`.
     pub fn new(
         property: Property,
         s: &Scenario,
+        spec: &PropertySpec,
         state: StateFile,
         value: f64,
         threshold: f64,
@@ -80,6 +85,7 @@ impl Witness {
             corral_version: env!("CARGO_PKG_VERSION").into(),
             scenario_source: s.to_toml()?,
             options: options(s),
+            spec: spec.clone(),
             state,
             value,
             threshold,
@@ -99,6 +105,20 @@ impl Witness {
     pub fn run_title(&self, at: f64, mark: Option<(usize, usize)>) -> String {
         let pair = mark.map(|(i, j)| format!(", agents {} and {} (red)", i + 1, j + 1)).unwrap_or_default();
         format!("{}: margin {:.3e} m, worst at t = {at:.2} s{pair}", self.property, -self.value)
+    }
+
+    /// Refuse a witness whose threshold is not the one its spec implies (`rule` names the
+    /// spec's field): replay never takes a deciding number from the witness itself.
+    pub fn expect_threshold(&self, expected: f64, rule: &str) -> Result<()> {
+        if self.threshold == expected {
+            Ok(())
+        } else {
+            Err(CorralError::invalid(
+                "witness.threshold",
+                self.threshold,
+                format!("must be {expected}, as the embedded spec's {rule} implies"),
+            ))
+        }
     }
 
     /// The claim it is a witness of.
@@ -142,11 +162,27 @@ pub fn options(s: &Scenario) -> BTreeMap<String, String> {
     ])
 }
 
-/// Re-check a witness from its contents alone.
+/// Re-check a witness from its contents alone: the scenario, the options and the property
+/// spec it embeds are validated as if read from their files, then the claim's replay
+/// recomputes every number that decides the verdict. An error (bad input) is a witness
+/// that cannot be replayed as it stands: malformed, inconsistent with its spec, or with a
+/// state outside the claim's domain.
 pub fn replay(w: &Witness) -> Result<Replay> {
     let claim = w.claim()?;
-    let s = w.scenario()?;
-    claim.replay(&s, w)
+    w.spec.validate().map_err(|e| within("witness.spec", e))?;
+    let s = w.scenario().map_err(|e| within("witness.scenario_source", e))?;
+    claim.replay(&s, w).map_err(|e| within("witness", e))
+}
+
+/// An error inside a witness, said to be so.
+fn within(prefix: &str, e: CorralError) -> CorralError {
+    match e {
+        CorralError::Invalid { field, value, rule } if !field.starts_with("witness") => {
+            CorralError::Invalid { field: format!("{prefix}.{field}"), value, rule }
+        }
+        CorralError::Parse { path, message } => CorralError::Parse { path: format!("{prefix} ({path})"), message },
+        other => other,
+    }
 }
 
 /// What a witness's figure shows.

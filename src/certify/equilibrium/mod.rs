@@ -52,6 +52,7 @@ fn replay_equilibrium(s: &Scenario, w: &Witness, ev: &EquilibriumEvidence) -> Re
     // the configuration is an equilibrium again, of the same kind, and the closed loop
     // re-simulated at tighter tolerances keeps an agent outside at t_end
     let sys = &s.system;
+    w.expect_threshold(0.0, "claim (a margin against 0)")?;
     let pt = w.state.to_point(sys)?;
     let l = sys.layout();
     let c = sys.region.centre(pt.t);
@@ -156,7 +157,7 @@ fn search_equilibria(ctx: &Context, report: &mut ClaimReport) -> Result<()> {
         let s_eq = s.with_initial(&pt)?;
         let margin = -eq.outside.iter().map(|o| o.1).fold(0.0, f64::max);
         let state = StateFile::from_point(&sys_eq, &pt);
-        let mut w = Witness::new(Property::RegionConvergence, &s_eq, state, -margin, 0.0, "equilibrium search")?;
+        let mut w = Witness::new(Property::RegionConvergence, &s_eq, spec, state, -margin, 0.0, "equilibrium search")?;
         w.equilibrium = Some(EquilibriumEvidence { equilibrium: eq.clone(), stationarity: st });
         let again = RegionConvergence::replay(&s_eq, &w)?;
         if again.confirmed {
