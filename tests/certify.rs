@@ -118,6 +118,9 @@ fn report_is_the_same_for_any_thread_count() {
     }
     assert_eq!(reports[0], reports[1]);
     assert!(reports[0].contains("\"falsified\""));
+    // the promise holds because no limit cut the search, and the report says so
+    let r: Report = serde_json::from_str(&reports[0]).unwrap();
+    assert!(!r.time_limit_cut && r.properties.iter().all(|p| !p.time_limit_cut));
 }
 
 #[test]
@@ -169,5 +172,22 @@ fn planted_b_gamma_tau_is_found_where_alpha_depends_on_the_estimates() {
     let r = common::certify(&s, &only, 3, 200, &out).report;
     assert_eq!(status(&r, Property::LyapunovIdentity), Status::Falsified);
     assert!(certify::replay(&witness(&out, claim(&r, Property::LyapunovIdentity))).unwrap().confirmed);
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// A search the wall clock cuts short says so, claim by claim and in the report: the
+/// determinism promise is for reports with `time_limit_cut = false`.
+#[test]
+fn a_search_cut_by_the_time_limit_says_so() {
+    let s = common::paper();
+    let out = tmp("cut");
+    let mut sp = spec();
+    sp.trajectories = 50;
+    let rs = certify::RunSettings { seed: 1, budget: 3000, time_limit: 1e-3, out: out.clone() };
+    let r = certify::certify(&s, &sp, &rs, &|_, _, _| {}).unwrap().report;
+    assert!(r.time_limit_cut);
+    assert!(claim(&r, Property::LyapunovIdentity).time_limit_cut);
+    assert!(claim(&r, Property::CollisionAvoidance).time_limit_cut);
+    assert!(!claim(&r, Property::PotentialProperties).time_limit_cut, "sampled without a limit");
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -284,6 +284,8 @@ fn search_continuity(ctx: &Context) -> Result<ClaimReport> {
             break;
         }
     }
+    // the search ends early only on a discontinuity found, or when time is up
+    let time_limit_cut = k0 < draws && found.is_empty();
     let mut spurious = 0;
     let mut witness = None;
     for (_, c) in found {
@@ -328,6 +330,7 @@ fn search_continuity(ctx: &Context) -> Result<ClaimReport> {
         first_counterexample_at: first_hit,
         spurious,
         note,
+        time_limit_cut,
         ..ClaimReport::new(Property::Continuity, "switching-surface root finding")
     })
 }

@@ -64,7 +64,7 @@ pub struct Context<'a> {
     pub run: &'a RunSettings,
     /// progress callback
     pub progress: Progress<'a>,
-    runs: OnceLock<Vec<trajectory::TrajectoryRun>>,
+    runs: OnceLock<trajectory::TrajectoryRuns>,
     plots: Mutex<Vec<WitnessPlot>>,
 }
 
@@ -74,7 +74,7 @@ impl<'a> Context<'a> {
         Context { scenario, spec, run, progress, runs: OnceLock::new(), plots: Mutex::new(Vec::new()) }
     }
     /// The trajectory claims' simulated runs, simulated on first use.
-    pub fn trajectory_runs(&self) -> &[trajectory::TrajectoryRun] {
+    pub fn trajectory_runs(&self) -> &trajectory::TrajectoryRuns {
         self.runs.get_or_init(|| trajectory::simulate_runs(self))
     }
     /// Ask for a witness figure.
@@ -131,6 +131,7 @@ pub fn certify(s: &Scenario, spec: &PropertySpec, run: &RunSettings, progress: P
         budget: run.budget,
         corral_version: env!("CARGO_PKG_VERSION").into(),
         certified,
+        time_limit_cut: props.iter().any(|p| p.time_limit_cut),
         properties: props,
     };
     crate::io::write_json(&run.out.join("report.json"), &report)?;

@@ -264,7 +264,10 @@ fn search_pointwise(ctx: &Context, claim: Pointwise) -> Result<ClaimReport> {
     let mut checked = samples.len();
     let mut methods = vec!["sampling"];
     // SCP from the worst samples
-    if claim.smooth() && candidates.is_empty() && !samples.is_empty() && !elapsed_over(&start, run.time_limit) {
+    let want_scp = claim.smooth() && candidates.is_empty() && !samples.is_empty();
+    let time_up = elapsed_over(&start, run.time_limit);
+    let time_limit_cut = k0 < n_samples || (want_scp && time_up);
+    if want_scp && !time_up {
         methods.push("scp");
         let mut order: Vec<usize> = (0..samples.len()).collect();
         order.sort_by(|&a, &b| samples[b].2.total_cmp(&samples[a].2).then(a.cmp(&b)));
@@ -334,6 +337,7 @@ fn search_pointwise(ctx: &Context, claim: Pointwise) -> Result<ClaimReport> {
         clarabel_statuses: statuses,
         spurious,
         note,
+        time_limit_cut,
         ..ClaimReport::new(claim.property(), methods.join("+"))
     })
 }

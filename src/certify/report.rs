@@ -44,6 +44,10 @@ pub struct ClaimReport {
     pub spurious: usize,
     /// why not applicable, or what the verdict means
     pub note: Option<String>,
+    /// whether the wall-clock limit cut the search short: then a rerun with the same seed
+    /// may search more or less and the claim's numbers may differ
+    #[serde(default)]
+    pub time_limit_cut: bool,
 }
 
 impl ClaimReport {
@@ -63,6 +67,7 @@ impl ClaimReport {
             clarabel_statuses: BTreeMap::new(),
             spurious: 0,
             note: None,
+            time_limit_cut: false,
         }
     }
     /// Not searched, with the reason.
@@ -98,7 +103,11 @@ pub struct Report {
     pub corral_version: String,
     /// V_m at the scenario's initial state and the certified bounds it gives (math.md §5)
     pub certified: Certified,
-    /// one entry per property of contract.md
+    /// whether the wall-clock limit cut any claim's search: when false, the same seed gives
+    /// the same report for any thread count
+    #[serde(default)]
+    pub time_limit_cut: bool,
+    /// one entry per property
     pub properties: Vec<ClaimReport>,
 }
 
@@ -142,6 +151,15 @@ pub fn markdown(r: &Report) -> String {
             p.witness.as_deref().map(|w| format!("[{w}]({w})")).unwrap_or_else(|| "–".into())
         ));
     }
+    let cut: Vec<&str> = r.properties.iter().filter(|p| p.time_limit_cut).map(|p| p.name.name()).collect();
+    s.push_str(&if cut.is_empty() {
+        "\nNo time limit cut a search: the same seed gives this report for any thread count.\n".to_string()
+    } else {
+        format!(
+            "\nThe time limit cut the search of {}: a rerun with the same seed may search more or less.\n",
+            cut.join(", ")
+        )
+    });
     s.push_str(&format!(
         "\n## Certified bounds (math.md §5)\n\nV_m(0) = {:.6e}: collision pairs stay farther than {:.3e} m and neighbour pairs closer than {:.6} m while V_m does not increase. {}\n",
         r.certified.v0, r.certified.min_collision_pair_distance, r.certified.max_neighbor_distance, r.certified.note

@@ -45,7 +45,8 @@ run_claim!(Connectivity, Property::Connectivity);
 impl Claim for BoundedEstimates {
     const KIND: Kind = Kind::Trajectory;
     fn search(ctx: &Context) -> Result<ClaimReport> {
-        let results = ctx.trajectory_runs();
+        let all = ctx.trajectory_runs();
+        let results = &all.runs;
         let max_th = results.iter().map(|r| r.margins.max_theta_hat).fold(0.0, f64::max);
         let finite = results.iter().all(|r| r.margins.max_theta_hat.is_finite());
         Ok(ClaimReport {
@@ -54,6 +55,7 @@ impl Claim for BoundedEstimates {
             worst: Some(max_th),
             evaluations: results.len(),
             note: Some(format!("largest |θ̂_i,l| along the {} simulated runs (finite horizon: boundedness for all time is not provable by simulation)", results.len())),
+            time_limit_cut: all.cut(),
             ..ClaimReport::new(Property::BoundedEstimates, "simulation")
         })
     }
@@ -96,6 +98,22 @@ pub(crate) fn replay_run(s: &Scenario, w: &Witness, p: Property) -> Result<Repla
     set.atol *= 0.01;
     let margin = trajectory_margin(&margins(sys, &pt, &set, threshold, None), p);
     Ok(Replay { confirmed: margin < 0.0, violation: -margin, error: 0.0 })
+}
+
+/// The runs of the trajectory claims and how many were planned.
+#[derive(Debug, Clone)]
+pub struct TrajectoryRuns {
+    /// the runs simulated (the scenario's own first)
+    pub runs: Vec<TrajectoryRun>,
+    /// the runs the spec asked for (fewer were simulated when the time limit passed)
+    pub planned: usize,
+}
+
+impl TrajectoryRuns {
+    /// Whether the time limit cut the runs: fewer simulated than planned, or one truncated.
+    pub fn cut(&self) -> bool {
+        self.runs.len() < self.planned || self.runs.iter().any(|r| r.margins.truncated)
+    }
 }
 
 /// One simulated run of the trajectory claims: its initial state, margins and samples.
@@ -233,7 +251,7 @@ pub fn draw_initial<M: Dynamics>(
 
 /// The runs of the trajectory claims: the scenario's own initial state first, then
 /// sampled initial conditions, two at a time, until the count or the time limit.
-pub(crate) fn simulate_runs(ctx: &Context) -> Vec<TrajectoryRun> {
+pub(crate) fn simulate_runs(ctx: &Context) -> TrajectoryRuns {
     let (s, spec, run, progress) = (ctx.scenario, ctx.spec, ctx.run, ctx.progress);
     let sys = &s.system;
     let start = Instant::now();
@@ -261,7 +279,7 @@ pub(crate) fn simulate_runs(ctx: &Context) -> Vec<TrajectoryRun> {
         }));
         progress("trajectories", results.len(), inits.len());
     }
-    results
+    TrajectoryRuns { runs: results, planned: inits.len() }
 }
 
 /// The margin a trajectory claim is judged by (negative = falsified).
@@ -282,7 +300,8 @@ pub(crate) fn claim_report(ctx: &Context, name: Property) -> Result<ClaimReport>
     let safety = spec.safety_fraction * sys.pot.r;
     // V_m at a run's initial state: the c of its certified bounds (proofs/exact-controller.md)
     let run_v0 = |p: &Point<f64>| crate::lyapunov::lyapunov(sys, &sys.structure(&p.x), p);
-    let results = ctx.trajectory_runs();
+    let all = ctx.trajectory_runs();
+    let results = &all.runs;
     let (threshold, what) = match name {
         Property::CollisionAvoidance => (safety, format!("min over all pairs (not only collision pairs) and time of distance − {safety} m ({}·r)", spec.safety_fraction)),
         Property::Connectivity => (0.0, "min over time of R − largest neighbour distance (m); G stays connected while every pair of G is closer than R".to_string()),
@@ -382,6 +401,7 @@ pub(crate) fn claim_report(ctx: &Context, name: Property) -> Result<ClaimReport>
                 ""
             }
         )),
+        time_limit_cut: all.cut(),
         ..ClaimReport::new(name, "simulation (scenario's initial state, then sampled initial conditions)")
     })
 }

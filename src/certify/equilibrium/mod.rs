@@ -113,6 +113,7 @@ fn search_equilibria(ctx: &Context, report: &mut ClaimReport) -> Result<()> {
         outcomes.extend(chunk.par_iter().map(|p| search(sys, p, set)).collect::<Vec<_>>());
         progress("equilibria", outcomes.len(), starts.len());
     }
+    report.time_limit_cut |= outcomes.len() < starts.len();
     let steps: usize = outcomes.iter().map(|o| o.steps).sum();
     for o in &outcomes {
         for (k, v) in &o.statuses {
