@@ -47,7 +47,16 @@ pub enum CorralError {
 impl CorralError {
     /// A rule violation.
     pub fn invalid(field: impl Into<String>, value: impl std::fmt::Display, rule: impl Into<String>) -> Self {
-        CorralError::Invalid { field: field.into(), value: value.to_string(), rule: rule.into() }
+        let mut value = value.to_string();
+        // a huge or tiny number written out in full says nothing: scientific notation
+        if value.len() > 12 {
+            if let Ok(v) = value.parse::<f64>() {
+                if v.abs() >= 1e9 || (v != 0.0 && v.abs() < 1e-6) {
+                    value = format!("{v:e}");
+                }
+            }
+        }
+        CorralError::Invalid { field: field.into(), value, rule: rule.into() }
     }
     /// An output that could not be produced.
     pub fn output(what: impl Into<String>, message: impl Into<String>) -> Self {

@@ -31,7 +31,13 @@ fn search_potentials(pot: &Potentials, run: &RunSettings) -> ClaimReport {
     let mut bad = 0;
     let n = run.budget.max(10);
     let mut worst = 0.0_f64;
-    for _ in 0..n {
+    let start = std::time::Instant::now();
+    let mut done = 0;
+    for k in 0..n {
+        if k % 1024 == 0 && super::elapsed_over(&start, run.time_limit) {
+            break;
+        }
+        done += 1;
         let a = rng.range(0.0, std::f64::consts::TAU);
         let u = [a.cos(), a.sin()];
         let at = |d: f64| [d * u[0], d * u[1]];
@@ -65,10 +71,11 @@ fn search_potentials(pot: &Potentials, run: &RunSettings) -> ClaimReport {
     let status = if bad == 0 && zero && worst < 1e-6 { Status::Holds } else { Status::Falsified };
     ClaimReport {
         status,
-        checked: 3 * n,
+        checked: 3 * done,
         worst: Some(worst),
         threshold: Some(1e-6),
-        evaluations: 3 * n,
+        evaluations: 3 * done,
+        time_limit_cut: done < n,
         note: Some(format!(
             "{bad} violations of Properties 1–3 (i)–(ii); worst = largest |∇P| a relative 1e-9 outside the switching surfaces. \
              Property 2 (i) as printed (|q̃| ≤ r ⇒ P > 0) fails at |q̃| = r exactly, where ln(r²/|q̃|²) = 0; it is checked as |q̃| < r ⇒ P > 0"

@@ -39,6 +39,9 @@ pub struct Row {
 /// The schema with order m for an integrator-chain-lip scenario: θ and κ cut or extended
 /// with their last entry, higher states and estimates reset.
 pub fn with_order(mut raw: RawScenario, m: usize) -> Result<RawScenario> {
+    if !(1..=crate::scalar::MAX_ORDER).contains(&m) {
+        return Err(CorralError::invalid("--order", m, format!("must be from 1 to {}", crate::scalar::MAX_ORDER)));
+    }
     if raw.dynamics.model != "integrator-chain-lip" {
         return Err(CorralError::invalid("--order", m, "applies to integrator-chain-lip scenarios only"));
     }
@@ -64,8 +67,11 @@ pub fn with_order(mut raw: RawScenario, m: usize) -> Result<RawScenario> {
 /// `samples` admissible states drawn with `seed` (for the paper's potentials at least
 /// 10⁻³ m from the switching surfaces, where they are smooth).
 pub fn table(raw: &RawScenario, ov: &Overrides, samples: usize, seed: u64, jitter: f64) -> Result<Vec<Row>> {
-    if !(jitter.is_finite() && jitter >= 0.0) {
-        return Err(CorralError::invalid("--jitter", jitter, "must be a non-negative number"));
+    if !(jitter.is_finite() && (0.0..=1e3).contains(&jitter)) {
+        return Err(CorralError::invalid("--jitter", jitter, "must be a number from 0 to 1000 (m)"));
+    }
+    if samples == 0 || samples > 1_000_000 {
+        return Err(CorralError::invalid("--samples", samples, "must be from 1 to 1000000 states"));
     }
     let mut rows = Vec::new();
     for controller in [Controller::Exact, Controller::Paper] {

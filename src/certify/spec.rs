@@ -158,6 +158,22 @@ fn default_safety() -> f64 {
     0.1
 }
 
+/// The largest wall-clock limit per claim a spec or `--time-limit` may set (s): a week.
+pub const MAX_TIME_LIMIT: f64 = 604_800.0;
+/// The largest evaluation budget per claim.
+pub const MAX_BUDGET: usize = 100_000_000;
+/// The largest count of simulated runs, equilibrium starts, SCP restarts or steps.
+pub const MAX_COUNT: usize = 1_000_000;
+
+/// Refuse a count above [`MAX_COUNT`].
+fn count(field: &str, v: usize) -> Result<()> {
+    if v <= MAX_COUNT {
+        Ok(())
+    } else {
+        Err(CorralError::invalid(field, v, format!("must be at most {MAX_COUNT}")))
+    }
+}
+
 /// The default spec, `properties/paper.toml`, compiled in.
 pub const DEFAULT_SPEC: &str = include_str!("../../properties/paper.toml");
 
@@ -172,7 +188,7 @@ fn pos(field: &str, v: f64) -> Result<()> {
 impl PropertySpec {
     /// Read and validate a spec file.
     pub fn load(path: &Path) -> Result<PropertySpec> {
-        let src = std::fs::read_to_string(path).map_err(|e| CorralError::io(path, e))?;
+        let src = crate::io::read_text(path)?;
         Self::parse(&src).map_err(|e| match e {
             CorralError::Parse { message, .. } => CorralError::Parse { path: path.display().to_string(), message },
             o => o,
@@ -181,10 +197,7 @@ impl PropertySpec {
 
     /// Parse and validate spec text.
     pub fn parse(src: &str) -> Result<PropertySpec> {
-        let s: PropertySpec = toml::from_str(src).map_err(|e| CorralError::Parse {
-            path: "properties".into(),
-            message: crate::scenario::schema::toml_message(src, &e),
-        })?;
+        let s: PropertySpec = crate::io::from_toml(src, "properties")?;
         s.validate()?;
         Ok(s)
     }
@@ -192,10 +205,33 @@ impl PropertySpec {
     /// Check every rule of the format (a spec embedded in a witness is checked the same way).
     pub fn validate(&self) -> Result<()> {
         let s = self;
-        if s.budget == 0 {
-            return Err(CorralError::invalid("budget", 0, "must be at least 1 evaluation"));
+        if s.budget == 0 || s.budget > MAX_BUDGET {
+            return Err(CorralError::invalid(
+                "budget",
+                s.budget,
+                format!("must be from 1 to {MAX_BUDGET} evaluations"),
+            ));
         }
         pos("time_limit", s.time_limit)?;
+        if s.time_limit > MAX_TIME_LIMIT {
+            return Err(CorralError::invalid(
+                "time_limit",
+                s.time_limit,
+                format!("must be at most {MAX_TIME_LIMIT} s (a week)"),
+            ));
+        }
+        count("trajectories", s.trajectories)?;
+        count("equilibria.starts", s.equilibria.starts)?;
+        count("equilibria.steps", s.equilibria.steps)?;
+        count("scp.restarts", s.scp.restarts)?;
+        count("scp.steps", s.scp.steps)?;
+        if s.continuity.gaps.len() > 64 {
+            return Err(CorralError::invalid(
+                "continuity.gaps",
+                format!("{} gaps", s.continuity.gaps.len()),
+                "at most 64 gaps",
+            ));
+        }
         let d = &s.domain;
         if !(d.t_range[0].is_finite() && d.t_range[1].is_finite() && d.t_range[0] <= d.t_range[1]) {
             return Err(CorralError::invalid(

@@ -11,6 +11,56 @@ use crate::error::{CorralError, Result};
 use std::io::Write;
 use std::path::Path;
 
+/// The largest input file corral reads (scenario, property spec, state, witness): 64 MiB.
+pub const MAX_INPUT_BYTES: u64 = 64 << 20;
+
+/// Read a text input file, refusing one larger than [`MAX_INPUT_BYTES`] (a device that never
+/// ends, such as /dev/urandom, is refused after that many bytes) or not UTF-8.
+pub fn read_text(path: &Path) -> Result<String> {
+    use std::io::Read;
+    let f = std::fs::File::open(path).map_err(|e| CorralError::io(path, e))?;
+    let mut bytes = Vec::new();
+    f.take(MAX_INPUT_BYTES + 1).read_to_end(&mut bytes).map_err(|e| CorralError::io(path, e))?;
+    if bytes.len() as u64 > MAX_INPUT_BYTES {
+        return Err(CorralError::invalid(
+            path.display().to_string(),
+            format!("more than {} MiB", MAX_INPUT_BYTES >> 20),
+            "input files are read up to 64 MiB",
+        ));
+    }
+    String::from_utf8(bytes).map_err(|e| CorralError::Parse {
+        path: path.display().to_string(),
+        message: format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
+    })
+}
+
+/// Deserialise TOML text, naming the field path of an error (`gains.collision: line 12:
+/// invalid type …`); `what` names the input in the error.
+pub fn from_toml<T: serde::de::DeserializeOwned>(src: &str, what: &str) -> Result<T> {
+    serde_path_to_error::deserialize(toml::Deserializer::new(src)).map_err(|e| {
+        let path = e.path().to_string();
+        let message = crate::scenario::schema::toml_message(src, e.inner());
+        CorralError::Parse { path: what.into(), message: with_path(&path, message) }
+    })
+}
+
+/// Deserialise JSON text, naming the field path of an error (`q[2][0]: invalid type …`).
+pub fn from_json<T: serde::de::DeserializeOwned>(src: &str, what: &str) -> Result<T> {
+    let de = &mut serde_json::Deserializer::from_str(src);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        CorralError::Parse { path: what.into(), message: with_path(&path, e.inner().to_string()) }
+    })
+}
+
+fn with_path(path: &str, message: String) -> String {
+    if path.is_empty() || path == "." {
+        message
+    } else {
+        format!("{path}: {message}")
+    }
+}
+
 /// Write a file atomically: into a temporary file beside it, synced, then renamed over
 /// it. On any error the temporary file is removed and the old file, if any, is untouched.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {

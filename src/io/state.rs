@@ -34,9 +34,8 @@ impl StateFile {
 
     /// Read a state file.
     pub fn load(path: &Path) -> Result<StateFile> {
-        let src = std::fs::read_to_string(path).map_err(|e| CorralError::io(path, e))?;
-        serde_json::from_str(&src)
-            .map_err(|e| CorralError::Parse { path: path.display().to_string(), message: e.to_string() })
+        let src = crate::io::read_text(path)?;
+        crate::io::from_json(&src, &path.display().to_string())
     }
 
     /// Check shapes, finiteness and the domain of the potentials; build the point.

@@ -14,11 +14,23 @@ use crate::scalar::MAX_ORDER;
 use crate::sim::SimSettings;
 use crate::system::{CollisionPairs, JacobianMode, System};
 
+/// The most agents a scenario may have.
+pub const MAX_AGENTS: usize = 100_000;
+/// The most output samples a simulation may keep (t_end / output_dt).
+pub const MAX_OUTPUT_ROWS: usize = 10_000_000;
+/// The most memory (bytes) a simulation's samples may take.
+pub const MAX_OUTPUT_BYTES: f64 = 4.0 * (1u64 << 30) as f64;
+/// The largest magnitude of a length, a coordinate or a time in a scenario (m or s):
+/// beyond it the geometry (and the figures) lose all meaning in double precision.
+pub const MAX_MAGNITUDE: f64 = 1e6;
+
 fn finite(field: &str, v: f64) -> Result<f64> {
-    if v.is_finite() {
-        Ok(v)
-    } else {
+    if !v.is_finite() {
         Err(CorralError::invalid(field, v, "must be a finite number"))
+    } else if v.abs() > MAX_MAGNITUDE && !field.starts_with("gains") && !field.starts_with("dynamics.theta") {
+        Err(CorralError::invalid(field, v, format!("must be at most {MAX_MAGNITUDE:e} in magnitude")))
+    } else {
+        Ok(v)
     }
 }
 
@@ -113,6 +125,13 @@ pub(super) fn validate(raw: RawScenario) -> Result<Scenario> {
     let n = raw.agents.positions.len();
     if n == 0 {
         return Err(CorralError::invalid("agents.positions", "[]", "needs at least one agent"));
+    }
+    if n > MAX_AGENTS {
+        return Err(CorralError::invalid(
+            "agents.positions",
+            format!("{n} agents"),
+            format!("at most {MAX_AGENTS} agents"),
+        ));
     }
     let mut pos = Vec::with_capacity(n);
     for (i, v) in raw.agents.positions.iter().enumerate() {
@@ -286,6 +305,29 @@ pub(super) fn validate(raw: RawScenario) -> Result<Scenario> {
             format!("must not exceed simulation.t_end = {}", sim.t_end),
         ));
     }
+    let rows = sim.t_end / sim.output_dt;
+    if rows > MAX_OUTPUT_ROWS as f64 {
+        return Err(CorralError::invalid(
+            "simulation.output_dt",
+            sim.output_dt,
+            format!(
+                "gives {rows:.3e} output samples over t_end = {}: at most {MAX_OUTPUT_ROWS} (a larger output_dt, or a shorter run)",
+                sim.t_end
+            ),
+        ));
+    }
+    let samples_bytes = rows * (n * (2 * m + p) + 8) as f64 * 8.0;
+    if samples_bytes > MAX_OUTPUT_BYTES {
+        return Err(CorralError::invalid(
+            "simulation.output_dt",
+            sim.output_dt,
+            format!(
+                "the {rows:.0} samples of {n} agents would hold {:.1} GiB in memory: at most {:.0} GiB",
+                samples_bytes / f64::from(1 << 30),
+                MAX_OUTPUT_BYTES / f64::from(1 << 30)
+            ),
+        ));
+    }
 
     let system = System {
         model,
@@ -301,13 +343,41 @@ pub(super) fn validate(raw: RawScenario) -> Result<Scenario> {
         controller,
         jacobian: JacobianMode::Colored,
     };
+    let initial = Point { t: 0.0, x, th: theta_hat };
+    finite_at_start(&system, &initial)?;
     Ok(Scenario {
         name: raw.name.clone(),
         system,
-        initial: Point { t: 0.0, x, th: theta_hat },
+        initial,
         sim,
         options: Options { controller, potentials: shape, collision_pairs },
         warnings,
         schema: raw,
     })
+}
+
+/// Refuse a scenario whose closed loop is not finite at t = 0 (values that overflow): V_m,
+/// u and θ̂̇ must be finite numbers there, or no run of it means anything.
+fn finite_at_start(sys: &System<BuiltinModel>, pt: &Point<f64>) -> Result<()> {
+    let st = sys.structure(&pt.x);
+    let v = crate::lyapunov::lyapunov(sys, &st, pt);
+    if !v.is_finite() {
+        return Err(CorralError::invalid("V_m(0)", v, "must be finite: the scenario's values overflow at t = 0"));
+    }
+    let c = crate::controller::control(sys, &st, pt);
+    if let Some(i) = c.u.iter().position(|u| !(u[0].is_finite() && u[1].is_finite())) {
+        return Err(CorralError::invalid(
+            format!("u_{}(0)", i + 1),
+            format!("{:?}", c.u[i]),
+            "must be finite: the scenario's values overflow at t = 0",
+        ));
+    }
+    if let Some(k) = c.theta_hat_dot.iter().position(|x| !x.is_finite()) {
+        return Err(CorralError::invalid(
+            format!("theta_hat_dot(0)[{k}]"),
+            c.theta_hat_dot[k],
+            "must be finite: the scenario's values overflow at t = 0",
+        ));
+    }
+    Ok(())
 }

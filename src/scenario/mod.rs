@@ -77,7 +77,7 @@ pub struct Scenario {
 impl Scenario {
     /// Read and validate a scenario file.
     pub fn load(path: &Path, ov: &Overrides) -> Result<Scenario> {
-        let src = std::fs::read_to_string(path).map_err(|e| CorralError::io(path, e))?;
+        let src = crate::io::read_text(path)?;
         Self::parse(&src, ov).map_err(|e| match e {
             CorralError::Parse { message, .. } => CorralError::Parse { path: path.display().to_string(), message },
             other => other,

@@ -186,8 +186,7 @@ pub struct RawScenario {
 impl RawScenario {
     /// Parse scenario text (no validation beyond the format).
     pub fn parse(src: &str) -> crate::Result<RawScenario> {
-        toml::from_str(src)
-            .map_err(|e| crate::CorralError::Parse { path: "scenario".into(), message: toml_message(src, &e) })
+        crate::io::from_toml(src, "scenario")
     }
     /// The scenario as TOML text.
     pub fn to_toml(&self) -> crate::Result<String> {

@@ -3,7 +3,8 @@
 
 use crate::args::{progress_bar, ScenarioArgs};
 use crate::Outcome;
-use corral::certify::{self, spec::PropertySpec, RunSettings, Status};
+use corral::certify::spec::{PropertySpec, MAX_BUDGET, MAX_TIME_LIMIT};
+use corral::certify::{self, RunSettings, Status};
 use corral::error::{CorralError, Result};
 use std::path::Path;
 
@@ -22,8 +23,8 @@ pub fn run(
         None => PropertySpec::parse(certify::spec::DEFAULT_SPEC)?,
     };
     if let Some(t) = threads {
-        if t == 0 {
-            return Err(CorralError::invalid("--threads", 0, "must be at least 1"));
+        if t == 0 || t > 1024 {
+            return Err(CorralError::invalid("--threads", t, "must be from 1 to 1024"));
         }
         rayon::ThreadPoolBuilder::new()
             .num_threads(t)
@@ -31,12 +32,18 @@ pub fn run(
             .map_err(|e| CorralError::invalid("--threads", t, e.to_string()))?;
     }
     if let Some(t) = time_limit {
-        if !(t.is_finite() && t > 0.0) {
-            return Err(CorralError::invalid("--time-limit", t, "must be a positive number of seconds"));
+        if !(t.is_finite() && t > 0.0 && t <= MAX_TIME_LIMIT) {
+            return Err(CorralError::invalid(
+                "--time-limit",
+                t,
+                format!("must be a positive number of seconds, at most {MAX_TIME_LIMIT} (a week)"),
+            ));
         }
     }
-    if budget == Some(0) {
-        return Err(CorralError::invalid("--budget", 0, "must be at least 1 evaluation"));
+    if let Some(b) = budget {
+        if b == 0 || b > MAX_BUDGET {
+            return Err(CorralError::invalid("--budget", b, format!("must be from 1 to {MAX_BUDGET} evaluations")));
+        }
     }
     let run = RunSettings {
         seed: seed.unwrap_or(spec.seed),
@@ -58,7 +65,7 @@ pub fn run(
     }
     corral::figures::witness::draw_all(out, &done.plots)?;
     for p in &done.report.properties {
-        println!(
+        crate::say!(
             "{:<22} {:<15} checked {:>6}  worst {}",
             p.name.name(),
             format!("{:?}", p.status),

@@ -14,8 +14,11 @@ pub fn run(
     seeds: u64,
     budget: usize,
 ) -> Result<Outcome> {
-    if seeds == 0 || budget == 0 {
-        return Err(CorralError::invalid("--seeds/--budget", format!("{seeds}/{budget}"), "must be at least 1"));
+    if seeds == 0 || seeds > 10_000 {
+        return Err(CorralError::invalid("--seeds", seeds, "must be from 1 to 10000"));
+    }
+    if budget == 0 || budget > 1_000_000 {
+        return Err(CorralError::invalid("--budget", budget, "must be from 1 to 1000000 evaluations per seed"));
     }
     let s = args.load()?;
     let spec = match properties {
@@ -29,7 +32,7 @@ pub fn run(
         _ => certify::compare(&s, &spec, property, seeds, budget)?,
     };
     for r in rows {
-        println!(
+        crate::say!(
             "| {} | {} | {} | {} | {} | {}/{} | {} |",
             s.name,
             s.options.controller.name(),

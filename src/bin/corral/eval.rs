@@ -31,6 +31,6 @@ pub fn run(args: &ScenarioArgs, state: &Path) -> Result<Outcome> {
         "identity_scale": ev.scale,
         "footprint": (0..l.n).map(|i| sys.footprint(&pt.x, i).iter().map(|j| j + 1).collect::<Vec<_>>()).collect::<Vec<_>>(),
     });
-    println!("{}", serde_json::to_string(&out).map_err(|e| CorralError::output("eval", e.to_string()))?);
+    crate::say!("{}", serde_json::to_string(&out).map_err(|e| CorralError::output("eval", e.to_string()))?);
     Ok(Outcome::Success)
 }

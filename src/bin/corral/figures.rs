@@ -34,10 +34,10 @@ pub fn run(args: &ScenarioArgs, out: &Path) -> Result<Outcome> {
         shape: s.system.pot.shape,
     };
     corral::figures::write_all(out, &data)?;
-    println!("{}", io::to_json("summary", &summary)?);
+    crate::say!("{}", io::to_json("summary", &summary)?);
     for f in corral::figures::FIGURES {
         eprintln!("wrote {}/{f}.png and .svg", out.display());
     }
     eprintln!("simulated both runs in {seconds:.2} s of wall-clock time");
-    Ok(Outcome::Success)
+    Ok(crate::simulate::ended(&run))
 }

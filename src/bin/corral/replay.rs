@@ -2,15 +2,14 @@
 
 use crate::Outcome;
 use corral::certify::{self, Witness};
-use corral::error::{CorralError, Result};
+use corral::error::Result;
 use std::path::Path;
 
 pub fn run(path: &Path) -> Result<Outcome> {
-    let src = std::fs::read_to_string(path).map_err(|e| CorralError::io(path, e))?;
-    let w: Witness = serde_json::from_str(&src)
-        .map_err(|e| CorralError::Parse { path: path.display().to_string(), message: e.to_string() })?;
+    let src = corral::io::read_text(path)?;
+    let w: Witness = corral::io::from_json(&src, &format!("witness {}", path.display()))?;
     let r = certify::replay(&w)?;
-    println!(
+    crate::say!(
         "{}: {} (violation {:.6e} ± {:.1e}, threshold {:.1e})",
         w.property,
         if r.confirmed { "confirmed" } else { "NOT confirmed" },

@@ -9,7 +9,7 @@ use corral::scenario::RawScenario;
 
 pub fn run(args: &ScenarioArgs, samples: usize, seed: u64, order: Option<usize>, jitter: f64) -> Result<Outcome> {
     let path = &args.scenario;
-    let src = std::fs::read_to_string(path).map_err(|e| CorralError::io(path, e))?;
+    let src = corral::io::read_text(path)?;
     let mut raw = RawScenario::parse(&src).map_err(|e| match e {
         CorralError::Parse { message, .. } => CorralError::Parse { path: path.display().to_string(), message },
         other => other,
@@ -18,6 +18,6 @@ pub fn run(args: &ScenarioArgs, samples: usize, seed: u64, order: Option<usize>,
         raw = residuals::with_order(raw, m)?;
     }
     let rows = residuals::table(&raw, &args.overrides(), samples, seed, jitter)?;
-    print!("{}", residuals::markdown(&rows));
+    crate::say!("{}", residuals::markdown(&rows).trim_end());
     Ok(Outcome::Success)
 }

@@ -13,6 +13,17 @@ pub fn run(args: &ScenarioArgs, out: &Path) -> Result<Outcome> {
     let summary = sim::summarize(&s.name, &s.system, &run);
     io::write_atomic(&out.join("trajectory.csv"), io::csv::trajectory(&s.system, &run).as_bytes())?;
     io::write_json(&out.join("summary.json"), &summary)?;
-    println!("{}", io::to_json("summary", &summary)?);
-    Ok(Outcome::Success)
+    crate::say!("{}", io::to_json("summary", &summary)?);
+    Ok(ended(&run))
+}
+
+/// Exit 0 when the run reached t_end, 1 when it stopped before (a barrier breach, a
+/// non-finite state, a collapsed step size): the summary's `stop` says which.
+pub fn ended(run: &sim::Run) -> Outcome {
+    if run.stop == sim::Stop::ReachedEnd {
+        Outcome::Success
+    } else {
+        eprintln!("the run stopped before t_end: {:?}", run.stop);
+        Outcome::Fails
+    }
 }

@@ -1,0 +1,164 @@
+//! Hostile input: sizes, counts and times beyond what the machine can do are refused
+//! before they are used, endless inputs are cut, type errors name their field path, usage
+//! errors are one line, a closed stdout ends quietly, and a scenario that overflows at
+//! t = 0 is bad input. Every refusal is exit 2 and one line on stderr, never a panic.
+
+mod common;
+
+use std::io::Write;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// Run corral; (exit code, stderr).
+fn corral(args: &[&str]) -> (i32, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_corral")).args(args).output().unwrap();
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+/// The refusal: exit 2, one line, no panic, naming every fragment.
+fn refused(args: &[&str], expect: &[&str]) {
+    let start = Instant::now();
+    let (code, err) = corral(args);
+    assert_eq!(code, 2, "{args:?}: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    for e in expect {
+        assert!(err.contains(e), "expected {e:?} in {err:?}");
+    }
+    assert!(start.elapsed() < Duration::from_secs(20), "{args:?} took {:?}", start.elapsed());
+}
+
+fn file(name: &str, text: &str) -> String {
+    let dir = common::tmp("hostile-files");
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::File::create(&p).unwrap().write_all(text.as_bytes()).unwrap();
+    p.display().to_string()
+}
+
+fn paper_with(from: &str, to: &str) -> String {
+    let src = include_str!("../scenarios/paper.toml");
+    assert!(src.contains(from), "{from}");
+    src.replace(from, to)
+}
+
+fn spec_with(from: &str, to: &str) -> String {
+    let src = include_str!("../properties/paper.toml");
+    assert!(src.contains(from), "{from}");
+    src.replace(from, to)
+}
+
+#[test]
+fn times_budgets_and_counts_are_bounded() {
+    let out = common::tmp("hostile-out").display().to_string();
+    let paper = ["--scenario", "scenarios/paper.toml"];
+    fn certify<'a>(paper: &[&'a str], out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
+        [&["certify"], paper, &["--out", out], extra].concat()
+    }
+    refused(&certify(&paper, &out, &["--time-limit", "1e308"]), &["--time-limit", "1e308", "a week"]);
+    refused(&certify(&paper, &out, &["--budget", "18446744073709551615"]), &["--budget"]);
+    refused(&certify(&paper, &out, &["--threads", "100000"]), &["--threads"]);
+    let spec = file("huge-limit.toml", &spec_with("time_limit = 120.0", "time_limit = 1e19"));
+    refused(&certify(&paper, &out, &["--properties", &spec]), &["time_limit", "1e19"]);
+    let spec = file("huge-runs.toml", &spec_with("seed = 1", "seed = 1\ntrajectories = 100000000000"));
+    refused(&certify(&paper, &out, &["--properties", &spec]), &["trajectories", "100000000000"]);
+    fn residuals<'a>(paper: &[&'a str], extra: &[&'a str]) -> Vec<&'a str> {
+        [&["residuals"], paper, extra].concat()
+    }
+    refused(&residuals(&paper, &["--samples", "18446744073709551615"]), &["--samples"]);
+    refused(&residuals(&paper, &["--samples", "0"]), &["--samples"]);
+    refused(&residuals(&paper, &["--order", "1000000000000"]), &["--order", "from 1 to 6"]);
+    refused(
+        &[&["compare"], &paper[..], &["--property", "lyapunov_identity", "--seeds", "18446744073709551615"]].concat(),
+        &["--seeds"],
+    );
+}
+
+#[test]
+fn scenario_sizes_are_bounded() {
+    let s = file("rows.toml", &paper_with("output_dt = 0.01", "output_dt = 1e-9"));
+    refused(&["simulate", "--scenario", &s, "--out", "/tmp/corral-never"], &["simulation.output_dt", "output samples"]);
+    let s = file("long.toml", &paper_with("t_end = 20.0", "t_end = 1e12"));
+    refused(&["simulate", "--scenario", &s, "--out", "/tmp/corral-never"], &["simulation.t_end", "1e12"]);
+    let s = file("wide.toml", &paper_with("radius = 2.5", "radius = 1e308"));
+    refused(&["figures", "--scenario", &s, "--out", "/tmp/corral-never"], &["region.radius", "1e308"]);
+    // an input that never ends is cut after 64 MiB
+    refused(&["simulate", "--scenario", "/dev/zero", "--out", "/tmp/corral-never"], &["/dev/zero", "64 MiB"]);
+}
+
+#[test]
+fn type_errors_name_the_field_path() {
+    let s = file("type.toml", &paper_with("collision = 0.3", "collision = \"0.3\""));
+    refused(&["simulate", "--scenario", &s, "--out", "/tmp/corral-never"], &["gains.collision", "invalid type"]);
+    let s = file("kappa.toml", &paper_with("kappa = [0.5, 4.0, 4.0]", "kappa = [0.5, \"x\", 4.0]"));
+    refused(&["simulate", "--scenario", &s, "--out", "/tmp/corral-never"], &["gains.kappa[1]"]);
+    let st = file("state.json", r#"{"t": 0, "q": [[[1, "a"]]], "theta_hat": []}"#);
+    refused(&["eval", "--scenario", "scenarios/paper.toml", "--state", &st], &["q[0][0][1]", "invalid type"]);
+    let spec = file("spec.toml", &spec_with("restarts = 6", "restarts = \"six\""));
+    refused(
+        &["certify", "--scenario", "scenarios/paper.toml", "--properties", &spec, "--out", "/tmp/corral-never"],
+        &["scp.restarts"],
+    );
+}
+
+#[test]
+fn usage_errors_are_one_line_with_a_pointer() {
+    refused(&["simulate", "--bogus"], &["--bogus", "corral --help"]);
+    refused(&["frobnicate"], &["frobnicate", "corral --help"]);
+}
+
+#[test]
+fn values_that_overflow_at_t0_are_bad_input() {
+    let s = file("overflow.toml", &paper_with("target = 0.05", "target = 1e300"));
+    refused(&["simulate", "--scenario", &s, "--out", "/tmp/corral-never"], &["V_m(0)", "finite"]);
+}
+
+#[test]
+fn a_closed_stdout_ends_quietly() {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_corral"))
+        .args(["residuals", "--scenario", "scenarios/paper.toml", "--samples", "5"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(out.status.code(), Some(0), "{err}");
+}
+
+#[test]
+fn a_run_that_stops_early_exits_one() {
+    // the paper-literal controller on the vessel with the paper's potentials loses its step
+    // size before t = 0.4 s (tests/snapshots): simulate says so with exit 1
+    let s = file(
+        "vessel-stop.toml",
+        &include_str!("../scenarios/vessel.toml")
+            .replace("controller = \"exact\"", "controller = \"paper\"")
+            .replace("potentials = \"smooth\"", "potentials = \"paper\"")
+            .replace("t_end = 20.0", "t_end = 0.5"),
+    );
+    let out = common::tmp("hostile-stop");
+    let (code, err) = corral(&["simulate", "--scenario", &s, "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("StepSizeCollapsed"), "{err}");
+    let summary = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(summary.contains("step_size_collapsed"));
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn potential_properties_honour_the_time_limit() {
+    use corral::certify::{self, Property, RunSettings};
+    let s = common::paper();
+    let out = common::tmp("hostile-pot");
+    let rs = RunSettings { seed: 1, budget: 100_000_000, time_limit: 0.05, out: out.clone() };
+    let start = Instant::now();
+    let r =
+        certify::certify(&s, &common::spec_only(&[Property::PotentialProperties]), &rs, &|_, _, _| {}).unwrap().report;
+    assert!(start.elapsed() < Duration::from_secs(10), "{:?}", start.elapsed());
+    let c = common::claim(&r, Property::PotentialProperties);
+    assert!(c.time_limit_cut && c.checked > 0 && c.checked < 300_000_000, "{}", c.checked);
+    let _ = std::fs::remove_dir_all(&out);
+}
