@@ -9,7 +9,7 @@
 
 use crate::scalar::{v2, Scalar, P2};
 
-/// The shape φ of the target and collision potentials (math.md §2).
+/// The shape φ of the target and collision potentials (docs/maths.md §2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Shape {
     /// φ(s) = s²: the paper's potentials, only C¹ across the switching surfaces.
@@ -175,13 +175,13 @@ impl Potentials {
         v2::scale(D::c(self.c_barrier) / (r2 - v2::norm2(qt)), qt)
     }
 
-    /// Certified lower bound on a collision pair's distance while V_m ≤ c (math.md §5):
+    /// Certified lower bound on a collision pair's distance while V_m ≤ c (docs/maths.md §5):
     /// r · exp(−½ φ⁻¹(c / C_ij)).
     pub fn certified_min_separation(&self, c: f64) -> f64 {
         self.r * (-0.5 * self.shape.phi_inv(c / self.c_collision)).exp()
     }
 
-    /// Certified upper bound on a neighbour pair's distance while V_m ≤ c (math.md §5):
+    /// Certified upper bound on a neighbour pair's distance while V_m ≤ c (docs/maths.md §5):
     /// R · √(1 − exp(−c / C'_ij)).
     pub fn certified_max_neighbor_distance(&self, c: f64) -> f64 {
         self.big_r * (1.0 - (-c / self.c_barrier).exp()).sqrt()

@@ -1,7 +1,7 @@
 //! The scalar types the mathematics is written over.
 //!
 //! Every formula in corral is generic over [`Scalar`], a num-dual [`DualNum`] with `f64`
-//! as its primitive. The exact controller of math.md §3 needs directional derivatives of
+//! as its primitive. The exact controller of docs/maths.md §3 needs directional derivatives of
 //! the stabilising functions α_{ρ−1} inside α_ρ, so a scalar must know the type one level
 //! up, `Dual<Self>`, in which those derivatives are taken ([`Scalar::Lift`]). The tower of
 //! levels is finite (Rust monomorphises every level a generic function can reach), so the

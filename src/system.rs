@@ -11,7 +11,7 @@ use crate::scalar::{v2, Scalar, P2};
 
 pub use crate::point::Point;
 
-/// Which pairs carry a collision potential (math.md §2).
+/// Which pairs carry a collision potential (docs/maths.md §2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CollisionPairs {
     /// H_i ⊂ G_i, as the paper: neighbours closer than r.

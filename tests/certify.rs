@@ -59,7 +59,7 @@ fn exact_smooth_holds_on_pointwise_claims() {
             assert_eq!(status(&r, name), Status::Holds, "{path}: {name}");
             assert!(claim(&r, name).checked > 0);
         }
-        // every property of contract.md is in the report, none silently skipped
+        // every registered property is in the report, none silently skipped
         assert_eq!(r.properties.len(), 9);
         for p in &r.properties {
             if p.status == Status::NotApplicable {

@@ -1,4 +1,4 @@
-//! The trajectory claims and the equilibrium search (claims 4–6 of math.md §6): a
+//! The trajectory claims and the equilibrium search (claims 4–6 of docs/maths.md §6): a
 //! two-agent collision constructed by hand is found; a connectivity claim that the proof
 //! does establish (smooth potentials, exact controller) holds; a spurious equilibrium that
 //! can be solved by hand (a ring of sixteen agents around the region) is found, classified
@@ -234,7 +234,7 @@ fn certify_reports_the_ring_equilibrium_with_a_witness_that_replays() {
 }
 
 /// The radial component of g_i on the ring with the smooth shape φ(s) = s⁴/(1 + s)² of
-/// order m = 3 (math.md §2), by hand: φ'(s) = s³(4 + 2s)/(1 + s)³.
+/// order m = 3 (docs/maths.md §2), by hand: φ'(s) = s³(4 + 2s)/(1 + s)³.
 fn radial_force_smooth(rho: f64) -> f64 {
     let (c, cij, cb, r0, r, big_r) = (0.05, 0.3, 0.01, 1.1, 0.5, 0.9);
     let dphi = |s: f64| s.powi(3) * (4.0 + 2.0 * s) / (1.0 + s).powi(3);

@@ -1,4 +1,4 @@
-//! Scenario validation: each rule of contract.md refuses bad input with one line that
+//! Scenario validation: each rule of the scenario format (src/scenario/check.rs) refuses bad input with one line that
 //! names the field, the value and the rule, and exit status 2.
 
 use std::process::Command;

@@ -101,7 +101,7 @@ pub struct Report {
     pub budget: usize,
     /// corral version
     pub corral_version: String,
-    /// V_m at the scenario's initial state and the certified bounds it gives (math.md §5)
+    /// V_m at the scenario's initial state and the certified bounds it gives (docs/maths.md §5)
     pub certified: Certified,
     /// whether the wall-clock limit cut any claim's search: when false, the same seed gives
     /// the same report for any thread count
@@ -111,7 +111,7 @@ pub struct Report {
     pub properties: Vec<ClaimReport>,
 }
 
-/// The certified bounds of math.md §5 at the scenario's initial state.
+/// The certified bounds of docs/maths.md §5 at the scenario's initial state.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Certified {
     /// c = V_m(0)
@@ -161,7 +161,7 @@ pub fn markdown(r: &Report) -> String {
         )
     });
     s.push_str(&format!(
-        "\n## Certified bounds (math.md §5)\n\nV_m(0) = {:.6e}: collision pairs stay farther than {:.3e} m and neighbour pairs closer than {:.6} m while V_m does not increase. {}\n",
+        "\n## Certified bounds (docs/maths.md §5)\n\nV_m(0) = {:.6e}: collision pairs stay farther than {:.3e} m and neighbour pairs closer than {:.6} m while V_m does not increase. {}\n",
         r.certified.v0, r.certified.min_collision_pair_distance, r.certified.max_neighbor_distance, r.certified.note
     ));
     s.push_str("\n## Notes per claim\n\n");

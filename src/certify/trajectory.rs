@@ -363,7 +363,7 @@ pub(crate) fn claim_report(ctx: &Context, name: Property) -> Result<ClaimReport>
                 .count();
             let closest_cp = results.iter().map(|r| r.margins.min_collision_pair).fold(f64::INFINITY, f64::min);
             format!(
-                "; closest: agents {} and {} at t = {t:.2} s ({kind}); collision pairs came no closer than {closest_cp:.3e} m; the certified separation of math.md §5 (c = V_m(0) of each run) held on {held} of {} runs",
+                "; closest: agents {} and {} at t = {t:.2} s ({kind}); collision pairs came no closer than {closest_cp:.3e} m; the certified separation of docs/maths.md §5 (c = V_m(0) of each run) held on {held} of {} runs",
                 i + 1,
                 j + 1,
                 results.len()
@@ -376,7 +376,7 @@ pub(crate) fn claim_report(ctx: &Context, name: Property) -> Result<ClaimReport>
                 .count();
             let far = results.iter().map(|r| r.margins.max_neighbor).fold(0.0, f64::max);
             format!(
-                "; neighbour pairs came no farther apart than {far:.6} m; the certified distance bound of math.md §5 (c = V_m(0) of each run) held on {held} of {} runs",
+                "; neighbour pairs came no farther apart than {far:.6} m; the certified distance bound of docs/maths.md §5 (c = V_m(0) of each run) held on {held} of {} runs",
                 results.len()
             )
         }

@@ -1,4 +1,4 @@
-//! The exact controller of math.md §3: adaptive backstepping with tuning functions on
+//! The exact controller of docs/maths.md §3: adaptive backstepping with tuning functions on
 //! the stacked system, for any order m and any number of agents.
 //!
 //! Step 1:  e_1 = g,  α_1 = G_1⁻¹(−Φ_1 Θ̂ + 1⊗y_1 − K_1 g),  τ_1 = Φ_1ᵀ g.

@@ -1,4 +1,4 @@
-//! The paper-literal controller, equations (10)–(16) as printed (math.md §4), for
+//! The paper-literal controller, equations (10)–(16) as printed (docs/maths.md §4), for
 //! general m. What the print leaves open is read as written down in
 //! proofs/paper-controller.md; in short:
 //! - `(∂α/∂q)ᵀ v` and `(∂α/∂θ̂_i)ᵀ Γ_i τ` are read as the chain-rule products J v and

@@ -7,7 +7,7 @@ use crate::scalar::{v2, Scalar, P2};
 /// q̇_1 = q_2 + θ_1 c(q_1), c(q) = (cos(q_y/2), sin(q_x/2));
 /// q̇_2 = −θ_2 q_2 + q_3;  q̇_3 = −θ_3 q_3 + u.
 /// Uncertainty enters at every order, so the cross-agent terms of the tuning functions
-/// (math.md §3) do not vanish.
+/// (docs/maths.md §3) do not vanish.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Vessel;
 

@@ -5,7 +5,7 @@ use crate::model::Dynamics;
 use crate::system::System;
 use serde::Serialize;
 
-/// summary.json of `corral simulate` (field names as in contract.md).
+/// summary.json of `corral simulate` (its fields are listed in README, Commands).
 #[derive(Debug, Clone, Serialize)]
 #[allow(non_snake_case)]
 pub struct Summary {
@@ -41,7 +41,7 @@ pub struct Summary {
     pub max_V_increase: f64,
     /// the time at which that rise ends (null if none)
     pub max_V_increase_time: Option<f64>,
-    /// certified lower bound on collision-pair distances from V_m ≤ V0 (math.md §5)
+    /// certified lower bound on collision-pair distances from V_m ≤ V0 (docs/maths.md §5)
     pub certified_min_separation: f64,
     /// certified upper bound on neighbour distances from V_m ≤ V0
     pub certified_max_neighbor_distance: f64,

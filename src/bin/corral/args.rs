@@ -92,7 +92,7 @@ pub enum Command {
         #[arg(long, default_value_t = 0.3)]
         jitter: f64,
     },
-    /// Search for counterexamples to the claims of math.md §6; write DIR/report.json,
+    /// Search for counterexamples to the claims of docs/maths.md §6; write DIR/report.json,
     /// DIR/report.md and DIR/counterexamples/*.json. Exit 1 when a claim is falsified.
     Certify {
         #[command(flatten)]

@@ -1,0 +1,43 @@
+//! The repository stands alone: no file it ships points to notes outside it (the team's
+//! design notes, the paper's text); what a user needs of them is in docs/ and proofs/.
+
+use std::path::Path;
+
+fn walk(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap().flatten() {
+        let p = e.path();
+        let name = e.file_name().to_string_lossy().into_owned();
+        if name == "target" || name.starts_with('.') && name != ".ci" {
+            continue;
+        }
+        if p.is_dir() {
+            walk(&p, out);
+        } else if ["rs", "md", "toml", "sh", "txt"].iter().any(|x| name.ends_with(&format!(".{x}"))) || name == "run" {
+            out.push(p);
+        }
+    }
+}
+
+#[test]
+fn no_file_points_outside_the_repository() {
+    let mut files = Vec::new();
+    walk(Path::new("."), &mut files);
+    assert!(files.len() > 30, "the walk found the repository's files");
+    let forbidden = ["../shared", "shared/design", "shared/paper", "math.md", "contract.md", "style.md"];
+    let mut found = Vec::new();
+    for f in &files {
+        let Ok(text) = std::fs::read_to_string(f) else { continue };
+        for (n, line) in text.lines().enumerate() {
+            for pat in forbidden {
+                // this test names the patterns it looks for
+                if line.contains(pat) && !f.ends_with("tests/standalone.rs") {
+                    found.push(format!("{}:{}: {pat}", f.display(), n + 1));
+                }
+            }
+        }
+    }
+    assert!(found.is_empty(), "references outside the repository:\n{}", found.join("\n"));
+    // and the notation page they were replaced by is there, linked from README
+    assert!(Path::new("docs/maths.md").exists());
+    assert!(std::fs::read_to_string("README.md").unwrap().contains("docs/maths.md"));
+}
