@@ -191,3 +191,33 @@ fn a_search_cut_by_the_time_limit_says_so() {
     assert!(!claim(&r, Property::PotentialProperties).time_limit_cut, "sampled without a limit");
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// A search that makes no check says so (`not_checked`, exit 3), never `holds`; a claim that
+/// holds on random draws states the bound they give.
+#[test]
+fn no_claim_holds_on_zero_checks() {
+    let s = common::paper();
+    let out = tmp("zero");
+    let mut sp = common::spec_only(&[Property::LyapunovIdentity, Property::PotentialProperties]);
+    sp.domain.eps = 100.0; // no state keeps every pair 100 m apart and neighbours within R
+    let r = common::certify(&s, &sp, 1, 200, &out).report;
+    let c = claim(&r, Property::LyapunovIdentity);
+    assert_eq!((c.status, c.checked), (Status::NotChecked, 0), "{:?}", c.note);
+    let p = claim(&r, Property::PotentialProperties);
+    assert_eq!(p.status, Status::Holds);
+    let b = p.draw_bound.expect("a bound for random draws");
+    assert!((b.p95 - (1.0 - 0.05f64.powf(1.0 / b.draws as f64))).abs() < 1e-15 && b.p95 < 0.05);
+    let spec_file = out.join("spec.toml");
+    std::fs::write(&spec_file, toml::to_string(&sp).unwrap()).unwrap();
+    let code = std::process::Command::new(env!("CARGO_BIN_EXE_corral"))
+        .args(["certify", "--scenario", "scenarios/paper.toml", "--budget", "200", "--properties"])
+        .arg(&spec_file)
+        .arg("--out")
+        .arg(out.join("cli"))
+        .output()
+        .unwrap()
+        .status
+        .code();
+    assert_eq!(code, Some(3));
+    let _ = std::fs::remove_dir_all(&out);
+}

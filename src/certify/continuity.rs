@@ -332,5 +332,6 @@ fn search_continuity(ctx: &Context) -> Result<ClaimReport> {
         note,
         time_limit_cut,
         ..ClaimReport::new(Property::Continuity, "switching-surface root finding")
-    })
+    }
+    .settle(checked))
 }

@@ -26,7 +26,7 @@ pub mod witness;
 
 pub use compare::{compare, compare_trajectory, CompareRow};
 pub use property::{Claim, Kind, Property};
-pub use report::{Certified, ClaimReport, Report, Status};
+pub use report::{Certified, ClaimReport, DrawBound, Report, Status};
 pub use witness::{replay, EquilibriumEvidence, Replay, View, Witness, WitnessPlot};
 
 use crate::error::Result;

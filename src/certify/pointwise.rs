@@ -262,6 +262,7 @@ fn search_pointwise(ctx: &Context, claim: Pointwise) -> Result<ClaimReport> {
         samples.iter().filter(|s| s.2 > threshold).take(3).map(|s| (s.1.clone(), s.2, "sampling", s.0 + 1)).collect();
     let mut worst = samples.iter().map(|s| s.2).fold(f64::NEG_INFINITY, f64::max);
     let mut checked = samples.len();
+    let sampled = samples.len();
     let mut methods = vec!["sampling"];
     // SCP from the worst samples
     let want_scp = claim.smooth() && candidates.is_empty() && !samples.is_empty();
@@ -339,7 +340,8 @@ fn search_pointwise(ctx: &Context, claim: Pointwise) -> Result<ClaimReport> {
         note,
         time_limit_cut,
         ..ClaimReport::new(claim.property(), methods.join("+"))
-    })
+    }
+    .settle(sampled))
 }
 
 /// SCP on a pointwise claim from x0, within the spec's domain: the box, the pair cones and

@@ -18,7 +18,9 @@ pub struct PotentialProperties;
 impl Claim for PotentialProperties {
     const KIND: Kind = Kind::Function;
     fn search(ctx: &Context) -> Result<ClaimReport> {
-        Ok(search_potentials(&ctx.scenario.system.pot, ctx.run))
+        let r = search_potentials(&ctx.scenario.system.pot, ctx.run);
+        let draws = r.checked / 3;
+        Ok(r.settle(draws))
     }
     fn replay(_s: &Scenario, _w: &Witness) -> Result<Replay> {
         Err(CorralError::invalid("property", "\"potential_properties\"", "has no witnesses to replay"))

@@ -13,8 +13,29 @@ pub enum Status {
     Holds,
     /// a counterexample that survived the independent re-check
     Falsified,
+    /// searched, but not one check was made (nothing admissible was drawn, or the budget or
+    /// the time ran out first): never `holds` on zero checks
+    NotChecked,
     /// not searched, with the reason
     NotApplicable,
+}
+
+/// What n independent random draws without a violation say: under the stated sampling
+/// distribution the probability of drawing a violation is below 1 − 0.05^{1/n}, at 95 %
+/// confidence (the one-sided Clopper–Pearson bound for 0 of n).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct DrawBound {
+    /// independent random draws checked
+    pub draws: usize,
+    /// the bound on the violation probability at 95 % confidence
+    pub p95: f64,
+}
+
+impl DrawBound {
+    /// The bound for n draws without a violation (None for n = 0).
+    pub fn of(draws: usize) -> Option<DrawBound> {
+        (draws > 0).then(|| DrawBound { draws, p95: 1.0 - 0.05f64.powf(1.0 / draws as f64) })
+    }
 }
 
 /// The evidence on one claim.
@@ -48,6 +69,10 @@ pub struct ClaimReport {
     /// may search more or less and the claim's numbers may differ
     #[serde(default)]
     pub time_limit_cut: bool,
+    /// for a claim that holds on independent random draws: what they bound (the
+    /// distribution is the one the method states)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub draw_bound: Option<DrawBound>,
 }
 
 impl ClaimReport {
@@ -68,12 +93,32 @@ impl ClaimReport {
             spurious: 0,
             note: None,
             time_limit_cut: false,
+            draw_bound: None,
         }
     }
     /// Not searched, with the reason.
     pub fn not_applicable(name: Property, why: &str) -> Self {
         ClaimReport { status: Status::NotApplicable, note: Some(why.into()), ..Self::new(name, "none") }
     }
+    /// The verdict as reported: a claim that "holds" on zero checks is `not_checked`, and one
+    /// that holds on random draws states what they bound (`draws` of them).
+    pub fn settle(mut self, draws: usize) -> Self {
+        if self.status == Status::Holds {
+            if self.checked == 0 {
+                self.status = Status::NotChecked;
+                let why =
+                    "not one check was made: nothing admissible was drawn, or the budget or the time ran out first";
+                self.note = Some(match self.note.take() {
+                    Some(n) => format!("{why}. {n}"),
+                    None => why.to_string(),
+                });
+            } else {
+                self.draw_bound = DrawBound::of(draws);
+            }
+        }
+        self
+    }
+
     /// Falsified when a witness was written, else holds.
     pub fn status_from_witness(witness: &Option<String>) -> Status {
         if witness.is_some() {
@@ -132,7 +177,8 @@ fn fmt_opt(v: Option<f64>) -> String {
 pub fn markdown(r: &Report) -> String {
     let mut s = format!(
         "# Certificate report: {} (controller {}, potentials {}, collision pairs {})\n\nseed {}, budget {} evaluations per claim, corral {}.\n\n\
-         Verdicts: `holds` means nothing was found within the budget, no stronger word; `falsified` comes with a witness that \
+         Verdicts: `holds` means nothing was found within the budget, no stronger word (with random draws, report.json's `draw_bound` \
+         says what they bound); `not_checked` means the search made no check at all; `falsified` comes with a witness that \
          survived an independent re-check and replays with `corral replay`.\n\n\
          | property | status | checked | worst | threshold | method | evaluations | spurious | witness |\n|---|---|---|---|---|---|---|---|---|\n",
         r.scenario, r.controller, r.potentials, r.collision_pairs, r.seed, r.budget, r.corral_version

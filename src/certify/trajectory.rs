@@ -31,7 +31,9 @@ macro_rules! run_claim {
         impl Claim for $t {
             const KIND: Kind = Kind::Trajectory;
             fn search(ctx: &Context) -> Result<ClaimReport> {
-                claim_report(ctx, $p)
+                // the scenario's own run is not a random draw: the others are
+                let sampled = ctx.trajectory_runs().runs.len().saturating_sub(1);
+                Ok(claim_report(ctx, $p)?.settle(sampled))
             }
             fn replay(s: &Scenario, w: &Witness) -> Result<Replay> {
                 replay_run(s, w, $p)
@@ -57,7 +59,8 @@ impl Claim for BoundedEstimates {
             note: Some(format!("largest |θ̂_i,l| along the {} simulated runs (finite horizon: boundedness for all time is not provable by simulation)", results.len())),
             time_limit_cut: all.cut(),
             ..ClaimReport::new(Property::BoundedEstimates, "simulation")
-        })
+        }
+        .settle(0))
     }
     fn replay(_s: &Scenario, _w: &Witness) -> Result<Replay> {
         Err(CorralError::invalid("property", "\"bounded_estimates\"", "has no witnesses to replay"))

@@ -93,7 +93,9 @@ pub enum Command {
         jitter: f64,
     },
     /// Search for counterexamples to the claims of docs/maths.md §6; write DIR/report.json,
-    /// DIR/report.md and DIR/counterexamples/*.json. Exit 1 when a claim is falsified.
+    /// DIR/report.md and DIR/counterexamples/*.json. Exit 0 when nothing is falsified and
+    /// every claim was checked, 1 when a claim is falsified, 3 when nothing is falsified but
+    /// some claim was not checked, 2 on bad input.
     Certify {
         #[command(flatten)]
         scenario: ScenarioArgs,

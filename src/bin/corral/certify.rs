@@ -73,6 +73,12 @@ pub fn run(
             p.worst.map(|w| format!("{w:.3e}")).unwrap_or("–".into())
         );
     }
-    let falsified = done.report.properties.iter().any(|p| p.status == Status::Falsified);
-    Ok(if falsified { Outcome::Fails } else { Outcome::Success })
+    let any = |s: Status| done.report.properties.iter().any(|p| p.status == s);
+    Ok(if any(Status::Falsified) {
+        Outcome::Fails
+    } else if any(Status::NotChecked) {
+        Outcome::Undecided
+    } else {
+        Outcome::Success
+    })
 }

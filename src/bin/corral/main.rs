@@ -34,6 +34,8 @@ pub enum Outcome {
     Success,
     /// exit 1: a claim falsified (certify) or a witness not confirmed (replay)
     Fails,
+    /// exit 3 (certify): nothing falsified, but some claim could not be decided
+    Undecided,
 }
 
 fn main() -> ExitCode {
@@ -79,6 +81,7 @@ fn main() -> ExitCode {
     match result {
         Ok(Outcome::Success) => ExitCode::SUCCESS,
         Ok(Outcome::Fails) => ExitCode::from(1),
+        Ok(Outcome::Undecided) => ExitCode::from(3),
         Err(e) => {
             eprintln!("error: {e}");
             ExitCode::from(2)

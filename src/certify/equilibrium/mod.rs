@@ -38,7 +38,8 @@ impl Claim for RegionConvergence {
     fn search(ctx: &Context) -> Result<ClaimReport> {
         let mut report = trajectory::claim_report(ctx, Property::RegionConvergence)?;
         search_equilibria(ctx, &mut report)?;
-        Ok(report)
+        // an asymptotic claim: runs outside at t_end bound no probability of it
+        Ok(report.settle(0))
     }
     fn replay(s: &Scenario, w: &Witness) -> Result<Replay> {
         match &w.equilibrium {
