@@ -26,8 +26,9 @@ record() {
   rm -rf "$out"
   mkdir -p "$out"
   local vspec="$out/vessel-pointwise.toml"
-  sed -e 's/^time_limit = .*/time_limit = 1000.0/' properties/paper.toml > "$vspec"
-  printf '%s\n' 'skip = ["collision_avoidance", "connectivity", "region_convergence", "bounded_estimates"]' >> "$vspec"
+  # top-level keys go before the first table
+  { printf '%s\n' 'skip = ["collision_avoidance", "connectivity", "region_convergence", "bounded_estimates"]'
+    sed -e 's/^time_limit = .*/time_limit = 1000.0/' properties/paper.toml; } > "$vspec"
   for s in paper ring vessel; do
     for st in scenarios/states/"$s"-*.json; do
       for c in exact paper mutant-alpha2; do
