@@ -190,3 +190,48 @@ fn unwritable_file_keeps_previous_output() {
     assert!(leftovers.is_empty(), "no temporary file survives the error: {leftovers:?}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The committed figures/summary*.json are what the first README command writes today
+/// (byte for byte), and every cell of README's summary table is copied from them.
+#[test]
+fn readme_summary_table_matches_the_committed_run() {
+    let paper = common::paper();
+    let smooth = common::shipped("paper", None, Some("smooth"), None);
+    let mut committed = Vec::new();
+    for (s, file) in [(&paper, "figures/summary.json"), (&smooth, "figures/summary_smooth_potentials.json")] {
+        let run = sim::simulate(&s.system, &s.initial, &s.sim, |_| {});
+        let summary = sim::Summary { wall_seconds: None, ..sim::summarize(&s.name, &s.system, &run) };
+        let now = corral::io::to_json("summary", &summary).unwrap();
+        let text = std::fs::read_to_string(file).unwrap();
+        assert_eq!(text, now, "{file} is stale: run the first README command");
+        committed.push(serde_json::from_str::<serde_json::Value>(&text).unwrap());
+    }
+    let readme = std::fs::read_to_string("README.md").unwrap();
+    let rows: Vec<&str> = readme
+        .lines()
+        .skip_while(|l| !l.starts_with("| quantity (`summary.json` field)"))
+        .skip(2)
+        .take_while(|l| l.starts_with('|'))
+        .collect();
+    assert!(rows.len() >= 14, "the table is there: {} rows", rows.len());
+    for row in rows {
+        let cells: Vec<&str> = row.trim_matches('|').split('|').map(str::trim).collect();
+        let field = cells[0].rsplit('`').nth(1).expect("a field name in backticks");
+        for (cell, json) in cells[1..3].iter().zip(&committed) {
+            let v = &json[field];
+            let ok = match v {
+                serde_json::Value::Number(n) => {
+                    let x = n.as_f64().unwrap();
+                    let y: f64 = cell.parse().unwrap_or(f64::NAN);
+                    (x - y).abs() <= 5e-4 * x.abs().max(1e-300) || x == y
+                }
+                serde_json::Value::Null => cell.starts_with("null"),
+                serde_json::Value::String(s) => cell == s,
+                serde_json::Value::Array(a) => *cell == a.iter().map(|x| x.to_string()).collect::<Vec<_>>().join("–"),
+                serde_json::Value::Object(o) => o.get("kind").is_some_and(|k| k.as_str() == Some(*cell)),
+                _ => false,
+            };
+            assert!(ok, "README cell {cell:?} for `{field}` against {v}");
+        }
+    }
+}

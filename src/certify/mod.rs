@@ -112,6 +112,8 @@ pub fn certify(s: &Scenario, spec: &PropertySpec, run: &RunSettings, progress: P
             "from V_m(t) ≤ V_m(0); the separation bound covers collision pairs ({}), the distance bound neighbour pairs; other pairs get no bound",
             s.options.collision_pairs.name()
         ),
+        status: crate::sim::summary::BoundsStatus::Observed,
+        premise_failed: None,
     };
     let ctx = Context::new(s, spec, run, progress);
     let mut props = Vec::new();
@@ -122,6 +124,26 @@ pub fn certify(s: &Scenario, spec: &PropertySpec, run: &RunSettings, progress: P
             p.search(&ctx)?
         });
     }
+    let mut certified = certified;
+    let premise: Vec<String> = [Property::LyapunovIdentity, Property::LyapunovDecrease, Property::Continuity]
+        .iter()
+        .filter_map(|&p| {
+            let c = props.iter().find(|c| c.name == p)?;
+            (c.status != Status::Holds).then(|| format!("{p} is {:?}", c.status))
+        })
+        .collect();
+    certified.premise_failed = if s.system.controller != crate::laws::Controller::Exact {
+        Some(format!("the controller is {}, not the exact one", s.system.controller.name()))
+    } else if !premise.is_empty() {
+        Some(premise.join(", "))
+    } else {
+        None
+    };
+    certified.status = if certified.premise_failed.is_none() {
+        crate::sim::summary::BoundsStatus::Certified
+    } else {
+        crate::sim::summary::BoundsStatus::Observed
+    };
     let report = Report {
         scenario: s.name.clone(),
         controller: s.options.controller.name().into(),

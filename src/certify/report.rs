@@ -167,6 +167,18 @@ pub struct Certified {
     pub max_neighbor_distance: f64,
     /// which pairs the bounds cover
     pub note: String,
+    /// "certified" when this certification established their premise (the exact
+    /// controller, and the identity, the decrease and continuity all searched and holding),
+    /// else "observed"
+    #[serde(default = "observed")]
+    pub status: crate::sim::summary::BoundsStatus,
+    /// the premise that failed or was not established
+    #[serde(default)]
+    pub premise_failed: Option<String>,
+}
+
+fn observed() -> crate::sim::summary::BoundsStatus {
+    crate::sim::summary::BoundsStatus::Observed
 }
 
 fn fmt_opt(v: Option<f64>) -> String {
@@ -207,8 +219,15 @@ pub fn markdown(r: &Report) -> String {
         )
     });
     s.push_str(&format!(
-        "\n## Certified bounds (docs/maths.md §5)\n\nV_m(0) = {:.6e}: collision pairs stay farther than {:.3e} m and neighbour pairs closer than {:.6} m while V_m does not increase. {}\n",
-        r.certified.v0, r.certified.min_collision_pair_distance, r.certified.max_neighbor_distance, r.certified.note
+        "\n## Bounds from V_m(0) (docs/maths.md §5)\n\nV_m(0) = {:.6e}: collision pairs stay farther than {:.3e} m and neighbour pairs closer than {:.6} m while V_m does not increase ({}). These bounds are {}.\n",
+        r.certified.v0,
+        r.certified.min_collision_pair_distance,
+        r.certified.max_neighbor_distance,
+        r.certified.note,
+        match &r.certified.premise_failed {
+            None => "certified as far as this certification searched: the exact controller, and the identity (17), V̇_m ≤ 0 and continuity held on every state searched".to_string(),
+            Some(why) => format!("observed, not certified: {why}"),
+        }
     ));
     s.push_str("\n## Notes per claim\n\n");
     for p in &r.properties {

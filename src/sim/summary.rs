@@ -47,6 +47,13 @@ pub struct Summary {
     pub certified_max_neighbor_distance: f64,
     /// did every sample respect the certified bounds
     pub certified_bounds_respected: bool,
+    /// "certified" when the bounds' premise is established on this run — the exact
+    /// controller, smooth enough potentials (the smooth shape, or m = 1), the identity (17)
+    /// at every sample to 1e-8 and V_m never rising between samples by more than 1e-6·V0 —
+    /// else "observed": the bounds are then only numbers the run happened to respect
+    pub bounds_status: BoundsStatus,
+    /// the premise that failed, when the bounds are only observed
+    pub bounds_premise_failed: Option<String>,
     /// accepted integrator steps
     pub steps: usize,
     /// rejected integrator steps
@@ -57,6 +64,44 @@ pub struct Summary {
     /// `corral figures` writes, which are committed and must not change from run to run)
     #[serde(skip_serializing_if = "Option::is_none")]
     pub wall_seconds: Option<f64>,
+}
+
+/// Whether the bounds of docs/maths.md §5 are certified on a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BoundsStatus {
+    /// the premise V_m(t) ≤ V_m(0) is established on the run
+    Certified,
+    /// the premise failed: the bounds are observed, not certified
+    Observed,
+}
+
+/// The first premise of the bounds of docs/maths.md §5 that fails on a run, if any.
+pub fn bounds_premise<M: Dynamics>(sys: &System<M>, run: &Run) -> Option<String> {
+    if sys.controller != crate::laws::Controller::Exact {
+        return Some(format!(
+            "the controller is {}, not the exact one: (17) is not its identity",
+            sys.controller.name()
+        ));
+    }
+    if sys.pot.shape == crate::potential::Shape::Paper && sys.m() >= 2 {
+        return Some("the paper's potentials are only C¹: V_m and u jump where an agent crosses ∂Ω or r".into());
+    }
+    let v0 = run.samples.first()?.v;
+    for w in run.samples.windows(2) {
+        if w[1].v - w[0].v > 1e-6 * v0.abs().max(1.0) {
+            return Some(format!("V_m rose by {:.3e} at t = {:.2} s", w[1].v - w[0].v, w[1].point.t));
+        }
+    }
+    let worst =
+        run.samples.iter().map(|s| crate::lyapunov::evaluate(sys, &s.point).identity_residual()).fold(0.0, f64::max);
+    if worst.is_nan() || worst > 1e-8 {
+        return Some(format!("the identity (17) fails along the run (residual {worst:.3e})"));
+    }
+    if run.stop != super::Stop::ReachedEnd {
+        return Some("the run stopped before t_end".into());
+    }
+    None
 }
 
 /// The summary of a run of the scenario called `name`.
@@ -83,6 +128,7 @@ pub fn summarize<M: Dynamics>(name: &str, sys: &System<M>, run: &Run) -> Summary
     let min_pair = run.samples.iter().min_by(|a, b| a.dist.min_pair.total_cmp(&b.dist.min_pair)).unwrap_or(first);
     let min_cp = run.samples.iter().map(|x| x.dist.min_collision_pair).fold(f64::INFINITY, f64::min);
     let max_nb = run.samples.iter().map(|x| x.dist.max_neighbor).fold(0.0, f64::max);
+    let premise = bounds_premise(sys, run);
     let sep = sys.pot.certified_min_separation(v0);
     let nbd = sys.pot.certified_max_neighbor_distance(v0);
     Summary {
@@ -105,6 +151,8 @@ pub fn summarize<M: Dynamics>(name: &str, sys: &System<M>, run: &Run) -> Summary
         certified_min_separation: sep,
         certified_max_neighbor_distance: nbd,
         certified_bounds_respected: min_cp >= sep && max_nb <= nbd,
+        bounds_status: if premise.is_none() { BoundsStatus::Certified } else { BoundsStatus::Observed },
+        bounds_premise_failed: premise,
         steps: run.counts.steps,
         rejected_steps: run.counts.rejected,
         rhs_evaluations: run.counts.rhs_evaluations,
