@@ -19,12 +19,7 @@ fn corral(args: &[&str]) -> (i32, String) {
 fn refused(args: &[&str], expect: &[&str]) {
     let start = Instant::now();
     let (code, err) = corral(args);
-    assert_eq!(code, 2, "{args:?}: {err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
-    assert!(!err.contains("panicked"), "{err}");
-    for e in expect {
-        assert!(err.contains(e), "expected {e:?} in {err:?}");
-    }
+    common::assert_refusal(code, &err, expect);
     assert!(start.elapsed() < Duration::from_secs(20), "{args:?} took {:?}", start.elapsed());
 }
 

@@ -1,6 +1,8 @@
 //! Scenario validation: each rule of the scenario format (src/scenario/check.rs) refuses bad input with one line that
 //! names the field, the value and the rule, and exit status 2.
 
+mod common;
+
 use std::process::Command;
 
 const PAPER: &str = include_str!("../scenarios/paper.toml");
@@ -30,12 +32,7 @@ fn rand_tag(s: &str) -> u64 {
 /// The refusal: exit 2, exactly one line on stderr, containing every expected fragment.
 fn refused(scenario: &str, expect: &[&str]) {
     let (code, err) = run_eval(scenario);
-    assert_eq!(code, 2, "stderr: {err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
-    assert!(!err.contains("panicked"), "{err}");
-    for e in expect {
-        assert!(err.contains(e), "expected {e:?} in {err:?}");
-    }
+    common::assert_refusal(code, &err, expect);
 }
 
 fn with(from: &str, to: &str) -> String {

@@ -39,7 +39,7 @@ pub fn read_text(path: &Path) -> Result<String> {
 pub fn from_toml<T: serde::de::DeserializeOwned>(src: &str, what: &str) -> Result<T> {
     serde_path_to_error::deserialize(toml::Deserializer::new(src)).map_err(|e| {
         let path = e.path().to_string();
-        let message = crate::scenario::schema::toml_message(src, e.inner());
+        let message = toml_message(src, e.inner());
         CorralError::Parse { path: what.into(), message: with_path(&path, message) }
     })
 }
@@ -95,4 +95,16 @@ pub fn to_json<T: serde::Serialize>(what: &str, v: &T) -> Result<String> {
 /// Write a value as pretty JSON, atomically.
 pub fn write_json<T: serde::Serialize>(path: &Path, v: &T) -> Result<()> {
     write_atomic(path, to_json(&path.display().to_string(), v)?.as_bytes())
+}
+
+/// One line from a TOML error: `line L: message`.
+pub fn toml_message(src: &str, e: &toml::de::Error) -> String {
+    let msg = e.message().replace('\n', " ");
+    match e.span() {
+        Some(span) => {
+            let line = src[..span.start.min(src.len())].matches('\n').count() + 1;
+            format!("line {line}: {msg}")
+        }
+        None => msg,
+    }
 }

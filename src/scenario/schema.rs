@@ -193,15 +193,3 @@ impl RawScenario {
         toml::to_string(self).map_err(|e| crate::CorralError::output("scenario", e.to_string()))
     }
 }
-
-/// One line from a TOML error: `line L: message`.
-pub(crate) fn toml_message(src: &str, e: &toml::de::Error) -> String {
-    let msg = e.message().replace('\n', " ");
-    match e.span() {
-        Some(span) => {
-            let line = src[..span.start.min(src.len())].matches('\n').count() + 1;
-            format!("line {line}: {msg}")
-        }
-        None => msg,
-    }
-}

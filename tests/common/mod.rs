@@ -247,3 +247,13 @@ pub fn witness(out: &Path, c: &certify::ClaimReport) -> certify::Witness {
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / (1.0 + a.abs().max(b.abs()))
 }
+
+/// Assert a refusal: exit 2, exactly one line on stderr, no panic, every fragment named.
+pub fn assert_refusal(code: i32, err: &str, expect: &[&str]) {
+    assert_eq!(code, 2, "stderr: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    for e in expect {
+        assert!(err.contains(e), "expected {e:?} in {err:?}");
+    }
+}

@@ -182,3 +182,26 @@ pub fn simulate_with_progress(s: &Scenario, label: &str) -> corral::sim::Run {
     }
     run
 }
+
+/// Parse the command line; a usage error is one line and a pointer to `--help` (exit 2),
+/// `--help` and `--version` print as clap prints them.
+pub fn parse() -> std::result::Result<Cli, std::process::ExitCode> {
+    use clap::error::ErrorKind;
+    use std::process::ExitCode;
+    Cli::try_parse().map_err(|e| match e.kind() {
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
+            let _ = e.print();
+            ExitCode::SUCCESS
+        }
+        ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+            let _ = e.print();
+            ExitCode::from(2)
+        }
+        _ => {
+            let text = e.render().to_string();
+            let first = text.lines().next().unwrap_or("bad usage").trim_start_matches("error: ");
+            eprintln!("error: {first} (see `corral --help`)");
+            ExitCode::from(2)
+        }
+    })
+}

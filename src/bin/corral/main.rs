@@ -5,63 +5,19 @@ mod certify;
 mod compare;
 mod eval;
 mod figures;
+mod output;
 mod replay;
 mod residuals;
 mod simulate;
 
-use args::{Cli, Command};
-use clap::Parser;
+use args::Command;
+pub use output::Outcome;
 use std::process::ExitCode;
 
-/// Print a line on stdout; a closed stdout (`corral … | head`) ends the output quietly
-/// instead of panicking.
-#[macro_export]
-macro_rules! say {
-    ($($arg:tt)*) => {{
-        use std::io::Write;
-        let mut out = std::io::stdout().lock();
-        if let Err(e) = writeln!(out, $($arg)*) {
-            if e.kind() != std::io::ErrorKind::BrokenPipe {
-                eprintln!("error: stdout: {e}");
-            }
-        }
-    }};
-}
-
-/// What a command ended with, beyond success: the exit status it asks for.
-pub enum Outcome {
-    /// exit 0
-    Success,
-    /// exit 1: a claim falsified (certify) or a witness not confirmed (replay)
-    Fails,
-    /// exit 3 (certify): nothing falsified, but some claim could not be decided
-    Undecided,
-}
-
 fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
+    let cli = match args::parse() {
         Ok(cli) => cli,
-        Err(e) => {
-            use clap::error::ErrorKind;
-            if matches!(
-                e.kind(),
-                ErrorKind::DisplayHelp
-                    | ErrorKind::DisplayVersion
-                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
-            ) {
-                let _ = e.print();
-                return if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
-                    ExitCode::from(2)
-                } else {
-                    ExitCode::SUCCESS
-                };
-            }
-            // one line: clap's first, and where to look
-            let text = e.render().to_string();
-            let first = text.lines().next().unwrap_or("bad usage").trim_start_matches("error: ");
-            eprintln!("error: {first} (see `corral --help`)");
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
     let result = match &cli.command {
         Command::Eval { scenario, state } => eval::run(scenario, state),
