@@ -102,19 +102,6 @@ pub struct Certification {
 pub fn certify(s: &Scenario, spec: &PropertySpec, run: &RunSettings, progress: Progress) -> Result<Certification> {
     crate::io::ensure_dir(&run.out)?;
     let sys = &s.system;
-    let st = sys.structure(&s.initial.x);
-    let v0 = crate::lyapunov::lyapunov(sys, &st, &s.initial);
-    let certified = Certified {
-        v0,
-        min_collision_pair_distance: sys.pot.certified_min_separation(v0),
-        max_neighbor_distance: sys.pot.certified_max_neighbor_distance(v0),
-        note: format!(
-            "from V_m(t) ≤ V_m(0); the separation bound covers collision pairs ({}), the distance bound neighbour pairs; other pairs get no bound",
-            s.options.collision_pairs.name()
-        ),
-        status: crate::sim::summary::BoundsStatus::Observed,
-        premise_failed: None,
-    };
     let ctx = Context::new(s, spec, run, progress);
     let mut props = Vec::new();
     for &p in Property::ALL {
@@ -124,25 +111,35 @@ pub fn certify(s: &Scenario, spec: &PropertySpec, run: &RunSettings, progress: P
             p.search(&ctx)?
         });
     }
-    let mut certified = certified;
-    let premise: Vec<String> = [Property::LyapunovIdentity, Property::LyapunovDecrease, Property::Continuity]
+    // the bounds of docs/maths.md §5 at the initial state; certified only when this
+    // certification established their premise
+    let failed: Vec<String> = [Property::LyapunovIdentity, Property::LyapunovDecrease, Property::Continuity]
         .iter()
         .filter_map(|&p| {
             let c = props.iter().find(|c| c.name == p)?;
             (c.status != Status::Holds).then(|| format!("{p} is {:?}", c.status))
         })
         .collect();
-    certified.premise_failed = if s.system.controller != crate::laws::Controller::Exact {
+    let premise_failed = if s.system.controller != crate::laws::Controller::Exact {
         Some(format!("the controller is {}, not the exact one", s.system.controller.name()))
-    } else if !premise.is_empty() {
-        Some(premise.join(", "))
     } else {
-        None
+        (!failed.is_empty()).then(|| failed.join(", "))
     };
-    certified.status = if certified.premise_failed.is_none() {
-        crate::sim::summary::BoundsStatus::Certified
-    } else {
-        crate::sim::summary::BoundsStatus::Observed
+    let v0 = crate::lyapunov::lyapunov(sys, &sys.structure(&s.initial.x), &s.initial);
+    let certified = Certified {
+        v0,
+        min_collision_pair_distance: sys.pot.certified_min_separation(v0),
+        max_neighbor_distance: sys.pot.certified_max_neighbor_distance(v0),
+        note: format!(
+            "from V_m(t) ≤ V_m(0); the separation bound covers collision pairs ({}), the distance bound neighbour pairs; other pairs get no bound",
+            s.options.collision_pairs.name()
+        ),
+        status: if premise_failed.is_none() {
+            crate::sim::summary::BoundsStatus::Certified
+        } else {
+            crate::sim::summary::BoundsStatus::Observed
+        },
+        premise_failed,
     };
     let report = Report {
         scenario: s.name.clone(),

@@ -2,7 +2,8 @@
 //! on a known answer (`certify` must falsify the Lyapunov identity (17) for each).
 //!
 //! To add one: a unit struct here that implements [`Law`] (usually the exact tower with one
-//! term of [`Terms`] switched off), and one line in the registry, [`crate::laws`].
+//! term of [`Terms`] switched off, one `mutant!` here), and one line in the registry,
+//! [`crate::laws`].
 
 use super::exact::Terms;
 use super::structure::Structure;
@@ -13,29 +14,36 @@ use crate::point::Point;
 use crate::scalar::Scalar;
 use crate::system::System;
 
-/// The exact controller with the −G_1ᵀ e_1 term of α_2 dropped (`controller = "mutant-alpha2"`).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct MutantAlpha2;
+/// A planted bug: the exact tower with some terms of [`Terms`] switched off.
+macro_rules! mutant {
+    ($(#[$doc:meta])* $name:ident = $id:literal, $about:literal, $terms:expr) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, Default)]
+        pub struct $name;
 
-impl Law for MutantAlpha2 {
-    const NAME: &'static str = "mutant-alpha2";
-    const ABOUT: &'static str = "a planted bug: the exact controller without the -G_1^T e_1 term of alpha_2";
-    fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> Tower<D> {
-        Terms { coupling_alpha2: false, ..Terms::ALL }.tower(sys, st, pt, rho)
-    }
+        impl Law for $name {
+            const NAME: &'static str = $id;
+            const ABOUT: &'static str = $about;
+            fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> Tower<D> {
+                $terms.tower(sys, st, pt, rho)
+            }
+        }
+    };
 }
 
-/// The exact controller without the tuning function's B_{ρ−1} Γ τ_ρ term
-/// (`controller = "mutant-b-gamma-tau"`). It changes nothing where α_{ρ−1} does not depend
-/// on Θ̂ (matched uncertainty, as the paper's example), and breaks (17) where it does (the
-/// vessel).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct MutantBGammaTau;
+mutant!(
+    /// The exact controller with the −G_1ᵀ e_1 term of α_2 dropped (`controller = "mutant-alpha2"`).
+    MutantAlpha2 = "mutant-alpha2",
+    "a planted bug: the exact controller without the -G_1^T e_1 term of alpha_2",
+    Terms { coupling_alpha2: false, ..Terms::ALL }
+);
 
-impl Law for MutantBGammaTau {
-    const NAME: &'static str = "mutant-b-gamma-tau";
-    const ABOUT: &'static str = "a planted bug: the exact controller without the B_{rho-1} Gamma tau_rho term";
-    fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> Tower<D> {
-        Terms { b_gamma_tau: false, ..Terms::ALL }.tower(sys, st, pt, rho)
-    }
-}
+mutant!(
+    /// The exact controller without the tuning function's B_{ρ−1} Γ τ_ρ term
+    /// (`controller = "mutant-b-gamma-tau"`). It changes nothing where α_{ρ−1} does not
+    /// depend on Θ̂ (matched uncertainty, as the paper's example), and breaks (17) where it
+    /// does (the vessel).
+    MutantBGammaTau = "mutant-b-gamma-tau",
+    "a planted bug: the exact controller without the B_{rho-1} Gamma tau_rho term",
+    Terms { b_gamma_tau: false, ..Terms::ALL }
+);

@@ -25,12 +25,20 @@ pub const MAX_OUTPUT_BYTES: f64 = 4.0 * (1u64 << 30) as f64;
 pub const MAX_MAGNITUDE: f64 = 1e6;
 
 fn finite(field: &str, v: f64) -> Result<f64> {
-    if !v.is_finite() {
-        Err(CorralError::invalid(field, v, "must be a finite number"))
-    } else if v.abs() > MAX_MAGNITUDE && !field.starts_with("gains") && !field.starts_with("dynamics.theta") {
-        Err(CorralError::invalid(field, v, format!("must be at most {MAX_MAGNITUDE:e} in magnitude")))
-    } else {
+    if v.is_finite() {
         Ok(v)
+    } else {
+        Err(CorralError::invalid(field, v, "must be a finite number"))
+    }
+}
+
+/// A finite length, coordinate or time, at most [`MAX_MAGNITUDE`] in magnitude.
+fn length(field: &str, v: f64) -> Result<f64> {
+    finite(field, v)?;
+    if v.abs() <= MAX_MAGNITUDE {
+        Ok(v)
+    } else {
+        Err(CorralError::invalid(field, v, format!("must be at most {MAX_MAGNITUDE:e} in magnitude")))
     }
 }
 
@@ -51,7 +59,7 @@ fn point2(field: &str, v: &[f64]) -> Result<[f64; 2]> {
     if v.len() != 2 {
         return Err(CorralError::invalid(field, fmt_list(v), "a point must have exactly 2 coordinates [x, y]"));
     }
-    Ok([finite(field, v[0])?, finite(field, v[1])?])
+    Ok([length(field, v[0])?, length(field, v[1])?])
 }
 
 /// Expand a one-for-all or per-agent parameter list to N·p numbers.
@@ -95,12 +103,12 @@ fn option<T: Copy>(field: &str, value: &str, choices: &[(&str, T)]) -> Result<T>
 
 fn check_axis(field: &str, a: &Axis) -> Result<()> {
     for (i, &c) in a.poly.iter().enumerate() {
-        finite(&format!("{field}.poly[{i}]"), c)?;
+        length(&format!("{field}.poly[{i}]"), c)?;
     }
     for (i, s) in a.sin.iter().enumerate() {
-        finite(&format!("{field}.sin[{i}].amp"), s.amp)?;
-        finite(&format!("{field}.sin[{i}].freq"), s.freq)?;
-        finite(&format!("{field}.sin[{i}].phase"), s.phase)?;
+        length(&format!("{field}.sin[{i}].amp"), s.amp)?;
+        length(&format!("{field}.sin[{i}].freq"), s.freq)?;
+        length(&format!("{field}.sin[{i}].phase"), s.phase)?;
     }
     Ok(())
 }
@@ -169,8 +177,8 @@ pub(super) fn validate(raw: RawScenario) -> Result<Scenario> {
     }
 
     // ranges and region
-    let r = positive("ranges.danger", raw.ranges.danger)?;
-    let big_r = positive("ranges.communication", raw.ranges.communication)?;
+    let r = length("ranges.danger", positive("ranges.danger", raw.ranges.danger)?)?;
+    let big_r = length("ranges.communication", positive("ranges.communication", raw.ranges.communication)?)?;
     if r >= big_r {
         return Err(CorralError::invalid(
             "ranges.danger",
@@ -178,7 +186,7 @@ pub(super) fn validate(raw: RawScenario) -> Result<Scenario> {
             format!("must be smaller than ranges.communication = {big_r} (0 < r < R)"),
         ));
     }
-    let r0 = positive("region.radius", raw.region.radius)?;
+    let r0 = length("region.radius", positive("region.radius", raw.region.radius)?)?;
     if r0 <= big_r {
         return Err(CorralError::invalid(
                 "region.radius",
@@ -293,10 +301,10 @@ pub(super) fn validate(raw: RawScenario) -> Result<Scenario> {
 
     // simulation
     let sim = SimSettings {
-        t_end: positive("simulation.t_end", raw.simulation.t_end)?,
+        t_end: length("simulation.t_end", positive("simulation.t_end", raw.simulation.t_end)?)?,
         rtol: positive("simulation.rtol", raw.simulation.rtol)?,
         atol: positive("simulation.atol", raw.simulation.atol)?,
-        output_dt: positive("simulation.output_dt", raw.simulation.output_dt)?,
+        output_dt: length("simulation.output_dt", positive("simulation.output_dt", raw.simulation.output_dt)?)?,
     };
     if sim.output_dt > sim.t_end {
         return Err(CorralError::invalid(
