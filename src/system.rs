@@ -190,6 +190,8 @@ pub struct Distances {
     pub min_pair_agents: (usize, usize),
     /// min over the pairs that carry a collision potential (neighbours, or all with "sensed")
     pub min_collision_pair: f64,
+    /// the collision pair attaining it
+    pub min_collision_pair_agents: (usize, usize),
     /// max over neighbour pairs (0 when there are none)
     pub max_neighbor: f64,
     /// the neighbour pair attaining it
@@ -205,6 +207,7 @@ impl<M: Dynamics> System<M> {
             min_pair: f64::INFINITY,
             min_pair_agents: (0, 0),
             min_collision_pair: f64::INFINITY,
+            min_collision_pair_agents: (0, 0),
             max_neighbor: 0.0,
             max_neighbor_agents: (0, 0),
         };
@@ -216,8 +219,9 @@ impl<M: Dynamics> System<M> {
                     d.min_pair_agents = (i, j);
                 }
                 let neighbor = sys.is_neighbor(i, j);
-                if neighbor || sys.collision_pairs == CollisionPairs::Sensed {
-                    d.min_collision_pair = d.min_collision_pair.min(dist);
+                if (neighbor || sys.collision_pairs == CollisionPairs::Sensed) && dist < d.min_collision_pair {
+                    d.min_collision_pair = dist;
+                    d.min_collision_pair_agents = (i, j);
                 }
                 if neighbor && dist > d.max_neighbor {
                     d.max_neighbor = dist;

@@ -6,17 +6,19 @@
 mod common;
 
 use common::{claim, shipped, single_agent, spec, tmp, witness};
-use corral::certify::{self, scp, spec::PropertySpec, Property, Report, Status};
+use corral::certify::{self, scp, spec::PropertySpec, Kind, Property, Report, Status};
 use corral::scenario::Scenario;
 
 /// Certify with the default spec; the vessel's simulations take a minute each, so the
-/// trajectory claims are skipped for it here.
+/// claims checked on simulated runs are skipped for it here.
 fn run(s: &Scenario, budget: usize, out: &std::path::Path) -> Report {
     let mut sp = spec();
     if s.name == "vessel" {
-        sp.skip = ["collision_avoidance", "connectivity", "region_convergence", "bounded_estimates"]
-            .map(String::from)
-            .to_vec();
+        sp.skip = Property::ALL
+            .iter()
+            .filter(|p| matches!(p.kind(), Kind::Trajectory | Kind::Asymptotic))
+            .map(|p| p.name().to_string())
+            .collect();
     }
     common::certify(s, &sp, 3, budget, out).report
 }
@@ -33,12 +35,15 @@ fn planted_bug_is_falsified_and_replays() {
     assert_eq!(status(&r, Property::LyapunovIdentity), Status::Falsified);
     let w = witness(&out, claim(&r, Property::LyapunovIdentity));
     let again = certify::replay(&w).unwrap();
-    assert!(again.confirmed && again.violation - again.error > w.threshold, "replay: {again:?}");
+    // the replayed margin is negative beyond its error bound, the same sign as the report's
+    assert!(again.confirmed && again.margin + again.error < 0.0, "replay: {again:?}");
+    let reported = claim(&r, Property::LyapunovIdentity).worst.unwrap();
+    assert!(reported < 0.0 && (w.margin - reported).abs() <= 1e-12 * reported.abs(), "{} vs {reported}", w.margin);
     // the same state under the exact controller does not violate the identity
     let mut fixed = w.clone();
     fixed.options.insert("controller".into(), "exact".into());
     let again = certify::replay(&fixed).unwrap();
-    assert!(!again.confirmed && again.violation < 1e-8, "exact at the witness: {again:?}");
+    assert!(!again.confirmed && again.margin > 0.0, "exact at the witness: {again:?}");
     // from the command line too: exit 0 confirmed
     let out_cli = std::process::Command::new(env!("CARGO_BIN_EXE_corral"))
         .arg("replay")
@@ -55,12 +60,19 @@ fn exact_smooth_holds_on_pointwise_claims() {
         let s = shipped(path, Some("exact"), Some("smooth"), None);
         let out = tmp("exact-smooth");
         let r = run(&s, 200, &out);
-        for &name in &Property::ALL[..5] {
+        for name in [
+            Property::PotentialProperties,
+            Property::PairCancellation,
+            Property::LyapunovIdentity,
+            Property::LyapunovDecrease,
+            Property::Continuity,
+        ] {
             assert_eq!(status(&r, name), Status::Holds, "{path}: {name}");
             assert!(claim(&r, name).checked > 0);
+            assert!(claim(&r, name).worst.unwrap() >= 0.0, "{path}: {name}: a margin, non-negative when it holds");
         }
         // every registered property is in the report, none silently skipped
-        assert_eq!(r.properties.len(), 9);
+        assert_eq!(r.properties.len(), Property::ALL.len());
         for p in &r.properties {
             if p.status == Status::NotApplicable {
                 assert!(p.note.as_ref().is_some_and(|n| !n.is_empty()), "{}", p.name);
@@ -150,9 +162,16 @@ fn trajectory_search_finds_the_unprotected_pair() {
     let p = claim(&r, Property::CollisionAvoidance);
     assert_eq!(p.status, Status::Falsified);
     assert!(p.note.as_ref().unwrap().contains("not neighbours"));
-    assert!(certify::replay(&witness(&out, p)).unwrap().confirmed);
+    let w = witness(&out, p);
+    assert!(certify::replay(&w).unwrap().confirmed);
+    // one sign convention: the witness is the worst run, its margin the report's, negative
+    assert!(w.margin < 0.0 && w.margin == p.worst.unwrap(), "{} vs {:?}", w.margin, p.worst);
+    assert!(w.encounter.is_some(), "a collision witness says how the pair meets");
     assert_eq!(status(&r, Property::Connectivity), Status::Holds);
-    assert_eq!(status(&r, Property::BoundedEstimates), Status::Holds);
+    // the proof covers collision pairs only: those stay apart
+    assert_eq!(status(&r, Property::CollisionPairAvoidance), Status::Holds);
+    // bounded for all time is not decided by finite runs
+    assert_eq!(status(&r, Property::BoundedEstimates), Status::Inconclusive);
     let _ = std::fs::remove_dir_all(&out);
 }
 

@@ -56,7 +56,7 @@ fn hand_built_two_agent_collision_is_found() {
     let worst = c.worst.unwrap();
     assert!((worst - (d_star - 0.05)).abs() < 1e-3, "margin {worst}, by hand {}", d_star - 0.05);
     let again = certify::replay(&witness(&out, c)).unwrap();
-    assert!(again.confirmed && (again.violation - (0.05 - d_star)).abs() < 1e-3, "replay: {again:?}");
+    assert!(again.confirmed && (again.margin - (d_star - 0.05)).abs() < 1e-3, "replay: {again:?}");
     assert!(out.join("counterexamples/collision_avoidance.png").exists());
 }
 
@@ -222,7 +222,7 @@ fn certify_reports_the_ring_equilibrium_with_a_witness_that_replays() {
     let ev = w.equilibrium.as_ref().unwrap();
     assert_eq!(ev.equilibrium.outside.len(), 16);
     let again = certify::replay(&w).unwrap();
-    assert!(again.confirmed && again.violation > 0.1 && again.error < 1e-11, "replay: {again:?}");
+    assert!(again.confirmed && again.margin < -0.1 && again.error < 1e-11, "replay: {again:?}");
     // a planted change: the same configuration pulled 5 cm inwards is no equilibrium
     let mut bad = w.clone();
     for q in &mut bad.state.q {
@@ -296,4 +296,31 @@ fn trajectory_comparison_counts_simulations() {
     let rows = certify::compare_trajectory(&s, &sp, "connectivity", 2, 3).unwrap();
     assert!(rows.iter().all(|r| r.falsified == 0 && r.median_evaluations.is_none()));
     assert!(certify::compare_trajectory(&s, &sp, "lyapunov_identity", 1, 1).is_err());
+}
+
+/// The paper scenario's runs end a hair outside Ω at t_end = 20 s: an asymptotic claim not
+/// yet reached is `inconclusive`, never `falsified`, and the note carries the distance's
+/// fitted decay law with the entry time it predicts, drawn on a log scale.
+#[test]
+fn region_convergence_outside_at_t_end_is_inconclusive_with_a_decay_fit() {
+    let s = common::paper();
+    let out = tmp("region-inconclusive");
+    let r = run(&s, &trajectory_spec(&[Property::RegionConvergence], 3, 1), 1, &out);
+    let c = claim(&r, Property::RegionConvergence);
+    assert_eq!(c.status, Status::Inconclusive, "{:?}", c.note);
+    assert!(c.witness.is_none());
+    let note = c.note.as_deref().unwrap();
+    // some run is outside at t_end (a negative margin) and the law fitted to its approach
+    assert!(c.worst.unwrap() < 0.0, "{note}");
+    assert!(note.contains("R² = ") && note.contains("predicts"), "{note}");
+    assert_eq!(c.figures, vec!["region_convergence_decay.png".to_string()]);
+    assert!(out.join("region_convergence_decay.png").exists());
+    // the fit on that run, recomputed here from a fresh simulation of the scenario's own run
+    let run0 = corral::sim::simulate(&s.system, &s.initial, &s.sim, |_| {});
+    let d = equilibrium::distance_to_region(&s.system, &run0);
+    if d.last().unwrap().1 > 0.0 {
+        let f = equilibrium::fit_tail(&d).unwrap();
+        assert!(f.r2 > 0.9 && f.rate > 0.0, "{f:?}");
+    }
+    let _ = std::fs::remove_dir_all(&out);
 }

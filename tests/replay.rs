@@ -136,7 +136,33 @@ fn forged_and_tampered_witnesses_are_refused_or_not_confirmed() {
         ("identity: scenario text garbage", with(&id, |v| v["scenario_source"] = json!("name = [")), Refused),
         ("identity: unknown controller", with(&id, |v| v["options"]["controller"] = json!("foo")), Refused),
         ("unknown property", with(&id, |v| v["property"] = json!("foo")), Refused),
-        ("a claim without witnesses", with(&id, |v| v["property"] = json!("potential_properties")), Refused),
+        ("a claim without witnesses", with(&id, |v| v["property"] = json!("bounded_estimates")), Refused),
+        (
+            "relabelled as potential_properties (no function point)",
+            with(&id, |v| {
+                v["property"] = json!("potential_properties");
+                v["threshold"] = json!(0.0);
+            }),
+            Refused,
+        ),
+        (
+            "potential_properties: forged where P_0 is zero inside Ω, as it should be",
+            with(&id, |v| {
+                v["property"] = json!("potential_properties");
+                v["threshold"] = json!(0.0);
+                v["function_point"] = json!({"check": "target_zero_inside", "dir": [1.0, 0.0], "d": 0.5, "d2": 0.5});
+            }),
+            NotConfirmed,
+        ),
+        (
+            "potential_properties: the zero-inside check applied far outside Ω",
+            with(&id, |v| {
+                v["property"] = json!("potential_properties");
+                v["threshold"] = json!(0.0);
+                v["function_point"] = json!({"check": "target_zero_inside", "dir": [1.0, 0.0], "d": 50.0, "d2": 50.0});
+            }),
+            Refused,
+        ),
         ("no spec", with(&id, |v| drop(v.as_object_mut().unwrap().remove("spec"))), Refused),
         // the continuity witness
         ("continuity: threshold 10", with(&cont, |v| v["threshold"] = json!(10.0)), Refused),
@@ -186,9 +212,24 @@ fn forged_and_tampered_witnesses_are_refused_or_not_confirmed() {
             }),
             Refused,
         ),
-        ("collision: reported value tampered", with(&coll, |v| v["value"] = json!(-1000.0)), Confirmed),
+        ("collision: reported margin tampered", with(&coll, |v| v["margin"] = json!(1000.0)), Confirmed),
+        (
+            "collision: relabelled as collision_pair_avoidance (agents 1 and 4 are no collision pair)",
+            with(&coll, |v| v["property"] = json!("collision_pair_avoidance")),
+            NotConfirmed,
+        ),
+        (
+            "collision: relabelled as lyapunov_along_runs (threshold is the safety distance)",
+            with(&coll, |v| v["property"] = json!("lyapunov_along_runs")),
+            Refused,
+        ),
         // the equilibrium witness
         ("equilibrium: threshold 1", with(&eq, |v| v["threshold"] = json!(1.0)), Refused),
+        (
+            "region_convergence: a run witness without its equilibrium",
+            with(&eq, |v| drop(v.as_object_mut().unwrap().remove("equilibrium"))),
+            Refused,
+        ),
         (
             "equilibrium: classified as a local minimum",
             with(&eq, |v| v["equilibrium"]["equilibrium"]["kind"] = json!("local_minimum")),
@@ -216,10 +257,17 @@ fn forged_and_tampered_witnesses_are_refused_or_not_confirmed() {
     }
     assert!(wrong.is_empty(), "{} of {} cases wrong:\n{}", wrong.len(), cases.len(), wrong.join("\n"));
 
-    // the tampered value is not what replay reports: it recomputes the margin
-    let w: Witness = serde_json::from_value(with(&coll, |v| v["value"] = json!(-1000.0))).unwrap();
+    // the tampered margin is not what replay reports: it recomputes it, negative (violated)
+    // and equal to the search's re-check; the witness's margin is the report's
+    let w: Witness = serde_json::from_value(with(&coll, |v| v["margin"] = json!(1000.0))).unwrap();
     let r = certify::replay(&w).unwrap();
-    assert!((r.violation - w.recheck[0]).abs() <= 1e-9 && r.violation > 0.0, "{r:?}");
+    assert!((r.margin - w.recheck[0]).abs() <= 1e-9 && r.margin < 0.0, "{r:?}");
+    let genuine: Witness = serde_json::from_value(coll.clone()).unwrap();
+    assert!((genuine.margin - r.margin).abs() <= 1e-3 * r.margin.abs(), "{} vs {}", genuine.margin, r.margin);
+    assert!(
+        r.detail.as_deref().is_some_and(|d| d.contains("agents 1 and 4") && d.contains("converge to one point")),
+        "{r:?}"
+    );
 
     // from the command line: one line and exit 2 for a refusal, 1 for not confirmed, 0 confirmed
     let dir = tmp("forge-cli");

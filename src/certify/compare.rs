@@ -101,8 +101,9 @@ pub fn compare_trajectory(
     let draw = |seed: u64, k: usize| {
         trajectory::draw_initial(sys, &s.initial, dom, &mut SplitMix::stream(seed ^ 0xC0B, k as u64 + 1))
     };
-    let margin_of =
-        |pt: &Point<f64>| trajectory::trajectory_margin(&trajectory::margins(sys, pt, &s.sim, safety, None), claim);
+    let margin_of = |pt: &Point<f64>| {
+        trajectory::trajectory_margin(&trajectory::margins(sys, pt, &s.sim, safety, None), claim, spec)
+    };
     let random: Vec<Option<usize>> = (1..=seeds)
         .into_par_iter()
         .map(|seed| (0..budget).find(|&k| draw(seed, k).is_some_and(|pt| margin_of(&pt) < 0.0)).map(|k| k + 1))

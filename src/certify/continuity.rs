@@ -4,7 +4,7 @@
 //! gap is a discontinuity.
 
 use super::property::{Claim, Kind, Property};
-use super::report::ClaimReport;
+use super::report::{ClaimReport, Group};
 use super::sampling::{self, SplitMix};
 use super::witness::{Replay, View, Witness, WitnessPlot};
 use super::{elapsed_over, Context};
@@ -24,6 +24,7 @@ pub struct Continuity;
 
 impl Claim for Continuity {
     const KIND: Kind = Kind::Surface;
+    const GROUP: Group = Group::ProofStep;
     fn search(ctx: &Context) -> Result<ClaimReport> {
         search_continuity(ctx)
     }
@@ -48,7 +49,7 @@ impl Claim for Continuity {
         let last = *gaps.last().unwrap_or(&1e-6);
         gaps.push(last / 10.0);
         let again = measure(sys, &pt, c.agent, c.partner, c.dir, &gaps);
-        Ok(Replay { confirmed: again.discontinuous(w.threshold), violation: again.worst(), error: 0.0 })
+        Ok(Replay::of(again.margin(spec.tolerances.continuity), 0.0))
     }
 }
 
@@ -76,14 +77,23 @@ impl Crossing {
     pub fn worst(&self) -> f64 {
         self.jump_u.last().copied().unwrap_or(0.0).max(self.jump_v.last().copied().unwrap_or(0.0))
     }
-    /// A discontinuity: the jump at the smallest gap exceeds `tol` and has not shrunk to a
-    /// tenth of the jump at the largest gap (a continuous function's jump shrinks with the
-    /// gap, at least linearly for a Lipschitz one).
+    /// The margin against a discontinuity, negative = discontinuous: a jump is one when
+    /// at the smallest gap it exceeds `tol` and has not shrunk to a tenth of the jump at
+    /// the largest gap (a continuous function's jump shrinks with the gap, at least
+    /// linearly for a Lipschitz one); the margin is the smaller of those two distances,
+    /// taken over u and V_m.
+    pub fn margin(&self, tol: f64) -> f64 {
+        [&self.jump_u, &self.jump_v]
+            .iter()
+            .map(|j| {
+                let (first, last) = (j[0], j[j.len() - 1]);
+                (tol - last).max(0.1 * first - last)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+    /// A discontinuity: the margin is negative.
     pub fn discontinuous(&self, tol: f64) -> bool {
-        [&self.jump_u, &self.jump_v].iter().any(|j| {
-            let (first, last) = (j[0], j[j.len() - 1]);
-            last > tol && last >= 0.1 * first
-        })
+        self.margin(tol) < 0.0
     }
 }
 
@@ -252,7 +262,7 @@ fn search_continuity(ctx: &Context) -> Result<ClaimReport> {
     let tol = spec.tolerances.continuity;
     let mut found: Vec<(usize, Crossing)> = Vec::new();
     let mut checked = 0;
-    let mut worst = 0.0_f64;
+    let mut worst = f64::INFINITY;
     let mut k0 = 0;
     let mut first_hit = None;
     while k0 < draws && !elapsed_over(&start, run.time_limit) {
@@ -267,14 +277,12 @@ fn search_continuity(ctx: &Context) -> Result<ClaimReport> {
         for (k, c) in (k0..k1).zip(got) {
             if let Some(c) = c {
                 checked += 1;
-                worst = worst.max(c.worst());
+                worst = worst.min(c.margin(tol));
                 if c.discontinuous(tol) {
                     if first_hit.is_none() {
                         first_hit = Some((k + 1) * cost);
                     }
-                    if found.len() < 3 {
-                        found.push((k, c));
-                    }
+                    found.push((k, c));
                 }
             }
         }
@@ -286,6 +294,10 @@ fn search_continuity(ctx: &Context) -> Result<ClaimReport> {
     }
     // the search ends early only on a discontinuity found, or when time is up
     let time_limit_cut = k0 < draws && found.is_empty();
+    // the worst discontinuities of the chunk where the first was found (the search stops
+    // there), worst first
+    found.sort_by(|a, b| a.1.margin(tol).total_cmp(&b.1.margin(tol)).then(a.0.cmp(&b.0)));
+    found.truncate(3);
     let mut spurious = 0;
     let mut witness = None;
     for (_, c) in found {
@@ -295,17 +307,17 @@ fn search_continuity(ctx: &Context) -> Result<ClaimReport> {
             s,
             spec,
             c.state.clone(),
-            c.worst(),
+            c.margin(tol),
             tol,
             "switching-surface root finding",
         )?;
         w.crossing = Some(c.clone());
         let r = Continuity::replay(s, &w)?;
         if r.confirmed {
-            w.recheck = [r.violation, r.error];
+            w.recheck = [r.margin, r.error];
             witness = Some(w.write(&run.out, "continuity")?);
             ctx.plot(WitnessPlot {
-                stem: "continuity".into(),
+                file: "counterexamples/continuity".into(),
                 title: w.state_title(),
                 system: sys.clone(),
                 view: View::State(pt),
@@ -319,11 +331,11 @@ fn search_continuity(ctx: &Context) -> Result<ClaimReport> {
             "the paper's potentials are C¹ only: u needs their m-th derivatives".to_string()
         }
         _ => format!("jump of u and V_m across ∂Ω and |q̃_ij| = r at gaps {gaps:?}"),
-    });
+    } + "; margin = the smaller of (tolerance − relative jump at the smallest gap) and (a tenth of the jump at the largest gap − the jump at the smallest), over u and V_m; the witness is the worst discontinuity among those of the batch where the search stopped at the first");
     Ok(ClaimReport {
         status: ClaimReport::status_from_witness(&witness),
         checked,
-        worst: Some(worst),
+        worst: worst.is_finite().then_some(worst),
         threshold: Some(tol),
         witness,
         evaluations: k0 * cost,

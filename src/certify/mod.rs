@@ -12,6 +12,7 @@
 
 pub mod compare;
 pub mod continuity;
+pub mod decay;
 pub mod equilibrium;
 pub mod pointwise;
 pub mod potentials;
@@ -113,13 +114,14 @@ pub fn certify(s: &Scenario, spec: &PropertySpec, run: &RunSettings, progress: P
     }
     // the bounds of docs/maths.md §5 at the initial state; certified only when this
     // certification established their premise
-    let failed: Vec<String> = [Property::LyapunovIdentity, Property::LyapunovDecrease, Property::Continuity]
-        .iter()
-        .filter_map(|&p| {
-            let c = props.iter().find(|c| c.name == p)?;
-            (c.status != Status::Holds).then(|| format!("{p} is {:?}", c.status))
-        })
-        .collect();
+    let failed: Vec<String> =
+        [Property::LyapunovIdentity, Property::LyapunovDecrease, Property::Continuity, Property::LyapunovAlongRuns]
+            .iter()
+            .filter_map(|&p| {
+                let c = props.iter().find(|c| c.name == p)?;
+                (c.status != Status::Holds).then(|| format!("{p} is {}", c.status))
+            })
+            .collect();
     let premise_failed = if s.system.controller != crate::laws::Controller::Exact {
         Some(format!("the controller is {}, not the exact one", s.system.controller.name()))
     } else {
@@ -151,6 +153,7 @@ pub fn certify(s: &Scenario, spec: &PropertySpec, run: &RunSettings, progress: P
         corral_version: env!("CARGO_PKG_VERSION").into(),
         certified,
         time_limit_cut: props.iter().any(|p| p.time_limit_cut),
+        proof: report::proof_status(&props, s.system.collision_pairs),
         properties: props,
     };
     crate::io::write_json(&run.out.join("report.json"), &report)?;

@@ -5,7 +5,7 @@
 //! finite differences of V_m with dense Jacobians before it is reported.
 
 use super::property::{Claim, Kind, Property};
-use super::report::ClaimReport;
+use super::report::{ClaimReport, Group};
 use super::sampling::{self, SplitMix};
 use super::spec::PropertySpec;
 use super::witness::{Replay, View, Witness, WitnessPlot};
@@ -33,6 +33,7 @@ macro_rules! pointwise_claim {
     ($t:ty, $claim:expr) => {
         impl Claim for $t {
             const KIND: Kind = Kind::Pointwise;
+            const GROUP: Group = Group::ProofStep;
             fn search(ctx: &Context) -> Result<ClaimReport> {
                 search_pointwise(ctx, $claim)
             }
@@ -43,7 +44,7 @@ macro_rules! pointwise_claim {
                 let pt = w.state.to_point(&s.system).map_err(|e| state_error(e))?;
                 in_domain(&s.system, &w.spec, &pt)?;
                 let (v, err) = recheck_v_dot(&s.system, claim, &pt);
-                Ok(Replay { confirmed: v - err > threshold, violation: v, error: err })
+                Ok(Replay::of(threshold - v, err))
             }
         }
     };
@@ -258,8 +259,12 @@ fn search_pointwise(ctx: &Context, claim: Pointwise) -> Result<ClaimReport> {
     }
     let mut evaluations = k0;
     let mut statuses = BTreeMap::new();
+    // the three worst violating samples (ties broken by draw index: the same for any
+    // thread count)
+    let mut hits: Vec<&(usize, Vec<f64>, f64)> = samples.iter().filter(|s| s.2 > threshold).collect();
+    hits.sort_by(|a, b| b.2.total_cmp(&a.2).then(a.0.cmp(&b.0)));
     let mut candidates: Vec<(Vec<f64>, f64, &'static str, usize)> =
-        samples.iter().filter(|s| s.2 > threshold).take(3).map(|s| (s.1.clone(), s.2, "sampling", s.0 + 1)).collect();
+        hits.iter().take(3).map(|s| (s.1.clone(), s.2, "sampling", first_hit.unwrap_or(s.0 + 1))).collect();
     let mut worst = samples.iter().map(|s| s.2).fold(f64::NEG_INFINITY, f64::max);
     let mut checked = samples.len();
     let sampled = samples.len();
@@ -297,7 +302,8 @@ fn search_pointwise(ctx: &Context, claim: Pointwise) -> Result<ClaimReport> {
         }
         progress(claim.name(), run.budget, run.budget);
     }
-    // independent re-check
+    // independent re-check, worst candidate first: the witness is the worst that survives
+    candidates.sort_by(|a, b| b.1.total_cmp(&a.1));
     let mut spurious = 0;
     let mut witness = None;
     let mut first = None;
@@ -305,11 +311,12 @@ fn search_pointwise(ctx: &Context, claim: Pointwise) -> Result<ClaimReport> {
         let pt = Point::from_decision(layout, &x);
         let (rv, err) = recheck_v_dot(sys, claim, &pt);
         if rv - err > threshold && sampling::admissible(sys, &pt.x, dom.eps) {
-            let mut w = Witness::new(claim.property(), s, spec, StateFile::from_point(sys, &pt), v, threshold, method)?;
-            w.recheck = [rv, err];
+            let state = StateFile::from_point(sys, &pt);
+            let mut w = Witness::new(claim.property(), s, spec, state, threshold - v, threshold, method)?;
+            w.recheck = [threshold - rv, err];
             witness = Some(w.write(&run.out, claim.name())?);
             ctx.plot(WitnessPlot {
-                stem: claim.name().into(),
+                file: format!("counterexamples/{}", claim.name()),
                 title: w.state_title(),
                 system: sys.clone(),
                 view: View::State(pt),
@@ -327,10 +334,19 @@ fn search_pointwise(ctx: &Context, claim: Pointwise) -> Result<ClaimReport> {
         )),
         _ => None,
     };
+    let what = match claim {
+        Pointwise::Identity => "tolerance − |V̇_m − (17)| / (1 + Σ|terms of (17)|)",
+        Pointwise::Decrease => "tolerance − V̇_m / (1 + Σ|terms of (17)|)",
+        Pointwise::Cancellation => "tolerance − |Σ g_i − Σ ∇P_i0| / (1 + Σ|g_i|)",
+    };
+    let note = Some(match note {
+        Some(n) => format!("margin = {what}; {n}"),
+        None => format!("margin = {what}"),
+    });
     Ok(ClaimReport {
         status,
         checked,
-        worst: worst.is_finite().then_some(worst),
+        worst: worst.is_finite().then_some(threshold - worst),
         threshold: Some(threshold),
         witness,
         evaluations,

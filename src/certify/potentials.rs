@@ -1,87 +1,224 @@
 //! `potential_properties`: Properties 1–3 of the paper for the target, collision and
 //! barrier potentials, and the continuity of their gradients at the switching surfaces,
-//! sampled over their arguments. The claim is about functions, so there is no witness
-//! state to replay: a violation is reported with its count in the note.
+//! sampled over their arguments. The claim is about functions: a witness names the check
+//! and the arguments ([`FunctionPoint`]) and replay evaluates the scenario's potentials
+//! there again.
 
 use super::property::{Claim, Kind, Property};
-use super::report::{ClaimReport, Status};
+use super::report::{ClaimReport, Group, Status};
 use super::sampling::SplitMix;
 use super::witness::{Replay, Witness};
-use super::{Context, RunSettings};
+use super::Context;
 use crate::error::{CorralError, Result};
+use crate::io::StateFile;
 use crate::potential::Potentials;
 use crate::scenario::Scenario;
+use serde::{Deserialize, Serialize};
 
 /// `potential_properties`.
 pub struct PotentialProperties;
 
-impl Claim for PotentialProperties {
-    const KIND: Kind = Kind::Function;
-    fn search(ctx: &Context) -> Result<ClaimReport> {
-        let r = search_potentials(&ctx.scenario.system.pot, ctx.run);
-        let draws = r.checked / 3;
-        Ok(r.settle(draws))
+/// The largest gradient a relative 1e-9 outside a switching surface that still counts as
+/// vanishing there (Properties 1–2 (iii)).
+pub const GRADIENT_TOLERANCE: f64 = 1e-6;
+
+/// One check of Properties 1–3, at distances `d` (and `d2`, the second distance of an
+/// increase check) along the unit direction `dir`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Check {
+    /// Property 1 (i): P_0 = 0 inside Ω (d ≤ r_0)
+    TargetZeroInside,
+    /// Property 1 (i)–(ii): P_0 > 0 outside Ω and increasing with d (d2 > d > r_0)
+    TargetIncreasing,
+    /// Property 2: P = 0 beyond r (d ≥ r)
+    CollisionZeroBeyond,
+    /// Property 2 (i)–(ii): P > 0 below r and increasing as the distance falls (d2 < d < r)
+    CollisionIncreasing,
+    /// Property 3: Q(0) = 0, Q ≥ 0 and increasing on [0, R) (d < d2 < R)
+    BarrierIncreasing,
+    /// Properties 1 (iii): ∇P_0 vanishes at ∂Ω from outside (d = r_0 (1 + 1e-9))
+    TargetGradient,
+    /// Property 2 (iii): ∇P vanishes at r from inside (d = r (1 − 1e-9))
+    CollisionGradient,
+}
+
+/// Where a property of the potentials was checked: the check and its arguments.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FunctionPoint {
+    /// which check
+    pub check: Check,
+    /// the unit direction of the argument
+    pub dir: [f64; 2],
+    /// the distance
+    pub d: f64,
+    /// the second distance (increase checks; equal to `d` otherwise)
+    pub d2: f64,
+}
+
+impl FunctionPoint {
+    /// The margin of the check (negative = the property fails there): potential units for
+    /// the value checks, gradient units below [`GRADIENT_TOLERANCE`] for the gradients.
+    pub fn margin(&self, pot: &Potentials) -> f64 {
+        let at = |d: f64| [d * self.dir[0], d * self.dir[1]];
+        let (d, d2) = (self.d, self.d2);
+        match self.check {
+            Check::TargetZeroInside => 0.0 - pot.target(at(d)).abs(),
+            Check::TargetIncreasing => {
+                let p = pot.target(at(d));
+                p.min(pot.target(at(d2)) - p)
+            }
+            Check::CollisionZeroBeyond => 0.0 - pot.collision(at(d)).abs(),
+            Check::CollisionIncreasing => {
+                let p = pot.collision(at(d));
+                p.min(pot.collision(at(d2)) - p)
+            }
+            Check::BarrierIncreasing => {
+                let q = pot.barrier(at(d));
+                let zero = 0.0 - pot.barrier([0.0, 0.0]).abs();
+                zero.min(q).min(pot.barrier(at(d2)) - q)
+            }
+            Check::TargetGradient => {
+                let g = pot.target_grad(at(d));
+                GRADIENT_TOLERANCE - (g[0].abs() + g[1].abs())
+            }
+            Check::CollisionGradient => {
+                let g = pot.collision_grad(at(d));
+                GRADIENT_TOLERANCE - (g[0].abs() + g[1].abs())
+            }
+        }
     }
-    fn replay(_s: &Scenario, _w: &Witness) -> Result<Replay> {
-        Err(CorralError::invalid("property", "\"potential_properties\"", "has no witnesses to replay"))
+
+    /// Whether the arguments are where the check applies: a unit direction, finite
+    /// distances on the check's side of its surface, in the order the check needs.
+    pub fn applies(&self, pot: &Potentials) -> std::result::Result<(), String> {
+        let len = crate::geometry::norm(self.dir);
+        if !(len.is_finite() && (len - 1.0).abs() <= 1e-9) {
+            return Err("dir must be a unit vector".into());
+        }
+        let (d, d2) = (self.d, self.d2);
+        if !(d.is_finite() && d2.is_finite() && d >= 0.0 && d2 >= 0.0) {
+            return Err("d and d2 must be finite and non-negative".into());
+        }
+        let ok = match self.check {
+            Check::TargetZeroInside => d <= pot.r0,
+            Check::TargetIncreasing => pot.r0 < d && d < d2,
+            Check::CollisionZeroBeyond => d >= pot.r,
+            Check::CollisionIncreasing => 0.0 < d2 && d2 < d && d < pot.r,
+            Check::BarrierIncreasing => d < d2 && d2 < pot.big_r,
+            Check::TargetGradient => d == pot.r0 * (1.0 + 1e-9),
+            Check::CollisionGradient => d == pot.r * (1.0 - 1e-9),
+        };
+        if ok {
+            Ok(())
+        } else {
+            Err(format!("d and d2 are not where the check {:?} applies (see its definition)", self.check))
+        }
     }
 }
 
-/// Properties 1–3 of the potentials, sampled over their arguments.
-fn search_potentials(pot: &Potentials, run: &RunSettings) -> ClaimReport {
+impl Claim for PotentialProperties {
+    const KIND: Kind = Kind::Function;
+    const GROUP: Group = Group::ProofStep;
+    fn search(ctx: &Context) -> Result<ClaimReport> {
+        search_potentials(ctx)
+    }
+    fn replay(s: &Scenario, w: &Witness) -> Result<Replay> {
+        w.expect_threshold(0.0, "claim (a margin against 0)")?;
+        let f = w.function_point.as_ref().ok_or_else(|| {
+            CorralError::invalid("function_point", "null", "a potential_properties witness needs its function point")
+        })?;
+        let pot = &s.system.pot;
+        f.applies(pot).map_err(|rule| CorralError::invalid("function_point", format!("{f:?}"), rule))?;
+        Ok(Replay::of(f.margin(pot), 0.0))
+    }
+}
+
+/// The draws of one sample: one check of each of Properties 1–3 at random arguments.
+fn draws(pot: &Potentials, rng: &mut SplitMix) -> [FunctionPoint; 3] {
+    let a = rng.range(0.0, std::f64::consts::TAU);
+    let dir = [a.cos(), a.sin()];
+    let d = rng.range(0.0, 3.0 * pot.r0);
+    let target = if d <= pot.r0 {
+        FunctionPoint { check: Check::TargetZeroInside, dir, d, d2: d }
+    } else {
+        FunctionPoint { check: Check::TargetIncreasing, dir, d, d2: d + rng.range(1e-3, 1.0) }
+    };
+    let d = rng.range(1e-6, 2.0 * pot.r);
+    let collision = if d >= pot.r {
+        FunctionPoint { check: Check::CollisionZeroBeyond, dir, d, d2: d }
+    } else {
+        FunctionPoint { check: Check::CollisionIncreasing, dir, d, d2: d * rng.range(0.01, 0.999) }
+    };
+    let d = rng.range(0.0, pot.big_r * 0.999);
+    let barrier =
+        FunctionPoint { check: Check::BarrierIncreasing, dir, d, d2: d + (pot.big_r - d) * rng.range(0.001, 0.999) };
+    [target, collision, barrier]
+}
+
+/// Properties 1–3 of the potentials, sampled over their arguments, and (iii) at the
+/// switching surfaces; the worst check that fails is the witness.
+fn search_potentials(ctx: &Context) -> Result<ClaimReport> {
+    let (s, run) = (ctx.scenario, ctx.run);
+    let pot = &s.system.pot;
     let mut rng = SplitMix::stream(run.seed, 0x9071);
-    let mut bad = 0;
     let n = run.budget.max(10);
-    let mut worst = 0.0_f64;
     let start = std::time::Instant::now();
     let mut done = 0;
+    let mut bad = 0;
+    let mut worst: Option<(f64, FunctionPoint)> = None;
+    let mut first = None;
+    let mut consider = |f: FunctionPoint, count: usize, bad: &mut usize| {
+        let m = f.margin(pot);
+        if m < 0.0 {
+            *bad += 1;
+            first.get_or_insert(count);
+        }
+        if worst.is_none_or(|(w, _)| m < w) {
+            worst = Some((m, f));
+        }
+    };
+    for dir_check in [Check::TargetGradient, Check::CollisionGradient] {
+        let d = if dir_check == Check::TargetGradient { pot.r0 * (1.0 + 1e-9) } else { pot.r * (1.0 - 1e-9) };
+        consider(FunctionPoint { check: dir_check, dir: [1.0, 0.0], d, d2: d }, 0, &mut bad);
+    }
     for k in 0..n {
         if k % 1024 == 0 && super::elapsed_over(&start, run.time_limit) {
             break;
         }
         done += 1;
-        let a = rng.range(0.0, std::f64::consts::TAU);
-        let u = [a.cos(), a.sin()];
-        let at = |d: f64| [d * u[0], d * u[1]];
-        // Property 1: zero inside Ω, positive outside, increasing outside
-        let d = rng.range(0.0, 3.0 * pot.r0);
-        let p = pot.target(at(d));
-        let more = pot.target(at(d + rng.range(1e-3, 1.0)));
-        if (d <= pot.r0 && p != 0.0) || (d > pot.r0 && (p <= 0.0 || more <= p)) {
-            bad += 1;
+        for f in draws(pot, &mut rng) {
+            consider(f, 3 * k, &mut bad);
         }
-        // Property 2: zero beyond r, positive below, increasing as d falls
-        let d = rng.range(1e-6, 2.0 * pot.r);
-        let p = pot.collision(at(d));
-        let closer = pot.collision(at(d * rng.range(0.01, 0.999)));
-        if (d >= pot.r && p != 0.0) || (d < pot.r && (p <= 0.0 || closer <= p)) {
-            bad += 1;
-        }
-        // Property 3: Q(0) = 0, increasing on [0, R)
-        let d = rng.range(0.0, pot.big_r * 0.999);
-        let q = pot.barrier(at(d));
-        let farther = pot.barrier(at(d + (pot.big_r - d) * rng.range(0.001, 0.999)));
-        if q < 0.0 || farther <= q {
-            bad += 1;
-        }
-        // (iii): gradients continuous at the switching surfaces (vanish from outside)
-        let g = pot.target_grad(at(pot.r0 * (1.0 + 1e-9)));
-        let h = pot.collision_grad(at(pot.r * (1.0 - 1e-9)));
-        worst = worst.max(g[0].abs() + g[1].abs()).max(h[0].abs() + h[1].abs());
     }
-    let zero = pot.barrier([0.0, 0.0]) == 0.0;
-    let status = if bad == 0 && zero && worst < 1e-6 { Status::Holds } else { Status::Falsified };
-    ClaimReport {
-        status,
-        checked: 3 * done,
-        worst: Some(worst),
-        threshold: Some(1e-6),
-        evaluations: 3 * done,
+    let checked = 3 * done + 2;
+    let mut report = ClaimReport {
+        checked,
+        worst: worst.map(|w| w.0),
+        threshold: Some(0.0),
+        evaluations: checked,
         time_limit_cut: done < n,
         note: Some(format!(
-            "{bad} violations of Properties 1–3 (i)–(ii); worst = largest |∇P| a relative 1e-9 outside the switching surfaces. \
-             Property 2 (i) as printed (|q̃| ≤ r ⇒ P > 0) fails at |q̃| = r exactly, where ln(r²/|q̃|²) = 0; it is checked as |q̃| < r ⇒ P > 0"
+            "{bad} of {checked} checks fail. The margin is the smallest of: P_0 (and its increase) outside Ω, −|P_0| inside, \
+             P (and its increase as the distance falls) below r, −|P| beyond, Q and its increase on [0, R), and \
+             {GRADIENT_TOLERANCE:e} − |∇P| a relative 1e-9 outside the switching surfaces. Property 2 (i) as printed \
+             (|q̃| ≤ r ⇒ P > 0) fails at |q̃| = r exactly, where ln(r²/|q̃|²) = 0; it is checked as |q̃| < r ⇒ P > 0"
         )),
         ..ClaimReport::new(Property::PotentialProperties, "sampling")
+    };
+    if let Some((m, f)) = worst.filter(|w| w.0 < 0.0) {
+        let state = StateFile::from_point(&s.system, &s.initial);
+        let mut w = Witness::new(Property::PotentialProperties, s, ctx.spec, state, m, 0.0, "sampling")?;
+        w.function_point = Some(f);
+        let again = PotentialProperties::replay(s, &w)?;
+        if again.confirmed {
+            w.recheck = [again.margin, again.error];
+            report.witness = Some(w.write(&run.out, Property::PotentialProperties.name())?);
+            report.status = Status::Falsified;
+            report.first_counterexample_at = first.map(|k| k + 1);
+        } else {
+            report.spurious += 1;
+        }
     }
+    Ok(report.settle(3 * done))
 }

@@ -2,7 +2,7 @@
 //! Each is a type implementing [`Claim`] in the file of its method: its search and its
 //! replay. To add a property, write that file and add one line to the list.
 
-use super::report::ClaimReport;
+use super::report::{ClaimReport, Group};
 use super::witness::{Replay, Witness};
 use super::Context;
 use crate::error::Result;
@@ -29,6 +29,8 @@ pub enum Kind {
 pub trait Claim {
     /// What kind of statement it is.
     const KIND: Kind;
+    /// Theorem 1's conclusion, or a step of its proof.
+    const GROUP: Group;
     /// Search for a counterexample within the context's budget and limits.
     fn search(ctx: &Context) -> Result<ClaimReport>;
     /// Re-check a witness of this claim against the scenario it embeds.
@@ -54,6 +56,10 @@ macro_rules! properties {
             pub fn kind(self) -> Kind {
                 match self { $(Property::$variant => <$claim as Claim>::KIND),* }
             }
+            /// Theorem 1's conclusion, or a step of its proof.
+            pub fn group(self) -> Group {
+                match self { $(Property::$variant => <$claim as Claim>::GROUP),* }
+            }
             /// Search the claim.
             pub fn search(self, ctx: &Context) -> Result<ClaimReport> {
                 match self { $(Property::$variant => <$claim as Claim>::search(ctx)),* }
@@ -66,22 +72,37 @@ macro_rules! properties {
     };
 }
 
+// Theorem 1's conclusions first, then the steps of its proof (docs/maths.md §6).
 properties! {
+    CollisionAvoidance = "collision_avoidance" => super::trajectory::CollisionAvoidance,
+    CollisionPairAvoidance = "collision_pair_avoidance" => super::trajectory::CollisionPairAvoidance,
+    Connectivity = "connectivity" => super::trajectory::Connectivity,
+    RegionConvergence = "region_convergence" => super::equilibrium::RegionConvergence,
+    BoundedEstimates = "bounded_estimates" => super::trajectory::BoundedEstimates,
     PotentialProperties = "potential_properties" => super::potentials::PotentialProperties,
     PairCancellation = "pair_cancellation" => super::pointwise::PairCancellation,
     LyapunovIdentity = "lyapunov_identity" => super::pointwise::LyapunovIdentity,
     LyapunovDecrease = "lyapunov_decrease" => super::pointwise::LyapunovDecrease,
     Continuity = "continuity" => super::continuity::Continuity,
-    CollisionAvoidance = "collision_avoidance" => super::trajectory::CollisionAvoidance,
-    Connectivity = "connectivity" => super::trajectory::Connectivity,
-    RegionConvergence = "region_convergence" => super::equilibrium::RegionConvergence,
-    BoundedEstimates = "bounded_estimates" => super::trajectory::BoundedEstimates,
+    LyapunovAlongRuns = "lyapunov_along_runs" => super::trajectory::LyapunovAlongRuns,
 }
 
 impl Property {
     /// The claim of a name.
     pub fn from_name(name: &str) -> Option<Property> {
         Property::ALL.iter().copied().find(|p| p.name() == name)
+    }
+    /// Whether the proof of `conclusion` rests on this step (docs/maths.md §6): every
+    /// conclusion rests on V_m(t) ≤ V_m(0), hence on (17), V̇_m ≤ 0, continuity and the
+    /// runs' V_m; the collision, connectivity and region arguments also on the potentials'
+    /// Properties 1–3; only the region argument on the pair cancellation (20)–(21).
+    pub fn supports(self, conclusion: Property) -> bool {
+        use Property::*;
+        match self {
+            PotentialProperties => conclusion != BoundedEstimates,
+            PairCancellation => conclusion == RegionConvergence,
+            _ => self.group() == Group::ProofStep,
+        }
     }
     /// Every name, for messages.
     pub fn names() -> Vec<&'static str> {

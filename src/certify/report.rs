@@ -9,10 +9,15 @@ use std::collections::BTreeMap;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
-    /// nothing found within the budget — no stronger word
-    Holds,
-    /// a counterexample that survived the independent re-check
+    /// a counterexample to the claim as stated, re-checked independently, with a witness
+    /// that `corral replay` re-checks again
     Falsified,
+    /// searched and nothing found within the budget, with what was searched — no stronger
+    /// word
+    Holds,
+    /// a finite search cannot decide: an asymptotic claim not yet reached at t_end, or a
+    /// search cut by the time limit before it could say more
+    Inconclusive,
     /// searched, but not one check was made (nothing admissible was drawn, or the budget or
     /// the time ran out first): never `holds` on zero checks
     NotChecked,
@@ -47,10 +52,15 @@ pub struct ClaimReport {
     pub status: Status,
     /// states (or crossings) checked
     pub checked: usize,
-    /// the largest violation seen (same units as `threshold`)
+    /// the worst margin seen, negative = violated (the units of the claim's measured
+    /// quantity; the note says what the margin measures)
     pub worst: Option<f64>,
-    /// the threshold a violation must exceed
+    /// the number the claim's measured quantity is compared with (a tolerance, the safety
+    /// distance, 0); the margin is measured from it
     pub threshold: Option<f64>,
+    /// Theorem 1's conclusion, or a step of its proof
+    #[serde(default)]
+    pub group: Group,
     /// witness file (relative to the report), if falsified
     pub witness: Option<String>,
     /// methods used
@@ -73,6 +83,10 @@ pub struct ClaimReport {
     /// distribution is the one the method states)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub draw_bound: Option<DrawBound>,
+    /// figures beside the witness's (relative to the report): the decay of the distance
+    /// to Ω, an equilibrium that is not the witness
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub figures: Vec<String>,
 }
 
 impl ClaimReport {
@@ -85,6 +99,7 @@ impl ClaimReport {
             checked: 0,
             worst: None,
             threshold: None,
+            group: name.group(),
             witness: None,
             method: method.into(),
             evaluations: 0,
@@ -94,6 +109,7 @@ impl ClaimReport {
             note: None,
             time_limit_cut: false,
             draw_bound: None,
+            figures: Vec::new(),
         }
     }
     /// Not searched, with the reason.
@@ -103,7 +119,7 @@ impl ClaimReport {
     /// The verdict as reported: a claim that "holds" on zero checks is `not_checked`, and one
     /// that holds on random draws states what they bound (`draws` of them).
     pub fn settle(mut self, draws: usize) -> Self {
-        if self.status == Status::Holds {
+        if matches!(self.status, Status::Holds | Status::Inconclusive) {
             if self.checked == 0 {
                 self.status = Status::NotChecked;
                 let why =
@@ -112,7 +128,7 @@ impl ClaimReport {
                     Some(n) => format!("{why}. {n}"),
                     None => why.to_string(),
                 });
-            } else {
+            } else if self.status == Status::Holds {
                 self.draw_bound = DrawBound::of(draws);
             }
         }
@@ -127,6 +143,32 @@ impl ClaimReport {
             Status::Holds
         }
     }
+}
+
+/// Where a claim sits in Theorem 1: one of its conclusions, or a step of its proof. A
+/// failed step breaks the proof of the conclusions resting on it; it is not by itself a
+/// counterexample to them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Group {
+    /// what Theorem 1 concludes
+    #[default]
+    Conclusion,
+    /// a step of its proof
+    ProofStep,
+}
+
+/// What the proof steps' verdicts mean for the proof of Theorem 1's conclusions.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ProofStatus {
+    /// the proof steps that are not `holds` (falsified, inconclusive, not checked or
+    /// skipped), with their status
+    pub steps_not_established: Vec<String>,
+    /// for each conclusion, the steps its proof rests on that were not established (an
+    /// empty list: every step it rests on held on what was searched)
+    pub conclusions: BTreeMap<String, Vec<String>>,
+    /// what no proof step covers
+    pub uncovered: Vec<String>,
 }
 
 /// report.json
@@ -152,8 +194,67 @@ pub struct Report {
     /// the same report for any thread count
     #[serde(default)]
     pub time_limit_cut: bool,
+    /// what the proof steps' verdicts mean for the conclusions' proof
+    pub proof: ProofStatus,
     /// one entry per property
     pub properties: Vec<ClaimReport>,
+}
+
+/// The proof's status from the claims' verdicts.
+pub fn proof_status(props: &[ClaimReport], pairs: crate::system::CollisionPairs) -> ProofStatus {
+    let not_established: Vec<(Property, Status)> = props
+        .iter()
+        .filter(|c| c.group == Group::ProofStep && c.status != Status::Holds)
+        .map(|c| (c.name, c.status))
+        .collect();
+    let conclusions = Property::ALL
+        .iter()
+        .filter(|p| p.group() == Group::Conclusion)
+        .map(|&c| {
+            let broken = not_established
+                .iter()
+                .filter(|(s, _)| s.supports(c))
+                .map(|(s, st)| format!("{s} ({})", st.name()))
+                .collect();
+            (c.name().to_string(), broken)
+        })
+        .collect();
+    let mut uncovered = vec![
+        "region_convergence: the proof's last step (g_i = 0 for every i implies every agent inside Ω) is not a claim \
+         checked pointwise: the equilibrium search looks for configurations where it fails (docs/maths.md §6)"
+            .to_string(),
+    ];
+    if pairs == crate::system::CollisionPairs::Neighbors {
+        uncovered.push(
+            "collision_avoidance: with collision_pairs = \"neighbors\" no potential acts between agents that are not \
+             neighbours, so no proof step covers those pairs"
+                .to_string(),
+        );
+    }
+    ProofStatus {
+        steps_not_established: not_established.iter().map(|(s, st)| format!("{s} ({})", st.name())).collect(),
+        conclusions,
+        uncovered,
+    }
+}
+
+impl Status {
+    /// The name in report.json.
+    pub fn name(self) -> &'static str {
+        match self {
+            Status::Falsified => "falsified",
+            Status::Holds => "holds",
+            Status::Inconclusive => "inconclusive",
+            Status::NotChecked => "not_checked",
+            Status::NotApplicable => "not_applicable",
+        }
+    }
+}
+
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 /// The certified bounds of docs/maths.md §5 at the scenario's initial state.
@@ -185,19 +286,18 @@ fn fmt_opt(v: Option<f64>) -> String {
     v.map(|x| format!("{x:.3e}")).unwrap_or_else(|| "–".into())
 }
 
-/// report.md: the table of verdicts, then each claim's evidence and witness figure.
-pub fn markdown(r: &Report) -> String {
-    let mut s = format!(
-        "# Certificate report: {} (controller {}, potentials {}, collision pairs {})\n\nseed {}, budget {} evaluations per claim, corral {}.\n\n\
-         Verdicts: `holds` means nothing was found within the budget, no stronger word (with random draws, report.json's `draw_bound` \
-         says what they bound); `not_checked` means the search made no check at all; `falsified` comes with a witness that \
-         survived an independent re-check and replays with `corral replay`.\n\n\
-         | property | status | checked | worst | threshold | method | evaluations | spurious | witness |\n|---|---|---|---|---|---|---|---|---|\n",
-        r.scenario, r.controller, r.potentials, r.collision_pairs, r.seed, r.budget, r.corral_version
-    );
-    for p in &r.properties {
+/// The five statuses, as report.md, README and `certify --help` explain them.
+pub const STATUS_LEGEND: &str = "`falsified`: a counterexample to the claim as stated, re-checked independently, with a witness that `corral replay` re-checks again; \
+`holds`: searched and nothing found, with what was searched (for random draws, `draw_bound` says what they bound) — no stronger word; \
+`inconclusive`: a finite search cannot decide (an asymptotic claim not reached by t_end, a search cut by the time limit); \
+`not_checked`: not one check was made (nothing admissible drawn, or the budget or the time ran out first); \
+`not_applicable`: not searched, with the reason.";
+
+fn table(s: &mut String, r: &Report, group: Group) {
+    s.push_str("| property | status | checked | worst margin | threshold | method | evaluations | spurious | witness |\n|---|---|---|---|---|---|---|---|---|\n");
+    for p in r.properties.iter().filter(|p| p.group == group) {
         s.push_str(&format!(
-            "| {} | {:?} | {} | {} | {} | {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
             p.name,
             p.status,
             p.checked,
@@ -208,6 +308,36 @@ pub fn markdown(r: &Report) -> String {
             p.spurious,
             p.witness.as_deref().map(|w| format!("[{w}]({w})")).unwrap_or_else(|| "–".into())
         ));
+    }
+}
+
+/// report.md: the verdicts on Theorem 1's conclusions and on the steps of its proof, what
+/// the failed steps break, then each claim's evidence and witness figure.
+pub fn markdown(r: &Report) -> String {
+    let mut s = format!(
+        "# Certificate report: {} (controller {}, potentials {}, collision pairs {})\n\nseed {}, budget {} evaluations per claim, corral {}.\n\n\
+         Verdicts: {STATUS_LEGEND} Margins are negative when the claim is violated.\n\n## Theorem 1's conclusions\n\n",
+        r.scenario, r.controller, r.potentials, r.collision_pairs, r.seed, r.budget, r.corral_version
+    );
+    table(&mut s, r, Group::Conclusion);
+    s.push_str("\n## Steps of its proof\n\n");
+    table(&mut s, r, Group::ProofStep);
+    s.push_str("\n## What the steps mean for the proof\n\n");
+    if r.proof.steps_not_established.is_empty() {
+        s.push_str("Every proof step held on what was searched.\n");
+    } else {
+        s.push_str(&format!(
+            "Not established: {}. A failed step breaks the proof of the conclusions resting on it; it is not by itself a counterexample to them (their own verdicts are above).\n\n",
+            r.proof.steps_not_established.join(", ")
+        ));
+        for (c, broken) in &r.proof.conclusions {
+            if !broken.is_empty() {
+                s.push_str(&format!("- the proof of **{c}** rests on {}\n", broken.join(", ")));
+            }
+        }
+    }
+    for u in &r.proof.uncovered {
+        s.push_str(&format!("\nNot covered by any step: {u}.\n"));
     }
     let cut: Vec<&str> = r.properties.iter().filter(|p| p.time_limit_cut).map(|p| p.name.name()).collect();
     s.push_str(&if cut.is_empty() {
@@ -225,7 +355,7 @@ pub fn markdown(r: &Report) -> String {
         r.certified.max_neighbor_distance,
         r.certified.note,
         match &r.certified.premise_failed {
-            None => "certified as far as this certification searched: the exact controller, and the identity (17), V̇_m ≤ 0 and continuity held on every state searched".to_string(),
+            None => "certified as far as this certification searched: the exact controller, and the identity (17), V̇_m ≤ 0, continuity and V_m(t) ≤ V_m(0) along the runs held on everything searched".to_string(),
             Some(why) => format!("observed, not certified: {why}"),
         }
     ));
@@ -239,14 +369,13 @@ pub fn markdown(r: &Report) -> String {
                 p.clarabel_statuses.iter().map(|(k, v)| format!("{k} × {v}")).collect::<Vec<_>>().join(", ")
             )
         };
-        s.push_str(&format!("- **{}** ({:?}): {}{}\n", p.name, p.status, p.note.as_deref().unwrap_or(""), statuses));
+        s.push_str(&format!("- **{}** ({}): {}{}\n", p.name, p.status, p.note.as_deref().unwrap_or(""), statuses));
         if let Some(w) = &p.witness {
             let png = w.replace(".json", ".png");
             s.push_str(&format!("\n  ![{}]({png})\n\n", p.name));
         }
-        let eq = "counterexamples/region_convergence_equilibrium";
-        if p.note.as_deref().is_some_and(|n| n.contains(eq)) && p.witness.as_deref() != Some(&format!("{eq}.json")) {
-            s.push_str(&format!("\n  ![the equilibrium]({eq}.png)\n\n"));
+        for fig in &p.figures {
+            s.push_str(&format!("\n  ![{}]({fig})\n\n", p.name));
         }
     }
     s

@@ -40,6 +40,14 @@ pub struct Tolerances {
     pub cancellation: f64,
     /// relative jump of u or V_m at the smallest gap that counts as a discontinuity
     pub continuity: f64,
+    /// largest rise of V_m above V_m(0) along a simulated run, relative to max(1, V_m(0)),
+    /// that is still integration error (`lyapunov_along_runs`)
+    #[serde(default = "default_v_rise")]
+    pub v_rise: f64,
+}
+
+fn default_v_rise() -> f64 {
+    1e-6
 }
 
 /// `[scp]`
@@ -256,6 +264,7 @@ impl PropertySpec {
         pos("tolerances.decrease", s.tolerances.decrease)?;
         pos("tolerances.cancellation", s.tolerances.cancellation)?;
         pos("tolerances.continuity", s.tolerances.continuity)?;
+        pos("tolerances.v_rise", s.tolerances.v_rise)?;
         pos("scp.radius", s.scp.radius)?;
         pos("safety_fraction", s.safety_fraction)?;
         if s.safety_fraction > 1.0 {

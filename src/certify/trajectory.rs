@@ -1,11 +1,15 @@
-//! Trajectory claims (Theorem 1): no two agents collide, neighbour pairs stay closer than
-//! R, every agent ends inside Ω, and the estimates stay bounded — checked on simulated
-//! runs from the scenario's own initial state and from sampled initial conditions that
-//! keep the scenario's assumptions (the same neighbour graph, no pair at R).
+//! Trajectory claims, checked on simulated runs from the scenario's own initial state and
+//! from sampled initial conditions that keep the scenario's assumptions (the same
+//! neighbour graph, no pair at R): Theorem 1's conclusions that no two agents collide
+//! (`collision_avoidance`, every pair; `collision_pair_avoidance`, the pairs the proof
+//! covers), that neighbour pairs stay closer than R, and that the estimates stay bounded;
+//! and the proof step V_m(t) ≤ V_m(0) along the runs. Region convergence, asymptotic, is
+//! in [`equilibrium`](super::equilibrium).
 
 use super::property::{Claim, Kind, Property};
-use super::report::{ClaimReport, Status};
+use super::report::{ClaimReport, Group, Status};
 use super::sampling::{self, SplitMix};
+use super::spec::PropertySpec;
 use super::witness::{Replay, View, Witness, WitnessPlot};
 use super::{elapsed_over, Context};
 use crate::error::{CorralError, Result};
@@ -17,46 +21,85 @@ use crate::scenario::Scenario;
 use crate::sim::{self, SimSettings};
 use crate::system::{CollisionPairs, System};
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 /// `collision_avoidance`: no two agents (any pair) come closer than the safety distance.
 pub struct CollisionAvoidance;
+/// `collision_pair_avoidance`: no collision pair (the pairs carrying a collision
+/// potential: neighbours, or every pair closer than r with "sensed") comes closer than the
+/// safety distance — what the proof covers.
+pub struct CollisionPairAvoidance;
 /// `connectivity`: neighbour pairs stay closer than R, so G stays connected.
 pub struct Connectivity;
-/// `bounded_estimates`: Θ̂ stays bounded (reported on the finite horizon).
+/// `lyapunov_along_runs`: V_m does not increase along the runs, so V_m(t) ≤ V_m(0) (the
+/// proof's step from V̇_m ≤ 0 and continuity), to the spec's tolerance for integration
+/// error.
+pub struct LyapunovAlongRuns;
+/// `bounded_estimates`: Θ̂ stays bounded — for all time, so a finite run says only how
+/// large it grew.
 pub struct BoundedEstimates;
 
 macro_rules! run_claim {
-    ($t:ty, $p:expr) => {
+    ($t:ty, $p:expr, $group:expr) => {
         impl Claim for $t {
             const KIND: Kind = Kind::Trajectory;
+            const GROUP: Group = $group;
             fn search(ctx: &Context) -> Result<ClaimReport> {
                 // the scenario's own run is not a random draw: the others are
                 let sampled = ctx.trajectory_runs().runs.len().saturating_sub(1);
                 Ok(claim_report(ctx, $p)?.settle(sampled))
             }
             fn replay(s: &Scenario, w: &Witness) -> Result<Replay> {
-                replay_run(s, w, $p)
+                replay_run(s, w, $p, None)
             }
         }
     };
 }
-run_claim!(CollisionAvoidance, Property::CollisionAvoidance);
-run_claim!(Connectivity, Property::Connectivity);
+run_claim!(CollisionAvoidance, Property::CollisionAvoidance, Group::Conclusion);
+run_claim!(CollisionPairAvoidance, Property::CollisionPairAvoidance, Group::Conclusion);
+run_claim!(Connectivity, Property::Connectivity, Group::Conclusion);
+run_claim!(LyapunovAlongRuns, Property::LyapunovAlongRuns, Group::ProofStep);
 
 impl Claim for BoundedEstimates {
-    const KIND: Kind = Kind::Trajectory;
+    const KIND: Kind = Kind::Asymptotic;
+    const GROUP: Group = Group::Conclusion;
     fn search(ctx: &Context) -> Result<ClaimReport> {
         let all = ctx.trajectory_runs();
         let results = &all.runs;
         let max_th = results.iter().map(|r| r.margins.max_theta_hat).fold(0.0, f64::max);
-        let finite = results.iter().all(|r| r.margins.max_theta_hat.is_finite());
+        // still growing: the largest |θ̂| of the last quarter of a run above that of the rest
+        let growing = results
+            .iter()
+            .filter(|r| {
+                let n = r.run.samples.len();
+                let big =
+                    |s: &[sim::Sample]| s.iter().flat_map(|x| x.point.th.iter()).fold(0.0f64, |a, b| a.max(b.abs()));
+                n >= 4 && big(&r.run.samples[3 * n / 4..]) > big(&r.run.samples[..3 * n / 4])
+            })
+            .count();
+        let blown: Vec<String> = results
+            .iter()
+            .filter_map(|r| match r.run.stop {
+                sim::Stop::NonFinite { t } => Some(format!("t = {t:.3} s")),
+                _ => None,
+            })
+            .collect();
         Ok(ClaimReport {
-            status: if finite { Status::Holds } else { Status::Falsified },
+            status: Status::Inconclusive,
             checked: results.len(),
-            worst: Some(max_th),
+            worst: None,
             evaluations: results.len(),
-            note: Some(format!("largest |θ̂_i,l| along the {} simulated runs (finite horizon: boundedness for all time is not provable by simulation)", results.len())),
+            note: Some(format!(
+                "an asymptotic claim (bounded for all time): a finite run cannot decide it. Largest |θ̂_i,l| along the {} runs: {max_th:.3e}; \
+                 still growing in the last quarter of {growing} of them{}",
+                results.len(),
+                if blown.is_empty() {
+                    String::new()
+                } else {
+                    format!("; {} runs became non-finite ({}): a blow-up of the integration, not a replayed counterexample", blown.len(), blown.join(", "))
+                }
+            )),
             time_limit_cut: all.cut(),
             ..ClaimReport::new(Property::BoundedEstimates, "simulation")
         }
@@ -67,22 +110,101 @@ impl Claim for BoundedEstimates {
     }
 }
 
+/// How the closest pair of a collision witness behaves: converging to one point (its
+/// distance falling on trend over the last fifth of the run and within 10× of its minimum
+/// at t_end) or passing close once.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Encounter {
+    /// the distance falls on trend over the last fifth of the run and ends within 10× of
+    /// its minimum
+    Converges {
+        /// the agents (1-based)
+        agents: [usize; 2],
+        /// their distance at t_end (m)
+        distance_at_end: f64,
+        /// d ln(distance) / dt over the last fifth of the run (1/s)
+        log_rate: f64,
+    },
+    /// the distance reaches its minimum and grows again
+    PassesClose {
+        /// the agents (1-based)
+        agents: [usize; 2],
+        /// the smallest distance (m)
+        closest: f64,
+        /// when (s)
+        at: f64,
+        /// their distance at t_end (m)
+        distance_at_end: f64,
+    },
+}
+
+impl Encounter {
+    /// The encounter of agents `pair` (0-based) along `run`.
+    pub fn of<M: Dynamics>(sys: &System<M>, run: &sim::Run, pair: (usize, usize)) -> Option<Encounter> {
+        let l = sys.layout();
+        let d: Vec<(f64, f64)> = run
+            .samples
+            .iter()
+            .map(|s| (s.point.t, geometry::dist(s.point.x[l.pos(pair.0)], s.point.x[l.pos(pair.1)])))
+            .collect();
+        let (&(t_end, d_end), &(at, closest)) = (d.last()?, d.iter().min_by(|a, b| a.1.total_cmp(&b.1))?);
+        let tail = &d[(4 * d.len() / 5).min(d.len().saturating_sub(2))..];
+        let (t0, d0) = tail[0];
+        let log_rate = if t_end > t0 && d0 > 0.0 && d_end > 0.0 { (d_end / d0).ln() / (t_end - t0) } else { 0.0 };
+        let agents = [pair.0 + 1, pair.1 + 1];
+        Some(if d_end <= 10.0 * closest && log_rate < 0.0 {
+            Encounter::Converges { agents, distance_at_end: d_end, log_rate }
+        } else {
+            Encounter::PassesClose { agents, closest, at, distance_at_end: d_end }
+        })
+    }
+    /// One sentence.
+    pub fn describe(&self) -> String {
+        match self {
+            Encounter::Converges { agents, distance_at_end, log_rate } => format!(
+                "agents {} and {} converge to one point: {distance_at_end:.3e} m apart at t_end and still closing (d ln d/dt = {log_rate:.3} /s over the last fifth of the run)",
+                agents[0], agents[1]
+            ),
+            Encounter::PassesClose { agents, closest, at, distance_at_end } => format!(
+                "agents {} and {} pass close once: {closest:.3e} m at t = {at:.2} s, {distance_at_end:.3e} m apart at t_end",
+                agents[0], agents[1]
+            ),
+        }
+    }
+}
+
+/// The threshold a trajectory claim's measured quantity is compared with, from the spec:
+/// the safety distance for the collision claims, the tolerance for V_m's rise, else 0.
+pub(crate) fn threshold<M: Dynamics>(sys: &System<M>, spec: &PropertySpec, p: Property) -> f64 {
+    match p {
+        Property::CollisionAvoidance | Property::CollisionPairAvoidance => spec.safety_fraction * sys.pot.r,
+        Property::LyapunovAlongRuns => spec.tolerances.v_rise,
+        _ => 0.0,
+    }
+}
+
 /// Re-simulate a trajectory witness at tolerances a hundred times tighter and measure its
-/// margin again.
-pub(crate) fn replay_run(s: &Scenario, w: &Witness, p: Property) -> Result<Replay> {
+/// margin again; a re-simulation stopped by `deadline` confirms nothing.
+pub(crate) fn replay_run(
+    s: &Scenario,
+    w: &Witness,
+    p: Property,
+    deadline: Option<std::time::Instant>,
+) -> Result<Replay> {
     let sys = &s.system;
     let spec = &w.spec;
-    let threshold = match p {
-        Property::CollisionAvoidance => {
-            let safety = spec.safety_fraction * sys.pot.r;
-            w.expect_threshold(safety, "safety_fraction · ranges.danger")?;
-            safety
-        }
-        _ => {
-            w.expect_threshold(0.0, "claim (a margin against 0)")?;
-            0.0
-        }
+    let rule = match p {
+        Property::CollisionAvoidance | Property::CollisionPairAvoidance => "safety_fraction · ranges.danger",
+        Property::LyapunovAlongRuns => "tolerances.v_rise",
+        Property::RegionConvergence => return Err(CorralError::invalid(
+            "equilibrium",
+            "null",
+            "region_convergence is falsified only by an equilibrium witness: a run outside Ω at t_end is inconclusive",
+        )),
+        _ => "claim (a margin against 0)",
     };
+    w.expect_threshold(threshold(sys, spec, p), rule)?;
     let pt = w.state.to_point(sys)?;
     // the initial condition keeps the scenario's assumptions: its own initial state, or one
     // with the same neighbour graph kept with the spec's margin
@@ -99,8 +221,21 @@ pub(crate) fn replay_run(s: &Scenario, w: &Witness, p: Property) -> Result<Repla
     let mut set = s.sim.clone();
     set.rtol *= 0.01;
     set.atol *= 0.01;
-    let margin = trajectory_margin(&margins(sys, &pt, &set, threshold, None), p);
-    Ok(Replay { confirmed: margin < 0.0, violation: -margin, error: 0.0 })
+    let (g, run) = simulate_margins(sys, &pt, &set, spec.safety_fraction * sys.pot.r, deadline);
+    let margin = trajectory_margin(&g, p, spec);
+    let mut r = Replay::of(margin, 0.0);
+    if g.truncated {
+        r.confirmed = false;
+        r.detail = Some(format!(
+            "the re-simulation was cut by the time limit at t = {:.3} s",
+            run.samples.last().map_or(0.0, |x| x.point.t)
+        ));
+        return Ok(r);
+    }
+    if let Some(pair) = g.pair_of(p) {
+        r.detail = Encounter::of(sys, &run, pair).map(|e| e.describe());
+    }
+    Ok(r)
 }
 
 /// The runs of the trajectory claims and how many were planned.
@@ -139,6 +274,10 @@ pub struct Margins {
     pub collision_at: (usize, usize, f64),
     /// min over time of the distance between collision pairs (m; ∞ if none came within r)
     pub min_collision_pair: f64,
+    /// min over time and collision pairs of (distance − safety distance) (m)
+    pub collision_pair: f64,
+    /// the collision pair (0-based) and time of that minimum
+    pub collision_pair_at: (usize, usize, f64),
     /// max over time of the largest neighbour distance (m)
     pub max_neighbor: f64,
     /// min over time of (R − largest neighbour distance) (m)
@@ -149,6 +288,9 @@ pub struct Margins {
     pub region: f64,
     /// largest |θ̂_{i,l}| seen
     pub max_theta_hat: f64,
+    /// largest rise of V_m above its lowest value so far, relative to max(1, |V_m(0)|),
+    /// and when
+    pub v_rise: (f64, f64),
     /// whether the run reached t_end
     pub complete: bool,
     /// whether the wall-clock limit cut the run (then region_convergence says nothing)
@@ -180,14 +322,18 @@ pub fn simulate_margins<M: Dynamics>(
         collision: f64::INFINITY,
         collision_at: (0, 0, 0.0),
         min_collision_pair: f64::INFINITY,
+        collision_pair: f64::INFINITY,
+        collision_pair_at: (0, 0, 0.0),
         max_neighbor: 0.0,
         connectivity: f64::INFINITY,
         connectivity_at: (0, 0, 0.0),
         region: f64::NEG_INFINITY,
         max_theta_hat: 0.0,
+        v_rise: (f64::NEG_INFINITY, 0.0),
         complete: run.stop == sim::Stop::ReachedEnd,
         truncated,
     };
+    let mut low = f64::INFINITY;
     for s in &run.samples {
         let d = &s.dist;
         if d.min_pair - safety < g.collision {
@@ -195,6 +341,16 @@ pub fn simulate_margins<M: Dynamics>(
             g.collision_at = (d.min_pair_agents.0, d.min_pair_agents.1, s.point.t);
         }
         g.min_collision_pair = g.min_collision_pair.min(d.min_collision_pair);
+        if d.min_collision_pair - safety < g.collision_pair {
+            g.collision_pair = d.min_collision_pair - safety;
+            g.collision_pair_at = (d.min_collision_pair_agents.0, d.min_collision_pair_agents.1, s.point.t);
+        }
+        // the rise above the lowest V_m so far: V_m non-increasing, hence V_m(t) ≤ V_m(0)
+        low = low.min(s.v);
+        let rise = (s.v - low) / run.samples[0].v.abs().max(1.0);
+        if rise > g.v_rise.0 || rise.is_nan() {
+            g.v_rise = (if rise.is_nan() { f64::INFINITY } else { rise }, s.point.t);
+        }
         g.max_neighbor = g.max_neighbor.max(d.max_neighbor);
         if sys.pot.big_r - d.max_neighbor < g.connectivity {
             g.connectivity = sys.pot.big_r - d.max_neighbor;
@@ -285,73 +441,117 @@ pub(crate) fn simulate_runs(ctx: &Context) -> TrajectoryRuns {
     TrajectoryRuns { runs: results, planned: inits.len() }
 }
 
-/// The margin a trajectory claim is judged by (negative = falsified).
-pub(crate) fn trajectory_margin(g: &Margins, p: Property) -> f64 {
+impl Margins {
+    /// The pair (0-based) a collision claim's margin is attained by.
+    pub fn pair_of(&self, p: Property) -> Option<(usize, usize)> {
+        match p {
+            Property::CollisionAvoidance => Some((self.collision_at.0, self.collision_at.1)),
+            Property::CollisionPairAvoidance if self.collision_pair.is_finite() => {
+                Some((self.collision_pair_at.0, self.collision_pair_at.1))
+            }
+            Property::Connectivity => Some((self.connectivity_at.0, self.connectivity_at.1)),
+            _ => None,
+        }
+    }
+    /// When the claim's margin is attained (s).
+    pub fn time_of(&self, p: Property) -> Option<f64> {
+        match p {
+            Property::CollisionAvoidance => Some(self.collision_at.2),
+            Property::CollisionPairAvoidance => Some(self.collision_pair_at.2),
+            Property::Connectivity => Some(self.connectivity_at.2),
+            Property::LyapunovAlongRuns => Some(self.v_rise.1),
+            _ => None,
+        }
+    }
+}
+
+/// The margin a trajectory claim is judged by (negative = violated); for
+/// region_convergence, r_0 − the farthest agent's distance from q_0 at t_end.
+pub(crate) fn trajectory_margin(g: &Margins, p: Property, spec: &PropertySpec) -> f64 {
     match p {
         Property::CollisionAvoidance => g.collision,
+        Property::CollisionPairAvoidance => g.collision_pair,
         Property::Connectivity => g.connectivity,
+        Property::LyapunovAlongRuns => spec.tolerances.v_rise - g.v_rise.0.max(0.0),
         _ => g.region,
     }
 }
 
-/// The report of one trajectory claim over the runs: the worst margin, the first run
-/// whose violation replays as the witness, and what the runs say about the certified
-/// bounds.
+/// The report of one trajectory claim over the runs: the worst margin, the worst run whose
+/// violation replays as the witness, and what the runs say about the certified bounds.
 pub(crate) fn claim_report(ctx: &Context, name: Property) -> Result<ClaimReport> {
     let (s, spec, run) = (ctx.scenario, ctx.spec, ctx.run);
     let sys = &s.system;
     let safety = spec.safety_fraction * sys.pot.r;
-    // V_m at a run's initial state: the c of its certified bounds (proofs/exact-controller.md)
+    // V_m at a run's initial state: the c of its certified bounds (docs/maths.md §5)
     let run_v0 = |p: &Point<f64>| crate::lyapunov::lyapunov(sys, &sys.structure(&p.x), p);
     let all = ctx.trajectory_runs();
     let results = &all.runs;
-    let (threshold, what) = match name {
-        Property::CollisionAvoidance => (safety, format!("min over all pairs (not only collision pairs) and time of distance − {safety} m ({}·r)", spec.safety_fraction)),
-        Property::Connectivity => (0.0, "min over time of R − largest neighbour distance (m); G stays connected while every pair of G is closer than R".to_string()),
-        _ => (0.0, "r_0 − largest distance of an agent from q_0 at t_end (m); a run that stopped early counts as not inside".to_string()),
+    let what = match name {
+        Property::CollisionAvoidance => format!("min over all pairs (not only collision pairs) and time of distance − {safety} m ({}·r)", spec.safety_fraction),
+        Property::CollisionPairAvoidance => format!(
+            "min over the collision pairs ({}) and time of distance − {safety} m ({}·r)",
+            match sys.collision_pairs {
+                CollisionPairs::Neighbors => "the neighbour pairs",
+                CollisionPairs::Sensed => "every pair closer than r",
+            },
+            spec.safety_fraction
+        ),
+        Property::Connectivity => "min over time of R − largest neighbour distance (m); G stays connected while every pair of G is closer than R".to_string(),
+        _ => format!("{} − max over time of (V_m(t) − min_{{s ≤ t}} V_m(s)) / max(1, |V_m(0)|): V_m may not rise, hence V_m(t) ≤ V_m(0)", spec.tolerances.v_rise),
     };
-    let margin = |g: &Margins| trajectory_margin(g, name);
-    // NaN margins (runs cut by the wall clock, for region_convergence) are skipped
-    let worst = results.iter().map(|r| margin(&r.margins)).filter(|v| !v.is_nan()).fold(f64::INFINITY, f64::min);
+    let margin = |g: &Margins| trajectory_margin(g, name, spec);
+    let worst = results.iter().map(|r| margin(&r.margins)).fold(f64::INFINITY, f64::min);
+    // the violating runs, worst first (ties by run index): the witness is the worst that
+    // survives the re-simulation
+    let mut bad: Vec<usize> = (0..results.len()).filter(|&k| margin(&results[k].margins) < 0.0).collect();
+    bad.sort_by(|&a, &b| margin(&results[a].margins).total_cmp(&margin(&results[b].margins)).then(a.cmp(&b)));
     let mut witness = None;
     let mut spurious = 0;
-    let mut first = None;
-    for (k, tr) in results.iter().enumerate() {
+    let mut unreplayed = 0;
+    let mut encounter = None;
+    let deadline = Instant::now() + std::time::Duration::from_secs_f64(run.time_limit);
+    for &k in bad.iter().take(3) {
+        let tr = &results[k];
         let (p, g, r) = (&tr.initial, &tr.margins, &tr.run);
-        if margin(g).is_nan() || margin(g) >= 0.0 {
+        let method = if k == 0 { "scenario initial state" } else { "sampled initial condition" };
+        let mut w =
+            Witness::new(name, s, spec, StateFile::from_point(sys, p), margin(g), threshold(sys, spec, name), method)?;
+        let mark = g.pair_of(name);
+        w.encounter = mark.and_then(|pair| Encounter::of(sys, r, pair));
+        let again = replay_run(s, &w, name, Some(deadline))?;
+        if !again.confirmed && again.detail.as_deref().is_some_and(|d| d.contains("cut by the time limit")) {
+            unreplayed += 1;
             continue;
         }
-        let method = if k == 0 { "scenario initial state" } else { "sampled initial condition" };
-        let mut w = Witness::new(name, s, spec, StateFile::from_point(sys, p), -margin(g), threshold, method)?;
-        let again = replay_run(s, &w, name)?;
         if again.confirmed {
-            w.recheck = [again.violation, 0.0];
-            let (at, mark) = match name {
-                Property::CollisionAvoidance => (g.collision_at.2, Some((g.collision_at.0, g.collision_at.1))),
-                Property::Connectivity => (g.connectivity_at.2, Some((g.connectivity_at.0, g.connectivity_at.1))),
-                _ => (r.samples.last().map(|x| x.point.t).unwrap_or(0.0), None),
-            };
+            w.recheck = [again.margin, again.error];
+            let at = g.time_of(name).unwrap_or(0.0);
             witness = Some(w.write(&run.out, name.name())?);
+            encounter = w.encounter.clone();
             ctx.plot(WitnessPlot {
-                stem: name.name().into(),
+                file: format!("counterexamples/{}", name.name()),
                 title: w.run_title(at, mark),
                 system: sys.clone(),
                 view: View::Run { run: r.clone(), at, mark },
             });
-            first = Some(k + 1);
             break;
         }
         spurious += 1;
     }
     let extra = match name {
-        Property::CollisionAvoidance => {
-            let (i, j, t) = results
-                .iter()
-                .min_by(|a, b| a.margins.collision.total_cmp(&b.margins.collision))
-                .map(|r| r.margins.collision_at)
+        Property::CollisionAvoidance | Property::CollisionPairAvoidance => {
+            let closest = results.iter().min_by(|a, b| margin(&a.margins).total_cmp(&margin(&b.margins)));
+            let (i, j, t) = closest
+                .map(|r| {
+                    if name == Property::CollisionAvoidance {
+                        r.margins.collision_at
+                    } else {
+                        r.margins.collision_pair_at
+                    }
+                })
                 .unwrap_or((0, 0, 0.0));
-            let nb = sys.is_neighbor(i, j);
-            let kind = match (nb, sys.collision_pairs) {
+            let kind = match (sys.is_neighbor(i, j), sys.collision_pairs) {
                 (true, _) => "neighbours",
                 (false, CollisionPairs::Neighbors) => {
                     "not neighbours: no potential between them with collision_pairs = \"neighbors\""
@@ -364,9 +564,9 @@ pub(crate) fn claim_report(ctx: &Context, name: Property) -> Result<ClaimReport>
                 .iter()
                 .filter(|r| r.margins.min_collision_pair >= sys.pot.certified_min_separation(run_v0(&r.initial)))
                 .count();
-            let closest_cp = results.iter().map(|r| r.margins.min_collision_pair).fold(f64::INFINITY, f64::min);
+            let how = encounter.as_ref().map(|e| format!("; the witness run: {}", e.describe())).unwrap_or_default();
             format!(
-                "; closest: agents {} and {} at t = {t:.2} s ({kind}); collision pairs came no closer than {closest_cp:.3e} m; the certified separation of docs/maths.md §5 (c = V_m(0) of each run) held on {held} of {} runs",
+                "; closest: agents {} and {} at t = {t:.2} s ({kind}){how}; the certified separation of docs/maths.md §5 (c = V_m(0) of each run) held on {held} of {} runs",
                 i + 1,
                 j + 1,
                 results.len()
@@ -383,28 +583,45 @@ pub(crate) fn claim_report(ctx: &Context, name: Property) -> Result<ClaimReport>
                 results.len()
             )
         }
-        _ => String::new(),
+        _ => {
+            let (k, r) = results
+                .iter()
+                .enumerate()
+                .max_by(|a, b| a.1.margins.v_rise.0.total_cmp(&b.1.margins.v_rise.0))
+                .map(|(k, r)| (k, r.margins.v_rise))
+                .unwrap_or((0, (0.0, 0.0)));
+            format!("; the largest rise, {:.3e} relative, at t = {:.2} s of run {}", r.0.max(0.0), r.1, k + 1)
+        }
+    };
+    let first = bad.iter().min().map(|k| k + 1);
+    // a violation seen but not re-checked in time decides nothing
+    let truncated = results.iter().any(|r| r.margins.truncated);
+    let status = match (&witness, unreplayed) {
+        (Some(_), _) => Status::Falsified,
+        (None, 0) if !truncated => Status::Holds,
+        // runs cut short searched less than the horizon the claim is about
+        (None, _) => Status::Inconclusive,
+    };
+    let unreplayed_note = if unreplayed > 0 {
+        format!("; {unreplayed} violating runs could not be re-simulated within the time limit: inconclusive")
+    } else {
+        String::new()
     };
     Ok(ClaimReport {
-        status: ClaimReport::status_from_witness(&witness),
+        status,
         checked: results.len(),
         worst: worst.is_finite().then_some(worst),
-        threshold: Some(0.0),
+        threshold: Some(threshold(sys, spec, name)),
         witness,
         evaluations: results.len(),
         first_counterexample_at: first,
         spurious,
         note: Some(format!(
-            "margin = {what}{extra}; {} of {} runs cut by the time limit{}",
+            "margin = {what}{extra}; the witness is the worst violating run that replays; {} of {} runs cut by the time limit (margins over the part simulated){unreplayed_note}",
             results.iter().filter(|r| r.margins.truncated).count(),
             results.len(),
-            if name == Property::RegionConvergence && results.iter().all(|r| r.margins.truncated) {
-                " (no run reached t_end: the claim at t_end is unchecked)"
-            } else {
-                ""
-            }
         )),
-        time_limit_cut: all.cut(),
+        time_limit_cut: all.cut() || unreplayed > 0,
         ..ClaimReport::new(name, "simulation (scenario's initial state, then sampled initial conditions)")
     })
 }

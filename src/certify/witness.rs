@@ -33,20 +33,29 @@ pub struct Witness {
     pub spec: PropertySpec,
     /// the state (pointwise claims) or the state on the surface (continuity)
     pub state: StateFile,
-    /// the violation found
-    pub value: f64,
-    /// the threshold
+    /// the margin found, negative = violated (the report's `worst` for this claim: the
+    /// witness is the worst candidate that survived the re-check)
+    pub margin: f64,
+    /// the number the claim's measured quantity is compared with, as the spec implies it
+    /// (replay recomputes it and refuses a witness that disagrees)
     pub threshold: f64,
     /// the method that found it
     pub method: String,
     /// the crossing, for continuity
     pub crossing: Option<Crossing>,
-    /// the re-check's violation and error bound
+    /// the independent re-check's margin and its error bound
     pub recheck: [f64; 2],
     /// for a spurious equilibrium: the configuration, its classification and the
     /// simulated check that it is a trajectory of the closed loop
     #[serde(default)]
     pub equilibrium: Option<EquilibriumEvidence>,
+    /// for a collision witness: whether the pair converges to one point or passes close
+    /// once (recomputed by replay, never read)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub encounter: Option<super::trajectory::Encounter>,
+    /// for potential_properties: the argument at which a property of the potentials fails
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub function_point: Option<super::potentials::FunctionPoint>,
 }
 
 /// What an equilibrium witness carries beyond its state.
@@ -59,14 +68,23 @@ pub struct EquilibriumEvidence {
 }
 
 /// What a replay found.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Replay {
-    /// the violation is confirmed
+    /// the violation is confirmed: the margin measured again is negative beyond its error
     pub confirmed: bool,
-    /// the violation measured again
-    pub violation: f64,
-    /// its error bound (or, for an equilibrium, the relative residual)
+    /// the margin measured again, negative = violated
+    pub margin: f64,
+    /// its error bound (for an equilibrium, the relative residual of g = 0)
     pub error: f64,
+    /// what else the replay found (a collision pair's encounter)
+    pub detail: Option<String>,
+}
+
+impl Replay {
+    /// A replay whose margin is confirmed negative when it is below −error.
+    pub fn of(margin: f64, error: f64) -> Self {
+        Replay { confirmed: margin + error < 0.0, margin, error, detail: None }
+    }
 }
 
 impl Witness {
@@ -76,7 +94,7 @@ impl Witness {
         s: &Scenario,
         spec: &PropertySpec,
         state: StateFile,
-        value: f64,
+        margin: f64,
         threshold: f64,
         method: &str,
     ) -> Result<Self> {
@@ -87,24 +105,26 @@ impl Witness {
             options: options(s),
             spec: spec.clone(),
             state,
-            value,
+            margin,
             threshold,
             method: method.into(),
             crossing: None,
             recheck: [0.0, 0.0],
             equilibrium: None,
+            encounter: None,
+            function_point: None,
         })
     }
 
     /// The title of a figure of the witness state.
     pub fn state_title(&self) -> String {
-        format!("{} counterexample: violation {:.3e} (threshold {:.1e})", self.property, self.value, self.threshold)
+        format!("{} counterexample: margin {:.3e} (threshold {:.1e})", self.property, self.margin, self.threshold)
     }
 
     /// The title of a figure of a witness run, worst at `at` with the pair `mark`.
     pub fn run_title(&self, at: f64, mark: Option<(usize, usize)>) -> String {
         let pair = mark.map(|(i, j)| format!(", agents {} and {} (red)", i + 1, j + 1)).unwrap_or_default();
-        format!("{}: margin {:.3e} m, worst at t = {at:.2} s{pair}", self.property, -self.value)
+        format!("{}: margin {:.3e}, worst at t = {at:.2} s{pair}", self.property, self.margin)
     }
 
     /// Refuse a witness whose threshold is not the one its spec implies (`rule` names the
@@ -199,13 +219,20 @@ pub enum View {
         /// the pair to mark
         mark: Option<(usize, usize)>,
     },
+    /// the distance to Ω of a run's farthest agent over time, and the decay law fitted
+    Decay {
+        /// (t, signed distance to Ω (m)) samples
+        distance: Vec<(f64, f64)>,
+        /// the law fitted to the second half
+        fit: Option<super::decay::DecayFit>,
+    },
 }
 
-/// A witness figure to draw: `DIR/counterexamples/{stem}.png`.
+/// A figure to draw: `DIR/{file}.png`.
 #[derive(Debug, Clone)]
 pub struct WitnessPlot {
-    /// file stem
-    pub stem: String,
+    /// the file, relative to the output directory, without extension
+    pub file: String,
     /// title
     pub title: String,
     /// the system the witness lives in (its graph may be the witness's own)

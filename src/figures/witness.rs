@@ -10,16 +10,42 @@ use crate::system::System;
 use plotters::prelude::*;
 use std::path::Path;
 
-/// Draw every witness figure a certification asked for, as `DIR/counterexamples/{stem}.png`.
+/// Draw every figure a certification asked for, as `DIR/{file}.png`.
 pub fn draw_all(out: &Path, plots: &[WitnessPlot]) -> Result<()> {
     for p in plots {
-        let png = out.join("counterexamples").join(format!("{}.png", p.stem));
+        let png = out.join(format!("{}.png", p.file));
         match &p.view {
             View::State(pt) => state_figure(&png, &p.system, pt, &p.title)?,
             View::Run { run, at, mark } => run_figure(&png, &p.system, run, *at, *mark, &p.title)?,
+            View::Decay { distance, fit } => decay_figure(&png, distance, fit.as_ref(), &p.title)?,
         }
     }
     Ok(())
+}
+
+/// The distance to Ω of a run's farthest agent against time, on a logarithmic axis (the
+/// times it is inside Ω are left out), with the decay law fitted to the second half.
+pub fn decay_figure(
+    path: &Path,
+    distance: &[(f64, f64)],
+    fit: Option<&crate::certify::decay::DecayFit>,
+    title: &str,
+) -> Result<()> {
+    register_font();
+    let mut series = vec![("distance to Ω (m)".to_string(), color(0), distance.to_vec(), Look::Line)];
+    if let Some(f) = fit {
+        let pts: Vec<(f64, f64)> = distance.iter().filter(|p| p.0 >= f.window[0]).map(|p| (p.0, f.at(p.0))).collect();
+        series.push((format!("fit: {:?}, R² = {:.4}", f.law, f.r2), RED, pts, Look::Dashed));
+    }
+    let tmp = path.with_extension("tmp.png");
+    let draw = || -> DResult {
+        let root = BitMapBackend::new(&tmp, (1000, 600)).into_drawing_area();
+        root.fill(&WHITE).map_err(e2s)?;
+        panel(&root, title, "distance to Ω (m)", &series, true)?;
+        root.present().map_err(e2s)
+    };
+    draw().map_err(|e| CorralError::output(path.display().to_string(), e))?;
+    std::fs::rename(&tmp, path).map_err(|e| CorralError::io(path, e))
 }
 
 /// A witness's figure: the agents at the witness state, neighbour links, the region and

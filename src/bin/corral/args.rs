@@ -92,10 +92,18 @@ pub enum Command {
         #[arg(long, default_value_t = 0.3)]
         jitter: f64,
     },
-    /// Search for counterexamples to the claims of docs/maths.md §6; write DIR/report.json,
-    /// DIR/report.md and DIR/counterexamples/*.json. Exit 0 when nothing is falsified and
-    /// every claim was checked, 1 when a claim is falsified, 3 when nothing is falsified but
-    /// some claim was not checked, 2 on bad input.
+    /// Search for counterexamples to the claims of docs/maths.md §6 (Theorem 1's
+    /// conclusions and the steps of its proof); write DIR/report.json, DIR/report.md and
+    /// DIR/counterexamples/*.json.
+    ///
+    /// Each claim ends falsified (a replayed counterexample, with a witness), holds
+    /// (searched, nothing found; what was searched is reported), inconclusive (a finite
+    /// search cannot decide: an asymptotic claim, a search cut by the time limit),
+    /// not_checked (not one check made) or not_applicable (with the reason). Margins are
+    /// negative when violated.
+    ///
+    /// Exit 0 when every claim holds or does not apply, 1 when one is falsified, 3 when
+    /// none is falsified but one is inconclusive or not checked, 2 on bad input.
     Certify {
         #[command(flatten)]
         scenario: ScenarioArgs,
@@ -139,7 +147,9 @@ pub enum Command {
         #[arg(long, default_value_t = 2000)]
         budget: usize,
     },
-    /// Re-check one counterexample from its witness file alone: exit 0 confirmed, 1 not.
+    /// Re-check one counterexample from its witness file alone, recomputing every number
+    /// that decides it from the scenario and spec it embeds: exit 0 confirmed, 1 not
+    /// confirmed, 2 refused (malformed, or inconsistent with its own spec).
     Replay {
         /// Witness file (JSON) written by certify.
         witness: PathBuf,

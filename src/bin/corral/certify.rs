@@ -3,6 +3,7 @@
 
 use crate::args::{progress_bar, ScenarioArgs};
 use crate::Outcome;
+use corral::certify::report::Group;
 use corral::certify::spec::{PropertySpec, MAX_BUDGET, MAX_TIME_LIMIT};
 use corral::certify::{self, RunSettings, Status};
 use corral::error::{CorralError, Result};
@@ -64,19 +65,32 @@ pub fn run(
         pb.finish_and_clear();
     }
     corral::figures::witness::draw_all(out, &done.plots)?;
+    crate::say!(
+        "{:<25} {:<11} {:<15} {:>8}  {:>11}  witness",
+        "property",
+        "group",
+        "status",
+        "checked",
+        "worst margin"
+    );
     for p in &done.report.properties {
         crate::say!(
-            "{:<22} {:<15} checked {:>6}  worst {}",
+            "{:<25} {:<11} {:<15} {:>8}  {:>11}  {}",
             p.name.name(),
-            format!("{:?}", p.status),
+            match p.group {
+                Group::Conclusion => "conclusion",
+                Group::ProofStep => "proof step",
+            },
+            p.status.name(),
             p.checked,
-            p.worst.map(|w| format!("{w:.3e}")).unwrap_or("–".into())
+            p.worst.map(|w| format!("{w:.3e}")).unwrap_or("–".into()),
+            p.witness.as_deref().unwrap_or("–")
         );
     }
     let any = |s: Status| done.report.properties.iter().any(|p| p.status == s);
     Ok(if any(Status::Falsified) {
         Outcome::Fails
-    } else if any(Status::NotChecked) {
+    } else if any(Status::NotChecked) || any(Status::Inconclusive) {
         Outcome::Undecided
     } else {
         Outcome::Success

@@ -10,12 +10,13 @@ pub fn run(path: &Path) -> Result<Outcome> {
     let w: Witness = corral::io::from_json(&src, &format!("witness {}", path.display()))?;
     let r = certify::replay(&w)?;
     crate::say!(
-        "{}: {} (violation {:.6e} ± {:.1e}, threshold {:.1e})",
+        "{}: {} (margin {:.6e} ± {:.1e}, negative = violated; threshold {:.1e}){}",
         w.property,
         if r.confirmed { "confirmed" } else { "NOT confirmed" },
-        r.violation,
+        r.margin,
         r.error,
-        w.threshold
+        w.threshold,
+        r.detail.map(|d| format!("; {d}")).unwrap_or_default()
     );
     Ok(if r.confirmed { Outcome::Success } else { Outcome::Fails })
 }

@@ -1,5 +1,8 @@
-//! `region_convergence`: every agent ends inside Ω. Checked on the trajectory claims' runs
-//! at t_end, and by a search for spurious equilibria: configurations where every
+//! `region_convergence`: every agent ends inside Ω. An asymptotic claim: a run outside Ω
+//! at t_end does not falsify it (it may enter later) and one inside does not prove it, so
+//! the runs give `inconclusive` with the distance to Ω over time and a fitted decay law
+//! ([`decay`](super::decay)). What falsifies it is an invariant set outside Ω: the
+//! search for spurious equilibria looks for configurations where every
 //! g_i = ∂U/∂q_{i,1} vanishes while at least one agent is outside Ω.
 //!
 //! At such a configuration the closed loop has a trajectory on which nothing moves
@@ -18,13 +21,14 @@ pub use classify::{
 };
 pub use lm::{search, Outcome};
 
+use super::decay::{self, DecayFit};
 use super::property::{Claim, Kind as ClaimKind, Property};
-use super::report::{ClaimReport, Status};
+use super::report::{ClaimReport, Group, Status};
 use super::sampling::SplitMix;
 use super::spec::PropertySpec;
 use super::witness::{EquilibriumEvidence, Replay, View, Witness, WitnessPlot};
 use super::{elapsed_over, trajectory, Context};
-use crate::error::Result;
+use crate::error::{CorralError, Result};
 use crate::io::StateFile;
 use crate::scenario::Scenario;
 use rayon::prelude::*;
@@ -35,8 +39,9 @@ pub struct RegionConvergence;
 
 impl Claim for RegionConvergence {
     const KIND: ClaimKind = ClaimKind::Asymptotic;
+    const GROUP: Group = Group::Conclusion;
     fn search(ctx: &Context) -> Result<ClaimReport> {
-        let mut report = trajectory::claim_report(ctx, Property::RegionConvergence)?;
+        let mut report = runs_report(ctx);
         search_equilibria(ctx, &mut report)?;
         // an asymptotic claim: runs outside at t_end bound no probability of it
         Ok(report.settle(0))
@@ -44,8 +49,120 @@ impl Claim for RegionConvergence {
     fn replay(s: &Scenario, w: &Witness) -> Result<Replay> {
         match &w.equilibrium {
             Some(ev) => replay_equilibrium(s, w, ev),
-            None => trajectory::replay_run(s, w, Property::RegionConvergence),
+            None => Err(CorralError::invalid(
+                "equilibrium",
+                "null",
+                "region_convergence is falsified only by an equilibrium witness: a run outside Ω at t_end is inconclusive",
+            )),
         }
+    }
+}
+
+/// The signed distance to Ω of the farthest agent (m, positive outside) at every sample.
+pub fn distance_to_region<M: crate::model::Dynamics>(
+    sys: &crate::system::System<M>,
+    run: &crate::sim::Run,
+) -> Vec<(f64, f64)> {
+    let l = sys.layout();
+    run.samples
+        .iter()
+        .map(|s| {
+            let c = sys.region.centre(s.point.t);
+            let far = (0..sys.n).map(|i| crate::geometry::dist(s.point.x[l.pos(i)], c)).fold(0.0, f64::max);
+            (s.point.t, far - sys.pot.r0)
+        })
+        .collect()
+}
+
+/// The decay law fitted to the last approach of a distance series: from the largest
+/// distance of its second half (where the last rise, if any, peaks) to the end.
+pub fn fit_tail(distance: &[(f64, f64)]) -> Option<DecayFit> {
+    let (t0, t1) = (distance.first()?.0, distance.last()?.0);
+    let half = distance.iter().position(|p| p.0 >= t0 + 0.5 * (t1 - t0))?;
+    let peak = (half..distance.len()).max_by(|&a, &b| distance[a].1.total_cmp(&distance[b].1).then(b.cmp(&a)))?;
+    let from = if distance.len() - peak >= 8 { peak } else { half };
+    let tail: Vec<&(f64, f64)> = distance[from..].iter().collect();
+    let ts: Vec<f64> = tail.iter().map(|p| p.0).collect();
+    let ds: Vec<f64> = tail.iter().map(|p| p.1).collect();
+    decay::fit(&ts, &ds)
+}
+
+/// What the trajectory claims' runs say about region convergence: `inconclusive` (or
+/// `not_checked` with no run), the runs inside and outside at t_end, and for the farthest
+/// run outside the distance to Ω over time with its fitted decay law and a figure.
+fn runs_report(ctx: &Context) -> ClaimReport {
+    let sys = &ctx.scenario.system;
+    let all = ctx.trajectory_runs();
+    let runs = &all.runs;
+    let complete: Vec<usize> = (0..runs.len()).filter(|&k| runs[k].margins.complete).collect();
+    let outside: Vec<usize> = complete.iter().copied().filter(|&k| runs[k].margins.region < 0.0).collect();
+    let stopped: Vec<String> = runs
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| !r.margins.complete && !r.margins.truncated)
+        .map(|(k, r)| format!("run {} ({})", k + 1, stop_name(&r.run.stop)))
+        .collect();
+    let truncated = runs.iter().filter(|r| r.margins.truncated).count();
+    let worst = complete.iter().map(|&k| runs[k].margins.region).fold(f64::INFINITY, f64::min);
+    let mut lines = vec![format!(
+        "an asymptotic claim: a run outside Ω at t_end may still enter, one inside may still leave; only an invariant set outside Ω (an equilibrium below) falsifies it. \
+         Of {} runs, {} reached t_end: {} inside Ω there, {} outside; margin = r_0 − the farthest agent's distance from q_0 at t_end (m)",
+        runs.len(),
+        complete.len(),
+        complete.len() - outside.len(),
+        outside.len()
+    )];
+    if !stopped.is_empty() {
+        lines.push(format!("stopped before t_end: {}", stopped.join(", ")));
+    }
+    if truncated > 0 {
+        lines.push(format!("{truncated} runs cut by the time limit"));
+    }
+    let mut figures = Vec::new();
+    if let Some(&k) = outside.iter().min_by(|&&a, &&b| runs[a].margins.region.total_cmp(&runs[b].margins.region)) {
+        let distance = distance_to_region(sys, &runs[k].run);
+        let fit = fit_tail(&distance);
+        let who = if k == 0 { "the scenario's own run".to_string() } else { format!("run {} (sampled)", k + 1) };
+        lines.push(format!(
+            "farthest outside at t_end: {who}, {:.3e} m; {}",
+            -runs[k].margins.region,
+            fit.map(|f| f.describe()).unwrap_or_else(|| "too few samples for a decay fit".into())
+        ));
+        let file = "region_convergence_decay";
+        figures.push(format!("{file}.png"));
+        ctx.plot(WitnessPlot {
+            file: file.into(),
+            title: format!("region_convergence: distance to Ω of the farthest agent, {who}"),
+            system: sys.clone(),
+            view: View::Decay { distance, fit },
+        });
+    }
+    ClaimReport {
+        status: Status::Inconclusive,
+        checked: runs.len(),
+        worst: worst.is_finite().then_some(worst),
+        threshold: Some(0.0),
+        evaluations: runs.len(),
+        note: Some(lines.join("; ")),
+        time_limit_cut: all.cut(),
+        figures,
+        ..ClaimReport::new(
+            Property::RegionConvergence,
+            "simulation (scenario's initial state, then sampled initial conditions)",
+        )
+    }
+}
+
+/// A stop's name, for notes.
+fn stop_name(stop: &crate::sim::Stop) -> String {
+    use crate::sim::Stop;
+    match stop {
+        Stop::ReachedEnd => "reached t_end".into(),
+        Stop::Event { t, .. } => format!("a barrier breach at t = {t:.3} s"),
+        Stop::Deadline { t } => format!("the time limit at t = {t:.3} s"),
+        Stop::NonFinite { t } => format!("non-finite at t = {t:.3} s"),
+        Stop::StepSizeCollapsed { t, .. } => format!("step size collapsed at t = {t:.3} s"),
+        Stop::StepLimit { t, .. } => format!("step limit at t = {t:.3} s"),
     }
 }
 
@@ -63,8 +180,14 @@ fn replay_equilibrium(s: &Scenario, w: &Witness, ev: &EquilibriumEvidence) -> Re
     set.rtol *= 0.01;
     set.atol *= 0.01;
     let g = trajectory::margins(sys, &pt, &set, 0.0, None);
-    let same = again.kind == ev.equilibrium.kind && again.relative_residual <= 1e-8;
-    Ok(Replay { confirmed: same && g.region < 0.0, violation: -g.region, error: again.relative_residual })
+    // the search accepted it at relative residual ≤ equilibria.tol: so must the replay
+    let same = again.kind == ev.equilibrium.kind && again.relative_residual <= w.spec.equilibria.tol;
+    Ok(Replay {
+        confirmed: same && g.region < 0.0,
+        margin: g.region,
+        error: again.relative_residual,
+        detail: Some(again.describe()),
+    })
 }
 
 /// Starting configurations (positions relative to q_0) for the equilibrium search: the
@@ -141,7 +264,7 @@ fn search_equilibria(ctx: &Context, report: &mut ClaimReport) -> Result<()> {
         rejected,
         found.len()
     )];
-    let mut eq_witness = None;
+    let mut eq_witness: Option<(String, f64)> = None;
     for eq in found.iter().take(3) {
         let sys_eq = system_for(sys, &eq.positions);
         let pt = closed_loop_state(&sys_eq, &eq.positions, 0.0);
@@ -159,15 +282,15 @@ fn search_equilibria(ctx: &Context, report: &mut ClaimReport) -> Result<()> {
         let s_eq = s.with_initial(&pt)?;
         let margin = -eq.outside.iter().map(|o| o.1).fold(0.0, f64::max);
         let state = StateFile::from_point(&sys_eq, &pt);
-        let mut w = Witness::new(Property::RegionConvergence, &s_eq, spec, state, -margin, 0.0, "equilibrium search")?;
+        let mut w = Witness::new(Property::RegionConvergence, &s_eq, spec, state, margin, 0.0, "equilibrium search")?;
         w.equilibrium = Some(EquilibriumEvidence { equilibrium: eq.clone(), stationarity: st });
         let again = RegionConvergence::replay(&s_eq, &w)?;
         if again.confirmed {
-            w.recheck = [again.violation, 0.0];
+            w.recheck = [again.margin, again.error];
             let stem = "region_convergence_equilibrium";
-            eq_witness = Some(w.write(&run.out, stem)?);
+            eq_witness = Some((w.write(&run.out, stem)?, w.margin));
             ctx.plot(WitnessPlot {
-                stem: stem.into(),
+                file: format!("counterexamples/{stem}"),
                 title: w.state_title(),
                 system: sys_eq.clone(),
                 view: View::State(pt),
@@ -176,12 +299,13 @@ fn search_equilibria(ctx: &Context, report: &mut ClaimReport) -> Result<()> {
             report.spurious += 1;
         }
     }
-    if let Some(w) = eq_witness {
-        lines.push(format!("equilibrium witness: [{w}]({w})"));
-        if report.witness.is_none() {
-            report.witness = Some(w);
-            report.first_counterexample_at = Some(report.checked);
-        }
+    if let Some((w, margin)) = eq_witness {
+        lines.push(format!(
+            "equilibrium witness (the first that replays, local minima first): [{w}]({w}); the report's margin is its r_0 − farthest distance from q_0"
+        ));
+        report.witness = Some(w);
+        report.first_counterexample_at = Some(report.checked);
+        report.worst = Some(margin);
         report.status = Status::Falsified;
     }
     let note = report.note.take().unwrap_or_default();
