@@ -30,6 +30,7 @@ pub mod field;
 pub mod figures;
 pub mod geometry;
 pub mod graph;
+pub mod interrupt;
 pub mod io;
 pub mod laws;
 pub mod lyapunov;

@@ -157,3 +157,143 @@ fn potential_properties_honour_the_time_limit() {
     assert!(c.time_limit_cut && c.checked > 0 && c.checked < 300_000_000, "{}", c.checked);
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// A reused output directory holds the files of one run: a rerun that finds fewer
+/// witnesses removes the stale ones (replay cannot confirm what the report does not list),
+/// manifest.json lists exactly the run's files, and no staging directory survives.
+#[test]
+fn a_reused_output_directory_holds_one_run() {
+    let dir = common::tmp("reused-out");
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = dir.display().to_string();
+    let spec_dir = common::tmp("reused-out-spec");
+    std::fs::create_dir_all(&spec_dir).unwrap();
+    let spec = spec_dir.join("spec.toml").display().to_string();
+    std::fs::write(&spec, spec_with("time_limit = 120.0", "time_limit = 120.0\ntrajectories = 2")).unwrap();
+    let certify = |potentials: &str| {
+        corral(
+            &["certify", "--scenario", "scenarios/paper.toml", "--potentials", potentials, "--budget", "200"]
+                .into_iter()
+                .chain(["--properties", spec.as_str(), "--out", out.as_str()])
+                .collect::<Vec<_>>(),
+        )
+    };
+    let (code, err) = certify("paper");
+    assert!(code == 1 || code == 3, "{code} {err}");
+    assert!(dir.join("counterexamples/continuity.json").exists(), "the paper's potentials jump");
+    // a user's own file beside the outputs is left alone
+    std::fs::write(dir.join("notes.txt"), "mine").unwrap();
+    let (code, err) = certify("smooth");
+    assert!(code == 1 || code == 3, "{code} {err}");
+    assert!(!dir.join("counterexamples/continuity.json").exists(), "stale witness left behind");
+    assert!(!dir.join("counterexamples/continuity.png").exists(), "stale figure left behind");
+    assert!(dir.join("notes.txt").exists());
+    let manifest: corral::io::staging::Manifest =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("manifest.json")).unwrap()).unwrap();
+    let report: corral::certify::Report =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+    let listed: Vec<&str> = manifest.files.iter().map(|e| e.path.as_str()).collect();
+    for w in report.properties.iter().filter_map(|p| p.witness.as_deref()) {
+        assert!(listed.contains(&w), "{w} not in the manifest");
+    }
+    for e in &manifest.files {
+        let bytes = std::fs::read(dir.join(&e.path)).unwrap();
+        assert_eq!(format!("{:016x}", corral::io::staging::fnv1a64(&bytes)), e.fnv1a64, "{}", e.path);
+    }
+    let mut on_disk = Vec::new();
+    for entry in std::fs::read_dir(dir.join("counterexamples")).unwrap() {
+        on_disk.push(format!("counterexamples/{}", entry.unwrap().file_name().to_string_lossy()));
+    }
+    for f in &on_disk {
+        assert!(listed.contains(&f.as_str()), "{f} is on disk but not the run's");
+    }
+    let leftovers: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&spec_dir);
+}
+
+/// A run refused as bad input changes nothing in its output directory.
+#[test]
+fn a_refused_run_leaves_its_output_directory_as_it_was() {
+    let dir = common::tmp("refused-out");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("summary.json"), "old").unwrap();
+    let bad = file("bad-tend.toml", &paper_with("t_end = 20.0", "t_end = -1.0"));
+    let (code, _) = corral(&["simulate", "--scenario", &bad, "--out", &dir.display().to_string()]);
+    assert_eq!(code, 2);
+    let names: Vec<String> =
+        std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert_eq!(names, vec!["summary.json".to_string()]);
+    assert_eq!(std::fs::read_to_string(dir.join("summary.json")).unwrap(), "old");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// SIGINT during `certify`: the claim in progress stops at its next check, the report of
+/// the claims done is written with the others `not_checked` (reason: interrupted), every
+/// witness found is listed, exit 130, no staging directory left; SIGINT during `simulate`
+/// writes nothing.
+#[test]
+fn an_interrupted_run_reports_what_it_finished() {
+    let dir = common::tmp("interrupted");
+    let _ = std::fs::remove_dir_all(&dir);
+    let spec_dir = common::tmp("interrupted-spec");
+    std::fs::create_dir_all(&spec_dir).unwrap();
+    let spec = spec_dir.join("spec.toml");
+    // many slow runs: the trajectory claims are still going when the signal comes
+    std::fs::write(&spec, spec_with("time_limit = 120.0", "time_limit = 120.0\ntrajectories = 400")).unwrap();
+    let child = Command::new(env!("CARGO_BIN_EXE_corral"))
+        .args(["certify", "--scenario", "scenarios/paper.toml", "--controller", "paper", "--collision-pairs", "sensed"])
+        .arg("--properties")
+        .arg(&spec)
+        .arg("--out")
+        .arg(&dir)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(2500));
+    let start = Instant::now();
+    let sent = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(sent.success());
+    let out = child.wait_with_output().unwrap();
+    assert!(start.elapsed() < Duration::from_secs(60), "took {:?} to stop", start.elapsed());
+    assert_eq!(out.status.code(), Some(130), "{}", String::from_utf8_lossy(&out.stderr));
+    let report: corral::certify::Report =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+    assert!(report.interrupted);
+    let skipped: Vec<_> = report
+        .properties
+        .iter()
+        .filter(|p| p.note.as_deref().is_some_and(|n| n.contains("interrupted")))
+        .map(|p| p.status)
+        .collect();
+    assert!(!skipped.is_empty());
+    assert!(skipped.iter().all(|s| matches!(
+        s,
+        corral::certify::Status::NotChecked
+            | corral::certify::Status::Inconclusive
+            | corral::certify::Status::Falsified
+    )));
+    assert!(!report
+        .properties
+        .iter()
+        .any(|p| p.status == corral::certify::Status::Holds
+            && p.note.as_deref().is_some_and(|n| n.contains("interrupted"))));
+    for w in report.properties.iter().filter_map(|p| p.witness.as_deref()) {
+        assert!(dir.join(w).exists(), "{w}");
+    }
+    let hidden: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(hidden.is_empty(), "{hidden:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&spec_dir);
+}

@@ -84,9 +84,10 @@ impl<'a> Context<'a> {
     }
 }
 
-/// Whether more than `limit` seconds passed since `start`.
+/// Whether more than `limit` seconds passed since `start`, or a stop was asked for
+/// ([`crate::interrupt`]): every search loop stops on either.
 pub(crate) fn elapsed_over(start: &Instant, limit: f64) -> bool {
-    start.elapsed().as_secs_f64() > limit
+    crate::interrupt::requested() || start.elapsed().as_secs_f64() > limit
 }
 
 /// What a certification produced: the report (also written as report.json and report.md)
@@ -108,8 +109,15 @@ pub fn certify(s: &Scenario, spec: &PropertySpec, run: &RunSettings, progress: P
     for &p in Property::ALL {
         props.push(if spec.skips(p) {
             ClaimReport::not_applicable(p, "skipped by the property spec")
+        } else if crate::interrupt::requested() {
+            ClaimReport::interrupted(p)
         } else {
-            p.search(&ctx)?
+            let r = p.search(&ctx)?;
+            if crate::interrupt::requested() {
+                r.cut_by_interrupt()
+            } else {
+                r
+            }
         });
     }
     // the bounds of docs/maths.md §5 at the initial state; certified only when this
@@ -153,6 +161,7 @@ pub fn certify(s: &Scenario, spec: &PropertySpec, run: &RunSettings, progress: P
         corral_version: env!("CARGO_PKG_VERSION").into(),
         certified,
         time_limit_cut: props.iter().any(|p| p.time_limit_cut),
+        interrupted: crate::interrupt::requested(),
         proof: report::proof_status(&props, s.system.collision_pairs),
         properties: props,
     };

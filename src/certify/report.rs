@@ -112,6 +112,29 @@ impl ClaimReport {
             figures: Vec::new(),
         }
     }
+    /// Not searched: the run was interrupted (SIGINT/SIGTERM) before its search began.
+    pub fn interrupted(name: Property) -> Self {
+        ClaimReport {
+            status: Status::NotChecked,
+            note: Some("interrupted (SIGINT or SIGTERM) before its search began".into()),
+            ..Self::new(name, "none")
+        }
+    }
+    /// A search the interrupt stopped part-way: a counterexample found stands, anything
+    /// else decides nothing (`inconclusive`, or `not_checked` with no check made).
+    pub fn cut_by_interrupt(mut self) -> Self {
+        if self.status != Status::Falsified {
+            self.status = if self.checked == 0 { Status::NotChecked } else { Status::Inconclusive };
+            self.draw_bound = None;
+        }
+        self.time_limit_cut = true;
+        let why = "interrupted (SIGINT or SIGTERM) during its search";
+        self.note = Some(match self.note.take() {
+            Some(n) => format!("{why}. {n}"),
+            None => why.to_string(),
+        });
+        self
+    }
     /// Not searched, with the reason.
     pub fn not_applicable(name: Property, why: &str) -> Self {
         ClaimReport { status: Status::NotApplicable, note: Some(why.into()), ..Self::new(name, "none") }
@@ -194,6 +217,9 @@ pub struct Report {
     /// the same report for any thread count
     #[serde(default)]
     pub time_limit_cut: bool,
+    /// whether SIGINT or SIGTERM stopped the run: the claims after it are `not_checked`
+    #[serde(default)]
+    pub interrupted: bool,
     /// what the proof steps' verdicts mean for the conclusions' proof
     pub proof: ProofStatus,
     /// one entry per property
@@ -338,6 +364,9 @@ pub fn markdown(r: &Report) -> String {
     }
     for u in &r.proof.uncovered {
         s.push_str(&format!("\nNot covered by any step: {u}.\n"));
+    }
+    if r.interrupted {
+        s.push_str("\n**Interrupted** (SIGINT or SIGTERM): the claims after the one in progress are `not_checked`; every witness found is listed.\n");
     }
     let cut: Vec<&str> = r.properties.iter().filter(|p| p.time_limit_cut).map(|p| p.name.name()).collect();
     s.push_str(&if cut.is_empty() {

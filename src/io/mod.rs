@@ -3,6 +3,7 @@
 //! directories, JSON, the trajectory CSV and the state file of `corral eval`.
 
 pub mod csv;
+pub mod staging;
 pub mod state;
 
 pub use state::StateFile;

@@ -62,7 +62,8 @@ pub struct Settings {
     pub h_max: f64,
     /// step budget
     pub max_steps: usize,
-    /// wall-clock deadline, checked before every attempted step
+    /// wall-clock deadline, checked before every attempted step (as is an interrupt,
+    /// [`crate::interrupt`], which stops the run the same way)
     pub deadline: Option<std::time::Instant>,
 }
 
@@ -129,7 +130,7 @@ pub fn integrate<E>(
         if counts.steps >= s.max_steps {
             break Stop::StepLimit { t, steps: counts.steps };
         }
-        if s.deadline.is_some_and(|d| std::time::Instant::now() > d) {
+        if s.deadline.is_some_and(|d| std::time::Instant::now() > d) || crate::interrupt::requested() {
             break Stop::Deadline { t };
         }
         if 0.1 * h.abs() <= f64::EPSILON * t.abs().max(1.0) {

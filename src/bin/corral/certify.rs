@@ -46,11 +46,14 @@ pub fn run(
             return Err(CorralError::invalid("--budget", b, format!("must be from 1 to {MAX_BUDGET} evaluations")));
         }
     }
+    // every file of the run lands together, or none does; witnesses of an earlier run that
+    // this one does not find again are removed
+    let stage = corral::io::staging::Staging::new(out, "certify", &["counterexamples"])?;
     let run = RunSettings {
         seed: seed.unwrap_or(spec.seed),
         budget: budget.unwrap_or(spec.budget),
         time_limit: time_limit.unwrap_or(spec.time_limit),
-        out: out.to_path_buf(),
+        out: stage.path().to_path_buf(),
     };
     let pb = progress_bar(0.0, "certify");
     let progress = |name: &str, done: usize, total: usize| {
@@ -64,7 +67,8 @@ pub fn run(
     if let Some(pb) = pb {
         pb.finish_and_clear();
     }
-    corral::figures::witness::draw_all(out, &done.plots)?;
+    corral::figures::witness::draw_all(stage.path(), &done.plots)?;
+    stage.commit()?;
     crate::say!(
         "{:<25} {:<11} {:<15} {:>8}  {:>11}  witness",
         "property",

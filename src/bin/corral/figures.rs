@@ -11,7 +11,9 @@ use std::path::Path;
 
 pub fn run(args: &ScenarioArgs, out: &Path) -> Result<Outcome> {
     let s = args.load()?;
-    io::ensure_dir(out)?;
+    // every file of the run lands together, or none does
+    let stage = io::staging::Staging::new(out, "figures", &[])?;
+    let dir = stage.path().to_path_buf();
     let other_name = match s.options.potentials {
         Shape::Paper => "smooth",
         Shape::Smooth { .. } => "paper",
@@ -23,9 +25,9 @@ pub fn run(args: &ScenarioArgs, out: &Path) -> Result<Outcome> {
     let seconds = run.wall_seconds + other_run.wall_seconds;
     let summary = sim::Summary { wall_seconds: None, ..sim::summarize(&s.name, &s.system, &run) };
     let other_summary = sim::Summary { wall_seconds: None, ..sim::summarize(&other.name, &other.system, &other_run) };
-    io::write_atomic(&out.join("trajectory.csv"), io::csv::trajectory(&s.system, &run).as_bytes())?;
-    io::write_json(&out.join("summary.json"), &summary)?;
-    io::write_json(&out.join(format!("summary_{other_name}_potentials.json")), &other_summary)?;
+    io::write_atomic(&dir.join("trajectory.csv"), io::csv::trajectory(&s.system, &run).as_bytes())?;
+    io::write_json(&dir.join("summary.json"), &summary)?;
+    io::write_json(&dir.join(format!("summary_{other_name}_potentials.json")), &other_summary)?;
     let data = corral::figures::FigureData {
         sys: &s.system,
         run: &run,
@@ -33,7 +35,12 @@ pub fn run(args: &ScenarioArgs, out: &Path) -> Result<Outcome> {
         other: &other_run,
         shape: s.system.pot.shape,
     };
-    corral::figures::write_all(out, &data)?;
+    corral::figures::write_all(&dir, &data)?;
+    if corral::interrupt::requested() {
+        // an interrupted run writes nothing: the staging directory goes with `stage`
+        return Ok(Outcome::Fails);
+    }
+    stage.commit()?;
     crate::say!("{}", io::to_json("summary", &summary)?);
     for f in corral::figures::FIGURES {
         eprintln!("wrote {}/{f}.png and .svg", out.display());

@@ -19,6 +19,15 @@ fn main() -> ExitCode {
         Ok(cli) => cli,
         Err(code) => return code,
     };
+    // SIGINT/SIGTERM: every long loop stops at its next check and says so; a second
+    // signal ends the process at once
+    let _ = ctrlc::set_handler(|| {
+        if corral::interrupt::requested() {
+            std::process::exit(130);
+        }
+        corral::interrupt::request();
+        eprintln!("interrupted: finishing what is in progress (again to stop at once)");
+    });
     let result = match &cli.command {
         Command::Eval { scenario, state } => eval::run(scenario, state),
         Command::Simulate { scenario, out } => simulate::run(scenario, out),
@@ -34,6 +43,16 @@ fn main() -> ExitCode {
             residuals::run(scenario, *samples, *seed, *order, *jitter)
         }
     };
+    if corral::interrupt::requested() {
+        // certify has written its report of the claims done; nothing else wrote anything
+        return match result {
+            Err(e) => {
+                eprintln!("error: {e}");
+                ExitCode::from(2)
+            }
+            Ok(_) => ExitCode::from(130),
+        };
+    }
     match result {
         Ok(Outcome::Success) => ExitCode::SUCCESS,
         Ok(Outcome::Fails) => ExitCode::from(1),

@@ -8,11 +8,17 @@ use std::path::Path;
 
 pub fn run(args: &ScenarioArgs, out: &Path) -> Result<Outcome> {
     let s = args.load()?;
-    io::ensure_dir(out)?;
+    // every file of the run lands together, or none does
+    let stage = io::staging::Staging::new(out, "simulate", &[])?;
     let run = simulate_with_progress(&s, "simulate");
     let summary = sim::summarize(&s.name, &s.system, &run);
-    io::write_atomic(&out.join("trajectory.csv"), io::csv::trajectory(&s.system, &run).as_bytes())?;
-    io::write_json(&out.join("summary.json"), &summary)?;
+    io::write_atomic(&stage.path().join("trajectory.csv"), io::csv::trajectory(&s.system, &run).as_bytes())?;
+    io::write_json(&stage.path().join("summary.json"), &summary)?;
+    if corral::interrupt::requested() {
+        // an interrupted run writes nothing: the staging directory goes with `stage`
+        return Ok(Outcome::Fails);
+    }
+    stage.commit()?;
     crate::say!("{}", io::to_json("summary", &summary)?);
     Ok(ended(&run))
 }

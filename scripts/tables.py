@@ -1,0 +1,244 @@
+#!/usr/bin/env python3
+"""Regenerate, or re-check, every table of README.md and proofs/ from the commands that
+produce them.
+
+  python3 scripts/tables.py write [TABLE ...]        recompute and rewrite (all by default)
+  python3 scripts/tables.py check [--all] [TABLE ...]  recompute a fast subset of rows (all
+                                                      rows with --all) and compare them with
+                                                      the committed ones; exit 1 on a mismatch
+  python3 scripts/tables.py list                     the tables, their files and commands
+
+Options: --bin PATH (the corral binary; default target/release/corral, built if missing).
+
+A table sits between the lines `<!-- table NAME: python3 scripts/tables.py write NAME -->`
+and `<!-- end table NAME -->`. Wall-clock columns (`s`) are written but never compared.
+tests/tables.rs runs `check` on the fast subset.
+"""
+
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+BIN = os.path.join(ROOT, "target", "release", "corral")
+
+
+def corral(*args, ok=(0,)):
+    """Run corral; return its stdout. Exit codes in `ok` are expected (certify: 0, 1, 3)."""
+    p = subprocess.run([BIN, *args], cwd=ROOT, capture_output=True, text=True)
+    if p.returncode not in ok:
+        sys.exit("corral %s: exit %d: %s" % (" ".join(args), p.returncode, p.stderr.strip()))
+    return p.stdout
+
+
+# ---- verdict tables: `corral certify` per row ------------------------------------------
+
+
+def verdict_rows(kind):
+    if kind == "paper":
+        rows = [("paper", c, p, k) for c in ("exact", "paper") for p in ("paper", "smooth") for k in ("neighbors", "sensed")]
+        rows += [("ring", "exact", p, k) for p in ("paper", "smooth") for k in ("neighbors", "sensed")]
+        rows += [("ring", "paper", p, "neighbors") for p in ("paper", "smooth")]
+        return rows
+    return [("vessel", c, p, "neighbors") for c in ("exact", "paper") for p in ("paper", "smooth")]
+
+
+FAST_VERDICTS = [("paper", "exact", "paper", "neighbors"), ("paper", "exact", "smooth", "sensed"), ("ring", "exact", "smooth", "neighbors")]
+
+
+def certify_row(row):
+    import time
+
+    s, c, p, k = row
+    spec = "properties/vessel-trajectories.toml" if s == "vessel" else "properties/paper.toml"
+    with tempfile.TemporaryDirectory() as out:
+        start = time.time()
+        corral("certify", "--scenario", "scenarios/%s.toml" % s, "--properties", spec, "--controller", c,
+               "--potentials", p, "--collision-pairs", k, "--out", out, ok=(0, 1, 3))
+        secs = time.time() - start
+        r = json.load(open(os.path.join(out, "report.json")))
+    cells = []
+    for q in r["properties"]:
+        w = q["worst"]
+        cells.append("%s (%d, %s)" % (q["status"], q["checked"], "–" if w is None else "%.2e" % w))
+    head = [r["scenario"], r["controller"], "%s (%s)" % (r["potentials"], r["collision_pairs"])]
+    names = [q["name"] for q in r["properties"]]
+    return head + cells + ["%.0f" % secs], names
+
+
+def verdict_table(kind, rows):
+    lines, names = [], None
+    for row in rows:
+        cells, names = certify_row(row)
+        lines.append("| " + " | ".join(cells) + " |")
+    header = "| scenario | controller | potentials (pairs) | " + " | ".join(names) + " | s |"
+    return [header, "|" + "---|" * (len(names) + 4)] + lines
+
+
+# ---- the residual table of proofs/paper-controller.md: `corral residuals` -----------------
+
+RESIDUAL_COMMANDS = [["--scenario", "scenarios/paper.toml", "--order", str(m), "--samples", "300"] for m in (1, 2, 3, 4)] + [
+    ["--scenario", "scenarios/paper.toml", "--samples", "300", "--collision-pairs", "sensed"],
+    ["--scenario", "scenarios/vessel.toml", "--samples", "300"],
+    ["--scenario", "scenarios/vessel.toml", "--samples", "300", "--collision-pairs", "sensed"],
+    ["--scenario", "scenarios/paper.toml", "--samples", "300", "--collision-pairs", "sensed", "--jitter", "0.6"],
+]
+FAST_RESIDUALS = [2, 5]
+
+
+def residual_block(args):
+    out = corral("residuals", *args).strip().splitlines()
+    return out[:2], out[2:]
+
+
+def residual_table(blocks):
+    header, rows = None, []
+    for b in blocks:
+        header, r = residual_block(RESIDUAL_COMMANDS[b])
+        rows += r
+    return header + rows
+
+
+# ---- the comparison table of README: `corral compare` -----------------------------------
+
+COMPARE = [
+    # (label, scenario, controller, potentials, pairs, property, budget, safety fraction or None)
+    ("lyapunov_identity", "paper", "mutant-alpha2", "smooth", None, "lyapunov_identity", 1000, None),
+    ("lyapunov_identity", "paper", "mutant-alpha2", "paper", None, "lyapunov_identity", 1000, None),
+    ("lyapunov_identity", "vessel", "paper", "smooth", None, "lyapunov_identity", 1000, None),
+    ("lyapunov_decrease", "vessel", "paper", "smooth", None, "lyapunov_decrease", 1000, None),
+    ("lyapunov_decrease", "vessel", "paper", "paper", None, "lyapunov_decrease", 1000, None),
+    ("region_convergence outside Ω at t_end (budget 20)", "paper", "exact", "paper", None, "region_convergence", 20, None),
+    ("collision_avoidance, safety 0.5·r (budget 60)", "paper", "exact", "paper", "sensed", "collision_avoidance", 60, 0.5),
+]
+FAST_COMPARE = [0]
+
+
+def compare_rows(entry):
+    label, s, c, p, k, prop, budget, safety = entry
+    args = ["--scenario", "scenarios/%s.toml" % s, "--controller", c, "--potentials", p, "--property", prop, "--budget", str(budget)]
+    if k:
+        args += ["--collision-pairs", k]
+    with tempfile.TemporaryDirectory() as d:
+        if safety is not None:
+            text = open(os.path.join(ROOT, "properties", "paper.toml")).read()
+            spec = os.path.join(d, "spec.toml")
+            open(spec, "w").write(re.sub(r"(?m)^budget = .*$", lambda m: m.group(0) + "\nsafety_fraction = %s" % safety, text, count=1))
+            args += ["--properties", spec]
+        out = corral("compare", *args).strip().splitlines()
+    rows = []
+    for line in out:
+        cells = [x.strip() for x in line.strip("|").split("|")]
+        cells[2] = cells[2] + (", %s pairs" % k if k else "")
+        cells[3] = label
+        rows.append("| " + " | ".join(cells) + " |")
+    return rows
+
+
+def compare_table(entries):
+    rows = []
+    for e in entries:
+        rows += compare_rows(COMPARE[e])
+    return ["| scenario | controller | potentials | property | method | seeds falsified | median evaluations |", "|---|---|---|---|---|---|---|"] + rows
+
+
+# ---- the tables ------------------------------------------------------------------------
+
+TABLES = {
+    "verdicts": ("README.md", "corral certify per row (scenarios/S.toml, properties/paper.toml)",
+                 lambda fast: verdict_table("paper", FAST_VERDICTS if fast else verdict_rows("paper"))),
+    "verdicts-vessel": ("README.md", "corral certify per row (scenarios/vessel.toml, properties/vessel-trajectories.toml)",
+                        lambda fast: verdict_table("vessel", verdict_rows("vessel"))),
+    "residuals": ("proofs/paper-controller.md", "corral residuals per block (commands in §5)",
+                  lambda fast: residual_table(FAST_RESIDUALS if fast else range(len(RESIDUAL_COMMANDS)))),
+    "compare": ("README.md", "corral compare per row",
+                lambda fast: compare_table(FAST_COMPARE if fast else range(len(COMPARE)))),
+}
+SLOW = {"verdicts-vessel"}
+
+
+def block(text, name):
+    begin = re.search(r"(?m)^<!-- table %s: .*-->\n" % re.escape(name), text)
+    end = re.search(r"(?m)^<!-- end table %s -->$" % re.escape(name), text)
+    if not begin or not end or end.start() < begin.end():
+        sys.exit("%s: no block `<!-- table %s: ... -->` … `<!-- end table %s -->`" % (name, name, name))
+    return begin.end(), end.start()
+
+
+def key_and_cells(line, seconds):
+    c = [x.strip() for x in line.strip().strip("|").split("|")]
+    if seconds:
+        c = c[:-1]
+    return c
+
+
+def write(names):
+    for name in names:
+        path, _, make = TABLES[name]
+        full = os.path.join(ROOT, path)
+        block(open(full).read(), name)  # the block exists before the long run
+        new = "\n".join(make(False)) + "\n"
+        text = open(full).read()  # read after it: edits made meanwhile are kept
+        a, b = block(text, name)
+        open(full, "w").write(text[:a] + new + text[b:])
+        print("%s: %s rewritten" % (path, name))
+
+
+def check(names, everything):
+    bad = 0
+    for name in names:
+        if name in SLOW and not everything:
+            continue
+        path, _, make = TABLES[name]
+        text = open(os.path.join(ROOT, path)).read()
+        a, b = block(text, name)
+        seconds = name.startswith("verdicts")
+        committed = [key_and_cells(l, seconds) for l in text[a:b].strip().splitlines()]
+        fresh = [key_and_cells(l, seconds) for l in make(not everything)]
+        if fresh[0] != committed[0]:
+            print("%s (%s): header differs:\n  committed %s\n  fresh     %s" % (name, path, committed[0], fresh[0]))
+            bad += 1
+        for row in fresh[2:]:
+            # the committed row with the same leading cells (the row's key)
+            width = 3 if name.startswith("verdicts") else 5
+            same = [c for c in committed[2:] if c[:width] == row[:width]]
+            if row not in same:
+                print("%s (%s): row %s\n  fresh     %s\n  committed %s" % (name, path, " | ".join(row[:width]), row, same))
+                bad += 1
+        print("%s: %d fresh rows checked" % (name, len(fresh) - 2))
+    if bad:
+        print("%d mismatches: regenerate with `python3 scripts/tables.py write`" % bad)
+        sys.exit(1)
+
+
+def main(argv):
+    global BIN
+    if "--bin" in argv:
+        i = argv.index("--bin")
+        BIN = os.path.abspath(argv[i + 1])
+        del argv[i : i + 2]
+    everything = "--all" in argv
+    argv = [a for a in argv if a != "--all"]
+    if not argv or argv[0] not in ("write", "check", "list"):
+        sys.exit(__doc__)
+    cmd, names = argv[0], argv[1:] or list(TABLES)
+    for n in names:
+        if n not in TABLES:
+            sys.exit("unknown table %s: one of %s" % (n, ", ".join(TABLES)))
+    if cmd == "list":
+        for n, (path, how, _) in TABLES.items():
+            print("%-16s %-28s %s" % (n, path, how))
+        return
+    if not os.path.exists(BIN):
+        subprocess.run(["cargo", "build", "--release", "--quiet"], cwd=ROOT, check=True)
+    if cmd == "write":
+        write(names)
+    else:
+        check(names, everything)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

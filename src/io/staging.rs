@@ -1,0 +1,140 @@
+//! All-or-nothing outputs: a run writes every file into a fresh staging directory inside
+//! its output directory and [`Staging::commit`] moves the whole set into place at the end,
+//! removes the files of the previous run that this one does not write again, and records
+//! `manifest.json`, which lists every file of the run with its size and checksum. A run
+//! that fails before the commit leaves the output directory as it was (the staging
+//! directory is removed on drop); a directory never holds files of two runs without its
+//! manifest saying which are whose.
+
+use super::{ensure_dir, write_json};
+use crate::error::{CorralError, Result};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The name of the manifest in an output directory.
+pub const MANIFEST: &str = "manifest.json";
+
+/// One file of a run.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Entry {
+    /// path relative to the output directory, `/`-separated
+    pub path: String,
+    /// size in bytes
+    pub bytes: u64,
+    /// FNV-1a 64 checksum, hexadecimal: tells files of two runs apart (not a
+    /// cryptographic hash)
+    pub fnv1a64: String,
+}
+
+/// manifest.json: the files of the last run that wrote the directory.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// the command that wrote them
+    pub command: String,
+    /// corral version
+    pub corral_version: String,
+    /// every file, sorted by path
+    pub files: Vec<Entry>,
+}
+
+/// A staging directory for the outputs of one run.
+pub struct Staging {
+    out: PathBuf,
+    dir: tempfile::TempDir,
+    command: String,
+    owned: Vec<String>,
+}
+
+/// The FNV-1a 64 checksum of bytes.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))
+}
+
+fn files_under(root: &Path, dir: &Path, into: &mut Vec<String>) -> Result<()> {
+    for e in std::fs::read_dir(dir).map_err(|e| CorralError::io(dir, e))? {
+        let e = e.map_err(|e| CorralError::io(dir, e))?;
+        let p = e.path();
+        if p.is_dir() {
+            files_under(root, &p, into)?;
+        } else if let Ok(rel) = p.strip_prefix(root) {
+            into.push(rel.components().map(|c| c.as_os_str().to_string_lossy()).collect::<Vec<_>>().join("/"));
+        }
+    }
+    Ok(())
+}
+
+impl Staging {
+    /// A fresh staging directory inside `out` (created if missing) for the outputs of
+    /// `command`. Files in the subdirectories `owned` (e.g. `counterexamples`) belong to
+    /// the runs: those this run does not write are removed at the commit, listed in an
+    /// earlier manifest or not.
+    pub fn new(out: &Path, command: &str, owned: &[&str]) -> Result<Staging> {
+        ensure_dir(out)?;
+        let dir =
+            tempfile::Builder::new().prefix(".corral-staging-").tempdir_in(out).map_err(|e| CorralError::io(out, e))?;
+        Ok(Staging {
+            out: out.to_path_buf(),
+            dir,
+            command: command.into(),
+            owned: owned.iter().map(|s| s.to_string()).collect(),
+        })
+    }
+
+    /// Where the run writes its files.
+    pub fn path(&self) -> &Path {
+        self.dir.path()
+    }
+
+    /// Move every staged file into place, remove the earlier run's files this one does not
+    /// write, and write the manifest; returns it.
+    pub fn commit(self) -> Result<Manifest> {
+        let stage = self.dir.path().to_path_buf();
+        let mut files = Vec::new();
+        files_under(&stage, &stage, &mut files)?;
+        files.sort();
+        let mut entries = Vec::new();
+        for f in &files {
+            let bytes = std::fs::read(stage.join(f)).map_err(|e| CorralError::io(stage.join(f), e))?;
+            entries.push(Entry {
+                path: f.clone(),
+                bytes: bytes.len() as u64,
+                fnv1a64: format!("{:016x}", fnv1a64(&bytes)),
+            });
+        }
+        // the earlier run's files: those its manifest lists, and those in owned directories
+        let mut earlier: Vec<String> = std::fs::read_to_string(self.out.join(MANIFEST))
+            .ok()
+            .and_then(|t| serde_json::from_str::<Manifest>(&t).ok())
+            .map(|m| m.files.into_iter().map(|e| e.path).collect())
+            .unwrap_or_default();
+        for d in &self.owned {
+            let dir = self.out.join(d);
+            if dir.is_dir() {
+                let mut found = Vec::new();
+                files_under(&self.out, &dir, &mut found)?;
+                earlier.extend(found);
+            }
+        }
+        for old in earlier.iter().filter(|p| !files.contains(p) && !p.contains("..") && p.as_str() != MANIFEST) {
+            match std::fs::remove_file(self.out.join(old)) {
+                Ok(()) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(e) => return Err(CorralError::io(self.out.join(old), e)),
+            }
+        }
+        for f in &files {
+            let to = self.out.join(f);
+            if let Some(parent) = to.parent() {
+                ensure_dir(parent)?;
+            }
+            std::fs::rename(stage.join(f), &to).map_err(|e| CorralError::io(&to, e))?;
+        }
+        let manifest = Manifest {
+            command: self.command.clone(),
+            corral_version: env!("CARGO_PKG_VERSION").into(),
+            files: entries,
+        };
+        write_json(&self.out.join(MANIFEST), &manifest)?;
+        Ok(manifest)
+    }
+}
