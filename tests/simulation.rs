@@ -174,18 +174,23 @@ fn bad_out_paths_are_refused() {
 fn unwritable_file_keeps_previous_output() {
     let dir = std::env::temp_dir().join(format!("corral-out-dir-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    // a directory where summary.json should go: the rename fails, trajectory.csv stays whole
+    // a directory where summary.json should go: the run is refused before it moves a file,
+    // so the old trajectory.csv stays as it was (all-or-nothing)
     std::fs::create_dir_all(dir.join("summary.json")).unwrap();
     std::fs::create_dir_all(dir.join("summary.json").join("x")).unwrap();
+    std::fs::write(dir.join("trajectory.csv"), "old").unwrap();
     let (code, err) = corral(&["simulate", "--scenario", "scenarios/paper.toml", "--out", dir.to_str().unwrap()]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("summary.json"), "{err}");
-    let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 2002, "header and 2001 complete rows");
+    assert!(err.contains("summary.json") && err.contains("nothing was written"), "{err}");
+    assert_eq!(std::fs::read_to_string(dir.join("trajectory.csv")).unwrap(), "old");
+    assert!(!dir.join("manifest.json").exists());
     let leftovers: Vec<_> = std::fs::read_dir(&dir)
         .unwrap()
         .filter_map(|e| e.ok())
-        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .filter(|e| {
+            let n = e.file_name().to_string_lossy().into_owned();
+            n.ends_with(".tmp") || n.starts_with('.')
+        })
         .collect();
     assert!(leftovers.is_empty(), "no temporary file survives the error: {leftovers:?}");
     let _ = std::fs::remove_dir_all(&dir);

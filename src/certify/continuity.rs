@@ -43,7 +43,7 @@ impl Claim for Continuity {
                 format!("must be the embedded spec's continuity.gaps = {:?}", spec.continuity.gaps),
             ));
         }
-        let pt = w.state.to_point(sys)?;
+        let pt = w.point(sys)?;
         on_surface(sys, &pt, c, spec)?;
         let mut gaps = c.gaps.clone();
         let last = *gaps.last().unwrap_or(&1e-6);

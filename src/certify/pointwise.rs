@@ -41,7 +41,7 @@ macro_rules! pointwise_claim {
                 let claim = $claim;
                 let threshold = claim.threshold(&w.spec);
                 w.expect_threshold(threshold, claim.tolerance_field())?;
-                let pt = w.state.to_point(&s.system).map_err(|e| state_error(e))?;
+                let pt = w.point(&s.system)?;
                 in_domain(&s.system, &w.spec, &pt)?;
                 let (v, err) = recheck_v_dot(&s.system, claim, &pt);
                 Ok(Replay::of(threshold - v, err))
@@ -178,16 +178,6 @@ pub fn recheck_v_dot<M: Dynamics + Clone>(sys: &System<M>, claim: Pointwise, pt:
         Pointwise::Cancellation => violation(&dense, claim, pt),
     };
     (v, err / scale)
-}
-
-/// A state-file error, said to be the witness's state.
-fn state_error(e: crate::error::CorralError) -> crate::error::CorralError {
-    match e {
-        crate::error::CorralError::Invalid { field, value, rule } => {
-            crate::error::CorralError::Invalid { field: format!("state.{field}"), value, rule }
-        }
-        other => other,
-    }
 }
 
 /// Refuse a state outside the claim's domain: every pair farther than the spec's ε,

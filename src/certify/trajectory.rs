@@ -205,7 +205,7 @@ pub(crate) fn replay_run(
         _ => "claim (a margin against 0)",
     };
     w.expect_threshold(threshold(sys, spec, p), rule)?;
-    let pt = w.state.to_point(sys)?;
+    let pt = w.point(sys)?;
     // the initial condition keeps the scenario's assumptions: its own initial state, or one
     // with the same neighbour graph kept with the spec's margin
     let pos = pt.positions(sys.layout());

@@ -141,6 +141,16 @@ impl Witness {
         }
     }
 
+    /// The witness's state in the scenario's system; an error names `state.…`.
+    pub fn point<M: crate::model::Dynamics>(&self, sys: &System<M>) -> Result<Point<f64>> {
+        self.state.to_point(sys).map_err(|e| match e {
+            CorralError::Invalid { field, value, rule } if !field.starts_with("state") => {
+                CorralError::Invalid { field: format!("state.{field}"), value, rule }
+            }
+            other => other,
+        })
+    }
+
     /// The claim it is a witness of.
     pub fn claim(&self) -> Result<Property> {
         Property::from_name(&self.property).ok_or_else(|| {

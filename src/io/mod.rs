@@ -103,9 +103,35 @@ pub fn toml_message(src: &str, e: &toml::de::Error) -> String {
     let msg = e.message().replace('\n', " ");
     match e.span() {
         Some(span) => {
-            let line = src[..span.start.min(src.len())].matches('\n').count() + 1;
-            format!("line {line}: {msg}")
+            let at = span.start.min(src.len());
+            let line = src[..at].matches('\n').count() + 1;
+            match key_at(src, at) {
+                Some(key) => format!("line {line} ({key}): {msg}"),
+                None => format!("line {line}: {msg}"),
+            }
         }
         None => msg,
     }
+}
+
+/// The dotted key of the `key = value` line holding byte `at` of TOML text, with the
+/// table header above it (`dynamics.theta`): what a lexing error (a number too large, a
+/// broken value) is about when the parser names no field.
+fn key_at(src: &str, at: usize) -> Option<String> {
+    let start = src[..at].rfind('\n').map_or(0, |i| i + 1);
+    let line = src[start..].lines().next()?;
+    let key = line.split_once('=')?.0.trim();
+    if key.is_empty() || !key.chars().all(|c| c.is_alphanumeric() || c == '_' || c == '-' || c == '.') {
+        return None;
+    }
+    let table = src[..start]
+        .lines()
+        .rev()
+        .map(str::trim)
+        .find(|l| l.starts_with('[') && l.ends_with(']'))
+        .map(|l| l.trim_matches(|c| c == '[' || c == ']').trim().to_string());
+    Some(match table {
+        Some(t) if !t.is_empty() => format!("{t}.{key}"),
+        _ => key.to_string(),
+    })
 }

@@ -101,6 +101,25 @@ impl Staging {
                 fnv1a64: format!("{:016x}", fnv1a64(&bytes)),
             });
         }
+        // nothing moves unless everything can: a destination that is a directory (or whose
+        // parent is a file) is refused before the first rename
+        for f in &files {
+            let to = self.out.join(f);
+            if to.is_dir() {
+                return Err(CorralError::invalid(
+                    "--out",
+                    to.display(),
+                    "holds a directory where the run writes a file: nothing was written",
+                ));
+            }
+            if let Some(parent) = to.parent().filter(|p| p.exists() && !p.is_dir()) {
+                return Err(CorralError::invalid(
+                    "--out",
+                    parent.display(),
+                    "is a file where the run needs a directory: nothing was written",
+                ));
+            }
+        }
         // the earlier run's files: those its manifest lists, and those in owned directories
         let mut earlier: Vec<String> = std::fs::read_to_string(self.out.join(MANIFEST))
             .ok()

@@ -208,9 +208,18 @@ pub fn parse() -> std::result::Result<Cli, std::process::ExitCode> {
             ExitCode::from(2)
         }
         _ => {
+            // clap's message up to its usage block, on one line (a list of missing
+            // arguments follows the first line)
             let text = e.render().to_string();
-            let first = text.lines().next().unwrap_or("bad usage").trim_start_matches("error: ");
-            eprintln!("error: {first} (see `corral --help`)");
+            let parts: Vec<&str> = text
+                .lines()
+                .map(str::trim)
+                .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
+                .filter(|l| !l.is_empty())
+                .collect();
+            let line = parts.join(" ");
+            let line = line.trim_start_matches("error: ");
+            eprintln!("error: {} (see `corral --help`)", if line.is_empty() { "bad usage" } else { line });
             ExitCode::from(2)
         }
     })

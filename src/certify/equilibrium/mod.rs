@@ -171,7 +171,7 @@ fn replay_equilibrium(s: &Scenario, w: &Witness, ev: &EquilibriumEvidence) -> Re
     // re-simulated at tighter tolerances keeps an agent outside at t_end
     let sys = &s.system;
     w.expect_threshold(0.0, "claim (a margin against 0)")?;
-    let pt = w.state.to_point(sys)?;
+    let pt = w.point(sys)?;
     let l = sys.layout();
     let c = sys.region.centre(pt.t);
     let p: Vec<[f64; 2]> = (0..sys.n).map(|i| [pt.x[l.pos(i)][0] - c[0], pt.x[l.pos(i)][1] - c[1]]).collect();
