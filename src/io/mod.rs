@@ -40,7 +40,9 @@ pub fn read_text(path: &Path) -> Result<String> {
 pub fn from_toml<T: serde::de::DeserializeOwned>(src: &str, what: &str) -> Result<T> {
     serde_path_to_error::deserialize(toml::Deserializer::new(src)).map_err(|e| {
         let path = e.path().to_string();
-        let message = toml_message(src, e.inner());
+        // the key of the line only when serde could not say which field it was
+        let message =
+            if path.is_empty() || path == "." { toml_message(src, e.inner()) } else { line_message(src, e.inner()) };
         CorralError::Parse { path: what.into(), message: with_path(&path, message) }
     })
 }
@@ -50,8 +52,21 @@ pub fn from_json<T: serde::de::DeserializeOwned>(src: &str, what: &str) -> Resul
     let de = &mut serde_json::Deserializer::from_str(src);
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
-        CorralError::Parse { path: what.into(), message: with_path(&path, e.inner().to_string()) }
+        CorralError::Parse { path: what.into(), message: with_path(&path, plain(&e.inner().to_string())) }
     })
+}
+
+/// serde's message for a value that fits no form of an either-or field, said as the
+/// forms the field takes.
+fn plain(msg: &str) -> String {
+    msg.replace(
+        "data did not match any variant of untagged enum ParamList",
+        "expected a list of numbers (the same for every agent) or one list per agent",
+    )
+    .replace(
+        "data did not match any variant of untagged enum GammaSpec",
+        "expected a number γ (for γ·I) or a p×p matrix",
+    )
 }
 
 fn with_path(path: &str, message: String) -> String {
@@ -100,16 +115,18 @@ pub fn write_json<T: serde::Serialize>(path: &Path, v: &T) -> Result<()> {
 
 /// One line from a TOML error: `line L: message`.
 pub fn toml_message(src: &str, e: &toml::de::Error) -> String {
-    let msg = e.message().replace('\n', " ");
+    let msg = plain(&e.message().replace('\n', " "));
+    match e.span().map(|s| s.start.min(src.len())).and_then(|at| key_at(src, at).map(|k| (at, k))) {
+        Some((at, key)) => format!("line {} ({key}): {msg}", src[..at].matches('\n').count() + 1),
+        None => line_message(src, e),
+    }
+}
+
+/// `line L: message`.
+fn line_message(src: &str, e: &toml::de::Error) -> String {
+    let msg = plain(&e.message().replace('\n', " "));
     match e.span() {
-        Some(span) => {
-            let at = span.start.min(src.len());
-            let line = src[..at].matches('\n').count() + 1;
-            match key_at(src, at) {
-                Some(key) => format!("line {line} ({key}): {msg}"),
-                None => format!("line {line}: {msg}"),
-            }
-        }
+        Some(span) => format!("line {}: {msg}", src[..span.start.min(src.len())].matches('\n').count() + 1),
         None => msg,
     }
 }
