@@ -51,7 +51,7 @@ macro_rules! run_claim {
                 Ok(claim_report(ctx, $p)?.settle(sampled))
             }
             fn replay(s: &Scenario, w: &Witness) -> Result<Replay> {
-                replay_run(s, w, $p, None)
+                replay_run(s, w, $p, None, None)
             }
         }
     };
@@ -185,12 +185,17 @@ pub(crate) fn threshold<M: Dynamics>(sys: &System<M>, spec: &PropertySpec, p: Pr
 }
 
 /// Re-simulate a trajectory witness at tolerances a hundred times tighter and measure its
-/// margin again; a re-simulation stopped by `deadline` confirms nothing.
+/// margin again; a re-simulation stopped by `deadline` confirms nothing. `until` (the
+/// search's re-check only) ends the re-simulation just after the time its own run saw the
+/// violation: a violation on a prefix of the horizon is one on the horizon, so a negative
+/// margin there confirms it, and a positive one does not (the claim's replay from the file
+/// always simulates the whole horizon).
 pub(crate) fn replay_run(
     s: &Scenario,
     w: &Witness,
     p: Property,
     deadline: Option<std::time::Instant>,
+    until: Option<f64>,
 ) -> Result<Replay> {
     let sys = &s.system;
     let spec = &w.spec;
@@ -221,6 +226,10 @@ pub(crate) fn replay_run(
     let mut set = s.sim.clone();
     set.rtol *= 0.01;
     set.atol *= 0.01;
+    if let Some(t) = until {
+        // two output intervals past the violation, on the output grid
+        set.t_end = set.t_end.min(pt.t + ((t - pt.t) / set.output_dt).ceil() * set.output_dt + 2.0 * set.output_dt);
+    }
     let (g, run) = simulate_margins(sys, &pt, &set, spec.safety_fraction * sys.pot.r, deadline);
     let margin = trajectory_margin(&g, p, spec);
     let mut r = Replay::of(margin, 0.0);
@@ -519,7 +528,7 @@ pub(crate) fn claim_report(ctx: &Context, name: Property) -> Result<ClaimReport>
             Witness::new(name, s, spec, StateFile::from_point(sys, p), margin(g), threshold(sys, spec, name), method)?;
         let mark = g.pair_of(name);
         w.encounter = mark.and_then(|pair| Encounter::of(sys, r, pair));
-        let again = replay_run(s, &w, name, Some(deadline))?;
+        let again = replay_run(s, &w, name, Some(deadline), g.time_of(name))?;
         if !again.confirmed && again.detail.as_deref().is_some_and(|d| d.contains("cut by the time limit")) {
             unreplayed += 1;
             continue;
