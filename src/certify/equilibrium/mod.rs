@@ -1,7 +1,7 @@
 //! `region_convergence`: every agent ends inside Ω. An asymptotic claim: a run outside Ω
 //! at t_end does not falsify it (it may enter later) and one inside does not prove it, so
 //! the runs give `inconclusive` with the distance to Ω over time and a fitted decay law
-//! ([`decay`](super::decay)). What falsifies it is an invariant set outside Ω: the
+//! ([`decay`](mod@super::decay)). What falsifies it is an invariant set outside Ω: the
 //! search for spurious equilibria looks for configurations where every
 //! g_i = ∂U/∂q_{i,1} vanishes while at least one agent is outside Ω.
 //!
