@@ -604,17 +604,28 @@ pub(crate) fn claim_report(ctx: &Context, name: Property) -> Result<ClaimReport>
     };
     let first = bad.iter().min().map(|k| k + 1);
     // a violation seen but not re-checked in time decides nothing
-    let truncated = results.iter().any(|r| r.margins.truncated);
+    // runs that ended before t_end (the time limit, a collapsed step, a non-finite state, a
+    // breach) searched less than the horizon the claim is about
+    let short: Vec<String> = results
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| !r.margins.complete)
+        .map(|(k, r)| format!("run {} ({})", k + 1, super::equilibrium::stop_name(&r.run.stop)))
+        .collect();
     let status = match (&witness, unreplayed) {
         (Some(_), _) => Status::Falsified,
-        (None, 0) if !truncated => Status::Holds,
-        // runs cut short searched less than the horizon the claim is about
+        (None, 0) if short.is_empty() => Status::Holds,
         (None, _) => Status::Inconclusive,
     };
     let unreplayed_note = if unreplayed > 0 {
         format!("; {unreplayed} violating runs could not be re-simulated within the time limit: inconclusive")
     } else {
         String::new()
+    };
+    let unreplayed_note = if short.is_empty() || witness.is_some() {
+        unreplayed_note
+    } else {
+        format!("{unreplayed_note}; ended before t_end, so the horizon was not searched in full: {}", short.join(", "))
     };
     Ok(ClaimReport {
         status,

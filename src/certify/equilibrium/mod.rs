@@ -154,7 +154,7 @@ fn runs_report(ctx: &Context) -> ClaimReport {
 }
 
 /// A stop's name, for notes.
-fn stop_name(stop: &crate::sim::Stop) -> String {
+pub(crate) fn stop_name(stop: &crate::sim::Stop) -> String {
     use crate::sim::Stop;
     match stop {
         Stop::ReachedEnd => "reached t_end".into(),
