@@ -15,5 +15,5 @@ pub fn request() {
 
 /// Whether a stop was asked for.
 pub fn requested() -> bool {
-    REQUESTED.load(Ordering::SeqCst)
+    REQUESTED.load(Ordering::Relaxed)
 }

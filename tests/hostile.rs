@@ -31,6 +31,15 @@ fn file(name: &str, text: &str) -> String {
     p.display().to_string()
 }
 
+/// The hidden entries of a directory (staging directories, temporary files).
+fn hidden_files(dir: &std::path::Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect()
+}
+
 fn paper_with(from: &str, to: &str) -> String {
     let src = include_str!("../scenarios/paper.toml");
     assert!(src.contains(from), "{from}");
@@ -207,11 +216,7 @@ fn a_reused_output_directory_holds_one_run() {
     for f in &on_disk {
         assert!(listed.contains(&f.as_str()), "{f} is on disk but not the run's");
     }
-    let leftovers: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.starts_with('.'))
-        .collect();
+    let leftovers = hidden_files(&dir);
     assert!(leftovers.is_empty(), "{leftovers:?}");
     let _ = std::fs::remove_dir_all(&dir);
     let _ = std::fs::remove_dir_all(&spec_dir);
@@ -288,11 +293,7 @@ fn an_interrupted_run_reports_what_it_finished() {
     for w in report.properties.iter().filter_map(|p| p.witness.as_deref()) {
         assert!(dir.join(w).exists(), "{w}");
     }
-    let hidden: Vec<String> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.starts_with('.'))
-        .collect();
+    let hidden = hidden_files(&dir);
     assert!(hidden.is_empty(), "{hidden:?}");
     let _ = std::fs::remove_dir_all(&dir);
     let _ = std::fs::remove_dir_all(&spec_dir);

@@ -70,6 +70,18 @@ fn with(v: &Value, f: impl FnOnce(&mut Value)) -> Value {
     v
 }
 
+/// `v` relabelled as a potential_properties witness (threshold 0), with the zero-inside
+/// check of P_0 at distance `d` when given.
+fn as_potentials(v: &Value, d: Option<f64>) -> Value {
+    with(v, |v| {
+        v["property"] = json!("potential_properties");
+        v["threshold"] = json!(0.0);
+        if let Some(d) = d {
+            v["function_point"] = json!({"check": "target_zero_inside", "dir": [1.0, 0.0], "d": d, "d2": d});
+        }
+    })
+}
+
 /// The scenario's initial state as a state file (for forgeries made from scratch).
 fn initial_state() -> Value {
     let s = common::paper();
@@ -137,32 +149,13 @@ fn forged_and_tampered_witnesses_are_refused_or_not_confirmed() {
         ("identity: unknown controller", with(&id, |v| v["options"]["controller"] = json!("foo")), Refused),
         ("unknown property", with(&id, |v| v["property"] = json!("foo")), Refused),
         ("a claim without witnesses", with(&id, |v| v["property"] = json!("bounded_estimates")), Refused),
-        (
-            "relabelled as potential_properties (no function point)",
-            with(&id, |v| {
-                v["property"] = json!("potential_properties");
-                v["threshold"] = json!(0.0);
-            }),
-            Refused,
-        ),
+        ("relabelled as potential_properties (no function point)", as_potentials(&id, None), Refused),
         (
             "potential_properties: forged where P_0 is zero inside Ω, as it should be",
-            with(&id, |v| {
-                v["property"] = json!("potential_properties");
-                v["threshold"] = json!(0.0);
-                v["function_point"] = json!({"check": "target_zero_inside", "dir": [1.0, 0.0], "d": 0.5, "d2": 0.5});
-            }),
+            as_potentials(&id, Some(0.5)),
             NotConfirmed,
         ),
-        (
-            "potential_properties: the zero-inside check applied far outside Ω",
-            with(&id, |v| {
-                v["property"] = json!("potential_properties");
-                v["threshold"] = json!(0.0);
-                v["function_point"] = json!({"check": "target_zero_inside", "dir": [1.0, 0.0], "d": 50.0, "d2": 50.0});
-            }),
-            Refused,
-        ),
+        ("potential_properties: the zero-inside check applied far outside Ω", as_potentials(&id, Some(50.0)), Refused),
         ("no spec", with(&id, |v| drop(v.as_object_mut().unwrap().remove("spec"))), Refused),
         // the continuity witness
         ("continuity: threshold 10", with(&cont, |v| v["threshold"] = json!(10.0)), Refused),

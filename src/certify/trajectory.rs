@@ -235,6 +235,7 @@ pub(crate) fn replay_run(
     let mut r = Replay::of(margin, 0.0);
     if g.truncated {
         r.confirmed = false;
+        r.cut = true;
         r.detail = Some(format!(
             "the re-simulation was cut by the time limit at t = {:.3} s",
             run.samples.last().map_or(0.0, |x| x.point.t)
@@ -529,7 +530,7 @@ pub(crate) fn claim_report(ctx: &Context, name: Property) -> Result<ClaimReport>
         let mark = g.pair_of(name);
         w.encounter = mark.and_then(|pair| Encounter::of(sys, r, pair));
         let again = replay_run(s, &w, name, Some(deadline), g.time_of(name))?;
-        if !again.confirmed && again.detail.as_deref().is_some_and(|d| d.contains("cut by the time limit")) {
+        if again.cut {
             unreplayed += 1;
             continue;
         }

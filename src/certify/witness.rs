@@ -78,12 +78,14 @@ pub struct Replay {
     pub error: f64,
     /// what else the replay found (a collision pair's encounter)
     pub detail: Option<String>,
+    /// the re-simulation was stopped by its deadline before it could decide
+    pub cut: bool,
 }
 
 impl Replay {
     /// A replay whose margin is confirmed negative when it is below −error.
     pub fn of(margin: f64, error: f64) -> Self {
-        Replay { confirmed: margin + error < 0.0, margin, error, detail: None }
+        Replay { confirmed: margin + error < 0.0, margin, error, detail: None, cut: false }
     }
 }
 

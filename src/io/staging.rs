@@ -45,9 +45,31 @@ pub struct Staging {
     owned: Vec<String>,
 }
 
+const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+
+fn fnv_step(h: u64, bytes: &[u8]) -> u64 {
+    bytes.iter().fold(h, |h, &b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))
+}
+
 /// The FNV-1a 64 checksum of bytes.
 pub fn fnv1a64(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| (h ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3))
+    fnv_step(FNV_OFFSET, bytes)
+}
+
+/// (size, FNV-1a 64 checksum) of a file, read in blocks (a trajectory may be gigabytes).
+fn checksum(path: &Path) -> Result<(u64, u64)> {
+    use std::io::Read;
+    let mut file = std::fs::File::open(path).map_err(|e| CorralError::io(path, e))?;
+    let mut buf = vec![0u8; 1 << 16];
+    let (mut n, mut h) = (0u64, FNV_OFFSET);
+    loop {
+        let k = file.read(&mut buf).map_err(|e| CorralError::io(path, e))?;
+        if k == 0 {
+            return Ok((n, h));
+        }
+        n += k as u64;
+        h = fnv_step(h, &buf[..k]);
+    }
 }
 
 fn files_under(root: &Path, dir: &Path, into: &mut Vec<String>) -> Result<()> {
@@ -94,12 +116,8 @@ impl Staging {
         files.sort();
         let mut entries = Vec::new();
         for f in &files {
-            let bytes = std::fs::read(stage.join(f)).map_err(|e| CorralError::io(stage.join(f), e))?;
-            entries.push(Entry {
-                path: f.clone(),
-                bytes: bytes.len() as u64,
-                fnv1a64: format!("{:016x}", fnv1a64(&bytes)),
-            });
+            let (bytes, sum) = checksum(&stage.join(f))?;
+            entries.push(Entry { path: f.clone(), bytes, fnv1a64: format!("{sum:016x}") });
         }
         // nothing moves unless everything can: a destination that is a directory (or whose
         // parent is a file) is refused before the first rename

@@ -187,6 +187,7 @@ fn replay_equilibrium(s: &Scenario, w: &Witness, ev: &EquilibriumEvidence) -> Re
         margin: g.region,
         error: again.relative_residual,
         detail: Some(again.describe()),
+        cut: false,
     })
 }
 
