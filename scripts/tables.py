@@ -130,7 +130,7 @@ def compare_rows(entry):
             args += ["--properties", spec]
         out = corral("compare", *args).strip().splitlines()
     rows = []
-    for line in out:
+    for line in out[2:]:  # after the header
         cells = [x.strip() for x in line.strip("|").split("|")]
         cells[2] = cells[2] + (", %s pairs" % k if k else "")
         cells[3] = label

@@ -94,7 +94,7 @@ fn scp_finds_a_known_maximum() {
         c
     };
     let feas = |x: &[f64]| x[0] * x[0] + x[1] * x[1] <= 1.0 + 1e-9;
-    let s = scp::ScpSettings { steps: 60, radius: 0.2, min_radius: 1e-9 };
+    let s = scp::ScpSettings { steps: 60, radius: 0.2, min_radius: 1e-9, deadline: None };
     let r = scp::maximise(vec![0.0, 0.0], &f, &grad, &cons, &feas, &s, 10_000, f64::INFINITY);
     let best = -(5f64.sqrt() - 1.0).powi(2);
     assert!((r.value - best).abs() < 1e-6, "{} vs {best}", r.value);

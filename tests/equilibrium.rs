@@ -286,16 +286,16 @@ fn trajectory_comparison_counts_simulations() {
     // both methods find a counterexample with their first simulation, on every seed
     let s = common::pair();
     let sp = common::spec();
-    let rows = certify::compare_trajectory(&s, &sp, "collision_avoidance", 3, 4).unwrap();
+    let rows = certify::compare_trajectory(&s, &sp, "collision_avoidance", 3, 4, 600.0).unwrap();
     assert_eq!(rows.len(), 2);
     for r in &rows {
         assert_eq!((r.falsified, r.seeds, r.median_evaluations), (3, 3, Some(1.0)), "{}", r.method);
     }
     // connectivity cannot fail there (one pair, V_m non-increasing keeps it within R):
     // nothing is found and no median is reported
-    let rows = certify::compare_trajectory(&s, &sp, "connectivity", 2, 3).unwrap();
+    let rows = certify::compare_trajectory(&s, &sp, "connectivity", 2, 3, 600.0).unwrap();
     assert!(rows.iter().all(|r| r.falsified == 0 && r.median_evaluations.is_none()));
-    assert!(certify::compare_trajectory(&s, &sp, "lyapunov_identity", 1, 1).is_err());
+    assert!(certify::compare_trajectory(&s, &sp, "lyapunov_identity", 1, 1, 600.0).is_err());
 }
 
 /// The paper scenario's runs end a hair outside Ω at t_end = 20 s: an asymptotic claim not

@@ -98,6 +98,16 @@ fn type_errors_name_the_field_path() {
     refused(&["simulate", "--scenario", &s, "--out", "/tmp/corral-never"], &["gains.kappa[1]"]);
     let st = file("state.json", r#"{"t": 0, "q": [[[1, "a"]]], "theta_hat": []}"#);
     refused(&["eval", "--scenario", "scenarios/paper.toml", "--state", &st], &["q[0][0][1]", "invalid type"]);
+    let spec = file("range.toml", &spec_with("t_range = [0.0, 20.0]", "t_range = [0.0, 20.0, \"junk\"]"));
+    refused(
+        &["certify", "--scenario", "scenarios/paper.toml", "--properties", &spec, "--out", "/tmp/corral-never"],
+        &["domain.t_range[2]"],
+    );
+    let spec = file("long-range.toml", &spec_with("t_range = [0.0, 20.0]", "t_range = [0.0, 20.0, 30.0]"));
+    refused(
+        &["certify", "--scenario", "scenarios/paper.toml", "--properties", &spec, "--out", "/tmp/corral-never"],
+        &["domain.t_range", "invalid length 3"],
+    );
     let spec = file("spec.toml", &spec_with("restarts = 6", "restarts = \"six\""));
     refused(
         &["certify", "--scenario", "scenarios/paper.toml", "--properties", &spec, "--out", "/tmp/corral-never"],

@@ -25,6 +25,34 @@ pub struct CompareRow {
     pub seeds: usize,
     /// median evaluations to the first counterexample over the seeds that found one
     pub median_evaluations: Option<f64>,
+    /// seeds whose search the time limit (or a stop request) ended before their budget,
+    /// without a counterexample
+    pub cut: usize,
+}
+
+/// How one seed's search ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Hit {
+    /// a counterexample after this many evaluations
+    Found(usize),
+    /// the budget spent without one
+    Missed,
+    /// the time limit came first
+    Cut,
+}
+
+/// The first `k < budget` for which `hit(k)` is true, as a [`Hit`]; `over()` is asked
+/// before each evaluation.
+fn first(budget: usize, over: &dyn Fn() -> bool, hit: impl Fn(usize) -> bool) -> Hit {
+    for k in 0..budget {
+        if over() {
+            return Hit::Cut;
+        }
+        if hit(k) {
+            return Hit::Found(k + 1);
+        }
+    }
+    Hit::Missed
 }
 
 /// Evaluations to the first counterexample of a pointwise claim by pure random sampling
@@ -36,7 +64,10 @@ pub fn compare(
     property: &str,
     seeds: u64,
     budget: usize,
+    time_limit: f64,
 ) -> Result<Vec<CompareRow>> {
+    let start = std::time::Instant::now();
+    let over = || super::elapsed_over(&start, time_limit);
     let claim = match property {
         "lyapunov_identity" => Pointwise::Identity,
         "lyapunov_decrease" => Pointwise::Decrease,
@@ -55,22 +86,25 @@ pub fn compare(
         let mut rng = SplitMix::stream(seed, k as u64);
         sampling::draw(sys, &s.initial, dom, &mut rng).filter(|pt| margin_ok(sys, spec, pt))
     };
-    let random: Vec<Option<usize>> = (1..=seeds)
+    let random: Vec<Hit> = (1..=seeds)
         .into_par_iter()
-        .map(|seed| {
-            (0..budget).find(|&k| draw(seed, k).is_some_and(|pt| violation(sys, claim, &pt) > threshold)).map(|k| k + 1)
-        })
+        .map(|seed| first(budget, &over, |k| draw(seed, k).is_some_and(|pt| violation(sys, claim, &pt) > threshold)))
         .collect();
-    let settings = scp::ScpSettings::from_spec(&spec.scp, 4, 1e-7);
-    let scp_hits: Vec<Option<usize>> = (1..=seeds)
+    let settings = scp::ScpSettings {
+        deadline: Some(start + std::time::Duration::from_secs_f64(time_limit)),
+        ..scp::ScpSettings::from_spec(&spec.scp, 4, 1e-7)
+    };
+    let scp_hits: Vec<Hit> = (1..=seeds)
         .into_par_iter()
         .map(|seed| {
             let warm = 8.min(budget);
-            let pt = match warm_start(warm, |k| draw(seed, k), |pt| violation(sys, claim, pt), threshold) {
-                Ok(hit) => return Some(hit),
-                Err(best) => best?,
+            let pt = match warm_start(warm, &over, |k| draw(seed, k), |pt| violation(sys, claim, pt), threshold) {
+                Ok(hit) => return hit,
+                Err(Some(best)) => best,
+                Err(None) => return Hit::Missed,
             };
-            run_scp(sys, spec, claim, pt.to_decision(), &settings, budget - warm, threshold).first_hit.map(|h| h + warm)
+            let r = run_scp(sys, spec, claim, pt.to_decision(), &settings, budget - warm, threshold);
+            scp_hit(&r, warm)
         })
         .collect();
     Ok(vec![median_row("random", &random), median_row("scp", &scp_hits)])
@@ -88,7 +122,10 @@ pub fn compare_trajectory(
     property: &str,
     seeds: u64,
     budget: usize,
+    time_limit: f64,
 ) -> Result<Vec<CompareRow>> {
+    let start = std::time::Instant::now();
+    let over = || super::elapsed_over(&start, time_limit);
     let claim = match Property::from_name(property) {
         Some(p @ (Property::CollisionAvoidance | Property::Connectivity | Property::RegionConvergence)) => p,
         _ => return Err(CorralError::invalid("--property", format!("\"{property}\""), "is not a trajectory claim")),
@@ -104,9 +141,9 @@ pub fn compare_trajectory(
     let margin_of = |pt: &Point<f64>| {
         trajectory::trajectory_margin(&trajectory::margins(sys, pt, &s.sim, safety, None), claim, spec)
     };
-    let random: Vec<Option<usize>> = (1..=seeds)
+    let random: Vec<Hit> = (1..=seeds)
         .into_par_iter()
-        .map(|seed| (0..budget).find(|&k| draw(seed, k).is_some_and(|pt| margin_of(&pt) < 0.0)).map(|k| k + 1))
+        .map(|seed| first(budget, &over, |k| draw(seed, k).is_some_and(|pt| margin_of(&pt) < 0.0)))
         .collect();
     // the initial positions as the search variable; everything else as in the scenario
     let with_positions = |base: &Point<f64>, x: &[f64]| {
@@ -139,15 +176,21 @@ pub fn compare_trajectory(
         }
         c
     };
-    let settings = scp::ScpSettings { steps: budget, radius: spec.scp.radius * 2.0, min_radius: 1e-6 };
-    let gradient: Vec<Option<usize>> = (1..=seeds)
+    let settings = scp::ScpSettings {
+        steps: budget,
+        radius: spec.scp.radius * 2.0,
+        min_radius: 1e-6,
+        deadline: Some(start + std::time::Duration::from_secs_f64(time_limit)),
+    };
+    let gradient: Vec<Hit> = (1..=seeds)
         .into_par_iter()
         .map(|seed| {
             let warm = 2.min(budget);
             // violation = −margin: a counterexample when it exceeds 0
-            let base = match warm_start(warm, |k| draw(seed, k), |pt| -margin_of(pt), 0.0) {
-                Ok(hit) => return Some(hit),
-                Err(best) => best?,
+            let base = match warm_start(warm, &over, |k| draw(seed, k), |pt| -margin_of(pt), 0.0) {
+                Ok(hit) => return hit,
+                Err(Some(best)) => best,
+                Err(None) => return Hit::Missed,
             };
             let x0: Vec<f64> = (0..n).flat_map(|i| base.x[l.pos(i)]).collect();
             let value = |x: &[f64]| -margin_of(&with_positions(&base, x));
@@ -163,29 +206,42 @@ pub fn compare_trajectory(
                     .collect();
                 (v, g)
             };
-            scp::maximise(x0, &value, &grad, &graph_constraints, &keeps_graph, &settings, budget - warm, 0.0)
-                .first_hit
-                .map(|h| h + warm)
+            let r = scp::maximise(x0, &value, &grad, &graph_constraints, &keeps_graph, &settings, budget - warm, 0.0);
+            scp_hit(&r, warm)
         })
         .collect();
     Ok(vec![median_row("random", &random), median_row("fd-gradient scp", &gradient)])
 }
 
-/// The first `warm` draws of a comparison: `Ok(k + 1)` at the first draw whose violation
-/// exceeds `threshold`, else `Err` with the draw of the largest violation (the start of the
-/// gradient method), if any draw was admissible.
+/// How an SCP search after `warm` draws ended.
+fn scp_hit(r: &scp::ScpResult, warm: usize) -> Hit {
+    match r.first_hit {
+        Some(h) => Hit::Found(h + warm),
+        None if r.cut => Hit::Cut,
+        None => Hit::Missed,
+    }
+}
+
+/// The first `warm` draws of a comparison: `Ok(Found(k + 1))` at the first draw whose
+/// violation exceeds `threshold` (`Ok(Cut)` when the time limit comes first), else `Err`
+/// with the draw of the largest violation (the start of the gradient method), if any draw
+/// was admissible.
 fn warm_start<T>(
     warm: usize,
+    over: &dyn Fn() -> bool,
     draw: impl Fn(usize) -> Option<T>,
     violation: impl Fn(&T) -> f64,
     threshold: f64,
-) -> std::result::Result<usize, Option<T>> {
+) -> std::result::Result<Hit, Option<T>> {
     let mut best: Option<(T, f64)> = None;
     for k in 0..warm {
+        if over() {
+            return Ok(Hit::Cut);
+        }
         if let Some(pt) = draw(k) {
             let v = violation(&pt);
             if v > threshold {
-                return Ok(k + 1);
+                return Ok(Hit::Found(k + 1));
             }
             if best.as_ref().is_none_or(|b| v > b.1) {
                 best = Some((pt, v));
@@ -195,8 +251,14 @@ fn warm_start<T>(
     Err(best.map(|b| b.0))
 }
 
-fn median_row(method: &str, hits: &[Option<usize>]) -> CompareRow {
-    let mut v: Vec<f64> = hits.iter().flatten().map(|&h| h as f64).collect();
+fn median_row(method: &str, hits: &[Hit]) -> CompareRow {
+    let mut v: Vec<f64> = hits
+        .iter()
+        .filter_map(|h| match h {
+            Hit::Found(k) => Some(*k as f64),
+            _ => None,
+        })
+        .collect();
     v.sort_by(f64::total_cmp);
     let median = (!v.is_empty()).then(|| {
         if v.len() % 2 == 1 {
@@ -205,5 +267,6 @@ fn median_row(method: &str, hits: &[Option<usize>]) -> CompareRow {
             0.5 * (v[v.len() / 2 - 1] + v[v.len() / 2])
         }
     });
-    CompareRow { method: method.into(), falsified: v.len(), seeds: hits.len(), median_evaluations: median }
+    let cut = hits.iter().filter(|h| **h == Hit::Cut).count();
+    CompareRow { method: method.into(), falsified: v.len(), seeds: hits.len(), median_evaluations: median, cut }
 }

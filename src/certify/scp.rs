@@ -122,12 +122,15 @@ pub struct ScpSettings {
     pub radius: f64,
     /// smallest trust radius before stopping
     pub min_radius: f64,
+    /// wall-clock instant after which no further step is taken (also on a stop request,
+    /// [`crate::interrupt`]); `None`: only the budget and the radius stop the search
+    pub deadline: Option<std::time::Instant>,
 }
 
 impl ScpSettings {
     /// The settings of a spec's `[scp]` table, with `factor` times its steps.
     pub fn from_spec(spec: &super::spec::Scp, factor: usize, min_radius: f64) -> Self {
-        ScpSettings { steps: spec.steps * factor, radius: spec.radius, min_radius }
+        ScpSettings { steps: spec.steps * factor, radius: spec.radius, min_radius, deadline: None }
     }
 }
 
@@ -144,6 +147,8 @@ pub struct ScpResult {
     pub statuses: BTreeMap<String, usize>,
     /// evaluations spent when the value first exceeded `target` (if it did)
     pub first_hit: Option<usize>,
+    /// whether the deadline or a stop request ended the search before its budget
+    pub cut: bool,
 }
 
 /// Maximise `value(x)` from `x0`. `grad(x)` returns the value and its gradient;
@@ -168,8 +173,13 @@ pub fn maximise(
     let mut evaluations = n + 1;
     let mut first_hit = (v > target).then_some(evaluations);
     let mut radius = s.radius;
+    let mut cut = false;
     for _ in 0..s.steps {
         if first_hit.is_some() || evaluations + n + 2 > budget || radius < s.min_radius {
+            break;
+        }
+        if crate::interrupt::requested() || s.deadline.is_some_and(|d| std::time::Instant::now() > d) {
+            cut = true;
             break;
         }
         let gn = g.iter().map(|a| a * a).sum::<f64>().sqrt();
@@ -203,5 +213,5 @@ pub fn maximise(
             radius *= 0.5;
         }
     }
-    ScpResult { x, value: v, evaluations, statuses, first_hit }
+    ScpResult { x, value: v, evaluations, statuses, first_hit, cut }
 }

@@ -12,6 +12,7 @@ use std::path::Path;
 #[serde(deny_unknown_fields)]
 pub struct Domain {
     /// times searched (s)
+    #[serde(deserialize_with = "crate::io::exact")]
     pub t_range: [f64; 2],
     /// formation offset from the region centre, up to (m)
     pub offset: f64,

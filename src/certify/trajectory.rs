@@ -51,7 +51,9 @@ macro_rules! run_claim {
                 Ok(claim_report(ctx, $p)?.settle(sampled))
             }
             fn replay(s: &Scenario, w: &Witness) -> Result<Replay> {
-                replay_run(s, w, $p, None, None)
+                // the embedded spec's time limit bounds the re-simulation as it bounded the search
+                let deadline = std::time::Instant::now() + std::time::Duration::from_secs_f64(w.spec.time_limit);
+                replay_run(s, w, $p, Some(deadline), None)
             }
         }
     };

@@ -44,6 +44,7 @@ pub struct Witness {
     /// the crossing, for continuity
     pub crossing: Option<Crossing>,
     /// the independent re-check's margin and its error bound
+    #[serde(deserialize_with = "crate::io::exact")]
     pub recheck: [f64; 2],
     /// for a spurious equilibrium: the configuration, its classification and the
     /// simulated check that it is a trajectory of the closed loop

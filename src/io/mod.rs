@@ -152,3 +152,18 @@ fn key_at(src: &str, at: usize) -> Option<String> {
         _ => key.to_string(),
     })
 }
+
+/// Deserialise a fixed-length array strictly: `toml` fills `[f64; N]` from the first N
+/// elements of a longer array and drops the rest, so a field declared with
+/// `#[serde(deserialize_with = "crate::io::exact")]` reads a list and refuses any other
+/// length ("expected an array of N elements, found M").
+pub fn exact<'de, D, T, const N: usize>(d: D) -> std::result::Result<[T; N], D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: serde::Deserialize<'de>,
+{
+    use serde::de::Error;
+    let v: Vec<T> = serde::Deserialize::deserialize(d)?;
+    let len = v.len();
+    v.try_into().map_err(|_| D::Error::invalid_length(len, &format!("an array of {N} elements").as_str()))
+}

@@ -43,6 +43,54 @@ pub struct Staging {
     dir: tempfile::TempDir,
     command: String,
     owned: Vec<String>,
+    /// whether this run created the output directory (removed again if the run fails and
+    /// leaves it empty)
+    created: bool,
+}
+
+impl Drop for Staging {
+    fn drop(&mut self) {
+        // after a commit the staging directory is empty and the output directory is not
+        let _ = std::fs::remove_dir_all(self.dir.path());
+        if self.created {
+            let _ = std::fs::remove_dir(&self.out);
+        }
+    }
+}
+
+/// The prefix of staging directories: `.corral-staging-PID-` and a random suffix.
+const STAGING_PREFIX: &str = ".corral-staging-";
+
+/// Remove the staging directories that processes no longer running left in `out` (a run
+/// killed by SIGKILL or a power cut cannot clean up after itself); returns how many. A
+/// staging directory of a live process (a concurrent run) is left alone. Where the process
+/// table cannot be read (no `/proc`), nothing is removed.
+fn remove_orphans(out: &Path) -> usize {
+    if !Path::new("/proc/self").exists() {
+        return 0;
+    }
+    let Ok(entries) = std::fs::read_dir(out) else { return 0 };
+    let mut removed = 0;
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(pid) = name.strip_prefix(STAGING_PREFIX).and_then(|r| r.split('-').next()) else { continue };
+        let Ok(pid) = pid.parse::<u32>() else { continue };
+        if pid != std::process::id()
+            && !Path::new(&format!("/proc/{pid}")).exists()
+            && std::fs::remove_dir_all(e.path()).is_ok()
+        {
+            removed += 1;
+        }
+    }
+    removed
+}
+
+/// Whether a path read from an earlier manifest stays inside the output directory: relative,
+/// `/`-separated, every component a plain name (a forged manifest cannot remove `/etc/…`).
+fn inside(path: &str) -> bool {
+    !path.is_empty()
+        && Path::new(path).components().all(|c| matches!(c, std::path::Component::Normal(_)))
+        && !path.contains('\\')
 }
 
 const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
@@ -91,14 +139,29 @@ impl Staging {
     /// the runs: those this run does not write are removed at the commit, listed in an
     /// earlier manifest or not.
     pub fn new(out: &Path, command: &str, owned: &[&str]) -> Result<Staging> {
+        let created = !out.exists();
         ensure_dir(out)?;
-        let dir =
-            tempfile::Builder::new().prefix(".corral-staging-").tempdir_in(out).map_err(|e| CorralError::io(out, e))?;
+        let orphans = remove_orphans(out);
+        if orphans > 0 {
+            let what = if orphans == 1 { "directory" } else { "directories" };
+            eprintln!("{}: removed {orphans} staging {what} left by a killed run", out.display());
+        }
+        let prefix = format!("{STAGING_PREFIX}{}-", std::process::id());
+        let dir = match tempfile::Builder::new().prefix(&prefix).tempdir_in(out) {
+            Ok(d) => d,
+            Err(e) => {
+                if created {
+                    let _ = std::fs::remove_dir(out);
+                }
+                return Err(CorralError::io(out, e));
+            }
+        };
         Ok(Staging {
             out: out.to_path_buf(),
             dir,
             command: command.into(),
             owned: owned.iter().map(|s| s.to_string()).collect(),
+            created,
         })
     }
 
@@ -108,7 +171,9 @@ impl Staging {
     }
 
     /// Move every staged file into place, remove the earlier run's files this one does not
-    /// write, and write the manifest; returns it.
+    /// write, and write the manifest; returns it. Everything that needs disk space (the
+    /// files and the manifest) is written in the staging directory before the first file
+    /// moves: after that only removals and renames within one file system remain.
     pub fn commit(self) -> Result<Manifest> {
         let stage = self.dir.path().to_path_buf();
         let mut files = Vec::new();
@@ -152,7 +217,13 @@ impl Staging {
                 earlier.extend(found);
             }
         }
-        for old in earlier.iter().filter(|p| !files.contains(p) && !p.contains("..") && p.as_str() != MANIFEST) {
+        let manifest = Manifest {
+            command: self.command.clone(),
+            corral_version: env!("CARGO_PKG_VERSION").into(),
+            files: entries,
+        };
+        write_json(&stage.join(MANIFEST), &manifest)?;
+        for old in earlier.iter().filter(|p| !files.contains(p) && inside(p) && p.as_str() != MANIFEST) {
             match std::fs::remove_file(self.out.join(old)) {
                 Ok(()) => {}
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
@@ -166,12 +237,8 @@ impl Staging {
             }
             std::fs::rename(stage.join(f), &to).map_err(|e| CorralError::io(&to, e))?;
         }
-        let manifest = Manifest {
-            command: self.command.clone(),
-            corral_version: env!("CARGO_PKG_VERSION").into(),
-            files: entries,
-        };
-        write_json(&self.out.join(MANIFEST), &manifest)?;
+        let to = self.out.join(MANIFEST);
+        std::fs::rename(stage.join(MANIFEST), &to).map_err(|e| CorralError::io(&to, e))?;
         Ok(manifest)
     }
 }

@@ -146,10 +146,15 @@ pub enum Command {
         /// Evaluations per seed and method.
         #[arg(long, default_value_t = 2000)]
         budget: usize,
+        /// Wall-clock seconds for the whole comparison (default: the spec's time_limit);
+        /// seeds it cuts are counted apart.
+        #[arg(long = "time-limit")]
+        time_limit: Option<f64>,
     },
     /// Re-check one counterexample from its witness file alone, recomputing every number
     /// that decides it from the scenario and spec it embeds: exit 0 confirmed, 1 not
-    /// confirmed, 2 refused (malformed, or inconsistent with its own spec).
+    /// confirmed, 3 undecided (a re-simulation cut by the spec's time_limit or a signal),
+    /// 2 refused (malformed, or inconsistent with its own spec).
     Replay {
         /// Witness file (JSON) written by certify.
         witness: PathBuf,

@@ -33,13 +33,7 @@ pub fn run(
             .map_err(|e| CorralError::invalid("--threads", t, e.to_string()))?;
     }
     if let Some(t) = time_limit {
-        if !(t.is_finite() && t > 0.0 && t <= MAX_TIME_LIMIT) {
-            return Err(CorralError::invalid(
-                "--time-limit",
-                t,
-                format!("must be a positive number of seconds, at most {MAX_TIME_LIMIT} (a week)"),
-            ));
-        }
+        check_time_limit(t)?;
     }
     if let Some(b) = budget {
         if b == 0 || b > MAX_BUDGET {
@@ -99,4 +93,16 @@ pub fn run(
     } else {
         Outcome::Success
     })
+}
+
+/// `--time-limit` of certify and compare: positive seconds, at most a week.
+pub fn check_time_limit(t: f64) -> Result<()> {
+    if !(t.is_finite() && t > 0.0 && t <= MAX_TIME_LIMIT) {
+        return Err(CorralError::invalid(
+            "--time-limit",
+            t,
+            format!("must be a positive number of seconds, at most {MAX_TIME_LIMIT} (a week)"),
+        ));
+    }
+    Ok(())
 }

@@ -13,6 +13,7 @@ pub fn run(
     property: &str,
     seeds: u64,
     budget: usize,
+    time_limit: Option<f64>,
 ) -> Result<Outcome> {
     if seeds == 0 || seeds > 10_000 {
         return Err(CorralError::invalid("--seeds", seeds, "must be from 1 to 10000"));
@@ -25,15 +26,27 @@ pub fn run(
         Some(p) => PropertySpec::load(p)?,
         None => PropertySpec::parse(certify::spec::DEFAULT_SPEC)?,
     };
-    let rows = match property {
-        "collision_avoidance" | "connectivity" | "region_convergence" => {
-            certify::compare_trajectory(&s, &spec, property, seeds, budget)?
-        }
-        _ => certify::compare(&s, &spec, property, seeds, budget)?,
-    };
-    for r in rows {
+    if let Some(t) = time_limit {
+        crate::certify::check_time_limit(t)?;
+    }
+    let limit = time_limit.unwrap_or(spec.time_limit);
+    let rows =
+        match property {
+            "collision_avoidance" | "connectivity" | "region_convergence" => {
+                certify::compare_trajectory(&s, &spec, property, seeds, budget, limit)?
+            }
+            "lyapunov_identity" | "lyapunov_decrease" => certify::compare(&s, &spec, property, seeds, budget, limit)?,
+            other => return Err(CorralError::invalid(
+                "--property",
+                format!("\"{other}\""),
+                "must be lyapunov_identity, lyapunov_decrease, collision_avoidance, connectivity or region_convergence",
+            )),
+        };
+    crate::say!("| scenario | controller | potentials | property | method | seeds falsified | median evaluations |");
+    crate::say!("|---|---|---|---|---|---|---|");
+    for r in &rows {
         crate::say!(
-            "| {} | {} | {} | {} | {} | {}/{} | {} |",
+            "| {} | {} | {} | {} | {} | {}/{}{} | {} |",
             s.name,
             s.options.controller.name(),
             s.options.potentials.name(),
@@ -41,6 +54,7 @@ pub fn run(
             r.method,
             r.falsified,
             r.seeds,
+            if r.cut > 0 { format!(" ({} cut by the time limit)", r.cut) } else { String::new() },
             r.median_evaluations.map(|m| format!("{m}")).unwrap_or("–".into())
         );
     }

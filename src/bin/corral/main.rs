@@ -35,8 +35,8 @@ fn main() -> ExitCode {
         Command::Certify { scenario, properties, budget, seed, time_limit, threads, out } => {
             certify::run(scenario, properties.as_deref(), *budget, *seed, *time_limit, *threads, out)
         }
-        Command::Compare { scenario, properties, property, seeds, budget } => {
-            compare::run(scenario, properties.as_deref(), property, *seeds, *budget)
+        Command::Compare { scenario, properties, property, seeds, budget, time_limit } => {
+            compare::run(scenario, properties.as_deref(), property, *seeds, *budget, *time_limit)
         }
         Command::Replay { witness } => replay::run(witness),
         Command::Residuals { scenario, samples, seed, order, jitter } => {
@@ -52,6 +52,9 @@ fn main() -> ExitCode {
             }
             Ok(_) => ExitCode::from(130),
         };
+    }
+    if output::STDOUT_FAILED.load(std::sync::atomic::Ordering::Relaxed) && result.is_ok() {
+        return ExitCode::from(2);
     }
     match result {
         Ok(Outcome::Success) => ExitCode::SUCCESS,

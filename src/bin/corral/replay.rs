@@ -12,11 +12,23 @@ pub fn run(path: &Path) -> Result<Outcome> {
     crate::say!(
         "{}: {} (margin {:.6e} ± {:.1e}, negative = violated; threshold {:.1e}){}",
         w.property,
-        if r.confirmed { "confirmed" } else { "NOT confirmed" },
+        if r.confirmed {
+            "confirmed"
+        } else if r.cut {
+            "UNDECIDED (the re-simulation reached the spec's time_limit first)"
+        } else {
+            "NOT confirmed"
+        },
         r.margin,
         r.error,
         w.threshold,
         r.detail.map(|d| format!("; {d}")).unwrap_or_default()
     );
-    Ok(if r.confirmed { Outcome::Success } else { Outcome::Fails })
+    Ok(if r.confirmed {
+        Outcome::Success
+    } else if r.cut {
+        Outcome::Undecided
+    } else {
+        Outcome::Fails
+    })
 }
