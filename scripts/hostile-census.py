@@ -137,7 +137,8 @@ def cases(tmp):
                        ("--jitter", ["nan", "-1", "1e308"]), ("--seed", ["-5"])]:
         for v in vals:
             yield "residuals %s %s" % (flag, v), ["residuals", *sc, flag, v], None
-    for flag, vals in [("--seeds", ["0", "18446744073709551615"]), ("--budget", ["0", "18446744073709551615"]), ("--property", ["foo", "continuity"])]:
+    for flag, vals in [("--seeds", ["0", "18446744073709551615"]), ("--budget", ["0", "18446744073709551615"]), ("--property", ["foo", "continuity"]),
+                       ("--time-limit", ["nan", "0", "1e308"])]:
         for v in vals:
             yield "compare %s %s" % (flag, v), ["compare", *sc, "--property", "lyapunov_identity", flag, v], None
     for opt, v in [("--controller", "foo"), ("--potentials", "round"), ("--collision-pairs", "all")]:
@@ -188,6 +189,27 @@ def cases(tmp):
         yield label, ["eval", *sc, "--state", f("st%d.json" % n, json.dumps(s2))], None
     for n, frac in enumerate([0.2, 0.6, 0.9]):
         yield "state cut at %d %%" % (frac * 100), ["eval", *sc, "--state", f("stc%d.json" % n, state[: int(len(state) * frac)])], None
+    # spec arrays with extra elements, of the wrong type
+    for n, rng in enumerate(['[0.0, 20.0, "junk"]', "[0.0, 20.0, 30.0]", "[0.0]", "[20.0, 0.0]", "0.0"]):
+        o = out("tr%d" % n)
+        yield "spec t_range = %s" % rng, ["certify", *sc, "--properties", f("tr%d.toml" % n, spec.replace("t_range = [0.0, 20.0]", "t_range = " + rng)), "--out", o], o
+    # resume: a directory without a report, a finished run, other inputs, both --out and --resume
+    o = out("res-none")
+    os.makedirs(o, exist_ok=True)
+    yield "certify --resume of an empty directory", ["certify", *sc, "--resume", o], o
+    fin = out("res-fin")
+    run(["certify", *sc, "--budget", "20", "--out", fin], fin)
+    yield "certify --resume of a finished run", ["certify", *sc, "--budget", "20", "--resume", fin], fin
+    cut = out("res-cut")
+    run(["certify", *sc, "--budget", "20", "--out", cut], cut)
+    rp = os.path.join(cut, "report.json")
+    if os.path.exists(rp):
+        r = json.load(open(rp))
+        r["interrupted"] = True
+        r["properties"][0]["interrupted"] = True
+        open(rp, "w").write(json.dumps(r))
+    yield "certify --resume with another seed", ["certify", *sc, "--budget", "20", "--seed", "7", "--resume", cut], cut
+    yield "certify --resume and --out", ["certify", *sc, "--resume", cut, "--out", cut], None
     # witnesses: a genuine one, then forged
     wdir = out("genuine")
     run(["certify", *sc, "--potentials", "paper", "--budget", "300", "--out", wdir], wdir)

@@ -17,3 +17,9 @@ pub fn request() {
 pub fn requested() -> bool {
     REQUESTED.load(Ordering::Relaxed)
 }
+
+/// Withdraw a stop request, so that a program embedding corral (a notebook after Ctrl-C, a
+/// test) can run again after an interrupted call. The command line never calls it.
+pub fn reset() {
+    REQUESTED.store(false, Ordering::SeqCst);
+}

@@ -30,7 +30,7 @@ pub use property::{Claim, Kind, Property};
 pub use report::{Certified, ClaimReport, DrawBound, Report, Status};
 pub use witness::{replay, EquilibriumEvidence, Replay, View, Witness, WitnessPlot};
 
-use crate::error::Result;
+use crate::error::{CorralError, Result};
 use crate::scenario::Scenario;
 use spec::PropertySpec;
 use std::path::PathBuf;
@@ -102,12 +102,54 @@ pub struct Certification {
 
 /// Run every claim; write report.json, report.md and the witnesses into `run.out`.
 pub fn certify(s: &Scenario, spec: &PropertySpec, run: &RunSettings, progress: Progress) -> Result<Certification> {
+    certify_resumed(s, spec, run, progress, None)
+}
+
+/// The checksum of everything a certification's verdicts depend on ([`Report::inputs`]).
+pub fn inputs_checksum(s: &Scenario, spec: &PropertySpec, run: &RunSettings) -> Result<String> {
+    let text = serde_json::json!({
+        "scenario": s.to_toml()?,
+        "options": format!("{:?}", s.options),
+        "spec": spec,
+        "seed": run.seed,
+        "budget": run.budget,
+        "time_limit": run.time_limit,
+    })
+    .to_string();
+    Ok(format!("{:016x}", crate::io::staging::fnv1a64(text.as_bytes())))
+}
+
+/// [`certify`], continuing an interrupted run: the claims `earlier` finished (its report,
+/// with the same [`Report::inputs`]) are taken from it as they stand, the others are
+/// searched. Each claim's search depends only on the inputs and its own seed stream, so the
+/// result is the report an uninterrupted run writes; the caller carries the finished
+/// claims' witness files over.
+pub fn certify_resumed(
+    s: &Scenario,
+    spec: &PropertySpec,
+    run: &RunSettings,
+    progress: Progress,
+    earlier: Option<&Report>,
+) -> Result<Certification> {
     crate::io::ensure_dir(&run.out)?;
+    let inputs = inputs_checksum(s, spec, run)?;
+    if let Some(e) = earlier {
+        if e.inputs != inputs {
+            return Err(CorralError::invalid(
+                "--resume: report.json inputs",
+                format!("\"{}\"", e.inputs),
+                format!("differs from this run's \"{inputs}\": the scenario, options, property spec, seed, budget or time limit changed"),
+            ));
+        }
+    }
     let sys = &s.system;
     let ctx = Context::new(s, spec, run, progress);
     let mut props = Vec::new();
     for &p in Property::ALL {
-        props.push(if spec.skips(p) {
+        let finished = earlier.and_then(|e| e.properties.iter().find(|c| c.name == p && !c.interrupted));
+        props.push(if let Some(c) = finished {
+            c.clone()
+        } else if spec.skips(p) {
             ClaimReport::not_applicable(p, "skipped by the property spec")
         } else if crate::interrupt::requested() {
             ClaimReport::interrupted(p)
@@ -161,7 +203,8 @@ pub fn certify(s: &Scenario, spec: &PropertySpec, run: &RunSettings, progress: P
         corral_version: env!("CARGO_PKG_VERSION").into(),
         certified,
         time_limit_cut: props.iter().any(|p| p.time_limit_cut),
-        interrupted: crate::interrupt::requested(),
+        interrupted: props.iter().any(|c| c.interrupted),
+        inputs,
         proof: report::proof_status(&props, s.system.collision_pairs),
         properties: props,
     };

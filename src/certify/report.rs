@@ -87,6 +87,10 @@ pub struct ClaimReport {
     /// to Ω, an equilibrium that is not the witness
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub figures: Vec<String>,
+    /// whether SIGINT/SIGTERM stopped the claim before or during its search (`certify
+    /// --resume` searches it again)
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub interrupted: bool,
 }
 
 impl ClaimReport {
@@ -110,12 +114,14 @@ impl ClaimReport {
             time_limit_cut: false,
             draw_bound: None,
             figures: Vec::new(),
+            interrupted: false,
         }
     }
     /// Not searched: the run was interrupted (SIGINT/SIGTERM) before its search began.
     pub fn interrupted(name: Property) -> Self {
         ClaimReport {
             status: Status::NotChecked,
+            interrupted: true,
             note: Some("interrupted (SIGINT or SIGTERM) before its search began".into()),
             ..Self::new(name, "none")
         }
@@ -128,6 +134,7 @@ impl ClaimReport {
             self.draw_bound = None;
         }
         self.time_limit_cut = true;
+        self.interrupted = true;
         let why = "interrupted (SIGINT or SIGTERM) during its search";
         self.note = Some(match self.note.take() {
             Some(n) => format!("{why}. {n}"),
@@ -220,6 +227,11 @@ pub struct Report {
     /// whether SIGINT or SIGTERM stopped the run: the claims after it are `not_checked`
     #[serde(default)]
     pub interrupted: bool,
+    /// FNV-1a 64 checksum (hexadecimal) of everything the verdicts depend on: the validated
+    /// scenario, the options, the property spec, the seed, the budget and the time limit.
+    /// `certify --resume` continues a run only with the same inputs
+    #[serde(default)]
+    pub inputs: String,
     /// what the proof steps' verdicts mean for the conclusions' proof
     pub proof: ProofStatus,
     /// one entry per property

@@ -103,7 +103,8 @@ pub enum Command {
     /// negative when violated.
     ///
     /// Exit 0 when every claim holds or does not apply, 1 when one is falsified, 3 when
-    /// none is falsified but one is inconclusive or not checked, 2 on bad input.
+    /// none is falsified but one is inconclusive or not checked, 2 on bad input, 130 when
+    /// interrupted (the report of the claims done is written; `--resume DIR` continues).
     Certify {
         #[command(flatten)]
         scenario: ScenarioArgs,
@@ -123,8 +124,13 @@ pub enum Command {
         #[arg(long)]
         threads: Option<usize>,
         /// Output directory.
-        #[arg(long)]
-        out: PathBuf,
+        #[arg(long, required_unless_present = "resume")]
+        out: Option<PathBuf>,
+        /// Continue the interrupted run in DIR (instead of --out DIR), with the same
+        /// scenario, options, spec, seed, budget and time limit: the claims it finished are
+        /// kept, the others searched; the report is the one an uninterrupted run writes.
+        #[arg(long, value_name = "DIR", conflicts_with = "out")]
+        resume: Option<PathBuf>,
     },
     /// Evaluations to the first counterexample, a gradient method against pure random
     /// sampling, over seeds 1..=N under the same budget (Markdown table rows): SCP on

@@ -17,6 +17,7 @@ pub fn run(
     time_limit: Option<f64>,
     threads: Option<usize>,
     out: &Path,
+    resume: bool,
 ) -> Result<Outcome> {
     let s = args.load()?;
     let spec = match properties {
@@ -42,7 +43,11 @@ pub fn run(
     }
     // every file of the run lands together, or none does; witnesses of an earlier run that
     // this one does not find again are removed
+    let earlier = if resume { Some(interrupted_report(out)?) } else { None };
     let stage = corral::io::staging::Staging::new(out, "certify", &["counterexamples"])?;
+    if let Some(e) = &earlier {
+        carry_finished(e, out, stage.path())?;
+    }
     let run = RunSettings {
         seed: seed.unwrap_or(spec.seed),
         budget: budget.unwrap_or(spec.budget),
@@ -57,7 +62,7 @@ pub fn run(
             pb.set_message(name.to_string());
         }
     };
-    let done = certify::certify(&s, &spec, &run, &progress)?;
+    let done = certify::certify_resumed(&s, &spec, &run, &progress, earlier.as_ref())?;
     if let Some(pb) = pb {
         pb.finish_and_clear();
     }
@@ -103,6 +108,60 @@ pub fn check_time_limit(t: f64) -> Result<()> {
             t,
             format!("must be a positive number of seconds, at most {MAX_TIME_LIMIT} (a week)"),
         ));
+    }
+    Ok(())
+}
+
+/// The report of the interrupted run in `dir`, for `--resume DIR`.
+fn interrupted_report(dir: &Path) -> Result<certify::Report> {
+    let path = dir.join("report.json");
+    if !path.is_file() {
+        return Err(CorralError::invalid(
+            "--resume",
+            dir.display(),
+            "holds no report.json of an interrupted certify run",
+        ));
+    }
+    let text = corral::io::read_text(&path)?;
+    let report: certify::Report = corral::io::from_json(&text, &path.display().to_string())?;
+    if !report.interrupted {
+        return Err(CorralError::invalid(
+            "--resume: report.json interrupted",
+            "false",
+            "the run in this directory finished: there is nothing to resume",
+        ));
+    }
+    Ok(report)
+}
+
+/// Copy the files of the claims `earlier` finished (their witnesses, the witnesses' figures
+/// and their other figures) from `dir` into the staging directory, so that the resumed run
+/// lists them as its own.
+fn carry_finished(earlier: &certify::Report, dir: &Path, stage: &Path) -> Result<()> {
+    for c in earlier.properties.iter().filter(|c| !c.interrupted) {
+        let mut files: Vec<String> = c.figures.clone();
+        if let Some(w) = &c.witness {
+            files.push(w.clone());
+            files.push(Path::new(w).with_extension("png").display().to_string());
+        }
+        for f in files {
+            let from = dir.join(&f);
+            if !from.is_file() {
+                if c.witness.as_deref() == Some(f.as_str()) {
+                    return Err(CorralError::invalid(
+                        format!("--resume: {}.witness", c.name.name()),
+                        f,
+                        "is missing from the directory: the finished claims cannot be carried over",
+                    ));
+                }
+                continue;
+            }
+            let to = stage.join(&f);
+            if let Some(parent) = to.parent() {
+                corral::io::ensure_dir(parent)?;
+            }
+            std::fs::copy(&from, &to).map_err(|e| CorralError::io(&to, e))?;
+        }
     }
     Ok(())
 }

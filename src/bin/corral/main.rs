@@ -32,8 +32,12 @@ fn main() -> ExitCode {
         Command::Eval { scenario, state } => eval::run(scenario, state),
         Command::Simulate { scenario, out } => simulate::run(scenario, out),
         Command::Figures { scenario, out } => figures::run(scenario, out),
-        Command::Certify { scenario, properties, budget, seed, time_limit, threads, out } => {
-            certify::run(scenario, properties.as_deref(), *budget, *seed, *time_limit, *threads, out)
+        Command::Certify { scenario, properties, budget, seed, time_limit, threads, out, resume } => {
+            let Some(dir) = resume.as_ref().or(out.as_ref()) else {
+                eprintln!("error: certify needs --out DIR or --resume DIR (see corral certify --help)");
+                return ExitCode::from(2);
+            };
+            certify::run(scenario, properties.as_deref(), *budget, *seed, *time_limit, *threads, dir, resume.is_some())
         }
         Command::Compare { scenario, properties, property, seeds, budget, time_limit } => {
             compare::run(scenario, properties.as_deref(), property, *seeds, *budget, *time_limit)
