@@ -307,8 +307,8 @@ pub struct Certified {
     /// which pairs the bounds cover
     pub note: String,
     /// "certified" when this certification established their premise (the exact
-    /// controller, and the identity, the decrease and continuity all searched and holding),
-    /// else "observed"
+    /// controller, and the identity, the decrease, continuity and V_m along runs all searched
+    /// and holding), else "observed"
     #[serde(default = "observed")]
     pub status: crate::sim::summary::BoundsStatus,
     /// the premise that failed or was not established

@@ -63,9 +63,10 @@ pub fn with_order(mut raw: RawScenario, m: usize) -> Result<RawScenario> {
     Ok(raw)
 }
 
-/// The table: for every controller in {exact, paper} and potentials in {smooth, paper},
-/// `samples` admissible states drawn with `seed` (for the paper's potentials at least
-/// 10⁻³ m from the switching surfaces, where they are smooth).
+/// The table: for every controller in {exact, paper} and potentials in {smooth, paper}
+/// (or only those the overrides name), `samples` admissible states drawn with `seed` (for
+/// the paper's potentials at least 10⁻³ m from the switching surfaces, where they are
+/// smooth).
 pub fn table(raw: &RawScenario, ov: &Overrides, samples: usize, seed: u64, jitter: f64) -> Result<Vec<Row>> {
     if !(jitter.is_finite() && (0.0..=1e3).contains(&jitter)) {
         return Err(CorralError::invalid("--jitter", jitter, "must be a number from 0 to 1000 (m)"));
@@ -74,14 +75,23 @@ pub fn table(raw: &RawScenario, ov: &Overrides, samples: usize, seed: u64, jitte
         return Err(CorralError::invalid("--samples", samples, "must be from 1 to 1000000 states"));
     }
     let mut rows = Vec::new();
-    for controller in [Controller::Exact, Controller::Paper] {
-        for potentials in ["smooth", "paper"] {
+    let controllers: Vec<String> = match &ov.controller {
+        Some(c) => vec![c.clone()],
+        None => [Controller::Exact, Controller::Paper].iter().map(|c| c.name().to_string()).collect(),
+    };
+    let families: Vec<String> = match &ov.potentials {
+        Some(p) => vec![p.clone()],
+        None => vec!["smooth".into(), "paper".into()],
+    };
+    for controller in &controllers {
+        for potentials in &families {
             let ov = Overrides {
-                controller: Some(controller.name().into()),
-                potentials: Some(potentials.into()),
+                controller: Some(controller.clone()),
+                potentials: Some(potentials.clone()),
                 collision_pairs: ov.collision_pairs.clone(),
             };
             let s = Scenario::from_schema(raw.clone(), &ov)?;
+            let paper_potentials = s.options.potentials.name() == "paper";
             let sys = &s.system;
             let mut rng = SplitMix(seed);
             let dom = domain(jitter);
@@ -92,7 +102,7 @@ pub fn table(raw: &RawScenario, ov: &Overrides, samples: usize, seed: u64, jitte
                 let Some(pt) = sampling::draw(sys, &s.initial, &dom, &mut rng) else { continue };
                 // the identity is claimed where the potentials are C^m: away from the switching
                 // surfaces for the paper's potentials
-                if potentials == "paper" && sampling::distance_to_switching(sys, &pt) < dom.switching_margin {
+                if paper_potentials && sampling::distance_to_switching(sys, &pt) < dom.switching_margin {
                     continue;
                 }
                 res.push(lyapunov::evaluate(sys, &pt).identity_residual());
@@ -101,7 +111,7 @@ pub fn table(raw: &RawScenario, ov: &Overrides, samples: usize, seed: u64, jitte
             rows.push(Row {
                 scenario: s.name.clone(),
                 m: sys.m(),
-                controller: controller.name(),
+                controller: s.options.controller.name(),
                 potentials: s.options.potentials.name(),
                 collision_pairs: s.options.collision_pairs.name(),
                 states: res.len(),

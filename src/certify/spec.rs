@@ -229,8 +229,16 @@ impl PropertySpec {
                 format!("must be at most {MAX_TIME_LIMIT} s (a week)"),
             ));
         }
-        count("trajectories", s.trajectories)?;
-        count("equilibria.starts", s.equilibria.starts)?;
+        for (field, v) in [("trajectories", s.trajectories), ("equilibria.starts", s.equilibria.starts)] {
+            if v == 0 {
+                return Err(CorralError::invalid(
+                    field,
+                    v,
+                    format!("must be from 1 to {MAX_COUNT} (the scenario's own start is the first; `skip` leaves a claim out)"),
+                ));
+            }
+            count(field, v)?;
+        }
         count("equilibria.steps", s.equilibria.steps)?;
         count("scp.restarts", s.scp.restarts)?;
         count("scp.steps", s.scp.steps)?;

@@ -96,7 +96,7 @@ pub struct RawGains {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawOptions {
-    /// "exact" | "paper"
+    /// "exact" | "paper" | the planted bugs "mutant-alpha2", "mutant-b-gamma-tau"
     #[serde(default = "default_controller")]
     pub controller: String,
     /// "paper" | "smooth"

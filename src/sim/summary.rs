@@ -35,6 +35,10 @@ pub struct Summary {
     pub min_collision_pair_distance: f64,
     /// max over neighbour pairs (m)
     pub max_neighbor_distance: f64,
+    /// every pair that came closer than the danger radius r at a sample, closest first:
+    /// whether a collision potential protects it (a neighbour pair, or any pair with
+    /// collision_pairs = "sensed") says whether the paper's collision claim covers it
+    pub pairs_within_danger: Vec<CloseApproach>,
     /// V_m(0)
     pub V0: f64,
     /// largest rise of V_m between consecutive samples (0 if it never rose)
@@ -64,6 +68,51 @@ pub struct Summary {
     /// `corral figures` writes, which are committed and must not change from run to run)
     #[serde(skip_serializing_if = "Option::is_none")]
     pub wall_seconds: Option<f64>,
+}
+
+/// A pair that came closer than r.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CloseApproach {
+    /// the agents, 1-based
+    pub agents: [usize; 2],
+    /// their smallest distance over the samples (m)
+    pub min_distance: f64,
+    /// the sample time of it (s)
+    pub time: f64,
+    /// whether a collision potential acts on the pair
+    pub protected: bool,
+}
+
+/// The pairs closer than r at some sample of a run, closest first (samples where no pair
+/// is that close are skipped at the cost of one comparison).
+pub fn close_approaches<M: Dynamics>(sys: &System<M>, run: &Run) -> Vec<CloseApproach> {
+    let l = sys.layout();
+    let r = sys.pot.r;
+    let mut found: std::collections::BTreeMap<(usize, usize), (f64, f64)> = Default::default();
+    for smp in run.samples.iter().filter(|s| s.dist.min_pair < r) {
+        for i in 0..sys.n {
+            for j in (i + 1)..sys.n {
+                let d = crate::geometry::dist(smp.point.x[l.pos(i)], smp.point.x[l.pos(j)]);
+                if d < r {
+                    let e = found.entry((i, j)).or_insert((d, smp.point.t));
+                    if d < e.0 {
+                        *e = (d, smp.point.t);
+                    }
+                }
+            }
+        }
+    }
+    let mut v: Vec<CloseApproach> = found
+        .into_iter()
+        .map(|((i, j), (d, t))| CloseApproach {
+            agents: [i + 1, j + 1],
+            min_distance: d,
+            time: t,
+            protected: sys.is_neighbor(i, j) || sys.collision_pairs == crate::system::CollisionPairs::Sensed,
+        })
+        .collect();
+    v.sort_by(|a, b| a.min_distance.total_cmp(&b.min_distance));
+    v
 }
 
 /// Whether the bounds of docs/maths.md §5 are certified on a run.
@@ -145,6 +194,7 @@ pub fn summarize<M: Dynamics>(name: &str, sys: &System<M>, run: &Run) -> Summary
         min_pair_agents: [min_pair.dist.min_pair_agents.0 + 1, min_pair.dist.min_pair_agents.1 + 1],
         min_collision_pair_distance: min_cp,
         max_neighbor_distance: max_nb,
+        pairs_within_danger: close_approaches(sys, run),
         V0: v0,
         max_V_increase: max_inc,
         max_V_increase_time: max_inc_t,

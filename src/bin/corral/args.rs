@@ -56,13 +56,24 @@ impl ScenarioArgs {
 
 #[derive(Subcommand)]
 pub enum Command {
-    /// Simulate the closed loop; write DIR/trajectory.csv and DIR/summary.json.
+    /// Print a commented scenario to start from (scenarios/template.toml), or write it to
+    /// FILE (refused if FILE exists).
+    Template {
+        /// Write here instead of stdout.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Simulate the closed loop; write DIR/trajectory.csv and DIR/summary.json (formats:
+    /// docs/formats.md) and print the summary.
     Simulate {
         #[command(flatten)]
         scenario: ScenarioArgs,
         /// Output directory (created if missing).
         #[arg(long)]
         out: PathBuf,
+        /// Print the summary as one line of JSON (default: indented).
+        #[arg(long)]
+        compact: bool,
     },
     /// Reproduce the paper: simulate, then write Figs. 1–3 and the verification figures
     /// (PNG and SVG) with trajectory.csv and summary.json into DIR.
@@ -74,7 +85,8 @@ pub enum Command {
         out: PathBuf,
     },
     /// Sample admissible states and print the residual of the Lyapunov identity (17) for
-    /// both controllers and both potentials (a Markdown table).
+    /// both controllers and both potentials, or only those --controller and --potentials
+    /// name (a Markdown table).
     Residuals {
         #[command(flatten)]
         scenario: ScenarioArgs,
@@ -169,47 +181,59 @@ pub enum Command {
     Eval {
         #[command(flatten)]
         scenario: ScenarioArgs,
-        /// State file (JSON): {"t", "q", "theta_hat"}.
+        /// State file (JSON): {"t": time, "q": q[agent][order][x, y], "theta_hat":
+        /// θ̂[agent][parameter]}; docs/formats.md, examples in scenarios/states/.
         #[arg(long)]
         state: PathBuf,
+        /// Print one line of JSON (default: indented).
+        #[arg(long)]
+        compact: bool,
     },
 }
 
-/// A progress bar on a terminal, nothing otherwise.
-pub fn progress_bar(total: f64, label: &str) -> Option<indicatif::ProgressBar> {
-    use std::io::IsTerminal;
-    if !std::io::stderr().is_terminal() {
-        return None;
-    }
-    let pb = indicatif::ProgressBar::new((total * 100.0).round() as u64);
-    pb.set_style(
-        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] t = {pos}/{len} cs ({elapsed})")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    pb.set_message(label.to_string());
-    Some(pb)
+/// Simulate with progress on stderr (simulated time against t_end).
+pub fn simulate_with_progress(s: &Scenario, label: &str) -> corral::sim::Run {
+    let p = crate::progress::Progress::new();
+    let t_end = s.sim.t_end;
+    let run = corral::sim::simulate(&s.system, &s.initial, &s.sim, |t| p.time(label, t, t_end));
+    p.finish();
+    run
 }
 
-/// Simulate with a progress bar on a terminal.
-pub fn simulate_with_progress(s: &Scenario, label: &str) -> corral::sim::Run {
-    let pb = progress_bar(s.sim.t_end, label);
-    let run = corral::sim::simulate(&s.system, &s.initial, &s.sim, |t| {
-        if let Some(pb) = &pb {
-            pb.set_position((t * 100.0).round() as u64);
-        }
-    });
-    if let Some(pb) = pb {
-        pb.finish_and_clear();
+/// A warning line on stderr for each pair of a run that came closer than the danger radius
+/// r (the first five, then how many more), saying whether a collision potential protects it.
+pub fn warn_close_approaches(s: &Scenario, summary: &corral::sim::Summary) {
+    let r = s.system.pot.r;
+    let v = &summary.pairs_within_danger;
+    for a in v.iter().take(5) {
+        eprintln!(
+            "warning: agents {} and {} came within {:.3} m (r = {r} m) at t = {:.2} s: {}",
+            a.agents[0],
+            a.agents[1],
+            a.min_distance,
+            a.time,
+            if a.protected {
+                "a protected pair (it carries a collision potential)"
+            } else {
+                "not protected (no collision potential acts on it; --collision-pairs sensed adds one)"
+            }
+        );
     }
-    run
+    if v.len() > 5 {
+        eprintln!("warning: and {} more pairs within r (summary.json: pairs_within_danger)", v.len() - 5);
+    }
 }
 
 /// Parse the command line; a usage error is one line and a pointer to `--help` (exit 2),
 /// `--help` and `--version` print as clap prints them.
 pub fn parse() -> std::result::Result<Cli, std::process::ExitCode> {
     use clap::error::ErrorKind;
+    use clap::{CommandFactory, FromArgMatches};
     use std::process::ExitCode;
-    Cli::try_parse().map_err(|e| match e.kind() {
+    const MORE: &str = "File formats (scenario, state, spec, outputs, exit codes): docs/formats.md. \
+                        Notation, formulas and the claims: docs/maths.md. A scenario to start from: corral template.";
+    let cmd = Cli::command().after_help(MORE).mut_subcommands(|c| c.after_help(MORE));
+    cmd.try_get_matches().and_then(|m| Cli::from_arg_matches(&m)).map_err(|e| match e.kind() {
         ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
             let _ = e.print();
             ExitCode::SUCCESS

@@ -1,7 +1,7 @@
 //! `corral certify`: search every claim; write DIR/report.json, DIR/report.md and
 //! DIR/counterexamples/*.json with their figures.
 
-use crate::args::{progress_bar, ScenarioArgs};
+use crate::args::ScenarioArgs;
 use crate::Outcome;
 use corral::certify::report::Group;
 use corral::certify::spec::{PropertySpec, MAX_BUDGET, MAX_TIME_LIMIT};
@@ -54,18 +54,20 @@ pub fn run(
         time_limit: time_limit.unwrap_or(spec.time_limit),
         out: stage.path().to_path_buf(),
     };
-    let pb = progress_bar(0.0, "certify");
+    let pb = crate::progress::Progress::new();
     let progress = |name: &str, done: usize, total: usize| {
-        if let Some(pb) = &pb {
-            pb.set_length(total as u64);
-            pb.set_position(done as u64);
-            pb.set_message(name.to_string());
-        }
+        // what each search counts: simulated runs, equilibrium-search starts, evaluations
+        // of the crossing's one-sided limits, sampled states
+        let unit = match name {
+            "trajectories" => "runs",
+            "equilibria" => "starts",
+            "continuity" => "evaluations",
+            _ => "states",
+        };
+        pb.count(&format!("certify {name}"), done, total, unit);
     };
     let done = certify::certify_resumed(&s, &spec, &run, &progress, earlier.as_ref())?;
-    if let Some(pb) = pb {
-        pb.finish_and_clear();
-    }
+    pb.finish();
     corral::figures::witness::draw_all(stage.path(), &done.plots)?;
     stage.commit()?;
     crate::say!(

@@ -12,7 +12,7 @@ fn pairs(v: &[[f64; 2]]) -> Vec<Vec<f64>> {
     v.iter().map(|a| a.to_vec()).collect()
 }
 
-pub fn run(args: &ScenarioArgs, state: &Path) -> Result<Outcome> {
+pub fn run(args: &ScenarioArgs, state: &Path, compact: bool) -> Result<Outcome> {
     let s = args.load()?;
     let sys = &s.system;
     let pt = StateFile::load(state)?.to_point(sys)?;
@@ -31,6 +31,7 @@ pub fn run(args: &ScenarioArgs, state: &Path) -> Result<Outcome> {
         "identity_scale": ev.scale,
         "footprint": (0..l.n).map(|i| sys.footprint(&pt.x, i).iter().map(|j| j + 1).collect::<Vec<_>>()).collect::<Vec<_>>(),
     });
-    crate::say!("{}", serde_json::to_string(&out).map_err(|e| CorralError::output("eval", e.to_string()))?);
+    let text = if compact { serde_json::to_string(&out) } else { serde_json::to_string_pretty(&out) };
+    crate::say!("{}", text.map_err(|e| CorralError::output("eval", e.to_string()))?);
     Ok(Outcome::Success)
 }

@@ -41,6 +41,7 @@ pub fn run(args: &ScenarioArgs, out: &Path) -> Result<Outcome> {
         return Ok(Outcome::Fails);
     }
     stage.commit()?;
+    crate::args::warn_close_approaches(&s, &summary);
     crate::say!("{}", io::to_json("summary", &summary)?);
     for f in corral::figures::FIGURES {
         eprintln!("wrote {}/{f}.png and .svg", out.display());

@@ -6,6 +6,7 @@ mod compare;
 mod eval;
 mod figures;
 mod output;
+mod progress;
 mod replay;
 mod residuals;
 mod simulate;
@@ -29,8 +30,9 @@ fn main() -> ExitCode {
         eprintln!("interrupted: finishing what is in progress (again to stop at once)");
     });
     let result = match &cli.command {
-        Command::Eval { scenario, state } => eval::run(scenario, state),
-        Command::Simulate { scenario, out } => simulate::run(scenario, out),
+        Command::Template { out } => template(out.as_deref()),
+        Command::Eval { scenario, state, compact } => eval::run(scenario, state, *compact),
+        Command::Simulate { scenario, out, compact } => simulate::run(scenario, out, *compact),
         Command::Figures { scenario, out } => figures::run(scenario, out),
         Command::Certify { scenario, properties, budget, seed, time_limit, threads, out, resume } => {
             let Some(dir) = resume.as_ref().or(out.as_ref()) else {
@@ -69,4 +71,21 @@ fn main() -> ExitCode {
             ExitCode::from(2)
         }
     }
+}
+
+/// `corral template`: the commented starting scenario, on stdout or into a new file.
+fn template(out: Option<&std::path::Path>) -> corral::Result<Outcome> {
+    const TEMPLATE: &str = include_str!("../../../scenarios/template.toml");
+    match out {
+        None => say!("{}", TEMPLATE.trim_end()),
+        Some(p) if p.exists() => {
+            return Err(corral::CorralError::invalid(
+                "--out",
+                p.display(),
+                "exists: the template never overwrites a file",
+            ))
+        }
+        Some(p) => corral::io::write_atomic(p, TEMPLATE.as_bytes())?,
+    }
+    Ok(Outcome::Success)
 }

@@ -1,12 +1,12 @@
 //! `corral simulate`: run the closed loop; write DIR/trajectory.csv and DIR/summary.json.
 
-use crate::args::{simulate_with_progress, ScenarioArgs};
+use crate::args::{simulate_with_progress, warn_close_approaches, ScenarioArgs};
 use crate::Outcome;
 use corral::error::Result;
 use corral::{io, sim};
 use std::path::Path;
 
-pub fn run(args: &ScenarioArgs, out: &Path) -> Result<Outcome> {
+pub fn run(args: &ScenarioArgs, out: &Path, compact: bool) -> Result<Outcome> {
     let s = args.load()?;
     // every file of the run lands together, or none does
     let stage = io::staging::Staging::new(out, "simulate", &[])?;
@@ -19,7 +19,15 @@ pub fn run(args: &ScenarioArgs, out: &Path) -> Result<Outcome> {
         return Ok(Outcome::Fails);
     }
     stage.commit()?;
-    crate::say!("{}", io::to_json("summary", &summary)?);
+    warn_close_approaches(&s, &summary);
+    if compact {
+        crate::say!(
+            "{}",
+            serde_json::to_string(&summary).map_err(|e| corral::CorralError::output("summary", e.to_string()))?
+        );
+    } else {
+        crate::say!("{}", io::to_json("summary", &summary)?);
+    }
     Ok(ended(&run))
 }
 
