@@ -2,6 +2,7 @@
 //! verification figures (`verification`) and the witness figures of `certify`
 //! ([`witness`]); what they share is in `style`.
 
+pub mod animation;
 mod paper;
 mod style;
 mod verification;
@@ -56,7 +57,10 @@ pub const FIGURES: [&str; 6] = [
     "fig6_estimates",
 ];
 
-/// Write every figure as PNG and SVG into `dir`.
+/// The animation of the run that `write_all` writes beside the figures.
+pub const ANIMATION: &str = "animation.svg";
+
+/// Write every figure as PNG and SVG into `dir`, and the animation.
 pub fn write_all<M: Dynamics>(dir: &Path, d: &FigureData<M>) -> Result<()> {
     register_font();
     let (xr, yr) = plane_extent(d);
@@ -67,5 +71,6 @@ pub fn write_all<M: Dynamics>(dir: &Path, d: &FigureData<M>) -> Result<()> {
     render!(dir, FIGURES[3], (1200, 450), fig_lyapunov, d);
     render!(dir, FIGURES[4], (1200, 450), fig_distances, d);
     render!(dir, FIGURES[5], (1200, 420), fig_estimates, d);
+    crate::io::write_atomic(&dir.join(ANIMATION), animation::svg(d).as_bytes())?;
     Ok(())
 }

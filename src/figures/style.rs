@@ -63,9 +63,10 @@ pub(super) fn range(vals: impl Iterator<Item = f64>, pad: f64) -> (f64, f64) {
     (lo - pad * span, hi + pad * span)
 }
 
+/// A circle as a closed polyline fine enough to look round at any size a figure is drawn.
 pub(super) fn circle_pts(c: [f64; 2], r: f64) -> Vec<(f64, f64)> {
-    (0..=120)
-        .map(|k| k as f64 / 120.0 * std::f64::consts::TAU)
+    (0..=720)
+        .map(|k| k as f64 / 720.0 * std::f64::consts::TAU)
         .map(|a| (c[0] + r * a.cos(), c[1] + r * a.sin()))
         .collect()
 }
@@ -93,6 +94,32 @@ pub(super) fn plane_frame(x: (f64, f64), y: (f64, f64), width: u32) -> ((f64, f6
     }
 }
 
+/// Digits and the letters i, j, m written as subscripts ("P_i0" reads "Pᵢ₀").
+pub(super) fn sub(s: &str) -> String {
+    s.chars()
+        .map(|c| match c {
+            '0'..='9' => char::from_u32('₀' as u32 + (c as u32 - '0' as u32)).unwrap_or(c),
+            'i' => 'ᵢ',
+            'j' => 'ⱼ',
+            'm' => 'ₘ',
+            other => other,
+        })
+        .filter(|&c| c != '_')
+        .collect()
+}
+
+/// A vertical marker of a time-series panel: a dashed line at t with a label at its top.
+pub(super) struct Mark {
+    pub t: f64,
+    pub label: String,
+}
+
+/// The share of a panel's height above the data kept free for the legend, so that the
+/// legend never covers a curve.
+fn legend_room(n: usize) -> f64 {
+    (0.06 + 0.075 * n as f64).min(0.5)
+}
+
 /// A time-series panel: linear or logarithmic y axis.
 #[allow(clippy::type_complexity)]
 pub(super) fn panel<DB: DrawingBackend>(
@@ -102,24 +129,64 @@ pub(super) fn panel<DB: DrawingBackend>(
     series: &[(String, RGBColor, Vec<(f64, f64)>, Look)],
     log_y: bool,
 ) -> DResult {
+    panel_marked(area, title, y_desc, series, log_y, &[])
+}
+
+/// [`panel`] with vertical markers.
+#[allow(clippy::type_complexity)]
+pub(super) fn panel_marked<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    y_desc: &str,
+    series: &[(String, RGBColor, Vec<(f64, f64)>, Look)],
+    log_y: bool,
+    marks: &[Mark],
+) -> DResult {
     let (x0, x1) = range(series.iter().flat_map(|s| s.2.iter().map(|p| p.0)), 0.0);
     let mut b = ChartBuilder::on(area);
-    b.caption(title, font(19)).margin(10).x_label_area_size(42).y_label_area_size(70);
+    b.caption(title, font(19)).margin(10).margin_right(28).x_label_area_size(42).y_label_area_size(70);
+    let room = legend_room(series.len());
     if log_y {
         let pos = series.iter().flat_map(|s| s.2.iter().map(|p| p.1)).filter(|v| *v > 0.0 && v.is_finite());
         let (lo, hi) = pos.fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
         let (lo, hi) = if lo.is_finite() { (lo / 2.0, hi * 2.0) } else { (1e-3, 1.0) };
+        // the legend's room in decades
+        let hi = lo * (hi / lo).powf(1.0 / (1.0 - room));
         let mut ch = b.build_cartesian_2d(x0..x1, (lo..hi).log_scale()).map_err(e2s)?;
         let positive: Vec<_> = series
             .iter()
             .map(|(n, c, pts, l)| (n.clone(), *c, pts.iter().copied().filter(|p| p.1 > 0.0).collect(), *l))
             .collect();
-        draw_series(&mut ch, y_desc, &positive)
+        draw_marks(&mut ch, marks, lo, hi, true)?;
+        draw_series(&mut ch, y_desc, &positive, true)
     } else {
         let (y0, y1) = range(series.iter().flat_map(|s| s.2.iter().map(|p| p.1)), 0.08);
+        let y1 = y0 + (y1 - y0) / (1.0 - room);
         let mut ch = b.build_cartesian_2d(x0..x1, y0..y1).map_err(e2s)?;
-        draw_series(&mut ch, y_desc, series)
+        draw_marks(&mut ch, marks, y0, y1, false)?;
+        draw_series(&mut ch, y_desc, series, false)
     }
+}
+
+/// The vertical markers of a panel, from `lo` to `hi` on its y axis.
+fn draw_marks<'a, DB: DrawingBackend + 'a, Y>(
+    ch: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>,
+    marks: &[Mark],
+    lo: f64,
+    hi: f64,
+    log: bool,
+) -> DResult
+where
+    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+{
+    for m in marks {
+        let grey = RGBColor(90, 90, 90);
+        ch.draw_series(DashedLineSeries::new(vec![(m.t, lo), (m.t, hi)], 6, 4, grey.stroke_width(1))).map_err(e2s)?;
+        // the label just right of the line, in the legend's room at the top
+        let y = if log { lo * (hi / lo).powf(0.93) } else { lo + 0.93 * (hi - lo) };
+        ch.draw_series([Text::new(format!(" {}", m.label), (m.t, y), font(13).color(&grey))]).map_err(e2s)?;
+    }
+    Ok(())
 }
 
 /// The mesh, the series and the legend of a time-series panel.
@@ -128,18 +195,25 @@ fn draw_series<'a, DB: DrawingBackend + 'a, Y>(
     ch: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>,
     y_desc: &str,
     series: &[(String, RGBColor, Vec<(f64, f64)>, Look)],
+    log: bool,
 ) -> DResult
 where
     Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
 {
-    ch.configure_mesh()
-        .x_desc("t (s)")
+    // decades on a logarithmic axis read as 1e-4, not 9.99999999e-5
+    let decade = |v: &f64| format!("{:.0e}", v);
+    let mut mesh = ch.configure_mesh();
+    mesh.x_desc("t (s)")
         .y_desc(y_desc)
+        .x_labels(6)
+        .y_labels(6)
         .label_style(font(14))
         .axis_desc_style(font(16))
-        .light_line_style(RGBColor(238, 238, 238))
-        .draw()
-        .map_err(e2s)?;
+        .light_line_style(RGBColor(238, 238, 238));
+    if log {
+        mesh.y_label_formatter(&decade);
+    }
+    mesh.draw().map_err(e2s)?;
     for (name, col, pts, look) in series {
         let col = *col;
         let s = match look {
@@ -152,7 +226,8 @@ where
         s.label(name.clone()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], col.stroke_width(2)));
     }
     ch.configure_series_labels()
-        .background_style(WHITE.mix(0.85))
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.9))
         .border_style(BLACK)
         .label_font(font(13))
         .draw()

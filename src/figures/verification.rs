@@ -20,15 +20,15 @@ pub(super) fn fig_lyapunov<DB: DrawingBackend, M: Dynamics>(
         Shape::Smooth { .. } => (d.other, d.run),
     };
     for (area, run, name) in
-        [(&parts[0], paper, "paper potentials φ = s²"), (&parts[1], smooth, "smooth potentials φ_m")]
+        [(&parts[0], paper, "paper potentials φ = s²"), (&parts[1], smooth, "smooth potentials φₘ")]
     {
         let rises: Vec<(f64, f64)> =
             run.samples.windows(2).filter(|w| w[1].v > w[0].v).map(|w| (w[1].point.t, w[1].v)).collect();
-        let mut series = vec![("V_m(t)".to_string(), color(0), ts(run, |s| s.v), Look::Line)];
+        let mut series = vec![("Vₘ(t)".to_string(), color(0), ts(run, |s| s.v), Look::Line)];
         if !rises.is_empty() {
-            series.push(("samples where V_m rose".to_string(), color(1), rises, Look::Points));
+            series.push((format!("{} samples where Vₘ rose", rises.len()), color(1), rises, Look::Points));
         }
-        panel(area, &format!("V_m(t), {name}"), "V_m", &series, true)?;
+        panel(area, &format!("Vₘ(t), {name}"), "Vₘ", &series, true)?;
     }
     root.present().map_err(e2s)
 }
@@ -42,16 +42,26 @@ pub(super) fn fig_distances<DB: DrawingBackend, M: Dynamics>(
     let parts = root.split_evenly((1, 2));
     let t: Vec<f64> = d.run.samples.iter().map(|s| s.point.t).collect();
     let flat = |v: f64| t.iter().map(|&x| (x, v)).collect::<Vec<_>>();
+    // the ranges solid, the bounds dashed over them: a bound equal to its range (the
+    // neighbour bound is R when V_m(0) allows it) still shows both
+    let closest = match d.summary.pairs_within_danger.iter().find(|a| !a.protected) {
+        Some(a) => format!("all pairs (closest unprotected: {}–{})", a.agents[0], a.agents[1]),
+        None => "all pairs".into(),
+    };
+    let status = match d.summary.bounds_status {
+        crate::sim::summary::BoundsStatus::Certified => "certified bound from Vₘ(0):",
+        crate::sim::summary::BoundsStatus::Observed => "bound from Vₘ(0), premise not established:",
+    };
     panel(
         &parts[0],
         "Smallest pair distance",
         "distance (m)",
         &[
-            ("all pairs".into(), color(0), ts(d.run, |s| s.dist.min_pair), Look::Line),
+            (closest, color(0), ts(d.run, |s| s.dist.min_pair), Look::Line),
             ("collision pairs".into(), color(2), ts(d.run, |s| s.dist.min_collision_pair), Look::Line),
-            ("danger range r".into(), color(1), flat(d.sys.pot.r), Look::Dashed),
+            (format!("danger range r = {}", d.sys.pot.r), color(1), flat(d.sys.pot.r), Look::Line),
             (
-                format!("certified bound {:.2e}", d.summary.certified_min_separation),
+                format!("{status} {:.2e}", d.summary.certified_min_separation),
                 color(6),
                 flat(d.summary.certified_min_separation),
                 Look::Dashed,
@@ -65,9 +75,9 @@ pub(super) fn fig_distances<DB: DrawingBackend, M: Dynamics>(
         "distance (m)",
         &[
             ("neighbour pairs".into(), color(0), ts(d.run, |s| s.dist.max_neighbor), Look::Line),
-            ("communication range R".into(), color(1), flat(d.sys.pot.big_r), Look::Dashed),
+            (format!("communication range R = {}", d.sys.pot.big_r), color(1), flat(d.sys.pot.big_r), Look::Line),
             (
-                format!("certified bound {:.6}", d.summary.certified_max_neighbor_distance),
+                format!("{status} {:.6}", d.summary.certified_max_neighbor_distance),
                 color(6),
                 flat(d.summary.certified_max_neighbor_distance),
                 Look::Dashed,
@@ -91,15 +101,15 @@ pub(super) fn fig_estimates<DB: DrawingBackend, M: Dynamics>(
         let mut series = Vec::new();
         for i in 0..d.sys.n {
             series.push((
-                format!("θ̂_{},{}", i + 1, l + 1),
+                format!("θ̂{}", sub(&format!("{},{}", i + 1, l + 1))),
                 color(i),
                 ts(d.run, |s| s.point.th[lay.theta(i, l)]),
                 Look::Line,
             ));
         }
         let t: Vec<(f64, f64)> = d.run.samples.iter().map(|s| (s.point.t, d.sys.theta[l])).collect();
-        series.push((format!("θ_{} = {}", l + 1, d.sys.theta[l]), BLACK, t, Look::Dashed));
-        panel(&parts[l], &format!("Estimates of θ_{}", l + 1), "estimate", &series, false)?;
+        series.push((format!("θ{} = {}", sub(&(l + 1).to_string()), d.sys.theta[l]), BLACK, t, Look::Dashed));
+        panel(&parts[l], &format!("Estimates of θ{}", sub(&(l + 1).to_string())), "estimate", &series, false)?;
     }
     root.present().map_err(e2s)
 }

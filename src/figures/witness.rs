@@ -102,6 +102,8 @@ fn witness_plot<M: Dynamics>(
     let xs = paths.iter().flatten().chain(centre).map(|p| p.0);
     let ys = paths.iter().flatten().chain(centre).map(|p| p.1);
     let xr = range(pos.iter().map(|p| p[0]).chain([c[0] - r0, c[0] + r0]).chain(xs), 0.08);
+    // room at the right for the legend, so that it covers no agent, path or circle
+    let xr = (xr.0, xr.1 + 0.3 * (xr.1 - xr.0));
     let yr = range(pos.iter().map(|p| p[1]).chain([c[1] - r0, c[1] + r0]).chain(ys), 0.08);
     let (xr, yr, size) = plane_frame(xr, yr, if paths.is_empty() { 800 } else { 1200 });
     let tmp = path.with_extension("tmp.png");
@@ -109,28 +111,75 @@ fn witness_plot<M: Dynamics>(
         let root = BitMapBackend::new(&tmp, size).into_drawing_area();
         root.fill(&WHITE).map_err(e2s)?;
         let mut ch = plane_chart(&root, title, xr, yr, Scale::Witness)?;
+        let grey = RGBColor(160, 160, 160);
         if !centre.is_empty() {
-            ch.draw_series(LineSeries::new(centre.iter().copied(), BLACK.mix(0.4).stroke_width(1))).map_err(e2s)?;
+            ch.draw_series(LineSeries::new(centre.iter().copied(), BLACK.mix(0.4).stroke_width(1)))
+                .map_err(e2s)?
+                .label("centre path q₀(t)")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.4)));
         }
         for (i, p) in paths.iter().enumerate() {
             ch.draw_series(LineSeries::new(p.iter().copied(), color(i).mix(0.7).stroke_width(1))).map_err(e2s)?;
         }
-        ch.draw_series(LineSeries::new(circle_pts(c, r0), BLACK.stroke_width(1))).map_err(e2s)?;
+        ch.draw_series(LineSeries::new(circle_pts(c, r0), BLACK.stroke_width(1)))
+            .map_err(e2s)?
+            .label(format!("Ω at t = {:.2} s", pt.t))
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+        let mut first_link = true;
         for i in 0..sys.n {
             for &j in sys.neighbors[i].iter().filter(|&&j| j > i) {
                 let link = vec![(pos[i][0], pos[i][1]), (pos[j][0], pos[j][1])];
-                ch.draw_series(LineSeries::new(link, RGBColor(160, 160, 160))).map_err(e2s)?;
+                let s = ch.draw_series(LineSeries::new(link, grey)).map_err(e2s)?;
+                if std::mem::take(&mut first_link) {
+                    s.label("neighbour link").legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey));
+                }
+            }
+        }
+        for (i, p) in pos.iter().enumerate() {
+            let s = ch.draw_series(LineSeries::new(circle_pts(*p, sys.pot.r), color(i).mix(0.5))).map_err(e2s)?;
+            if i == 0 {
+                s.label(format!("danger disc r = {} m", sys.pot.r))
+                    .legend(|(x, y)| Circle::new((x + 10, y), 6, color(0).mix(0.5)));
             }
         }
         if let Some((a, b)) = mark {
+            // a segment between the pair and a ring around each: visible even when the two
+            // agents are at one point
+            let dist = crate::geometry::dist(pos[a], pos[b]);
             ch.draw_series(LineSeries::new(vec![(pos[a][0], pos[a][1]), (pos[b][0], pos[b][1])], RED.stroke_width(3)))
-                .map_err(e2s)?;
+                .map_err(e2s)?
+                .label(format!("closest pair {}–{}: {:.3} m", a + 1, b + 1, dist))
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(3)));
+            for k in [a, b] {
+                ch.draw_series([Circle::new((pos[k][0], pos[k][1]), 12, RED.stroke_width(2))]).map_err(e2s)?;
+            }
         }
-        for (i, p) in pos.iter().enumerate() {
-            ch.draw_series(LineSeries::new(circle_pts(*p, sys.pot.r), color(i).mix(0.5))).map_err(e2s)?;
-            ch.draw_series([Circle::new((p[0], p[1]), 5, color(i).filled())]).map_err(e2s)?;
-            ch.draw_series([Text::new(format!("{}", i + 1), (p[0] + 0.05, p[1] + 0.05), font(14))]).map_err(e2s)?;
+        // agents at one point (to the pixel) are drawn as concentric rings, labelled together
+        let span = (xr.1 - xr.0) / size.0 as f64 * 4.0;
+        let mut drawn = vec![false; pos.len()];
+        for i in 0..pos.len() {
+            if drawn[i] {
+                continue;
+            }
+            let group: Vec<usize> =
+                (i..pos.len()).filter(|&j| !drawn[j] && crate::geometry::dist(pos[i], pos[j]) <= span).collect();
+            let p = pos[i];
+            for (k, &j) in group.iter().enumerate().rev() {
+                drawn[j] = true;
+                let radius = 5 + 3 * k as i32;
+                let style = if k == 0 { color(j).filled() } else { color(j).stroke_width(2) };
+                ch.draw_series([Circle::new((p[0], p[1]), radius, style)]).map_err(e2s)?;
+            }
+            let names: Vec<String> = group.iter().map(|j| (j + 1).to_string()).collect();
+            ch.draw_series([Text::new(names.join(", "), (p[0] + 0.05, p[1] + 0.05), font(14))]).map_err(e2s)?;
         }
+        ch.configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .label_font(font(12))
+            .draw()
+            .map_err(e2s)?;
         root.present().map_err(e2s)
     };
     draw().map_err(|e| CorralError::output(path.display().to_string(), e))?;

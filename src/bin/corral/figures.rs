@@ -46,6 +46,7 @@ pub fn run(args: &ScenarioArgs, out: &Path) -> Result<Outcome> {
     for f in corral::figures::FIGURES {
         eprintln!("wrote {}/{f}.png and .svg", out.display());
     }
+    eprintln!("wrote {}/{}", out.display(), corral::figures::ANIMATION);
     eprintln!("simulated both runs in {seconds:.2} s of wall-clock time");
     Ok(crate::simulate::ended(&run))
 }
