@@ -117,7 +117,7 @@ fn type_errors_name_the_field_path() {
 
 #[test]
 fn usage_errors_are_one_line_with_a_pointer() {
-    refused(&["simulate", "--bogus"], &["--bogus", "corral --help"]);
+    refused(&["simulate", "--bogus"], &["--bogus", "corral simulate --help"]);
     refused(&["frobnicate"], &["frobnicate", "corral --help"]);
 }
 

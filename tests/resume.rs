@@ -53,7 +53,7 @@ fn a_resumed_certification_is_the_uninterrupted_one() {
     let cut = Report { interrupted: true, ..whole.clone() };
     let other = RunSettings { seed: 2, ..rs.clone() };
     let e = certify::certify_resumed(&s, &sp, &other, &|_, _, _| {}, Some(&cut)).unwrap_err().to_string();
-    assert!(e.contains("--resume: report.json inputs") && e.contains("seed"), "{e}");
+    assert!(e.contains("--resume: report.json seed") && e.contains("differs from this run's 2"), "{e}");
     let _ = std::fs::remove_dir_all(&out);
 }
 

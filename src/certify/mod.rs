@@ -14,6 +14,7 @@ pub mod compare;
 pub mod continuity;
 pub mod decay;
 pub mod equilibrium;
+pub mod into_dir;
 pub mod pointwise;
 pub mod potentials;
 pub mod property;
@@ -134,11 +135,28 @@ pub fn certify_resumed(
     crate::io::ensure_dir(&run.out)?;
     let inputs = inputs_checksum(s, spec, run)?;
     if let Some(e) = earlier {
+        // the inputs the report names, then the rest by the checksum
+        for (field, was, now) in [
+            ("seed", e.seed.to_string(), run.seed.to_string()),
+            ("budget", e.budget.to_string(), run.budget.to_string()),
+            ("time_limit", e.time_limit.to_string(), run.time_limit.to_string()),
+            ("controller", e.controller.clone(), s.options.controller.name().to_string()),
+            ("potentials", e.potentials.clone(), s.options.potentials.name().to_string()),
+            ("collision_pairs", e.collision_pairs.clone(), s.options.collision_pairs.name().to_string()),
+        ] {
+            if was != now {
+                return Err(CorralError::invalid(
+                    format!("--resume: report.json {field}"),
+                    was,
+                    format!("differs from this run's {now}: resume with the interrupted run's inputs"),
+                ));
+            }
+        }
         if e.inputs != inputs {
             return Err(CorralError::invalid(
                 "--resume: report.json inputs",
                 format!("\"{}\"", e.inputs),
-                format!("differs from this run's \"{inputs}\": the scenario, options, property spec, seed, budget or time limit changed"),
+                format!("differs from this run's \"{inputs}\": the scenario or the property spec changed"),
             ));
         }
     }
@@ -200,6 +218,7 @@ pub fn certify_resumed(
         collision_pairs: s.options.collision_pairs.name().into(),
         seed: run.seed,
         budget: run.budget,
+        time_limit: run.time_limit,
         corral_version: env!("CARGO_PKG_VERSION").into(),
         certified,
         time_limit_cut: props.iter().any(|p| p.time_limit_cut),

@@ -133,7 +133,6 @@ impl ClaimReport {
             self.status = if self.checked == 0 { Status::NotChecked } else { Status::Inconclusive };
             self.draw_bound = None;
         }
-        self.time_limit_cut = true;
         self.interrupted = true;
         let why = "interrupted (SIGINT or SIGTERM) during its search";
         self.note = Some(match self.note.take() {
@@ -216,6 +215,9 @@ pub struct Report {
     pub seed: u64,
     /// evaluations per claim
     pub budget: usize,
+    /// wall-clock seconds per claim
+    #[serde(default)]
+    pub time_limit: f64,
     /// corral version
     pub corral_version: String,
     /// V_m at the scenario's initial state and the certified bounds it gives (docs/maths.md §5)

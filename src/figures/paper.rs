@@ -119,7 +119,7 @@ pub(super) fn fig2<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB, Shift>
         }
     }
     legend(&mut ch, SeriesLabelPosition::LowerRight, 14)?;
-    root.draw(&Text::new("circles: Ω at each time, + its centre; dots: the agents then", (70, 40), font(14)))
+    root.draw(&Text::new("circles: Ω at each time, × its centre; dots: the agents then", (70, 40), font(14)))
         .map_err(e2s)?;
     root.present().map_err(e2s)
 }

@@ -56,7 +56,7 @@ impl StateFile {
             if qi.len() != m {
                 return Err(CorralError::invalid(
                     format!("q[{i}]"),
-                    format!("{} orders", qi.len()),
+                    format!("{} order{}", qi.len(), if qi.len() == 1 { "" } else { "s" }),
                     format!("needs m = {m} points q_1..q_m"),
                 ));
             }

@@ -254,7 +254,13 @@ pub fn parse() -> std::result::Result<Cli, std::process::ExitCode> {
                 .collect();
             let line = parts.join(" ");
             let line = line.trim_start_matches("error: ");
-            eprintln!("error: {} (see `corral --help`)", if line.is_empty() { "bad usage" } else { line });
+            // the subcommand's own help when the error is inside one
+            let names = ["template", "simulate", "figures", "residuals", "certify", "compare", "replay", "eval"];
+            let help = match std::env::args().nth(1).filter(|a| names.contains(&a.as_str())) {
+                Some(c) => format!("corral {c} --help"),
+                None => "corral --help".into(),
+            };
+            eprintln!("error: {} (see `{help}`)", if line.is_empty() { "bad usage" } else { line });
             ExitCode::from(2)
         }
     })

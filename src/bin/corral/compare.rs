@@ -27,7 +27,7 @@ pub fn run(
         None => PropertySpec::parse(certify::spec::DEFAULT_SPEC)?,
     };
     if let Some(t) = time_limit {
-        crate::certify::check_time_limit(t)?;
+        corral::certify::into_dir::check_time_limit(t)?;
     }
     let limit = time_limit.unwrap_or(spec.time_limit);
     let rows =
@@ -50,7 +50,8 @@ pub fn run(
             s.name,
             s.options.controller.name(),
             s.options.potentials.name(),
-            property,
+            // a run outside Ω at t_end counts here; certify calls it inconclusive
+            if property == "region_convergence" { "region_convergence (outside Ω at t_end)" } else { property },
             r.method,
             r.falsified,
             r.seeds,

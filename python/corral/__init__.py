@@ -1,0 +1,16 @@
+"""corral from Python: the same code as the command line, through a thin pyo3 binding.
+
+    import corral
+    s = corral.Scenario.from_file("scenarios/paper.toml")
+    e = s.eval(t=0.0, q=q, theta_hat=th)      # q: (N, m, 2), th: (N, p)
+    run = s.simulate()                         # t, q, theta_hat, V, summary
+    rep = s.certify(budget=200)                # the report.json dict
+    ok, info = corral.replay("out/counterexamples/collision_avoidance.json")
+
+Bad input raises ValueError with the command line's one-line message; long calls release
+the GIL and stop on Ctrl-C (KeyboardInterrupt).
+"""
+
+from ._corral import Scenario, replay, __version__, _bench_eval
+
+__all__ = ["Scenario", "replay", "__version__"]

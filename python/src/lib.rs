@@ -1,0 +1,333 @@
+//! corral from Python: a thin pyo3 layer over the library the command line uses. Every
+//! number comes from the same functions as `corral eval`, `simulate`, `certify` and
+//! `replay`; this file only converts between Python objects and corral's types. Bad input
+//! raises `ValueError` with the command line's one-line message; long calls run on a worker
+//! thread with the GIL released while the calling thread checks for Ctrl-C.
+
+use corral::certify::{self, spec::PropertySpec, Witness};
+use corral::scenario::{Overrides, Scenario as Sc};
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// A corral error as Python's ValueError, with the same one line.
+fn value_error(e: corral::CorralError) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// Run `f` on a worker thread with the GIL released; every 20 ms the calling thread checks
+/// for signals. On Ctrl-C (KeyboardInterrupt) corral's loops are asked to stop
+/// ([`corral::interrupt`]), the worker is waited for, and the exception is raised.
+fn interruptible<T: Send>(py: Python<'_>, f: impl FnOnce() -> T + Send) -> PyResult<T> {
+    corral::interrupt::reset();
+    let finished = AtomicBool::new(false);
+    let (result, signal) = std::thread::scope(|scope| {
+        let worker = scope.spawn(|| {
+            let r = f();
+            finished.store(true, Ordering::SeqCst);
+            r
+        });
+        let mut signal = None;
+        loop {
+            py.detach(|| {
+                let start = Instant::now();
+                while !finished.load(Ordering::SeqCst) && start.elapsed() < Duration::from_millis(20) {
+                    std::thread::sleep(Duration::from_millis(1));
+                }
+            });
+            if finished.load(Ordering::SeqCst) {
+                break;
+            }
+            if signal.is_none() {
+                if let Err(e) = py.check_signals() {
+                    corral::interrupt::request();
+                    signal = Some(e);
+                }
+            }
+        }
+        (worker.join(), signal)
+    });
+    corral::interrupt::reset();
+    if let Some(e) = signal {
+        return Err(e);
+    }
+    result.map_err(|_| PyRuntimeError::new_err("corral panicked (a bug: please report it)"))
+}
+
+/// A JSON text as the Python object `json.loads` makes of it.
+fn from_json<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+/// A flat vector as a numpy array of the given shape.
+fn array<'py>(py: Python<'py>, v: Vec<f64>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+    Ok(PyArray1::from_vec(py, v).reshape(shape.to_vec())?.into_any())
+}
+
+/// An array-like as nested lists of floats (numpy's own conversion), for corral's checks to
+/// read: shape errors are then corral's messages, naming `q[i][k]`.
+fn nested<'py, T: for<'a> pyo3::FromPyObject<'a, 'py>>(
+    py: Python<'py>,
+    v: &Bound<'py, PyAny>,
+    what: &str,
+) -> PyResult<T> {
+    let np = py.import("numpy")?;
+    let a = np
+        .call_method1("asarray", (v, "float64"))
+        .map_err(|e| PyValueError::new_err(format!("{what}: not an array of numbers ({e})")))?;
+    a.call_method0("tolist")?
+        .extract::<T>()
+        .map_err(|_| PyValueError::new_err(format!("{what}: has the wrong number of dimensions")))
+}
+
+/// A scenario (the TOML file of the command line), validated.
+#[pyclass(name = "Scenario", module = "corral", frozen)]
+struct Scenario {
+    s: Sc,
+}
+
+fn warn(py: Python<'_>, s: &Sc) -> PyResult<()> {
+    let warnings = py.import("warnings")?;
+    for w in &s.warnings {
+        warnings.call_method1("warn", (w.as_str(),))?;
+    }
+    Ok(())
+}
+
+#[pymethods]
+impl Scenario {
+    /// Read and validate a scenario file.
+    #[staticmethod]
+    fn from_file(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let s = Sc::load(&path, &Overrides::default()).map_err(value_error)?;
+        warn(py, &s)?;
+        Ok(Scenario { s })
+    }
+
+    /// Validate a scenario given as TOML text.
+    #[staticmethod]
+    fn from_toml(py: Python<'_>, text: &str) -> PyResult<Self> {
+        let s = Sc::parse(text, &Overrides::default()).map_err(value_error)?;
+        warn(py, &s)?;
+        Ok(Scenario { s })
+    }
+
+    /// The same scenario with other options (as --controller, --potentials,
+    /// --collision-pairs).
+    #[pyo3(signature = (controller=None, potentials=None, collision_pairs=None))]
+    fn with_options(
+        &self,
+        controller: Option<String>,
+        potentials: Option<String>,
+        collision_pairs: Option<String>,
+    ) -> PyResult<Self> {
+        let ov = Overrides { controller, potentials, collision_pairs };
+        Ok(Scenario { s: self.s.with_options(&ov).map_err(value_error)? })
+    }
+
+    /// The scenario's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.s.name.clone()
+    }
+    /// N, the number of agents.
+    #[getter]
+    fn n(&self) -> usize {
+        self.s.system.n
+    }
+    /// m, the order of every agent.
+    #[getter]
+    fn order(&self) -> usize {
+        self.s.system.m()
+    }
+    /// p, the number of parameters per agent.
+    #[getter]
+    fn n_params(&self) -> usize {
+        self.s.system.p()
+    }
+    /// The options in force: controller, potentials, collision_pairs.
+    #[getter]
+    fn options(&self) -> (String, String, String) {
+        let o = &self.s.options;
+        (o.controller.name().into(), o.potentials.name().into(), o.collision_pairs.name().into())
+    }
+    /// The scenario's own initial state: (t, q (N, m, 2), theta_hat (N, p)).
+    #[getter]
+    fn initial<'py>(&self, py: Python<'py>) -> PyResult<(f64, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let l = self.s.system.layout();
+        let pt = &self.s.initial;
+        let q: Vec<f64> = pt.x.iter().flat_map(|p| [p[0], p[1]]).collect();
+        Ok((pt.t, array(py, q, &[l.n, l.m, 2])?, array(py, pt.th.clone(), &[l.n, l.p])?))
+    }
+
+    /// u, θ̂̇, V, V̇, V̇ claimed by (17) and the rest at one state, as `corral eval` prints
+    /// them: q is (N, m, 2), theta_hat (N, p).
+    fn eval<'py>(
+        &self,
+        py: Python<'py>,
+        t: f64,
+        q: &Bound<'py, PyAny>,
+        theta_hat: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let sys = &self.s.system;
+        let state = corral::io::StateFile { t, q: nested(py, q, "q")?, theta_hat: nested(py, theta_hat, "theta_hat")? };
+        let pt = state.to_point(sys).map_err(value_error)?;
+        let ev = corral::lyapunov::evaluate(sys, &pt);
+        let l = sys.layout();
+        let c = &ev.control;
+        let pairs = |v: &[[f64; 2]]| v.iter().flat_map(|a| [a[0], a[1]]).collect::<Vec<f64>>();
+        let d = PyDict::new(py);
+        d.set_item("u", array(py, pairs(&c.u), &[l.n, 2])?)?;
+        d.set_item("theta_hat_dot", array(py, c.theta_hat_dot.clone(), &[l.n, l.p])?)?;
+        d.set_item("V", ev.v)?;
+        d.set_item("V_dot", ev.v_dot)?;
+        d.set_item("V_dot_claimed", ev.v_dot_claimed)?;
+        d.set_item("g", array(py, pairs(&c.g), &[l.n, 2])?)?;
+        let z: Vec<f64> = c.z.iter().flat_map(|zk| pairs(zk)).collect();
+        d.set_item("z", array(py, z, &[c.z.len(), l.n, 2])?)?;
+        d.set_item("identity_residual", ev.identity_residual())?;
+        d.set_item("identity_scale", ev.scale)?;
+        Ok(d)
+    }
+
+    /// Simulate the closed loop (as `corral simulate`, writing nothing): t (T,),
+    /// q (T, N, m, 2), theta_hat (T, N, p), V (T,) and summary (the summary.json dict).
+    /// `state`: start from this state instead of the scenario's own (a dict with t, q,
+    /// theta_hat, as a state file or a witness's `state`), checked as `eval` checks it.
+    #[pyo3(signature = (t_end=None, state=None))]
+    fn simulate<'py>(
+        &self,
+        py: Python<'py>,
+        t_end: Option<f64>,
+        state: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let mut s = match t_end {
+            None => self.s.clone(),
+            Some(t) => {
+                // through the schema, so that t_end meets the scenario file's rule
+                let mut raw = self.s.schema.clone();
+                raw.simulation.t_end = t;
+                Sc::from_schema(raw, &Overrides::default()).map_err(value_error)?
+            }
+        };
+        if let Some(st) = state {
+            let file = corral::io::StateFile {
+                t: st.get_item("t")?.extract()?,
+                q: nested(py, &st.get_item("q")?, "state.q")?,
+                theta_hat: nested(py, &st.get_item("theta_hat")?, "state.theta_hat")?,
+            };
+            let pt = file.to_point(&s.system).map_err(value_error)?;
+            corral::io::state::check_domain(&s.system, &pt).map_err(value_error)?;
+            s.initial = pt;
+        }
+        let run = interruptible(py, || corral::sim::simulate(&s.system, &s.initial, &s.sim, |_| {}))?;
+        if corral::interrupt::requested() {
+            return Err(PyRuntimeError::new_err("interrupted"));
+        }
+        let l = s.system.layout();
+        let t_len = run.samples.len();
+        let t: Vec<f64> = run.samples.iter().map(|x| x.point.t).collect();
+        let q: Vec<f64> = run.samples.iter().flat_map(|x| x.point.x.iter().flat_map(|p| [p[0], p[1]])).collect();
+        let th: Vec<f64> = run.samples.iter().flat_map(|x| x.point.th.iter().copied()).collect();
+        let v: Vec<f64> = run.samples.iter().map(|x| x.v).collect();
+        let summary = corral::sim::summarize(&s.name, &s.system, &run);
+        let d = PyDict::new(py);
+        d.set_item("t", array(py, t, &[t_len])?)?;
+        d.set_item("q", array(py, q, &[t_len, l.n, l.m, 2])?)?;
+        d.set_item("theta_hat", array(py, th, &[t_len, l.n, l.p])?)?;
+        d.set_item("V", array(py, v, &[t_len])?)?;
+        let text = serde_json::to_string(&summary).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        d.set_item("summary", from_json(py, &text)?)?;
+        Ok(d)
+    }
+
+    /// Search every claim (as `corral certify`); returns the report.json dict. `properties`:
+    /// a spec file (default: the compiled-in properties/paper.toml); `out`: where the report,
+    /// witnesses and figures go (default: a temporary directory removed after the call).
+    #[pyo3(signature = (budget=None, seed=None, properties=None, out=None, time_limit=None))]
+    fn certify<'py>(
+        &self,
+        py: Python<'py>,
+        budget: Option<usize>,
+        seed: Option<u64>,
+        properties: Option<PathBuf>,
+        out: Option<PathBuf>,
+        time_limit: Option<f64>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let spec = match &properties {
+            Some(p) => PropertySpec::load(p),
+            None => PropertySpec::parse(certify::spec::DEFAULT_SPEC),
+        }
+        .map_err(value_error)?;
+        let tmp;
+        let dir = match &out {
+            Some(d) => d.clone(),
+            None => {
+                tmp = tempfile::tempdir().map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+                tmp.path().join("certify")
+            }
+        };
+        let ov = certify::into_dir::Overrides { budget, seed, time_limit, resume: false };
+        let s = &self.s;
+        let report = interruptible(py, || certify::into_dir::into_dir(s, &spec, &ov, &dir, &|_, _, _| {}))?
+            .map_err(value_error)?;
+        let text = serde_json::to_string(&report).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        from_json(py, &text)
+    }
+
+    fn __repr__(&self) -> String {
+        let (c, p, k) = self.options();
+        format!(
+            "Scenario({:?}, n={}, order={}, controller={c}, potentials={p}, collision_pairs={k})",
+            self.s.name,
+            self.n(),
+            self.order()
+        )
+    }
+}
+
+/// Re-check a witness file from the file alone (as `corral replay`): (confirmed, info) with
+/// info = {property, margin, error, threshold, detail, cut}.
+#[pyfunction]
+fn replay<'py>(py: Python<'py>, path: PathBuf) -> PyResult<(bool, Bound<'py, PyDict>)> {
+    let src = corral::io::read_text(&path).map_err(value_error)?;
+    let w: Witness = corral::io::from_json(&src, &format!("witness {}", path.display())).map_err(value_error)?;
+    let r = interruptible(py, || certify::replay(&w))?.map_err(value_error)?;
+    let d = PyDict::new(py);
+    d.set_item("property", w.property.as_str())?;
+    d.set_item("margin", r.margin)?;
+    d.set_item("error", r.error)?;
+    d.set_item("threshold", w.threshold)?;
+    d.set_item("detail", r.detail)?;
+    d.set_item("cut", r.cut)?;
+    Ok((r.confirmed, d))
+}
+
+/// Seconds per call of the Rust evaluation behind `Scenario.eval`, at the scenario's own
+/// initial state, over `calls` calls (for the binding's overhead, measured in the same
+/// process as the Python call).
+#[pyfunction]
+fn _bench_eval(scenario: &Scenario, calls: usize) -> f64 {
+    let sys = &scenario.s.system;
+    let pt = &scenario.s.initial;
+    let start = Instant::now();
+    let mut acc = 0.0;
+    for _ in 0..calls.max(1) {
+        acc += std::hint::black_box(corral::lyapunov::evaluate(sys, std::hint::black_box(pt))).v;
+    }
+    std::hint::black_box(acc);
+    start.elapsed().as_secs_f64() / calls.max(1) as f64
+}
+
+#[pymodule]
+fn _corral(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Scenario>()?;
+    m.add_function(wrap_pyfunction!(replay, m)?)?;
+    m.add_function(wrap_pyfunction!(_bench_eval, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,207 @@
+"""The Python binding against the command line: the same numbers from the same code.
+
+The command line binary is taken from $CORRAL_BIN, else target/release/corral of the
+repository (`cargo build --release` first)."""
+
+import csv
+import json
+import os
+import subprocess
+import threading
+import _thread
+
+import numpy as np
+import pytest
+
+import corral
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+BIN = os.environ.get("CORRAL_BIN", os.path.join(ROOT, "target", "release", "corral"))
+STATES = os.path.join(ROOT, "scenarios", "states")
+
+
+def cli(*args, check=True):
+    p = subprocess.run([BIN, *args], cwd=ROOT, capture_output=True, text=True)
+    if check and p.returncode not in (0, 1, 3):
+        raise AssertionError(p.stderr)
+    return p
+
+
+def scenario_file(name):
+    return os.path.join(ROOT, "scenarios", name + ".toml")
+
+
+def shipped_states():
+    for f in sorted(os.listdir(STATES)):
+        if f.endswith(".json"):
+            yield f, f.split("-")[0]
+
+
+@pytest.mark.parametrize("state,scenario", list(shipped_states()))
+def test_eval_equals_the_command_line(state, scenario):
+    path = os.path.join(STATES, state)
+    want = json.loads(cli("eval", "--scenario", scenario_file(scenario), "--state", path).stdout)
+    st = json.load(open(path))
+    s = corral.Scenario.from_file(scenario_file(scenario))
+    got = s.eval(t=st["t"], q=np.array(st["q"]), theta_hat=np.array(st["theta_hat"]))
+    assert got["u"].shape == (s.n, 2)
+    assert got["theta_hat_dot"].shape == (s.n, s.n_params)
+    assert got["z"].shape == (s.order - 1, s.n, 2)
+    # the same function on the same floats: equal to the last bit
+    np.testing.assert_array_equal(got["u"], np.array(want["u"]))
+    np.testing.assert_array_equal(got["g"], np.array(want["g"]))
+    np.testing.assert_array_equal(got["theta_hat_dot"], np.array(want["theta_hat_dot"]))
+    # the command line prints z per agent: z[i][k]
+    np.testing.assert_array_equal(got["z"], np.array(want["z"]).transpose(1, 0, 2))
+    for k in ["V", "V_dot", "V_dot_claimed", "identity_residual"]:
+        assert got[k] == want[k], k
+
+
+def test_simulate_equals_trajectory_csv(tmp_path):
+    out = tmp_path / "run"
+    p = cli("simulate", "--scenario", scenario_file("paper"), "--out", str(out), "--compact")
+    summary = json.loads(p.stdout)
+    s = corral.Scenario.from_file(scenario_file("paper"))
+    run = s.simulate()
+    rows = list(csv.DictReader(open(out / "trajectory.csv")))
+    T, N, m, p_ = len(rows), s.n, s.order, s.n_params
+    assert run["t"].shape == (T,)
+    assert run["q"].shape == (T, N, m, 2)
+    assert run["theta_hat"].shape == (T, N, p_)
+    t = np.array([float(r["t"]) for r in rows])
+    np.testing.assert_array_equal(run["t"], t)
+    for i in range(N):
+        for k in range(m):
+            x = np.array([float(r["q%d_%d_x" % (i + 1, k + 1)]) for r in rows])
+            y = np.array([float(r["q%d_%d_y" % (i + 1, k + 1)]) for r in rows])
+            np.testing.assert_array_equal(run["q"][:, i, k, 0], x)
+            np.testing.assert_array_equal(run["q"][:, i, k, 1], y)
+        for l in range(p_):
+            th = np.array([float(r["theta_hat%d_%d" % (i + 1, l + 1)]) for r in rows])
+            np.testing.assert_array_equal(run["theta_hat"][:, i, l], th)
+    np.testing.assert_array_equal(run["V"], np.array([float(r["V"]) for r in rows]))
+    summary.pop("wall_seconds")
+    mine = dict(run["summary"])
+    mine.pop("wall_seconds")
+    assert mine == summary
+
+
+def test_certify_report_equals_the_command_line(tmp_path):
+    a, b = tmp_path / "cli", tmp_path / "py"
+    cli("certify", "--scenario", scenario_file("paper"), "--budget", "150", "--seed", "3", "--out", str(a))
+    s = corral.Scenario.from_file(scenario_file("paper"))
+    rep = s.certify(budget=150, seed=3, out=str(b))
+    assert rep == json.load(open(a / "report.json"))
+    assert (a / "report.json").read_bytes() == (b / "report.json").read_bytes()
+    # without out: the report alone, the same
+    assert s.certify(budget=150, seed=3) == rep
+    # the collision witness replays from Python as on the command line
+    w = b / "counterexamples" / "collision_avoidance.json"
+    ok, info = corral.replay(str(w))
+    assert ok and info["property"] == "collision_avoidance" and info["margin"] < 0
+    assert cli("replay", str(w)).returncode == 0
+
+
+def test_options_and_sizes():
+    s = corral.Scenario.from_file(scenario_file("vessel"))
+    assert (s.n, s.order, s.n_params) == (4, 3, 3)
+    t = s.with_options(controller="paper", potentials="smooth", collision_pairs="sensed")
+    assert t.options == ("paper", "smooth", "sensed")
+    assert s.options[0] == "exact"
+    text = open(scenario_file("paper")).read()
+    assert corral.Scenario.from_toml(text).name == "paper"
+
+
+BAD = [
+    ("missing file", lambda s: corral.Scenario.from_file("nope.toml"), "nope.toml"),
+    ("bad toml", lambda s: corral.Scenario.from_toml("name = "), "line 1"),
+    ("bad key", lambda s: corral.Scenario.from_toml(open(scenario_file("paper")).read().replace("collision = 0.3", "colision = 0.3")), "colision"),
+    ("bad option", lambda s: s.with_options(controller="foo"), "options.controller"),
+    ("q of one agent", lambda s: s.eval(t=0.0, q=np.zeros((1, 3, 2)), theta_hat=np.zeros((4, 3))), "q"),
+    ("q of the wrong order", lambda s: s.eval(t=0.0, q=np.zeros((4, 2, 2)), theta_hat=np.zeros((4, 3))), "q[0]"),
+    ("q not numbers", lambda s: s.eval(t=0.0, q=[["a"]], theta_hat=np.zeros((4, 3))), "q"),
+    ("theta_hat flat", lambda s: s.eval(t=0.0, q=s.initial[1], theta_hat=np.zeros(4)), "theta_hat"),
+    ("t NaN", lambda s: s.eval(t=float("nan"), q=s.initial[1], theta_hat=s.initial[2]), "t"),
+    ("t_end negative", lambda s: s.simulate(t_end=-1.0), "simulation.t_end"),
+    ("budget 0", lambda s: s.certify(budget=0), "--budget"),
+    ("time limit NaN", lambda s: s.certify(time_limit=float("nan")), "--time-limit"),
+    ("spec missing", lambda s: s.certify(properties="nope.toml"), "nope.toml"),
+    ("witness missing", lambda s: corral.replay("nope.json"), "nope.json"),
+]
+
+
+@pytest.mark.parametrize("label,call,names", BAD, ids=[b[0] for b in BAD])
+def test_bad_input_raises_value_error_with_the_one_line_message(label, call, names):
+    s = corral.Scenario.from_file(scenario_file("paper"))
+    with pytest.raises(ValueError) as e:
+        call(s)
+    msg = str(e.value)
+    assert names in msg, msg
+    assert "\n" not in msg, msg
+
+
+def test_a_forged_witness_is_refused(tmp_path):
+    s = corral.Scenario.from_file(scenario_file("paper"))
+    s.certify(budget=100, out=str(tmp_path / "c"))
+    w = json.load(open(tmp_path / "c" / "counterexamples" / "collision_avoidance.json"))
+    w["threshold"] = -1.0
+    f = tmp_path / "forged.json"
+    f.write_text(json.dumps(w))
+    with pytest.raises(ValueError) as e:
+        corral.replay(str(f))
+    assert "threshold" in str(e.value)
+    # the command line says the same line
+    p = cli("replay", str(f), check=False)
+    assert p.returncode == 2 and str(e.value) in p.stderr
+
+
+def test_ctrl_c_stops_a_long_call():
+    s = corral.Scenario.from_file(scenario_file("paper"))
+    timer = threading.Timer(1.0, _thread.interrupt_main)
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        # far more than a second of work
+        s.certify(budget=10_000_000, time_limit=600.0)
+    timer.cancel()
+    # and the next call runs normally
+    assert s.simulate(t_end=1.0)["summary"]["stop"]["kind"] == "reached_end"
+
+
+def test_the_example_script_and_its_notebook_run(tmp_path):
+    """examples/python: the script, and the notebook's cells in order (the same code)."""
+    import sys
+
+    ex = os.path.join(ROOT, "examples", "python")
+    p = subprocess.run([sys.executable, os.path.join(ex, "fig1_and_a_witness.py"), str(tmp_path / "script")], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert "confirmed = True" in p.stdout
+    assert (tmp_path / "script" / "fig1.png").stat().st_size > 10_000
+    nb = json.load(open(os.path.join(ex, "fig1_and_a_witness.ipynb")))
+    code = "import matplotlib\nmatplotlib.use('Agg')\n" + "\n".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "code")
+    here = os.getcwd()
+    try:
+        os.chdir(ROOT)
+        ns = {}
+        exec(compile(code.replace('os.path.join(ROOT, "target", "python-example")', repr(str(tmp_path / "nb"))), "notebook", "exec"), ns)
+    finally:
+        os.chdir(here)
+    assert (tmp_path / "nb" / "witness.png").exists()
+
+
+def test_the_readme_overhead_table_is_the_benchmarks():
+    """README's table of the binding's overhead: the benchmark's header and rows (scenario,
+    N, m), and ratios that are the quotient of their two columns; the timings themselves
+    depend on the machine and its load and are not compared (benchmarks, not tests)."""
+    import re
+    import sys
+
+    p = subprocess.run([sys.executable, os.path.join(ROOT, "python", "benches", "eval_overhead.py"), "400"], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    fresh = [[c.strip() for c in l.strip("|").split("|")] for l in p.stdout.strip().splitlines()]
+    text = open(os.path.join(ROOT, "README.md")).read()
+    block = re.search(r"(?ms)^<!-- table python-overhead: .*?-->\n(.*?)^<!-- end table python-overhead -->", text).group(1)
+    committed = [[c.strip() for c in l.strip("|").split("|")] for l in block.strip().splitlines()]
+    assert fresh[0] == committed[0]
+    assert [r[:3] for r in fresh[2:]] == [r[:3] for r in committed[2:]]
+    for r in committed[2:] + fresh[2:]:
+        assert abs(float(r[5]) - float(r[4]) / float(r[3])) < 0.02 * float(r[5]), r
