@@ -56,9 +56,29 @@ pub fn from_json<T: serde::de::DeserializeOwned>(src: &str, what: &str) -> Resul
     })
 }
 
-/// serde's message for a value that fits no form of an either-or field, said as the
-/// forms the field takes.
+/// serde's message in the words of the file formats (docs/formats.md): a value that fits no
+/// form of an either-or field said as the forms the field takes, Rust's type names as the
+/// kinds of value a file holds.
 fn plain(msg: &str) -> String {
+    let mut msg = msg.to_string();
+    for (rust, said) in [
+        ("expected f64", "expected a number"),
+        ("expected i64", "expected an integer"),
+        ("expected u64", "expected a non-negative integer"),
+        ("expected usize", "expected a non-negative integer"),
+        ("expected u32", "expected a non-negative integer"),
+        ("expected a sequence", "expected a list"),
+        ("expected a map", "expected a table"),
+    ] {
+        msg = msg.replace(rust, said);
+    }
+    if msg.starts_with("expected value") {
+        // serde_json at NaN, Infinity or a stray character
+        msg.push_str(" (JSON numbers are finite: no NaN or Infinity)");
+    }
+    if msg.starts_with("EOF while parsing") {
+        msg.push_str(" (the file is cut short)");
+    }
     msg.replace(
         "data did not match any variant of untagged enum ParamList",
         "expected a list of numbers (the same for every agent) or one list per agent",
@@ -70,7 +90,8 @@ fn plain(msg: &str) -> String {
 }
 
 fn with_path(path: &str, message: String) -> String {
-    if path.is_empty() || path == "." {
+    // "?": serde_path_to_error could not tell where (the text ended)
+    if path.is_empty() || path == "." || path == "?" {
         message
     } else {
         format!("{path}: {message}")
@@ -116,6 +137,10 @@ pub fn write_json<T: serde::Serialize>(path: &Path, v: &T) -> Result<()> {
 /// One line from a TOML error: `line L: message`.
 pub fn toml_message(src: &str, e: &toml::de::Error) -> String {
     let msg = plain(&e.message().replace('\n', " "));
+    if msg.starts_with("missing field") {
+        // the parser points at the start of the enclosing table, not at a line of the key
+        return format!("{msg} (a required table or key: docs/formats.md)");
+    }
     match e.span().map(|s| s.start.min(src.len())).and_then(|at| key_at(src, at).map(|k| (at, k))) {
         Some((at, key)) => format!("line {} ({key}): {msg}", src[..at].matches('\n').count() + 1),
         None => line_message(src, e),
