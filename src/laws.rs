@@ -40,6 +40,8 @@ registry! { $
     Paper = "paper" => paper::Paper,
     MutantAlpha2 = "mutant-alpha2" => mutants::MutantAlpha2,
     MutantBGammaTau = "mutant-b-gamma-tau" => mutants::MutantBGammaTau,
+    MutantTauSign = "mutant-tau-sign" => mutants::MutantTauSign,
+    MutantGammaInverse = "mutant-gamma-inverse" => mutants::MutantGammaInverse,
 }
 
 impl Controller {

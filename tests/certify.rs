@@ -194,6 +194,26 @@ fn planted_b_gamma_tau_is_found_where_alpha_depends_on_the_estimates() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
+/// The two planted tuning-function bugs of the teaching path's exercises (proofs/README.md):
+/// a sign error in τ_ρ and the update law Γ⁻¹τ_m. Both break (17) on the paper's scenario
+/// (Θ̂ ≠ Θ; Γ = 5 I ≠ I), and the exact controller at the witness state does not.
+#[test]
+fn planted_tuning_bugs_are_found() {
+    let only = common::spec_only(&[Property::LyapunovIdentity]);
+    for bug in ["mutant-tau-sign", "mutant-gamma-inverse"] {
+        let out = tmp(bug);
+        let s = shipped("paper", Some(bug), Some("smooth"), None);
+        let r = common::certify(&s, &only, 3, 200, &out).report;
+        assert_eq!(status(&r, Property::LyapunovIdentity), Status::Falsified, "{bug}");
+        let w = witness(&out, claim(&r, Property::LyapunovIdentity));
+        assert!(certify::replay(&w).unwrap().confirmed, "{bug}");
+        let mut fixed = w.clone();
+        fixed.options.insert("controller".into(), "exact".into());
+        assert!(!certify::replay(&fixed).unwrap().confirmed, "{bug}: the exact controller at its witness");
+        let _ = std::fs::remove_dir_all(&out);
+    }
+}
+
 /// A search the wall clock cuts short says so, claim by claim and in the report: the
 /// determinism promise is for reports with `time_limit_cut = false`.
 #[test]

@@ -345,7 +345,9 @@ fn the_naive_controller_agrees_with_the_tower_on_the_vessel() {
 /// can fail.
 #[test]
 fn the_comparison_sees_a_dropped_term() {
-    let s = common::with_controller(&common::vessel(), "mutant-b-gamma-tau");
-    let r = agrees(&s, 3);
-    assert!(r > 1e-6, "{r:e}");
+    for bug in ["mutant-b-gamma-tau", "mutant-tau-sign", "mutant-gamma-inverse"] {
+        let s = common::with_controller(&common::vessel(), bug);
+        let r = agrees(&s, 3);
+        assert!(r > 1e-6, "{bug}: {r:e}");
+    }
 }

@@ -54,11 +54,14 @@ pub struct Terms {
     pub coupling_alpha2: bool,
     /// B_{ρ−1} Γ τ_ρ in α_ρ (the tuning function's correction for the update law).
     pub b_gamma_tau: bool,
+    /// the sign of w_ρᵀ z_ρ in τ_ρ = τ_{ρ−1} + w_ρᵀ z_ρ (ρ ≥ 2); false: the sign error
+    /// τ_ρ = τ_{ρ−1} − w_ρᵀ z_ρ
+    pub tau_sign: bool,
 }
 
 impl Terms {
     /// Every term: the exact controller.
-    pub const ALL: Terms = Terms { coupling_alpha2: true, b_gamma_tau: true };
+    pub const ALL: Terms = Terms { coupling_alpha2: true, b_gamma_tau: true, tau_sign: true };
 }
 
 impl Recursion for Terms {
@@ -103,7 +106,7 @@ impl Recursion for Terms {
                 }
             });
         }
-        let tau: Vec<D> = low.tau.iter().zip(&wz).map(|(&a, &b)| a + b).collect();
+        let tau: Vec<D> = low.tau.iter().zip(&wz).map(|(&a, &b)| if self.tau_sign { a + b } else { a - b }).collect();
 
         let mut extra = vec![v2::zero::<D>(); n];
         let mut beta = low.beta.clone();

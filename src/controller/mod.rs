@@ -27,6 +27,8 @@ pub trait Law {
     /// Whether the law takes Jacobian products at every level, so that colourings are
     /// needed even where the exact design's products vanish structurally.
     const PRODUCTS_AT_EVERY_LEVEL: bool = false;
+    /// Whether the update law is Θ̂̇ = Γ⁻¹ τ_m instead of Γ τ_m (a planted bug).
+    const UPDATE_WITH_GAMMA_INVERSE: bool = false;
     /// The tower up to level ρ (1 ≤ ρ ≤ m) at `pt`.
     fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> Tower<D>;
 }
@@ -68,7 +70,8 @@ pub fn control<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Poi
     let m = sys.m();
     let mut t = tower(sys, st, pt, m);
     let u = t.alpha.pop().expect("tower has m levels");
-    let theta_hat_dot = sys.gamma_mul(&t.tau);
+    let inverse = with_law!(sys.controller, L => <L as Law>::UPDATE_WITH_GAMMA_INVERSE);
+    let theta_hat_dot = if inverse { sys.gamma_inv_mul(&t.tau) } else { sys.gamma_mul(&t.tau) };
     let mut e = t.e.into_iter();
     let g = e.next().expect("tower has e_1 = g");
     Control { u, theta_hat_dot, g, z: e.collect() }

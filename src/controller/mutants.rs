@@ -47,3 +47,28 @@ mutant!(
     "a planted bug: the exact controller without the B_{rho-1} Gamma tau_rho term",
     Terms { b_gamma_tau: false, ..Terms::ALL }
 );
+
+mutant!(
+    /// The exact controller with a sign error in the tuning function:
+    /// τ_ρ = τ_{ρ−1} − w_ρᵀ z_ρ for ρ ≥ 2 (`controller = "mutant-tau-sign"`). The Θ̃ terms
+    /// of V̇ that τ_ρ was built to cancel then no longer cancel (and α's B Γ τ terms follow
+    /// the wrong τ): (17) fails wherever Θ̂ ≠ Θ and some w_ρᵀ z_ρ ≠ 0.
+    MutantTauSign = "mutant-tau-sign",
+    "a planted bug: the exact controller with tau_rho = tau_{rho-1} - w_rho^T z_rho",
+    Terms { tau_sign: false, ..Terms::ALL }
+);
+
+/// The exact controller with the update law Θ̂̇ = Γ⁻¹ τ_m instead of Γ τ_m
+/// (`controller = "mutant-gamma-inverse"`). V_m holds ½ Θ̃ᵀ Γ⁻¹ Θ̃, so V̇ gains
+/// Θ̃ᵀ (Γ⁻² − I) τ_m: zero only for Γ = I (the paper scenario has Γ = 5 I).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct MutantGammaInverse;
+
+impl Law for MutantGammaInverse {
+    const NAME: &'static str = "mutant-gamma-inverse";
+    const ABOUT: &'static str = "a planted bug: the exact controller with the update law Gamma^-1 tau_m";
+    const UPDATE_WITH_GAMMA_INVERSE: bool = true;
+    fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> Tower<D> {
+        Terms::ALL.tower(sys, st, pt, rho)
+    }
+}

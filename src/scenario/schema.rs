@@ -96,7 +96,8 @@ pub struct RawGains {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawOptions {
-    /// "exact" | "paper" | the planted bugs "mutant-alpha2", "mutant-b-gamma-tau"
+    /// "exact" | "paper" | the planted bugs "mutant-alpha2", "mutant-b-gamma-tau",
+    /// "mutant-tau-sign", "mutant-gamma-inverse"
     #[serde(default = "default_controller")]
     pub controller: String,
     /// "paper" | "smooth"

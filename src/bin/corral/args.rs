@@ -24,7 +24,7 @@ pub struct ScenarioArgs {
     #[arg(long)]
     pub scenario: PathBuf,
     /// Override options.controller: "exact" | "paper" | the planted bugs "mutant-alpha2",
-    /// "mutant-b-gamma-tau".
+    /// "mutant-b-gamma-tau", "mutant-tau-sign", "mutant-gamma-inverse".
     #[arg(long)]
     pub controller: Option<String>,
     /// Override options.potentials ("paper" | "smooth").
