@@ -214,6 +214,39 @@ fn planted_tuning_bugs_are_found() {
     }
 }
 
+/// A trajectory claim reports its campaign statistic: violations k of the n sampled runs
+/// that decide it (the scenario's own run left out) and the 95 % Clopper–Pearson interval,
+/// which holds k/n; a witness exists exactly when a violation was confirmed.
+#[test]
+fn trajectory_claims_report_violations_with_an_interval() {
+    let s = common::paper();
+    let out = tmp("campaign");
+    let mut sp = spec();
+    sp.trajectories = 24;
+    let r = common::certify(&s, &sp, 1, 100, &out).report;
+    for p in [
+        Property::CollisionAvoidance,
+        Property::CollisionPairAvoidance,
+        Property::Connectivity,
+        Property::LyapunovAlongRuns,
+    ] {
+        let c = claim(&r, p);
+        let (k, n) = (c.violations.unwrap(), c.runs.unwrap());
+        assert!(k <= n && n <= 23, "{p}: {k}/{n}");
+        let [lo, hi] = c.interval.unwrap();
+        assert_eq!(c.interval, certify::stats::clopper_pearson(k, n, 0.95), "{p}");
+        let f = k as f64 / n as f64;
+        assert!(lo <= f && f <= hi && (k > 0 || lo == 0.0), "{p}: {f} in [{lo}, {hi}]");
+        assert!(c.note.as_deref().unwrap().contains(&format!("{k} of {n} sampled runs")), "{p}");
+    }
+    // the paper's exact controller lets non-neighbours meet from most starts; collision
+    // pairs never do on these runs
+    assert!(claim(&r, Property::CollisionAvoidance).violations.unwrap() > 0);
+    assert_eq!(claim(&r, Property::CollisionPairAvoidance).violations, Some(0));
+    assert!(claim(&r, Property::PairCancellation).interval.is_none());
+    let _ = std::fs::remove_dir_all(&out);
+}
+
 /// A search the wall clock cuts short says so, claim by claim and in the report: the
 /// determinism promise is for reports with `time_limit_cut = false`.
 #[test]

@@ -23,6 +23,7 @@ pub mod residuals;
 pub mod sampling;
 pub mod scp;
 pub mod spec;
+pub mod stats;
 pub mod trajectory;
 pub mod witness;
 

@@ -91,6 +91,18 @@ pub struct ClaimReport {
     /// --resume` searches it again)
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub interrupted: bool,
+    /// for a trajectory claim: the sampled runs (the scenario's own initial state left
+    /// out) that decide the claim — every run that violated it, and every run that reached
+    /// t_end without violating it
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub runs: Option<usize>,
+    /// of those, the runs whose margin was negative
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub violations: Option<usize>,
+    /// the 95 % Clopper–Pearson interval of the violation probability over the spec's
+    /// distribution of initial conditions, from `violations` of `runs`
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interval: Option<[f64; 2]>,
 }
 
 impl ClaimReport {
@@ -115,6 +127,9 @@ impl ClaimReport {
             draw_bound: None,
             figures: Vec::new(),
             interrupted: false,
+            runs: None,
+            violations: None,
+            interval: None,
         }
     }
     /// Not searched: the run was interrupted (SIGINT/SIGTERM) before its search began.

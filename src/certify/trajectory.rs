@@ -630,17 +630,33 @@ pub(crate) fn claim_report(ctx: &Context, name: Property) -> Result<ClaimReport>
     } else {
         format!("{unreplayed_note}; ended before t_end, so the horizon was not searched in full: {}", short.join(", "))
     };
+    // the campaign's statistic over the sampled runs (run 0 is the scenario's own): a run
+    // decides the claim when it violated it or reached t_end
+    let sampled = || results.iter().skip(1).filter(|r| margin(&r.margins) < 0.0 || r.margins.complete);
+    let n_runs = sampled().count();
+    let k_bad = sampled().filter(|r| margin(&r.margins) < 0.0).count();
+    let interval = super::stats::clopper_pearson(k_bad, n_runs, 0.95);
+    let stat_note = match interval {
+        Some([lo, hi]) => format!(
+            "; {k_bad} of {n_runs} sampled runs violate it: violation probability {:.3} [{lo:.3}, {hi:.3}] (95 % Clopper–Pearson) over the spec's initial conditions",
+            k_bad as f64 / n_runs as f64
+        ),
+        None => String::new(),
+    };
     Ok(ClaimReport {
         status,
         checked: results.len(),
         worst: worst.is_finite().then_some(worst),
         threshold: Some(threshold(sys, spec, name)),
+        runs: Some(n_runs),
+        violations: Some(k_bad),
+        interval,
         witness,
         evaluations: results.len(),
         first_counterexample_at: first,
         spurious,
         note: Some(format!(
-            "margin = {what}{extra}; the witness is the worst violating run that replays; {} of {} runs cut by the time limit (margins over the part simulated){unreplayed_note}",
+            "margin = {what}{extra}{stat_note}; the witness is the worst violating run that replays; {} of {} runs cut by the time limit (margins over the part simulated){unreplayed_note}",
             results.iter().filter(|r| r.margins.truncated).count(),
             results.len(),
         )),
