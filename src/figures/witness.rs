@@ -173,13 +173,7 @@ fn witness_plot<M: Dynamics>(
             let names: Vec<String> = group.iter().map(|j| (j + 1).to_string()).collect();
             ch.draw_series([Text::new(names.join(", "), (p[0] + 0.05, p[1] + 0.05), font(14))]).map_err(e2s)?;
         }
-        ch.configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.9))
-            .border_style(BLACK)
-            .label_font(font(12))
-            .draw()
-            .map_err(e2s)?;
+        legend(&mut ch, SeriesLabelPosition::UpperRight, 12)?;
         root.present().map_err(e2s)
     };
     draw().map_err(|e| CorralError::output(path.display().to_string(), e))?;

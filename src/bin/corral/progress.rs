@@ -9,12 +9,16 @@ use std::time::{Duration, Instant};
 
 /// How often a heartbeat line may be written without a terminal.
 const HEARTBEAT: Duration = Duration::from_secs(5);
+/// How often the bar is updated on a terminal: the simulation reports every integrator
+/// step, and nothing is formatted between updates.
+const REDRAW: Duration = Duration::from_millis(100);
 
 /// A progress display; thread-safe (the certificate checker reports from worker threads).
 pub struct Progress {
     bar: Option<indicatif::ProgressBar>,
     start: Instant,
-    last_beat: Mutex<Instant>,
+    /// the last bar update or heartbeat line
+    last: Mutex<Instant>,
 }
 
 /// "1 200" for 1200: thousands apart, as a reader counts them.
@@ -51,40 +55,47 @@ impl Progress {
             );
             pb
         });
-        Progress { bar, start: Instant::now(), last_beat: Mutex::new(Instant::now()) }
+        Progress { bar, start: Instant::now(), last: Mutex::new(Instant::now()) }
     }
 
-    /// Say that `label` has done `what` (already formatted, with its unit) of its work,
-    /// `fraction` of it (0 to 1; the ETA of the bar and the heartbeat is from it).
-    pub fn set(&self, label: &str, what: &str, fraction: f64) {
-        let fraction = if fraction.is_finite() { fraction.clamp(0.0, 1.0) } else { 0.0 };
-        if let Some(pb) = &self.bar {
-            if pb.prefix() != label {
-                // a new stage: its own ETA
-                pb.reset();
-                pb.set_prefix(label.to_string());
+    /// Say that `label` has done `what()` (formatted with its unit, only when shown) of its
+    /// work, `fraction` of it (0 to 1; the ETA of the bar and the heartbeat is from it).
+    pub fn set(&self, label: &str, what: impl FnOnce() -> String, fraction: f64) {
+        let every = if self.bar.is_some() { REDRAW } else { HEARTBEAT };
+        {
+            let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
+            let new_stage = self.bar.as_ref().is_some_and(|pb| pb.prefix() != label);
+            if last.elapsed() < every && !new_stage {
+                return;
             }
-            pb.set_position((fraction * 1000.0).round() as u64);
-            pb.set_message(what.to_string());
-            return;
+            *last = Instant::now();
         }
-        let mut last = self.last_beat.lock().unwrap_or_else(|e| e.into_inner());
-        if last.elapsed() < HEARTBEAT {
-            return;
+        let fraction = if fraction.is_finite() { fraction.clamp(0.0, 1.0) } else { 0.0 };
+        match &self.bar {
+            Some(pb) => {
+                if pb.prefix() != label {
+                    // a new stage: its own ETA
+                    pb.reset();
+                    pb.set_prefix(label.to_string());
+                }
+                pb.set_position((fraction * 1000.0).round() as u64);
+                pb.set_message(what());
+            }
+            None => {
+                eprintln!("{label}: {} ({:.0} %, {} elapsed)", what(), 100.0 * fraction, duration(self.start.elapsed()))
+            }
         }
-        *last = Instant::now();
-        eprintln!("{label}: {what} ({:.0} %, {} elapsed)", 100.0 * fraction, duration(self.start.elapsed()));
     }
 
     /// Simulated time `t` of `t_end`.
     pub fn time(&self, label: &str, t: f64, t_end: f64) {
-        self.set(label, &format!("t = {t:.1}/{t_end:.1} s"), t / t_end);
+        self.set(label, || format!("t = {t:.1}/{t_end:.1} s"), t / t_end);
     }
 
     /// `done` of `total` items named `unit` ("runs", "states").
     pub fn count(&self, label: &str, done: usize, total: usize, unit: &str) {
         let frac = if total == 0 { 1.0 } else { done as f64 / total as f64 };
-        self.set(label, &format!("{}/{} {unit}", grouped(done.min(total)), grouped(total)), frac);
+        self.set(label, || format!("{}/{} {unit}", grouped(done.min(total)), grouped(total)), frac);
     }
 
     /// Remove the bar.
