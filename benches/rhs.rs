@@ -11,8 +11,11 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use std::hint::black_box;
 
 fn bench_rhs(c: &mut Criterion) {
-    for name in ["paper", "vessel"] {
-        let s = shipped(name, None, None, None);
+    // the vessel with the level-2 products in closed form (exact) and seeded per colour
+    // (exact-seeded), side by side
+    for (name, law) in [("paper", "exact"), ("vessel", "exact"), ("vessel", "exact-seeded")] {
+        let s = shipped(name, Some(law), None, None);
+        let name = if law == "exact" { name.to_string() } else { format!("{name}-{law}") };
         let y = s.initial.to_state();
         let mut dy = vec![0.0; y.len()];
         c.bench_function(&format!("rhs/{name}"), |b| {

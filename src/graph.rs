@@ -5,7 +5,7 @@
 //! Jacobian products of the exact controller are taken with one seed per colour of a
 //! distance colouring (Curtis–Powell–Reid), not one per agent.
 
-use std::collections::{HashMap, VecDeque};
+use std::collections::HashMap;
 
 /// Neighbour sets G_i = { j ≠ i : |q_i(0) − q_j(0)| ≤ R }, eq. (3), as sorted lists.
 pub fn neighbors(positions: &[[f64; 2]], big_r: f64) -> Vec<Vec<usize>> {
@@ -67,24 +67,58 @@ pub fn is_connected(adj: &[Vec<usize>]) -> bool {
 
 /// Sorted list of nodes within `hops` hops of `i` (including i).
 pub fn ball(adj: &[Vec<usize>], i: usize, hops: usize) -> Vec<usize> {
-    let mut dist: HashMap<usize, usize> = HashMap::new();
-    dist.insert(i, 0);
-    let mut queue = VecDeque::from([i]);
-    while let Some(a) = queue.pop_front() {
-        let da = dist[&a];
-        if da == hops {
-            continue;
+    BallSearch::new(adj.len()).ball(adj, i, hops)
+}
+
+/// Breadth-first hop balls that share one scratch array: after an O(N) start, each ball
+/// costs O(its size and edges), so the balls of every agent cost O(Σ ball sizes), not
+/// O(N²).
+#[derive(Debug, Clone)]
+pub struct BallSearch {
+    seen: Vec<u32>,
+    stamp: u32,
+    dist: Vec<usize>,
+    queue: Vec<usize>,
+}
+
+impl BallSearch {
+    /// Scratch for graphs of n nodes.
+    pub fn new(n: usize) -> Self {
+        BallSearch { seen: vec![0; n], stamp: 0, dist: vec![0; n], queue: Vec::new() }
+    }
+
+    /// Sorted list of nodes within `hops` hops of `i` (including i).
+    pub fn ball(&mut self, adj: &[Vec<usize>], i: usize, hops: usize) -> Vec<usize> {
+        self.stamp = self.stamp.wrapping_add(1);
+        if self.stamp == 0 {
+            self.seen.iter_mut().for_each(|s| *s = 0);
+            self.stamp = 1;
         }
-        for &b in &adj[a] {
-            if let std::collections::hash_map::Entry::Vacant(e) = dist.entry(b) {
-                e.insert(da + 1);
-                queue.push_back(b);
+        let stamp = self.stamp;
+        self.queue.clear();
+        self.queue.push(i);
+        self.seen[i] = stamp;
+        self.dist[i] = 0;
+        let mut head = 0;
+        while head < self.queue.len() {
+            let a = self.queue[head];
+            head += 1;
+            let da = self.dist[a];
+            if da == hops {
+                continue;
+            }
+            for &b in &adj[a] {
+                if self.seen[b] != stamp {
+                    self.seen[b] = stamp;
+                    self.dist[b] = da + 1;
+                    self.queue.push(b);
+                }
             }
         }
+        let mut v = self.queue.clone();
+        v.sort_unstable();
+        v
     }
-    let mut v: Vec<usize> = dist.into_keys().collect();
-    v.sort_unstable();
-    v
 }
 
 /// Adjacency lists from a list of unordered pairs.
@@ -120,8 +154,9 @@ impl Coloring {
     pub fn new(adj: &[Vec<usize>], balls: &[Vec<usize>], h: usize) -> Self {
         let n = adj.len();
         let mut color = vec![usize::MAX; n];
+        let mut search = BallSearch::new(n);
         for i in 0..n {
-            let near = ball(adj, i, h.saturating_mul(2));
+            let near = search.ball(adj, i, h.saturating_mul(2));
             let mut used: Vec<usize> = near.iter().map(|&k| color[k]).filter(|&c| c != usize::MAX).collect();
             used.sort_unstable();
             used.dedup();

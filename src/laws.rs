@@ -37,11 +37,13 @@ macro_rules! registry {
 
 registry! { $
     Exact = "exact" => exact::Exact,
+    ExactSeeded = "exact-seeded" => exact::ExactSeeded,
     Paper = "paper" => paper::Paper,
     MutantAlpha2 = "mutant-alpha2" => mutants::MutantAlpha2,
     MutantBGammaTau = "mutant-b-gamma-tau" => mutants::MutantBGammaTau,
     MutantTauSign = "mutant-tau-sign" => mutants::MutantTauSign,
     MutantGammaInverse = "mutant-gamma-inverse" => mutants::MutantGammaInverse,
+    MutantOwnAgent = "mutant-own-agent" => mutants::MutantOwnAgent,
 }
 
 impl Controller {

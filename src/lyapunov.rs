@@ -1,6 +1,21 @@
-//! The Lyapunov function V_m of eq. (9), its derivative along the true closed loop
-//! (computed independently of the controller's algebra) and the derivative claimed by
-//! eq. (17).
+//! The Lyapunov function `$V_m$` of eq. (9), its derivative along the true closed loop
+//! (computed independently of the controller's algebra) and the derivative claimed by eq. (17)
+//! (docs/maths.md §3; steps 1–4 of the teaching path, proofs/README.md).
+//!
+//! ```math
+//! V_m = U + \tfrac12\,\tilde\Theta^\top \Gamma^{-1} \tilde\Theta + \sum_{\rho=2}^{m} \tfrac12\,|z_\rho|^2,
+//! \qquad \tilde\Theta = \hat\Theta - \Theta \qquad (9)
+//! ```
+//! ```math
+//! \dot V_m = -\sum_i \kappa_{i,1}\,|g_i|^2 - \sum_{\rho=2}^{m} \sum_i \kappa_{i,\rho}\,|z_{i,\rho}|^2 \qquad (17)
+//! ```
+//!
+//! [`evaluate`] takes `$\dot V_m$` as `$\nabla V_m \cdot f$`: one dual-number evaluation of
+//! (9), built with the `$z_\rho$` of the controller in use, along the true field `$f$` (true
+//! `$\Theta$`, `$u = \alpha_m$`, `$\dot{\hat\Theta} = \Gamma\tau_m$`). It never uses (17) or the
+//! formula for `$\alpha_\rho$`. So a wrong `$\alpha_\rho$`, off by `$\delta_\rho$`, shows as the
+//! term `$z_\rho^\top G_\rho \delta_\rho$`, which no later step cancels
+//! (proofs/exact-controller.md §4.1).
 
 use crate::controller::Structure;
 use crate::controller::{self, Control};

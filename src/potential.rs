@@ -1,11 +1,24 @@
-//! Target, collision and barrier potentials, eqs. (5), (7), (8), and their gradients.
+//! Target, collision and barrier potentials, eqs. (5), (7), (8), and their gradients
+//! (docs/maths.md §2; step 1 of the teaching path, proofs/README.md §1).
 //!
-//! Target and collision potentials have the form (C/2)·φ(s) with s = max(f, 0) for the
-//! target (f = |q − q_0|² − r_0², eq. (4)) and s = max(ln(r²/d²), 0) for a pair at distance
-//! d. The paper's shape is φ(s) = s² ([`Shape::Paper`]); the smooth variant
-//! φ_m(s) = s^{m+1}/(1 + s)^{m−1} ([`Shape::Smooth`]) vanishes to order m + 1 at s = 0.
-//! The gradients are written by hand (they sit in the controller's hot path) and are
-//! tested against automatic differentiation of the potentials themselves.
+//! The region is (4) `$\Omega(t) = \{ q : f(q) \le 0 \}$` with `$f(q) = |q - q_0(t)|^2 - r_0^2$`.
+//! For agent `$i$` and a pair at `$\tilde q_{ij} = q_{i,1} - q_{j,1}$`:
+//!
+//! ```math
+//! P_{i,0} = \tfrac{C_i}{2}\,\varphi\big(\max(f(q_{i,1}), 0)\big) \quad (5), \qquad
+//! P_{i,j} = \tfrac{C_{ij}}{2}\,\varphi\Big(\max\big(\ln\tfrac{r^2}{|\tilde q_{ij}|^2}, 0\big)\Big) \quad (7),
+//! ```
+//! ```math
+//! Q_{i,j} = \tfrac{C'_{ij}}{2}\,\ln\frac{R^2}{R^2 - |\tilde q_{ij}|^2}, \quad j \in G_i \quad (8).
+//! ```
+//!
+//! The paper's shape is `$\varphi(s) = s^2$` ([`Shape::Paper`]): the potentials are only
+//! `$C^1$` where an agent crosses `$\partial\Omega$` or a distance crosses `$r$`. The smooth
+//! variant `$\varphi_m(s) = s^{m+1}/(1+s)^{m-1}$` ([`Shape::Smooth`]) vanishes to order
+//! `$m+1$` at `$s = 0$`, so that the controller of order `$m$` can differentiate them `$m$`
+//! times. The gradients are written by hand (they sit in the controller's hot path) and are
+//! tested against automatic differentiation of the potentials themselves
+//! (tests/potentials.rs).
 
 use crate::scalar::{v2, Scalar, P2};
 

@@ -214,6 +214,33 @@ fn planted_tuning_bugs_are_found() {
     }
 }
 
+/// The third planted tuning-function bug, `mutant-own-agent` (each agent's tuning function
+/// from its own errors only): on the paper's matched example the sums it drops do not
+/// occur, so it is the exact law bit for bit; on the vessel certify falsifies (17), the
+/// witness replays, and the exact controller at the witness state does not break it.
+#[test]
+fn own_agent_tuning_functions_break_the_identity_only_with_unmatched_uncertainty() {
+    let paper = shipped("paper", Some("exact"), Some("smooth"), None);
+    let own = shipped("paper", Some("mutant-own-agent"), Some("smooth"), None);
+    for seed in 0..5 {
+        let pt = common::state(&paper, seed).expect("an admissible state");
+        let (a, b) = (corral::lyapunov::evaluate(&paper.system, &pt), corral::lyapunov::evaluate(&own.system, &pt));
+        assert_eq!(a.control.u, b.control.u, "seed {seed}");
+        assert_eq!(a.control.theta_hat_dot, b.control.theta_hat_dot, "seed {seed}");
+    }
+    let only = common::spec_only(&[Property::LyapunovIdentity]);
+    let out = tmp("own-agent");
+    let s = shipped("vessel", Some("mutant-own-agent"), Some("smooth"), None);
+    let r = common::certify(&s, &only, 3, 200, &out).report;
+    assert_eq!(status(&r, Property::LyapunovIdentity), Status::Falsified);
+    let w = witness(&out, claim(&r, Property::LyapunovIdentity));
+    assert!(certify::replay(&w).unwrap().confirmed);
+    let mut fixed = w.clone();
+    fixed.options.insert("controller".into(), "exact".into());
+    assert!(!certify::replay(&fixed).unwrap().confirmed, "the exact controller at its witness");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
 /// A trajectory claim reports its campaign statistic: violations k of the n sampled runs
 /// that decide it (the scenario's own run left out) and the 95 % Clopper–Pearson interval,
 /// which holds k/n; a witness exists exactly when a violation was confirmed.

@@ -39,6 +39,113 @@ fn adaptive_meets_tolerance_and_lands_on_grid() {
     assert_eq!(c.rhs_evaluations, 2 + 11 * (c.steps + c.rejected) + c.steps);
 }
 
+/// A stiff linear system, y' = A(y − φ(t)) + φ'(t) with φ = (sin t, cos t) and A of
+/// eigenvalues −1 and −10⁴: DOP853 is held to h·10⁴ ≲ 6 throughout, `auto` switches to
+/// RODAS4 after Hairer's stiffness test and needs a tenth of the evaluations; `rodas4` and
+/// `auto` both land on the exact solution φ (the fast mode decays from y(0) = φ(0)).
+#[test]
+fn auto_switches_to_rodas4_where_stability_limits_the_step() {
+    use corral::sim::Method;
+    use nalgebra::DMatrix;
+    let a = [[-5000.5, 4999.5], [4999.5, -5000.5]];
+    let phi = |t: f64| [t.sin(), t.cos()];
+    let dphi = |t: f64| [t.cos(), -t.sin()];
+    let f = |t: f64, y: &[f64], dy: &mut [f64]| {
+        let (p, dp) = (phi(t), dphi(t));
+        for r in 0..2 {
+            dy[r] = a[r][0] * (y[0] - p[0]) + a[r][1] * (y[1] - p[1]) + dp[r];
+        }
+    };
+    let jac = |t: f64, _y: &[f64], jm: &mut DMatrix<f64>, ft: &mut [f64]| {
+        let (dp, ddp) = (dphi(t), [-t.sin(), -t.cos()]);
+        for r in 0..2 {
+            jm[(r, 0)] = a[r][0];
+            jm[(r, 1)] = a[r][1];
+            ft[r] = -(a[r][0] * dp[0] + a[r][1] * dp[1]) + ddp[r];
+        }
+    };
+    let s = Settings { rtol: 1e-8, atol: 1e-8, h_max: 0.1, max_steps: 1_000_000, deadline: None };
+    let run = |m| integrator::integrate_with(m, f, jac, 0.0, &phi(0.0), 10.0, 0.5, &s, |_, _| None::<()>, |_| {});
+    let (dop, auto, ros) = (run(Method::Dop853), run(Method::Auto), run(Method::Rodas4));
+    for sol in [&dop, &auto, &ros] {
+        assert_eq!(sol.stop, integrator::Stop::ReachedEnd);
+        for (t, y) in sol.t.iter().zip(&sol.y) {
+            let p = phi(*t);
+            assert!((y[0] - p[0]).abs() < 1e-6 && (y[1] - p[1]).abs() < 1e-6, "t = {t}: {y:?}");
+        }
+    }
+    assert_eq!(dop.counts.implicit_steps, 0);
+    assert_eq!(ros.counts.implicit_steps, ros.counts.steps);
+    assert!(auto.counts.implicit_steps > 0, "auto never switched: {:?}", auto.counts);
+    assert!(
+        10 * auto.counts.rhs_evaluations < dop.counts.rhs_evaluations,
+        "auto {:?} against DOP853 {:?}",
+        auto.counts,
+        dop.counts
+    );
+}
+
+/// RODAS4 with the closed loop's exact Jacobian agrees with DOP853 on the paper scenario
+/// to 1e-6 m on every position sample over 3 s, at the scenario's tolerances.
+#[test]
+fn rodas4_agrees_with_dop853_on_the_paper_scenario() {
+    let mut s = common::paper();
+    s.sim.t_end = 3.0;
+    let dop = sim::simulate(&s.system, &s.initial, &s.sim, |_| {});
+    s.sim.method = sim::Method::Rodas4;
+    let ros = sim::simulate(&s.system, &s.initial, &s.sim, |_| {});
+    assert_eq!(dop.samples.len(), ros.samples.len());
+    assert!(ros.counts.jacobians > 0 && ros.counts.implicit_steps == ros.counts.steps);
+    let l = s.system.layout();
+    let mut worst = 0.0f64;
+    for (a, b) in dop.samples.iter().zip(&ros.samples) {
+        for i in 0..l.n {
+            let (p, q) = (a.point.x[l.pos(i)], b.point.x[l.pos(i)]);
+            worst = worst.max((p[0] - q[0]).hypot(p[1] - q[1]));
+        }
+    }
+    assert!(worst < 1e-6, "largest position difference {worst:e} m");
+}
+
+/// The closed loop's dual-number Jacobian (the one RODAS4 uses) matches central
+/// differences of the right-hand side on the paper scenario and the vessel, to 1e-6
+/// relative (the differences' own error at h = 1e-6).
+#[test]
+fn closed_loop_jacobian_matches_finite_differences() {
+    for s in [common::paper(), common::vessel()] {
+        let mut y = s.initial.to_state();
+        for (i, v) in y.iter_mut().enumerate() {
+            *v += 0.01 * (i as f64 * 1.7).sin();
+        }
+        let (n, t, h) = (y.len(), 0.3, 1e-6);
+        let mut jm = nalgebra::DMatrix::zeros(n, n);
+        let mut ft = vec![0.0; n];
+        sim::jacobian(&s.system, t, &y, &mut jm, &mut ft);
+        let (mut f1, mut f2) = (vec![0.0; n], vec![0.0; n]);
+        for c in 0..=n {
+            let (mut yp, mut ym) = (y.clone(), y.clone());
+            let (tp, tm) = if c < n {
+                yp[c] += h;
+                ym[c] -= h;
+                (t, t)
+            } else {
+                (t + h, t - h)
+            };
+            sim::rhs(&s.system, tp, &yp, &mut f1);
+            sim::rhs(&s.system, tm, &ym, &mut f2);
+            for r in 0..n {
+                let fd = (f1[r] - f2[r]) / (2.0 * h);
+                let ex = if c < n { jm[(r, c)] } else { ft[r] };
+                assert!(
+                    (fd - ex).abs() <= 1e-6 * (1.0 + ex.abs()),
+                    "{}: J[{r}][{c}] = {ex}, differences {fd}",
+                    corral::Dynamics::name(&s.system.model)
+                );
+            }
+        }
+    }
+}
+
 /// A right-hand side that turns NaN is reported, not integrated through.
 #[test]
 fn non_finite_state_stops_with_reason() {

@@ -45,6 +45,16 @@ pub fn admissible<M: Dynamics>(sys: &System<M>, x: &[[f64; 2]], eps: f64) -> boo
     geometry::admissible(&pos, &sys.neighbors, sys.pot.big_r, eps)
 }
 
+/// The pairs (i, j), j ≠ i, of one agent meet the rule of [`admissible`].
+fn admissible_pairs_of<M: Dynamics>(sys: &System<M>, x: &[[f64; 2]], i: usize, eps: f64) -> bool {
+    let l = sys.layout();
+    let q = x[l.pos(i)];
+    (0..l.n).filter(|&j| j != i).all(|j| {
+        let d = geometry::dist(q, x[l.pos(j)]);
+        d > eps && !(sys.is_neighbor(i, j) && d >= sys.pot.big_r - eps)
+    })
+}
+
 /// One draw: the initial formation jittered and moved to a random place around the
 /// region, random higher states and estimates; None when it is not admissible.
 pub fn draw<M: Dynamics>(
@@ -71,13 +81,16 @@ pub fn draw<M: Dynamics>(
         }
     }
     // jitter agent by agent, each move kept only if it leaves the state admissible
-    // (a draw per try, so the stream stays reproducible)
+    // (a draw per try, so the stream stays reproducible). Only agent i's pairs change with
+    // its move, so they are all that is checked: O(N) per try, not O(N²), with the same
+    // outcome as checking every pair whenever the formation started admissible (and the
+    // final check below refuses the draw when it did not)
     for i in 0..sys.n {
         for _ in 0..16 {
             let d = [rng.range(-dom.jitter, dom.jitter), rng.range(-dom.jitter, dom.jitter)];
             let old = x[i * m];
             x[i * m] = [old[0] + d[0], old[1] + d[1]];
-            if admissible(sys, &x, dom.eps) {
+            if admissible_pairs_of(sys, &x, i, dom.eps) {
                 break;
             }
             x[i * m] = old;

@@ -27,7 +27,9 @@
 //! neighbours only.
 
 use super::structure::Structure;
-use super::tower::{assemble_alpha, jvp, phi_column_products, step1, theta_unit_products, z_of, Recursion, Tower};
+use super::tower::{
+    assemble_alpha, jvp, level1, phi_column_products, step1, theta_unit_products, z_of, Recursion, Tower,
+};
 use super::Law;
 use crate::model::Dynamics;
 use crate::point::Point;
@@ -46,6 +48,21 @@ impl Law for Exact {
     }
 }
 
+/// The exact controller with the products through α_1 taken as at the levels above, by
+/// one seeded evaluation per colour and parameter (`controller = "exact-seeded"`): the
+/// same law as [`Exact`] to rounding, without the closed forms of
+/// `tower::level1` (proofs/exact-controller.md §4.1); the reference they are checked and timed against.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ExactSeeded;
+
+impl Law for ExactSeeded {
+    const NAME: &'static str = "exact-seeded";
+    const ABOUT: &'static str = "the exact controller without the closed-form level-2 products (a cross-check; slower)";
+    fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> Tower<D> {
+        Terms { level1_closed_form: false, ..Terms::ALL }.tower(sys, st, pt, rho)
+    }
+}
+
 /// Which terms of the design are computed: all of them for the exact controller; the
 /// planted bugs of [`super::mutants`] leave one out.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -57,11 +74,26 @@ pub struct Terms {
     /// the sign of w_ρᵀ z_ρ in τ_ρ = τ_{ρ−1} + w_ρᵀ z_ρ (ρ ≥ 2); false: the sign error
     /// τ_ρ = τ_{ρ−1} − w_ρᵀ z_ρ
     pub tau_sign: bool,
+    /// the products through α_1 in closed form (`tower::level1` (proofs/exact-controller.md §4.1): B_1 block-diagonal,
+    /// (∂α_1/∂X_1)ᵀ z through the symmetric ∇²U); false: by one seeded evaluation per
+    /// colour and parameter, as at the levels above (kept as a cross-check of the closed form)
+    pub level1_closed_form: bool,
+    /// the sums over receiving agents j in the vector–Jacobian products of τ_ρ and β_ρ
+    /// (Σ_j z_{ρ,j}ᵀ ∂α_{ρ−1,j}/∂q_i, Σ_j z_{ρ,j}ᵀ ∂α_{ρ−1,j}/∂θ̂_i); false: only j = i, as if
+    /// each agent's tuning function saw its own errors alone (a planted bug; it needs
+    /// `level1_closed_form = false`, whose closed forms sum over j by construction)
+    pub cross_agent_sums: bool,
 }
 
 impl Terms {
     /// Every term: the exact controller.
-    pub const ALL: Terms = Terms { coupling_alpha2: true, b_gamma_tau: true, tau_sign: true };
+    pub const ALL: Terms = Terms {
+        coupling_alpha2: true,
+        b_gamma_tau: true,
+        tau_sign: true,
+        level1_closed_form: true,
+        cross_agent_sums: true,
+    };
 }
 
 impl Recursion for Terms {
@@ -98,10 +130,18 @@ impl Recursion for Terms {
             sys.model.phi_tr_mul(rho, sys.qbar(&pt.x, i, rho), z[i], &mut wz[l.theta_range(i)]);
         }
         let coloring = st.colorings[rho - 2].as_ref();
-        if sys.unmatched_below(rho) {
+        let closed = rho == 2 && self.level1_closed_form;
+        debug_assert!(self.cross_agent_sums || !self.level1_closed_form, "the own-agent mutant takes seeded products");
+        let counted = |j: usize, i: usize| self.cross_agent_sums || j == i;
+        if closed && sys.unmatched_below(rho) {
+            let r = level1::alpha1_vjp(sys, st, pt, &low.e[0], &z);
+            for i in 0..n {
+                sys.model.phi_tr_mul(1, sys.qbar(&pt.x, i, 1), v2::scale(-D::one(), r[i]), &mut wz[l.theta_range(i)]);
+            }
+        } else if sys.unmatched_below(rho) {
             let col = coloring.expect("colouring built for unmatched levels");
             phi_column_products(self, sys, st, pt, col, rho, |c, par, jv| {
-                for &(j, i) in &col.members[c] {
+                for &(j, i) in col.members[c].iter().filter(|&&(j, i)| counted(j, i)) {
                     wz[l.theta(i, par)] -= v2::dot(z[j], jv[j]);
                 }
             });
@@ -114,18 +154,24 @@ impl Recursion for Terms {
             // B_{ρ−1} Γ τ_ρ
             let mut d = Point::zeros(l);
             d.th = sys.gamma_mul(&tau);
-            if self.b_gamma_tau {
+            if self.b_gamma_tau && closed {
+                for (e, j) in extra.iter_mut().zip(&level1::b1_mul(sys, pt, &d.th)) {
+                    *e = v2::add(*e, *j);
+                }
+            } else if self.b_gamma_tau {
                 let jv = jvp(self, sys, st, pt, &d, rho - 1);
                 for (e, j) in extra.iter_mut().zip(&jv) {
                     *e = v2::add(*e, *j);
                 }
             }
             // β_ρ = β_{ρ−1} + B_{ρ−1}ᵀ z_ρ, needed by the levels above
-            if rho < l.m {
+            if rho < l.m && closed {
+                level1::b1_tr_mul(sys, pt, &z, &mut beta);
+            } else if rho < l.m {
                 let col = coloring.expect("colouring built for Θ̂-dependent levels");
                 for c in 0..col.classes.len() {
                     theta_unit_products(self, sys, st, pt, &col.classes, c, rho, |par, jv| {
-                        for &(j, i) in &col.members[c] {
+                        for &(j, i) in col.members[c].iter().filter(|&&(j, i)| counted(j, i)) {
                             beta[l.theta(i, par)] += v2::dot(z[j], jv[j]);
                         }
                     });
@@ -151,5 +197,138 @@ impl Recursion for Terms {
         let coupling = rho != 2 || self.coupling_alpha2;
         let alpha: Vec<P2<D>> = assemble_alpha(sys, pt, rho, &z, &low.e[rho - 2], &pt.th, &drift, &extra, coupling);
         low.push(alpha, z, tau, beta)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The closed-form products through α_1 ([`super::super::tower::level1`]) against the
+    //! generic seeded products, for the vessel and for a plant whose G_1 and Φ_1 both
+    //! depend on the position (where the per-agent part of (∂α_1/∂X_1)ᵀ z is not zero).
+    use super::*;
+    use crate::model::Dynamics;
+    use crate::scalar::L1;
+    use crate::scenario::{Overrides, Scenario};
+
+    /// m = 3, p = 2: G_1(q) = [[1 + 0.3 sin q_x, 0.2 q_y], [−0.1, 1 + 0.2 cos q_y]],
+    /// Φ_1 = [(sin q_y, q_x q_y), 0], Φ_2 = [0, −q_2], Φ_3 = [−q_3, 0], G_2 = G_3 = I.
+    struct Bent;
+
+    impl Dynamics for Bent {
+        fn name(&self) -> &str {
+            "bent"
+        }
+        fn order(&self) -> usize {
+            3
+        }
+        fn n_params(&self) -> usize {
+            2
+        }
+        fn phi_vanishes(&self, _k: usize) -> bool {
+            false
+        }
+        fn phi<D: Scalar>(&self, k: usize, qb: &[P2<D>], cols: &mut [P2<D>]) {
+            cols[0] = v2::zero();
+            cols[1] = v2::zero();
+            match k {
+                1 => cols[0] = [qb[0][1].sin(), qb[0][0] * qb[0][1]],
+                2 => cols[1] = v2::scale(-D::one(), qb[1]),
+                _ => cols[0] = v2::scale(-D::one(), qb[2]),
+            }
+        }
+        fn gain<D: Scalar>(&self, k: usize, qb: &[P2<D>]) -> [[D; 2]; 2] {
+            if k > 1 {
+                return crate::model::identity();
+            }
+            let q = qb[0];
+            [[D::one() + q[0].sin() * D::c(0.3), q[1] * D::c(0.2)], [D::c(-0.1), D::one() + q[1].cos() * D::c(0.2)]]
+        }
+    }
+
+    fn vessel() -> Scenario {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/vessel.toml");
+        Scenario::load(&path, &Overrides::default()).unwrap()
+    }
+
+    /// States near the vessel's start (positions kept, so the pair sets stay), with
+    /// velocities, accelerations and estimates spread over a few units.
+    fn states(l: crate::point::Layout, start: &Point<f64>) -> Vec<Point<f64>> {
+        (0..6u32)
+            .map(|k| {
+                let mut pt = start.clone();
+                pt.t = 0.37 * k as f64;
+                for (j, q) in pt.x.iter_mut().enumerate() {
+                    if j % l.m != 0 {
+                        let s = (j as f64 + 1.0) * (k as f64 + 0.5);
+                        *q = [(1.3 * s).sin() * 2.0, (0.7 * s).cos() * 1.5];
+                    }
+                }
+                for (j, th) in pt.th.iter_mut().enumerate() {
+                    *th = ((j + 3 * k as usize) as f64 * 0.9).sin();
+                }
+                pt
+            })
+            .collect()
+    }
+
+    fn agree<M: Dynamics>(sys: &System<M>, start: &Point<f64>) -> f64 {
+        let generic = Terms { level1_closed_form: false, ..Terms::ALL };
+        let l = sys.layout();
+        let mut worst = 0.0f64;
+        let mut cmp = |a: f64, b: f64| worst = worst.max((a - b).abs() / (1.0 + a.abs().max(b.abs())));
+        for pt in states(l, start) {
+            let st = sys.structure(&pt.x);
+            for rho in 1..=l.m {
+                let (a, b) = (Terms::ALL.tower(sys, &st, &pt, rho), generic.tower(sys, &st, &pt, rho));
+                for (x, y) in a.alpha.iter().flatten().zip(b.alpha.iter().flatten()) {
+                    cmp(x[0], y[0]);
+                    cmp(x[1], y[1]);
+                }
+                a.tau.iter().zip(&b.tau).chain(a.beta.iter().zip(&b.beta)).for_each(|(&x, &y)| cmp(x, y));
+            }
+            // and their derivatives along a direction through every coordinate
+            let mut dir = Point::zeros(l);
+            dir.t = 0.3;
+            dir.x.iter_mut().enumerate().for_each(|(j, q)| *q = [(j as f64).cos(), (2.0 * j as f64).sin()]);
+            dir.th.iter_mut().enumerate().for_each(|(j, th)| *th = (j as f64 * 0.4).cos());
+            let seeded = pt.seed(&dir);
+            let (a, b) =
+                (Terms::ALL.tower::<M, L1>(sys, &st, &seeded, l.m), generic.tower::<M, L1>(sys, &st, &seeded, l.m));
+            for (x, y) in a.alpha.iter().flatten().zip(b.alpha.iter().flatten()) {
+                cmp(x[0].eps, y[0].eps);
+                cmp(x[1].eps, y[1].eps);
+            }
+        }
+        worst
+    }
+
+    #[test]
+    fn closed_level1_products_agree_with_the_seeded_ones() {
+        let s = vessel();
+        let start = s.initial.clone();
+        let w = agree(&s.system, &start);
+        assert!(w < 1e-12, "vessel: worst relative difference {w:e}");
+
+        let sys = &s.system;
+        let bent = System {
+            model: Bent,
+            n: sys.n,
+            theta: vec![0.4; sys.n * 2],
+            region: sys.region.clone(),
+            pot: sys.pot.clone(),
+            kappa: sys.kappa.clone(),
+            gamma: vec![0.5, 0.1, 0.1, 0.3],
+            gamma_inv: vec![0.0; 4],
+            neighbors: sys.neighbors.clone(),
+            collision_pairs: sys.collision_pairs,
+            controller: sys.controller,
+            jacobian: sys.jacobian,
+        };
+        let mut start = Point::zeros(bent.layout());
+        for i in 0..bent.n {
+            start.x[bent.layout().pos(i)] = s.initial.x[sys.layout().pos(i)];
+        }
+        let w = agree(&bent, &start);
+        assert!(w < 1e-12, "state-dependent G_1: worst relative difference {w:e}");
     }
 }

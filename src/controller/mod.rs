@@ -1,4 +1,30 @@
-//! Controllers: u_i and the update law θ̂̇_i at one state.
+//! Controllers: `$u_i$` and the update law `$\dot{\hat\theta}_i$` at one state (docs/maths.md
+//! §3–4; step 4 of the teaching path, proofs/README.md §4).
+//!
+//! Adaptive backstepping with tuning functions on the stacked system. Step 1 (eqs. (10), (15)):
+//!
+//! ```math
+//! e_1 = g, \qquad \alpha_1 = G_1^{-1}\big(-\Phi_1 \hat\Theta + \mathbf 1 \otimes y_1 - K_1 g\big), \qquad \tau_1 = \Phi_1^\top g .
+//! ```
+//!
+//! Steps `$\rho = 2, \dots, m$`, with `$z_\rho = X_\rho - \alpha_{\rho-1}$`,
+//! `$A_k = \partial\alpha_{\rho-1}/\partial X_k$`, `$B_l = \partial\alpha_l/\partial\hat\Theta$`,
+//! `$C_j = \partial\alpha_{\rho-1}/\partial y_j$`:
+//!
+//! ```math
+//! w_\rho = \Phi_\rho - \sum_{k<\rho} A_k \Phi_k, \qquad \tau_\rho = \tau_{\rho-1} + w_\rho^\top z_\rho,
+//! ```
+//! ```math
+//! G_\rho \alpha_\rho = -K_\rho z_\rho - G_{\rho-1}^\top e_{\rho-1} - w_\rho \hat\Theta
+//!  + \sum_{k<\rho} A_k G_k X_{k+1} + \sum_{j<\rho} C_j y_{j+1}
+//!  + B_{\rho-1}\Gamma\tau_\rho + \sum_{k=2}^{\rho-1} w_\rho \Gamma B_{k-1}^\top z_k ,
+//! ```
+//!
+//! then `$u = \alpha_m$` and `$\dot{\hat\Theta} = \Gamma\tau_m$` (14). The code never forms
+//! `$A_k$`, `$B_l$`, `$C_j$`: each product is one directional derivative of `$\alpha_{\rho-1}$`
+//! by a dual-number evaluation one level up ([`tower()`] and the [`exact`] module; the products
+//! through `$\alpha_1$` in closed form, proofs/exact-controller.md §4.1). tests/naive.rs forms
+//! them densely and agrees to `$10^{-12}$`.
 //!
 //! A control law is a [`Law`]: the backstepping tower it computes, over any scalar. The
 //! laws a scenario can name are registered once, in [`crate::laws`]; to add one, write a

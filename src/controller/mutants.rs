@@ -58,6 +58,18 @@ mutant!(
     Terms { tau_sign: false, ..Terms::ALL }
 );
 
+mutant!(
+    /// The exact controller with the cross-agent sums of the tuning functions dropped
+    /// (`controller = "mutant-own-agent"`): in w_ρᵀ z_ρ and B_{ρ−1}ᵀ z_ρ each agent keeps only
+    /// its own term, Σ_j z_{ρ,j}ᵀ ∂α_{ρ−1,j}/∂q_i cut to j = i, as if τ_i could be formed from
+    /// agent i's errors alone. Where Φ_k = 0 for k < m (the paper's matched example) these
+    /// sums do not occur and the law is the exact one; with uncertainty below the input (the
+    /// vessel) the Θ̃ terms of V̇ that the other agents' errors carry stay uncancelled.
+    MutantOwnAgent = "mutant-own-agent",
+    "a planted bug: the exact controller with the tuning functions' sums over other agents dropped",
+    Terms { cross_agent_sums: false, level1_closed_form: false, ..Terms::ALL }
+);
+
 /// The exact controller with the update law Θ̂̇ = Γ⁻¹ τ_m instead of Γ τ_m
 /// (`controller = "mutant-gamma-inverse"`). V_m holds ½ Θ̃ᵀ Γ⁻¹ Θ̃, so V̇ gains
 /// Θ̃ᵀ (Γ⁻² − I) τ_m: zero only for Γ = I (the paper scenario has Γ = 5 I).

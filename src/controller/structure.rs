@@ -61,7 +61,8 @@ impl<M: Dynamics> System<M> {
                     JacobianMode::Dense => Coloring::dense(self.n),
                     JacobianMode::Colored => {
                         let h = h_alpha[rho - 2];
-                        let balls: Vec<Vec<usize>> = (0..self.n).map(|j| graph::ball(&inter.adj, j, h)).collect();
+                        let mut search = graph::BallSearch::new(self.n);
+                        let balls: Vec<Vec<usize>> = (0..self.n).map(|j| search.ball(&inter.adj, j, h)).collect();
                         Coloring::new(&inter.adj, &balls, h)
                     }
                 });

@@ -82,12 +82,21 @@ pub(crate) fn step1<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt:
     let k1 = D::c(sys.kappa[0]);
     let mut alpha = Vec::with_capacity(n);
     let mut tau = vec![D::zero(); n * p];
+    // Φ_1's columns once per agent for both Φ_1 Θ̂ and Φ_1ᵀ g; nothing when Φ_1 ≡ 0
+    let phi1 = !sys.model.phi_vanishes(1);
+    let mut cols = vec![v2::zero(); p];
     for i in 0..n {
         let qb = sys.qbar(&pt.x, i, 1);
-        let th = &pt.th[l.theta_range(i)];
-        let rhs = v2::sub(v2::sub(y1, v2::scale(k1, g[i])), sys.model.phi_mul(1, qb, th));
+        let mut rhs = v2::sub(y1, v2::scale(k1, g[i]));
+        if phi1 {
+            sys.model.phi(1, qb, &mut cols);
+            let th = &pt.th[l.theta_range(i)];
+            for ((c, &t), o) in cols.iter().zip(th).zip(&mut tau[l.theta_range(i)]) {
+                rhs = v2::sub(rhs, v2::scale(t, *c));
+                *o += v2::dot(*c, g[i]);
+            }
+        }
         alpha.push(v2::solve(&sys.model.gain(1, qb), rhs));
-        sys.model.phi_tr_mul(1, qb, g[i], &mut tau[l.theta_range(i)]);
     }
     Tower { alpha: vec![alpha], e: vec![g], tau, beta: vec![D::zero(); n * p] }
 }
@@ -185,4 +194,91 @@ pub(crate) fn assemble_alpha<M: Dynamics, D: Scalar>(
             v2::solve(&sys.model.gain(rho, qb), rhs)
         })
         .collect()
+}
+
+/// The products through α_1 in closed form, exact for every model. α_1 = G_1⁻¹ s with
+/// s_i = −Φ_{1,i} θ̂_i + y_1 − K_1 g_i (eq. (10)) is affine in Θ̂ and reaches other agents
+/// only through g = ∇U, whose Jacobian ∇²U is symmetric. Level 2 therefore needs no
+/// colouring and no seed per colour:
+/// - B_1 = ∂α_1/∂Θ̂ is block-diagonal, B_{1,i} = −G_{1,i}⁻¹ Φ_{1,i} ([`b1_mul`], [`b1_tr_mul`]);
+/// - (∂α_1/∂X_1)ᵀ z is one directional derivative of g plus a per-agent gradient
+///   ([`alpha1_vjp`]).
+pub(crate) mod level1 {
+    use super::*;
+
+    fn transpose<D: Scalar>(m: [[D; 2]; 2]) -> [[D; 2]; 2] {
+        [[m[0][0], m[1][0]], [m[0][1], m[1][1]]]
+    }
+
+    /// B_1 v = (−G_{1,i}⁻¹ Φ_{1,i} v_i)_i for a stacked parameter vector v.
+    pub(crate) fn b1_mul<M: Dynamics, D: Scalar>(sys: &System<M>, pt: &Point<D>, v: &[D]) -> Vec<P2<D>> {
+        let l = sys.layout();
+        (0..sys.n)
+            .map(|i| {
+                let qb = sys.qbar(&pt.x, i, 1);
+                let f = sys.model.phi_mul(1, qb, &v[l.theta_range(i)]);
+                v2::solve(&sys.model.gain(1, qb), v2::scale(-D::one(), f))
+            })
+            .collect()
+    }
+
+    /// out += B_1ᵀ z = (−Φ_{1,i}ᵀ G_{1,i}⁻ᵀ z_i)_i.
+    pub(crate) fn b1_tr_mul<M: Dynamics, D: Scalar>(sys: &System<M>, pt: &Point<D>, z: &[P2<D>], out: &mut [D]) {
+        let l = sys.layout();
+        for i in 0..sys.n {
+            let qb = sys.qbar(&pt.x, i, 1);
+            let v = v2::solve(&transpose(sys.model.gain(1, qb)), z[i]);
+            sys.model.phi_tr_mul(1, qb, v2::scale(-D::one(), v), &mut out[l.theta_range(i)]);
+        }
+    }
+
+    /// r = (∂α_1/∂X_1)ᵀ z, r_i = Σ_j (∂α_{1,j}/∂q_i)ᵀ z_j, given g at `pt`.
+    ///
+    /// With v_j = G_{1,j}⁻ᵀ z_j, the part through g is −K_1 Σ_j (∂g_j/∂q_i)ᵀ v_j =
+    /// −K_1 (∇²U v)_i by the symmetry of ∇²U: one directional derivative of g along v. The
+    /// rest is agent i's own: the gradient in q_i of z_iᵀ G_{1,i}(q_i)⁻¹ (−Φ_{1,i}(q_i) θ̂_i +
+    /// y_1 − K_1 g_i) with g_i held fixed, two directional derivatives of the model.
+    pub(crate) fn alpha1_vjp<M: Dynamics, D: Scalar>(
+        sys: &System<M>,
+        st: &Structure,
+        pt: &Point<D>,
+        g: &[P2<D>],
+        z: &[P2<D>],
+    ) -> Vec<P2<D>> {
+        let l = sys.layout();
+        let k1 = sys.kappa[0];
+        let lift = |a: D| D::seed(a, D::zero());
+        let lift2 = |a: P2<D>| [lift(a[0]), lift(a[1])];
+        let eps = |a: D::Lift| D::split(a).1;
+        // ∇²U v by one dual evaluation of g along the positions' direction v
+        let mut x: Vec<P2<D::Lift>> = pt.x.iter().map(|&q| lift2(q)).collect();
+        for i in 0..sys.n {
+            let qb = sys.qbar(&pt.x, i, 1);
+            let v = v2::solve(&transpose(sys.model.gain(1, qb)), z[i]);
+            let q = pt.x[l.pos(i)];
+            x[l.pos(i)] = [D::seed(q[0], v[0]), D::seed(q[1], v[1])];
+        }
+        let y0 = lift2(sys.region.centre(pt.t));
+        let hv = crate::field::gradient(sys, &st.inter, &x, y0);
+        let y1 = lift2(sys.region.derivative(pt.t, 1));
+        let th_all: Vec<D::Lift> = pt.th.iter().map(|&a| lift(a)).collect();
+        (0..sys.n)
+            .map(|i| {
+                let hvi = [eps(hv[i][0]), eps(hv[i][1])];
+                let mut r = v2::scale(D::c(-k1), hvi);
+                let q = pt.x[l.pos(i)];
+                let th = &th_all[l.theta_range(i)];
+                let gi = v2::scale(D::Lift::c(k1), lift2(g[i]));
+                for (c, rc) in r.iter_mut().enumerate() {
+                    let mut dq = [D::zero(), D::zero()];
+                    dq[c] = D::one();
+                    let qb = [[D::seed(q[0], dq[0]), D::seed(q[1], dq[1])]];
+                    let s = v2::sub(v2::sub(y1, gi), sys.model.phi_mul(1, &qb, th));
+                    let a = v2::solve(&sys.model.gain(1, &qb), s);
+                    *rc += eps(a[0]) * z[i][0] + eps(a[1]) * z[i][1];
+                }
+                r
+            })
+            .collect()
+    }
 }

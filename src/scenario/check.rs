@@ -11,7 +11,7 @@ use crate::point::Point;
 use crate::potential::{Potentials, Shape};
 use crate::region::{Axis, Region};
 use crate::scalar::MAX_ORDER;
-use crate::sim::SimSettings;
+use crate::sim::{Method, SimSettings};
 use crate::system::{CollisionPairs, JacobianMode, System};
 
 /// The most agents a scenario may have.
@@ -305,6 +305,7 @@ pub(super) fn validate(raw: RawScenario) -> Result<Scenario> {
         rtol: positive("simulation.rtol", raw.simulation.rtol)?,
         atol: positive("simulation.atol", raw.simulation.atol)?,
         output_dt: length("simulation.output_dt", positive("simulation.output_dt", raw.simulation.output_dt)?)?,
+        method: option("simulation.method", &raw.simulation.method, &Method::NAMES)?,
     };
     if sim.output_dt > sim.t_end {
         return Err(CorralError::invalid(

@@ -144,6 +144,15 @@ pub struct RawSimulation {
     /// output interval (s)
     #[serde(default = "d_dt")]
     pub output_dt: f64,
+    /// integration method: "dop853", "rodas4" or "auto"
+    #[serde(default = "d_method", skip_serializing_if = "is_d_method")]
+    pub method: String,
+}
+fn d_method() -> String {
+    "dop853".into()
+}
+fn is_d_method(m: &str) -> bool {
+    m == "dop853"
 }
 fn d_t_end() -> f64 {
     20.0
@@ -156,7 +165,7 @@ fn d_dt() -> f64 {
 }
 impl Default for RawSimulation {
     fn default() -> Self {
-        RawSimulation { t_end: d_t_end(), rtol: d_tol(), atol: d_tol(), output_dt: d_dt() }
+        RawSimulation { t_end: d_t_end(), rtol: d_tol(), atol: d_tol(), output_dt: d_dt(), method: d_method() }
     }
 }
 

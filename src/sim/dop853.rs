@@ -11,6 +11,36 @@
 //! ODE with a known solution.
 
 use super::dop853_coeffs::{A, B, BHH, C, E};
+use super::rodas;
+use nalgebra::DMatrix;
+
+/// The integration method (`simulation.method`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// DOP853 throughout.
+    Dop853,
+    /// RODAS4 throughout (a Jacobian and one LU factorisation per step).
+    Rodas4,
+    /// DOP853, switching to RODAS4 where Hairer's stiffness test finds the step limited by
+    /// stability (h·|λ| above 6.1 on 15 accepted steps) and back once h·ρ(J) stays below 3
+    /// on 5 RODAS4 steps, so that DOP853 could take them; only for systems of at most
+    /// [`AUTO_MAX_STATES`] states (a dense Jacobian and LU per implicit step).
+    Auto,
+}
+
+impl Method {
+    /// The names in scenario files.
+    pub const NAMES: [(&'static str, Method); 3] =
+        [("dop853", Method::Dop853), ("rodas4", Method::Rodas4), ("auto", Method::Auto)];
+    /// The name in scenario files.
+    pub fn name(self) -> &'static str {
+        Self::NAMES.iter().find(|(_, m)| *m == self).map(|(n, _)| *n).unwrap_or("dop853")
+    }
+}
+
+/// The largest system [`Method::Auto`] switches to RODAS4 for.
+pub const AUTO_MAX_STATES: usize = 400;
 
 /// Why an integration stopped; `E` is what the caller's check reports.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -74,8 +104,12 @@ pub struct Counts {
     pub steps: usize,
     /// rejected steps
     pub rejected: usize,
-    /// right-hand-side evaluations
+    /// right-hand-side evaluations (the Jacobians' dual evaluations not included)
     pub rhs_evaluations: usize,
+    /// accepted steps taken by RODAS4
+    pub implicit_steps: usize,
+    /// Jacobians evaluated (one per RODAS4 step attempted from a new state)
+    pub jacobians: usize,
 }
 
 /// The outcome of [`integrate`]: states at the output times that were reached.
@@ -91,12 +125,31 @@ pub struct Solution<E> {
     pub counts: Counts,
 }
 
-/// Integrate ẏ = f(t, y) from t0 to t_end, sampling at t0 + k·dt.
+/// Integrate ẏ = f(t, y) from t0 to t_end with DOP853, sampling at t0 + k·dt.
 ///
 /// `f(t, y, dy)` writes the derivative; `check(t, y)` runs after every accepted step and
 /// returns a reason to stop; `progress(t)` is told the time after every output sample.
 pub fn integrate<E>(
+    f: impl FnMut(f64, &[f64], &mut [f64]),
+    t0: f64,
+    y0: &[f64],
+    t_end: f64,
+    dt: f64,
+    s: &Settings,
+    check: impl FnMut(f64, &[f64]) -> Option<E>,
+    progress: impl FnMut(f64),
+) -> Solution<E> {
+    let no_jacobian = |_: f64, _: &[f64], _: &mut DMatrix<f64>, _: &mut [f64]| unreachable!("DOP853 needs no Jacobian");
+    integrate_with(Method::Dop853, f, no_jacobian, t0, y0, t_end, dt, s, check, progress)
+}
+
+/// [`integrate`] with a choice of method; `jac(t, y, J, ft)` writes J = ∂f/∂y and
+/// ft = ∂f/∂t (exact) for RODAS4 steps.
+#[allow(clippy::too_many_arguments)]
+pub fn integrate_with<E>(
+    method: Method,
     mut f: impl FnMut(f64, &[f64], &mut [f64]),
+    mut jac: impl FnMut(f64, &[f64], &mut DMatrix<f64>, &mut [f64]),
     t0: f64,
     y0: &[f64],
     t_end: f64,
@@ -106,6 +159,16 @@ pub fn integrate<E>(
     mut progress: impl FnMut(f64),
 ) -> Solution<E> {
     let n = y0.len();
+    let auto = method == Method::Auto && n <= AUTO_MAX_STATES;
+    let mut implicit = method == Method::Rodas4;
+    let (mut jm, mut ft) = (DMatrix::<f64>::zeros(0, 0), Vec::new());
+    if method != Method::Dop853 {
+        (jm, ft) = (DMatrix::zeros(n, n), vec![0.0; n]);
+    }
+    let mut jac_at_y = false;
+    let mut radius = f64::INFINITY;
+    let mut ros = rodas::Scratch::new(if method == Method::Dop853 { 0 } else { n });
+    let (mut stiff, mut nonstiff, mut explicit_ok) = (0usize, 0usize, 0usize);
     let mut counts = Counts::default();
     let mut eval = |t: f64, y: &[f64], dy: &mut [f64], counts: &mut Counts| {
         counts.rhs_evaluations += 1;
@@ -142,30 +205,69 @@ pub fn integrate<E>(
             h = target - t;
             landing = true;
         }
-        let (err5, err3) =
-            rk_step(&mut |t, y, dy| eval(t, y, dy, &mut counts), t, &y, h, &mut k, &mut ytmp, &mut ynew, s);
-        let mut deno = err5 + 0.01 * err3;
-        if deno <= 0.0 {
-            deno = 1.0;
-        }
-        let err = h.abs() * err5 * (1.0 / (deno * n as f64)).sqrt();
+        let (err, expo) = if implicit {
+            if !jac_at_y {
+                jac(t, &y, &mut jm, &mut ft);
+                counts.jacobians += 1;
+                jac_at_y = true;
+                radius = if auto { spectral_radius(&jm) } else { f64::INFINITY };
+            }
+            let mut fe = |t: f64, y: &[f64], dy: &mut [f64]| eval(t, y, dy, &mut counts);
+            let e = rodas::step(&mut fe, &jm, &ft, t, &y, &k[0], h, (s.rtol, s.atol), &mut ros, &mut ynew);
+            (e.unwrap_or(f64::NAN), 0.25)
+        } else {
+            let (err5, err3) =
+                rk_step(&mut |t, y, dy| eval(t, y, dy, &mut counts), t, &y, h, &mut k, &mut ytmp, &mut ynew, s);
+            let mut deno = err5 + 0.01 * err3;
+            if deno <= 0.0 {
+                deno = 1.0;
+            }
+            (h.abs() * err5 * (1.0 / (deno * n as f64)).sqrt(), 0.125)
+        };
         if !err.is_finite() {
-            // a trial stage left the domain (NaN) or overflowed: retreat
+            // a trial stage left the domain (NaN) or overflowed, or E was singular: retreat
             h *= 0.25;
             reject = true;
             counts.rejected += 1;
             continue;
         }
-        let fac11 = err.powf(0.125);
+        let fac11 = err.powf(expo);
         let fac = (1.0 / 6.0_f64).max(3.0_f64.min(fac11 / 0.9));
         let mut h_new = h / fac;
         if err <= 1.0 {
             counts.steps += 1;
+            counts.implicit_steps += usize::from(implicit);
+            let h_taken = if landing { target - t } else { h };
             t = if landing { target } else { t + h };
             std::mem::swap(&mut y, &mut ynew);
             eval(t, &y, &mut k[0], &mut counts);
+            jac_at_y = false;
             if !all_finite(&y) || !all_finite(&k[0]) {
                 break Stop::NonFinite { t };
+            }
+            if auto && !implicit {
+                // Hairer's stiffness test: h·|λ| ≈ h‖f(y_new) − f(Y_12)‖/‖y_new − Y_12‖
+                // with Y_12 the last stage's argument (both at t + h)
+                let num: f64 = k[0].iter().zip(&k[11]).map(|(a, b)| (a - b).powi(2)).sum();
+                let den: f64 = y.iter().zip(&ytmp).map(|(a, b)| (a - b).powi(2)).sum();
+                if den > 0.0 && h_taken * (num / den).sqrt() > 6.1 {
+                    nonstiff = 0;
+                    stiff += 1;
+                    if stiff >= 15 {
+                        (implicit, stiff, explicit_ok) = (true, 0, 0);
+                    }
+                } else {
+                    nonstiff += 1;
+                    if nonstiff >= 6 {
+                        stiff = 0;
+                    }
+                }
+            } else if auto {
+                // back to DOP853 once it could take these steps: h·ρ(J) below 3 on 5 steps
+                explicit_ok = if h_taken * radius < 3.0 { explicit_ok + 1 } else { 0 };
+                if explicit_ok >= 5 {
+                    (implicit, nonstiff, stiff) = (false, 0, 0);
+                }
             }
             let event = check(t, &y);
             if landing || event.is_some() {
@@ -238,6 +340,16 @@ fn rk_step(
         err3 += (e3 / sc).powi(2);
     }
     (err5, err3)
+}
+
+/// The spectral radius of a square matrix (its eigenvalues' largest modulus).
+fn spectral_radius(m: &DMatrix<f64>) -> f64 {
+    let r = m.clone().complex_eigenvalues().iter().map(|z| z.norm()).fold(0.0, f64::max);
+    if r.is_finite() {
+        r
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// Integrate with `steps` equal steps of the 8th-order formula and no error control:

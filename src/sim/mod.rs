@@ -4,18 +4,22 @@
 
 pub mod dop853;
 mod dop853_coeffs;
+pub mod rodas;
 pub mod summary;
 
-pub use dop853::Counts;
+pub use dop853::{Counts, Method};
 pub use summary::{summarize, Summary};
 
 use crate::controller;
+use crate::controller::structure::Structure;
 use crate::field;
 use crate::lyapunov;
 use crate::model::Dynamics;
 use crate::point::Point;
+use crate::scalar::{Scalar, L1};
 use crate::system::{Distances, System};
 use dop853::Settings;
+use nalgebra::DMatrix;
 use serde::Serialize;
 
 /// Integration settings of a scenario (`[simulation]`).
@@ -29,6 +33,8 @@ pub struct SimSettings {
     pub atol: f64,
     /// output interval (s)
     pub output_dt: f64,
+    /// integration method
+    pub method: Method,
 }
 
 /// A barrier breach: the state left the potentials' domain at an accepted step.
@@ -54,13 +60,47 @@ pub type Stop = dop853::Stop<Breach>;
 pub fn rhs<M: Dynamics>(sys: &System<M>, t: f64, y: &[f64], dy: &mut [f64]) {
     let pt = Point::from_state(sys.layout(), t, y);
     let st = sys.structure(&pt.x);
-    let c = controller::control(sys, &st, &pt);
+    closed_loop(sys, &st, &pt, dy);
+}
+
+/// The closed-loop field at a point over any scalar, written as a state vector.
+fn closed_loop<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, dy: &mut [D]) {
+    let c = controller::control(sys, st, pt);
     let xd = sys.plant_field(&pt.x, &c.u);
     for (k, v) in xd.iter().enumerate() {
         dy[2 * k] = v[0];
         dy[2 * k + 1] = v[1];
     }
     dy[2 * xd.len()..].copy_from_slice(&c.theta_hat_dot);
+}
+
+/// The exact Jacobian J = ∂f/∂y of the closed loop and ft = ∂f/∂t, one dual-number
+/// evaluation per column (the pair sets held at those of the state).
+pub fn jacobian<M: Dynamics>(sys: &System<M>, t: f64, y: &[f64], jm: &mut DMatrix<f64>, ft: &mut [f64]) {
+    let l = sys.layout();
+    let pt = Point::from_state(l, t, y);
+    let st = sys.structure(&pt.x);
+    let n = y.len();
+    let mut e = vec![0.0; n];
+    let mut out = vec![L1::from(0.0); n];
+    for c in 0..=n {
+        let dir = if c < n {
+            e[c] = 1.0;
+            let d = Point::from_state(l, 0.0, &e);
+            e[c] = 0.0;
+            d
+        } else {
+            Point::from_state(l, 1.0, &e)
+        };
+        closed_loop(sys, &st, &pt.seed(&dir), &mut out);
+        for (r, v) in out.iter().enumerate() {
+            if c < n {
+                jm[(r, c)] = v.eps;
+            } else {
+                ft[r] = v.eps;
+            }
+        }
+    }
 }
 
 /// One output sample of a simulation.
@@ -89,6 +129,8 @@ pub struct Run {
     pub stop: Stop,
     /// integrator counters
     pub counts: Counts,
+    /// the method it was integrated with
+    pub method: Method,
     /// wall-clock time (s)
     pub wall_seconds: f64,
 }
@@ -141,8 +183,10 @@ pub fn simulate_until<M: Dynamics>(
         }
         None
     };
-    let sol = dop853::integrate(
+    let sol = dop853::integrate_with(
+        set.method,
         |t, y, dy| rhs(sys, t, y, dy),
+        |t, y, jm, ft| jacobian(sys, t, y, jm, ft),
         initial.t,
         &y0,
         initial.t + set.t_end,
@@ -152,5 +196,5 @@ pub fn simulate_until<M: Dynamics>(
         progress,
     );
     let samples = sol.t.iter().zip(&sol.y).map(|(&t, y)| sample(sys, Point::from_state(layout, t, y))).collect();
-    Run { samples, stop: sol.stop, counts: sol.counts, wall_seconds: start.elapsed().as_secs_f64() }
+    Run { samples, stop: sol.stop, counts: sol.counts, method: set.method, wall_seconds: start.elapsed().as_secs_f64() }
 }

@@ -64,6 +64,12 @@ pub struct Summary {
     pub rejected_steps: usize,
     /// right-hand-side evaluations
     pub rhs_evaluations: usize,
+    /// the integration method (`simulation.method`)
+    pub method: &'static str,
+    /// accepted steps taken by RODAS4 (all of them with "rodas4", the stiff stretches with "auto")
+    pub implicit_steps: usize,
+    /// exact Jacobians evaluated for RODAS4 steps (each one dual evaluation per state)
+    pub jacobians: usize,
     /// wall-clock seconds of the integration and sampling (left out of the copies that
     /// `corral figures` writes, which are committed and must not change from run to run)
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -206,6 +212,9 @@ pub fn summarize<M: Dynamics>(name: &str, sys: &System<M>, run: &Run) -> Summary
         steps: run.counts.steps,
         rejected_steps: run.counts.rejected,
         rhs_evaluations: run.counts.rhs_evaluations,
+        method: run.method.name(),
+        implicit_steps: run.counts.implicit_steps,
+        jacobians: run.counts.jacobians,
         wall_seconds: Some(run.wall_seconds),
     }
 }
