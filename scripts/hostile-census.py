@@ -119,6 +119,11 @@ def cases(tmp):
     for n, frac in enumerate([0.1, 0.33, 0.5, 0.77, 0.95]):
         o = out("c%d" % n)
         yield "scenario cut at %d %%" % (frac * 100), ["simulate", "--scenario", f("c%d.toml" % n, paper[: int(len(paper) * frac)]), "--out", o], o
+    # the integration method: an unknown name, a number, an empty string
+    for n, v in enumerate(['"rk4"', "3", '""']):
+        o = out("m%d" % n)
+        text = paper.replace("output_dt = 0.01", "output_dt = 0.01\nmethod = %s" % v)
+        yield "scenario method = %s" % v, ["simulate", "--scenario", f("m%d.toml" % n, text), "--out", o], o
     # the property spec, through certify (a tiny budget and time limit where it is legal)
     for i, key in numeric_lines(spec):
         v = VALUES[k % len(VALUES)]
