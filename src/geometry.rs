@@ -40,10 +40,11 @@ pub fn keeps_graph(pos: &[[f64; 2]], nb: &[Vec<usize>], big_r: f64, eps: f64) ->
 /// True when every pair is farther than ε and every neighbour pair closer than R − ε.
 pub fn admissible(pos: &[[f64; 2]], nb: &[Vec<usize>], big_r: f64, eps: f64) -> bool {
     let n = pos.len();
-    (0..n).all(|i| {
-        (i + 1..n).all(|j| {
-            let d = dist(pos[i], pos[j]);
-            d > eps && !(is_neighbor(nb, i, j) && d >= big_r - eps)
-        })
-    })
+    (0..n).all(|i| (i + 1..n).all(|j| pair_admissible(dist(pos[i], pos[j]), is_neighbor(nb, i, j), big_r, eps)))
+}
+
+/// The rule of [`admissible`] for one pair at distance d: farther than ε, and closer than
+/// R − ε when neighbours.
+pub fn pair_admissible(d: f64, neighbors: bool, big_r: f64, eps: f64) -> bool {
+    d > eps && !(neighbors && d >= big_r - eps)
 }

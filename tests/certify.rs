@@ -199,19 +199,24 @@ fn planted_b_gamma_tau_is_found_where_alpha_depends_on_the_estimates() {
 /// (Θ̂ ≠ Θ; Γ = 5 I ≠ I), and the exact controller at the witness state does not.
 #[test]
 fn planted_tuning_bugs_are_found() {
-    let only = common::spec_only(&[Property::LyapunovIdentity]);
     for bug in ["mutant-tau-sign", "mutant-gamma-inverse"] {
-        let out = tmp(bug);
-        let s = shipped("paper", Some(bug), Some("smooth"), None);
-        let r = common::certify(&s, &only, 3, 200, &out).report;
-        assert_eq!(status(&r, Property::LyapunovIdentity), Status::Falsified, "{bug}");
-        let w = witness(&out, claim(&r, Property::LyapunovIdentity));
-        assert!(certify::replay(&w).unwrap().confirmed, "{bug}");
-        let mut fixed = w.clone();
-        fixed.options.insert("controller".into(), "exact".into());
-        assert!(!certify::replay(&fixed).unwrap().confirmed, "{bug}: the exact controller at its witness");
-        let _ = std::fs::remove_dir_all(&out);
+        identity_broken_by(&shipped("paper", Some(bug), Some("smooth"), None), bug);
     }
+}
+
+/// certify (seed 3, budget 200) falsifies (17) for the planted bug of `s`, the witness
+/// replays, and the exact controller at the witness state does not violate (17).
+fn identity_broken_by(s: &corral::scenario::Scenario, bug: &str) {
+    let only = common::spec_only(&[Property::LyapunovIdentity]);
+    let out = tmp(bug);
+    let r = common::certify(s, &only, 3, 200, &out).report;
+    assert_eq!(status(&r, Property::LyapunovIdentity), Status::Falsified, "{bug}");
+    let w = witness(&out, claim(&r, Property::LyapunovIdentity));
+    assert!(certify::replay(&w).unwrap().confirmed, "{bug}");
+    let mut fixed = w.clone();
+    fixed.options.insert("controller".into(), "exact".into());
+    assert!(!certify::replay(&fixed).unwrap().confirmed, "{bug}: the exact controller at its witness");
+    let _ = std::fs::remove_dir_all(&out);
 }
 
 /// The third planted tuning-function bug, `mutant-own-agent` (each agent's tuning function
@@ -228,17 +233,7 @@ fn own_agent_tuning_functions_break_the_identity_only_with_unmatched_uncertainty
         assert_eq!(a.control.u, b.control.u, "seed {seed}");
         assert_eq!(a.control.theta_hat_dot, b.control.theta_hat_dot, "seed {seed}");
     }
-    let only = common::spec_only(&[Property::LyapunovIdentity]);
-    let out = tmp("own-agent");
-    let s = shipped("vessel", Some("mutant-own-agent"), Some("smooth"), None);
-    let r = common::certify(&s, &only, 3, 200, &out).report;
-    assert_eq!(status(&r, Property::LyapunovIdentity), Status::Falsified);
-    let w = witness(&out, claim(&r, Property::LyapunovIdentity));
-    assert!(certify::replay(&w).unwrap().confirmed);
-    let mut fixed = w.clone();
-    fixed.options.insert("controller".into(), "exact".into());
-    assert!(!certify::replay(&fixed).unwrap().confirmed, "the exact controller at its witness");
-    let _ = std::fs::remove_dir_all(&out);
+    identity_broken_by(&shipped("vessel", Some("mutant-own-agent"), Some("smooth"), None), "mutant-own-agent");
 }
 
 /// A trajectory claim reports its campaign statistic: violations k of the n sampled runs

@@ -49,10 +49,9 @@ pub fn admissible<M: Dynamics>(sys: &System<M>, x: &[[f64; 2]], eps: f64) -> boo
 fn admissible_pairs_of<M: Dynamics>(sys: &System<M>, x: &[[f64; 2]], i: usize, eps: f64) -> bool {
     let l = sys.layout();
     let q = x[l.pos(i)];
-    (0..l.n).filter(|&j| j != i).all(|j| {
-        let d = geometry::dist(q, x[l.pos(j)]);
-        d > eps && !(sys.is_neighbor(i, j) && d >= sys.pot.big_r - eps)
-    })
+    (0..l.n)
+        .filter(|&j| j != i)
+        .all(|j| geometry::pair_admissible(geometry::dist(q, x[l.pos(j)]), sys.is_neighbor(i, j), sys.pot.big_r, eps))
 }
 
 /// One draw: the initial formation jittered and moved to a random place around the
