@@ -1,4 +1,5 @@
-//! Right-hand-side and simulation cost: the paper scenario, the vessel, and lattice
+//! Right-hand-side and simulation cost: the paper scenario, the vessel (compiled and as
+//! expressions), the hovercraft, and lattice
 //! swarms of N = 4 … 1000 triple integrators (cost per agent must stay flat in N); one
 //! step of the equilibrium search on rings of N = 16 and 50 agents.
 
@@ -16,6 +17,15 @@ fn bench_rhs(c: &mut Criterion) {
     for (name, law) in [("paper", "exact"), ("vessel", "exact"), ("vessel", "exact-seeded")] {
         let s = shipped(name, Some(law), None, None);
         let name = if law == "exact" { name.to_string() } else { format!("{name}-{law}") };
+        let y = s.initial.to_state();
+        let mut dy = vec![0.0; y.len()];
+        c.bench_function(&format!("rhs/{name}"), |b| {
+            b.iter(|| sim::rhs(&s.system, black_box(0.3), black_box(&y), &mut dy))
+        });
+    }
+    // the vessel written as expressions (model = "expr") beside the compiled one above,
+    // and the hovercraft (an expression model of order 2)
+    for (name, s) in [("vessel-expr", common::as_expr(&common::vessel())), ("hovercraft", common::hovercraft())] {
         let y = s.initial.to_state();
         let mut dy = vec![0.0; y.len()];
         c.bench_function(&format!("rhs/{name}"), |b| {

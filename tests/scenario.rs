@@ -165,3 +165,101 @@ fn bad_state_file() {
     assert!(err.contains("q[0]") && err.contains("m = 3"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+const HOVERCRAFT: &str = include_str!("../scenarios/hovercraft.toml");
+
+fn hovercraft_with(from: &str, to: &str) -> String {
+    assert!(HOVERCRAFT.contains(from), "{from}");
+    HOVERCRAFT.replace(from, to)
+}
+
+/// Each rule of `model = "expr"` (src/models/expr/): the field path of the entry, the
+/// expression, and the position in it.
+#[test]
+fn bad_expressions_name_the_entry_and_the_position() {
+    let cases: &[(&str, &str, &[&str])] = &[
+        // an unknown name
+        (
+            "\"sin(y1/3)\"",
+            "\"sin(z1/3)\"",
+            &["dynamics.level[0].phi[0][0]", "\"sin(z1/3)\"", "position 5", "unknown name \"z1\""],
+        ),
+        // a state of a higher level than the table's
+        ("\"0.5*cos(x1/3)\"", "\"0.5*cos(x2/3)\"", &["dynamics.level[0].phi[1][0]", "position 9", "level 2"]),
+        // syntax
+        ("\"sin(y1/3)\"", "\"sin(y1/3\"", &["dynamics.level[0].phi[0][0]", "position 9", "expected ')'"]),
+        ("\"sin(y1/3)\"", "\"sin(y1/3))\"", &["dynamics.level[0].phi[0][0]", "position 10", "unexpected ')'"]),
+        ("\"sin(y1/3)\"", "\"sin(y1 # 3)\"", &["position 8", "unexpected character '#'"]),
+        ("\"sin(y1/3)\"", "\"sin(y1/0)\"", &["position 7", "divides by the constant 0"]),
+        ("\"sin(y1/3)\"", "\"max(y1)\"", &["position 1", "max takes 2 arguments"]),
+        ("\"sin(y1/3)\"", "\"ln(0)*y1\"", &["position 1", "not a finite number"]),
+        ("\"sin(y1/3)\"", "\"\"", &["dynamics.level[0].phi[0][0]", "is empty"]),
+        // a wrong shape
+        (
+            "gain = [[\"1\", \"-0.4*tanh(y2)\"], [\"0.4*tanh(x2)\", \"1\"]]",
+            "gain = [[\"1\", \"0\", \"0\"], [\"0\", \"1\"]]",
+            &["dynamics.level[1].gain", "2×2"],
+        ),
+        ("theta = [0.4, 0.6]", "theta = [0.4, 0.6, 1.0]", &["dynamics.level[0].phi[0]", "2 columns", "p = 3"]),
+        // one table per order
+        ("order = 2", "order = 3", &["dynamics.level", "2 tables", "dynamics.order = 3"]),
+        // a singular or non-finite G_k, Φ_k
+        (
+            "gain = [[\"1\", \"0\"], [\"0\", \"1\"]]",
+            "gain = [[\"1\", \"2\"], [\"0.5\", \"1\"]]",
+            &["dynamics.level[0].gain", "singular"],
+        ),
+        (
+            "gain = [[\"1\", \"-0.4*tanh(y2)\"]",
+            "gain = [[\"x2\", \"-0.4*tanh(y2)\"]",
+            &["dynamics.level[1].gain", "\"x2\"", "at agent 1's initial state, singular"],
+        ),
+        (
+            "\"0.5*cos(x1/3)\"",
+            "\"ln(x1 - 4.5)\"",
+            &["dynamics.level[0].phi[1][0]", "\"ln(x1 - 4.5)\"", "-inf at agent 1's initial state"],
+        ),
+        // non-smooth functions only when accepted
+        (
+            "\"0.5*cos(x1/3)\"",
+            "\"abs(x1)\"",
+            &[
+                "dynamics.level[0].phi[1][0]",
+                "position 1",
+                "abs is not differentiable",
+                "dynamics.accept_nonsmooth = true",
+            ],
+        ),
+        // the tables belong to model = "expr"
+        ("model = \"expr\"", "model = \"vessel\"", &["dynamics.level", "only with model = \"expr\""]),
+    ];
+    for (from, to, expect) in cases {
+        refused(&hovercraft_with(from, to), expect);
+    }
+    let huge = format!("\"{}\"", "x1+".repeat(2000) + "1");
+    refused(&hovercraft_with("\"sin(y1/3)\"", &huge), &["dynamics.level[0].phi[0][0]", "at most 4096"]);
+    let deep = format!("\"{}y1{}\"", "(".repeat(80), ")".repeat(80));
+    refused(&hovercraft_with("\"sin(y1/3)\"", &deep), &["dynamics.level[0].phi[0][0]", "deeper than 64"]);
+}
+
+/// A non-smooth expression model runs when the file accepts it, and its report flags it.
+#[test]
+fn an_accepted_nonsmooth_model_is_flagged_in_the_report() {
+    let text = hovercraft_with("\"0.5*cos(x1/3)\"", "\"0.5*cos(x1/3) + 0.1*abs(y1 - 2)\"")
+        .replace("order = 2\n", "order = 2\naccept_nonsmooth = true\n");
+    let dir = std::env::temp_dir().join(format!("corral-nonsmooth-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("s.toml"), text).unwrap();
+    let s = corral::scenario::Scenario::load(&dir.join("s.toml"), &Default::default()).unwrap();
+    let sp = common::spec_only(&[corral::certify::Property::LyapunovIdentity]);
+    let c = common::certify(&s, &sp, 1, 4, &dir.join("out"));
+    assert_eq!(c.report.nonsmooth_model.len(), 1, "{:?}", c.report.nonsmooth_model);
+    assert!(
+        c.report.nonsmooth_model[0].contains("dynamics.level[0].phi[1][0]")
+            && c.report.nonsmooth_model[0].contains("abs")
+    );
+    let md = std::fs::read_to_string(dir.join("out/report.md")).unwrap();
+    assert!(md.contains("Non-smooth model"), "{md}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

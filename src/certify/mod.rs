@@ -221,6 +221,10 @@ pub fn certify_resumed(
         budget: run.budget,
         time_limit: run.time_limit,
         corral_version: env!("CARGO_PKG_VERSION").into(),
+        nonsmooth_model: match &sys.model {
+            crate::models::BuiltinModel::Expr(e) => e.nonsmooth().to_vec(),
+            _ => Vec::new(),
+        },
         certified,
         time_limit_cut: props.iter().any(|p| p.time_limit_cut),
         interrupted: props.iter().any(|c| c.interrupted),

@@ -235,6 +235,11 @@ pub struct Report {
     pub time_limit: f64,
     /// corral version
     pub corral_version: String,
+    /// `model = "expr"` with abs, min or max (`dynamics.accept_nonsmooth`): one line per
+    /// call. The exact controller assumes m-times differentiable G_k and Φ_k; at a kink of
+    /// these the identity (17) and the smooth claims need not hold
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub nonsmooth_model: Vec<String>,
     /// V_m at the scenario's initial state and the certified bounds it gives (docs/maths.md §5)
     pub certified: Certified,
     /// whether the wall-clock limit cut any claim's search: when false, the same seed gives
@@ -374,6 +379,13 @@ pub fn markdown(r: &Report) -> String {
          Verdicts: {STATUS_LEGEND} Margins are negative when the claim is violated.\n\n## Theorem 1's conclusions\n\n",
         r.scenario, r.controller, r.potentials, r.collision_pairs, r.seed, r.budget, r.corral_version
     );
+    if !r.nonsmooth_model.is_empty() {
+        s.push_str("**Non-smooth model** (`dynamics.accept_nonsmooth`): the exact controller assumes m-times differentiable G_k and Φ_k; where these have a kink, (17) and the smooth claims need not hold:\n\n");
+        for line in &r.nonsmooth_model {
+            s.push_str(&format!("- {line}\n"));
+        }
+        s.push('\n');
+    }
     table(&mut s, r, Group::Conclusion);
     s.push_str("\n## Steps of its proof\n\n");
     table(&mut s, r, Group::ProofStep);

@@ -3,9 +3,11 @@
 //! file with a type that implements [`Dynamics`] and [`Builtin`], and add one line there.
 
 mod chain;
+pub mod expr;
 mod vessel;
 
 pub use chain::IntegratorChainLip;
+pub use expr::{ExprModel, RawLevel};
 pub use vessel::Vessel;
 
 use crate::error::{CorralError, Result};
@@ -80,4 +82,5 @@ macro_rules! models {
 models! {
     Chain => IntegratorChainLip,
     Vessel => Vessel,
+    Expr => ExprModel,
 }

@@ -125,7 +125,7 @@ pub(super) fn validate(raw: RawScenario) -> Result<Scenario> {
         ));
     }
     let m = raw.dynamics.order as usize;
-    let model = BuiltinModel::from_name(&raw.dynamics.model, m)?;
+    let model = model_of(&raw.dynamics, m)?;
     use crate::model::Dynamics;
     let p = model.n_params();
 
@@ -353,6 +353,11 @@ pub(super) fn validate(raw: RawScenario) -> Result<Scenario> {
         jacobian: JacobianMode::Colored,
     };
     let initial = Point { t: 0.0, x, th: theta_hat };
+    if let BuiltinModel::Expr(e) = &system.model {
+        for i in 0..n {
+            e.check_at(&initial.x[i * m..(i + 1) * m], &format!("agent {}'s initial state", i + 1))?;
+        }
+    }
     finite_at_start(&system, &initial)?;
     Ok(Scenario {
         name: raw.name.clone(),
@@ -363,6 +368,55 @@ pub(super) fn validate(raw: RawScenario) -> Result<Scenario> {
         warnings,
         schema: raw,
     })
+}
+
+/// The plant of `[dynamics]`: a compiled model by name, or the tables of `model = "expr"`.
+fn model_of(d: &super::schema::RawDynamics, m: usize) -> Result<BuiltinModel> {
+    use crate::models::ExprModel;
+    let expr = d.model == <ExprModel as crate::models::Builtin>::NAME;
+    if !expr {
+        if d.level.is_some() {
+            return Err(CorralError::invalid(
+                "dynamics.level",
+                format!("{} tables", d.level.as_ref().map_or(0, |l| l.len())),
+                format!("is read only with model = \"expr\" (this scenario has model = \"{}\")", d.model),
+            ));
+        }
+        if d.accept_nonsmooth {
+            return Err(CorralError::invalid(
+                "dynamics.accept_nonsmooth",
+                true,
+                format!("is read only with model = \"expr\" (this scenario has model = \"{}\")", d.model),
+            ));
+        }
+        return BuiltinModel::from_name(&d.model, m);
+    }
+    let Some(levels) = &d.level else {
+        return Err(CorralError::invalid(
+            "dynamics.level",
+            "none",
+            format!("model = \"expr\" needs one [[dynamics.level]] table per order k = 1..m (m = {m})"),
+        ));
+    };
+    if levels.len() != m {
+        return Err(CorralError::invalid(
+            "dynamics.level",
+            format!("{} tables", levels.len()),
+            format!("needs one [[dynamics.level]] table per order k = 1..m (dynamics.order = {m})"),
+        ));
+    }
+    let p = match &d.theta {
+        ParamList::Shared(v) => v.len(),
+        ParamList::PerAgent(vs) => vs.first().map_or(0, |v| v.len()),
+    };
+    if p == 0 {
+        return Err(CorralError::invalid(
+            "dynamics.theta",
+            "[]",
+            "needs at least one parameter: the columns of Φ_k are counted by it",
+        ));
+    }
+    Ok(BuiltinModel::Expr(ExprModel::new(levels, p, d.accept_nonsmooth)?))
 }
 
 /// Refuse a scenario whose closed loop is not finite at t = 0 (values that overflow): V_m,

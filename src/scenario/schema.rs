@@ -36,6 +36,12 @@ pub struct RawDynamics {
     pub order: i64,
     /// θ
     pub theta: ParamList,
+    /// `model = "expr"` only: accept abs, min and max (a non-smooth plant; reports flag it)
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub accept_nonsmooth: bool,
+    /// `model = "expr"` only: one table per level k = 1..m with G_k and Φ_k
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub level: Option<Vec<crate::models::RawLevel>>,
 }
 
 /// `[region]`

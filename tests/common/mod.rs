@@ -6,6 +6,8 @@
 //! - `paper`: scenarios/paper.toml, the paper's example (24);
 //! - `ring`: scenarios/ring.toml, sixteen agents with a spurious equilibrium;
 //! - `vessel`: scenarios/vessel.toml, uncertainty at every order;
+//! - `hovercraft`: scenarios/hovercraft.toml, an expression model (`model = "expr"`)
+//!   with uncertainty at both orders and a G_2 that depends on q_2;
 //! - `single_agent(m, potentials)`: one agent outside a static region, nothing but the
 //!   target potential acts, so g and (17) have closed forms;
 //! - `pair()`: two first-order neighbours in a static region whose closest approach solves
@@ -19,6 +21,7 @@
 
 use corral::certify::sampling::{self, Domain, SplitMix};
 use corral::certify::{self, spec::PropertySpec, Certification, Property, RunSettings};
+use corral::models::RawLevel;
 use corral::region::{Axis, Sinusoid};
 use corral::scenario::{GammaSpec, Overrides, ParamList, RawRegion, RawScenario, Scenario};
 use corral::Point;
@@ -48,6 +51,11 @@ pub fn ring() -> Scenario {
 /// scenarios/vessel.toml as shipped.
 pub fn vessel() -> Scenario {
     shipped("vessel", None, None, None)
+}
+
+/// scenarios/hovercraft.toml as shipped.
+pub fn hovercraft() -> Scenario {
+    shipped("hovercraft", None, None, None)
 }
 
 /// The same scenario with another controller (potentials and pairs kept).
@@ -131,6 +139,44 @@ pub fn generated(model: &str, m: usize, positions: &[[f64; 2]], potentials: &str
     raw.gains.gamma = GammaSpec::Matrix((0..p).map(|a| (0..p).map(|b| entry(a, b)).collect()).collect());
     raw.options.potentials = potentials.into();
     raw.options.collision_pairs = pairs.into();
+    build(raw)
+}
+
+/// The tables of `model = "expr"` that write a compiled model out as expressions:
+/// `integrator-chain-lip` of order m (Φ_m = [q_1 … q_m], matched) or the vessel.
+pub fn expr_tables(model: &str, m: usize) -> Vec<RawLevel> {
+    let id = || vec![vec!["1".to_string(), "0".to_string()], vec!["0".to_string(), "1".to_string()]];
+    let row = |f: &dyn Fn(usize) -> String, p: usize| (0..p).map(f).collect::<Vec<String>>();
+    match model {
+        "vessel" => (1..=3)
+            .map(|k| {
+                let (x, y) = match k {
+                    1 => ("cos(y1/2)".to_string(), "sin(x1/2)".to_string()),
+                    _ => (format!("-x{k}"), format!("-y{k}")),
+                };
+                let pick = |s: &str| row(&|l| if l + 1 == k { s.to_string() } else { "0".into() }, 3);
+                RawLevel { gain: id(), phi: vec![pick(&x), pick(&y)] }
+            })
+            .collect(),
+        _ => (1..=m)
+            .map(|k| {
+                let phi = if k < m {
+                    vec![row(&|_| "0".into(), m), row(&|_| "0".into(), m)]
+                } else {
+                    vec![row(&|l| format!("x{}", l + 1), m), row(&|l| format!("y{}", l + 1), m)]
+                };
+                RawLevel { gain: id(), phi }
+            })
+            .collect(),
+    }
+}
+
+/// The same scenario with its compiled model written out as `model = "expr"`.
+pub fn as_expr(s: &Scenario) -> Scenario {
+    let mut raw = s.schema.clone();
+    let m = raw.dynamics.order as usize;
+    raw.dynamics.level = Some(expr_tables(&raw.dynamics.model, m));
+    raw.dynamics.model = "expr".into();
     build(raw)
 }
 

@@ -1,0 +1,532 @@
+//! `expr`: a plant written in the scenario file, one table per level k = 1..m holding
+//! G_k and Φ_k as expressions of the agent's own q̄_k (docs/models.md).
+//!
+//! The text is parsed and checked once, when the scenario is read ([`parse`]); the
+//! expressions are then evaluated over any [`Scalar`], so values and every nested
+//! derivative the exact controller and the checker take are exact, as for a compiled model.
+//! Constant subexpressions are folded when parsed; a level whose Φ folds to zeros
+//! entirely is a matched level ([`Dynamics::phi_vanishes`]), so a matched expression model
+//! keeps the 1-hop footprint of the compiled one.
+
+pub mod parse;
+
+use crate::error::{CorralError, Result};
+use crate::model::Dynamics;
+use crate::scalar::{v2, Scalar, P2};
+use serde::{Deserialize, Serialize};
+
+/// One `[[dynamics.level]]` table as written: G_k (2×2) and Φ_k (2×p), by rows.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawLevel {
+    /// G_k, by rows
+    pub gain: Vec<Vec<String>>,
+    /// Φ_k, by rows (2 rows, p columns)
+    pub phi: Vec<Vec<String>>,
+}
+
+/// A function of the expression language.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Func {
+    /// sin
+    Sin,
+    /// cos
+    Cos,
+    /// tan
+    Tan,
+    /// exp
+    Exp,
+    /// natural logarithm
+    Ln,
+    /// square root
+    Sqrt,
+    /// tanh
+    Tanh,
+    /// atan
+    Atan,
+    /// sinh
+    Sinh,
+    /// cosh
+    Cosh,
+    /// |·| (not differentiable at 0)
+    Abs,
+    /// min(a, b) (not differentiable where a = b)
+    Min,
+    /// max(a, b) (not differentiable where a = b)
+    Max,
+}
+
+impl Func {
+    /// The name of a function that is not differentiable everywhere, else `None`.
+    pub fn nonsmooth(self) -> Option<&'static str> {
+        match self {
+            Func::Abs => Some("abs"),
+            Func::Min => Some("min"),
+            Func::Max => Some("max"),
+            _ => None,
+        }
+    }
+
+    #[inline]
+    fn apply<D: Scalar>(self, v: D) -> D {
+        match self {
+            Func::Sin => v.sin(),
+            Func::Cos => v.cos(),
+            Func::Tan => v.tan(),
+            Func::Exp => v.exp(),
+            Func::Ln => v.ln(),
+            Func::Sqrt => v.sqrt(),
+            Func::Tanh => v.tanh(),
+            Func::Atan => v.atan(),
+            Func::Sinh => v.sinh(),
+            Func::Cosh => v.cosh(),
+            // the derivative of |v| is sign(v), and 1 at 0 (one-sided)
+            Func::Abs => {
+                if v.val() < 0.0 {
+                    -v
+                } else {
+                    v
+                }
+            }
+            Func::Min | Func::Max => unreachable!("min and max take two arguments"),
+        }
+    }
+}
+
+/// A parsed expression of q̄_k, constants folded.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Expr {
+    /// a number
+    Const(f64),
+    /// coordinate `.1` (0 = x, 1 = y) of q_{i, .0 + 1}
+    Var(usize, usize),
+    /// −a
+    Neg(Box<Expr>),
+    /// a + b
+    Add(Box<Expr>, Box<Expr>),
+    /// a − b
+    Sub(Box<Expr>, Box<Expr>),
+    /// a · b
+    Mul(Box<Expr>, Box<Expr>),
+    /// a / b
+    Div(Box<Expr>, Box<Expr>),
+    /// c · a, c a constant
+    Scale(f64, Box<Expr>),
+    /// c + a, c a constant
+    Offset(f64, Box<Expr>),
+    /// a^n, n a constant integer
+    Powi(Box<Expr>, i32),
+    /// a^c, c a constant
+    Powf(Box<Expr>, f64),
+    /// a^b = exp(b ln a)
+    Pow(Box<Expr>, Box<Expr>),
+    /// f(a)
+    Call(Func, Box<Expr>),
+    /// min(a, b) or max(a, b)
+    Call2(Func, Box<Expr>, Box<Expr>),
+}
+
+impl Expr {
+    /// The value at q̄ (`q[l]` = q_{i,l+1}), over any scalar.
+    pub fn eval<D: Scalar>(&self, q: &[P2<D>]) -> D {
+        match self {
+            Expr::Const(c) => D::c(*c),
+            Expr::Var(l, c) => q[*l][*c],
+            Expr::Neg(a) => -a.eval(q),
+            Expr::Add(a, b) => a.eval(q) + b.eval(q),
+            Expr::Sub(a, b) => a.eval(q) - b.eval(q),
+            Expr::Mul(a, b) => a.eval(q) * b.eval(q),
+            Expr::Div(a, b) => a.eval(q) / b.eval(q),
+            Expr::Scale(c, a) => a.eval(q) * *c,
+            Expr::Offset(c, a) => a.eval(q) + *c,
+            Expr::Powi(a, n) => a.eval(q).powi(*n),
+            Expr::Powf(a, c) => a.eval(q).powf(*c),
+            Expr::Pow(a, b) => a.eval(q).powd(b.eval(q)),
+            Expr::Call(f, a) => f.apply(a.eval(q)),
+            Expr::Call2(f, a, b) => {
+                let (x, y) = (a.eval(q), b.eval(q));
+                let first = match f {
+                    Func::Min => x.val() <= y.val(),
+                    _ => x.val() >= y.val(),
+                };
+                if first {
+                    x
+                } else {
+                    y
+                }
+            }
+        }
+    }
+
+    fn konst(&self) -> Option<f64> {
+        match self {
+            Expr::Const(c) => Some(*c),
+            _ => None,
+        }
+    }
+
+    /// The highest level index (0-based) of a variable it uses, if any.
+    pub fn max_level(&self) -> Option<usize> {
+        let m2 = |a: &Expr, b: &Expr| match (a.max_level(), b.max_level()) {
+            (Some(x), Some(y)) => Some(x.max(y)),
+            (x, y) => x.or(y),
+        };
+        match self {
+            Expr::Const(_) => None,
+            Expr::Var(l, _) => Some(*l),
+            Expr::Neg(a)
+            | Expr::Scale(_, a)
+            | Expr::Offset(_, a)
+            | Expr::Powi(a, _)
+            | Expr::Powf(a, _)
+            | Expr::Call(_, a) => a.max_level(),
+            Expr::Add(a, b)
+            | Expr::Sub(a, b)
+            | Expr::Mul(a, b)
+            | Expr::Div(a, b)
+            | Expr::Pow(a, b)
+            | Expr::Call2(_, a, b) => m2(a, b),
+        }
+    }
+
+    pub(crate) fn neg(a: Expr) -> Expr {
+        match a {
+            Expr::Const(c) => Expr::Const(-c),
+            Expr::Neg(x) => *x,
+            Expr::Scale(c, x) => Expr::Scale(-c, x),
+            a => Expr::Neg(Box::new(a)),
+        }
+    }
+    pub(crate) fn add(a: Expr, b: Expr) -> Expr {
+        match (a.konst(), b.konst()) {
+            (Some(x), Some(y)) => Expr::Const(x + y),
+            (Some(x), None) if x == 0.0 => b,
+            (None, Some(y)) if y == 0.0 => a,
+            (Some(x), None) => Expr::Offset(x, Box::new(b)),
+            (None, Some(y)) => Expr::Offset(y, Box::new(a)),
+            _ => Expr::Add(Box::new(a), Box::new(b)),
+        }
+    }
+    pub(crate) fn sub(a: Expr, b: Expr) -> Expr {
+        match (a.konst(), b.konst()) {
+            (Some(x), Some(y)) => Expr::Const(x - y),
+            (None, Some(y)) if y == 0.0 => a,
+            (None, Some(y)) => Expr::Offset(-y, Box::new(a)),
+            (Some(x), None) if x == 0.0 => Expr::neg(b),
+            (Some(x), None) => Expr::Offset(x, Box::new(Expr::neg(b))),
+            _ => Expr::Sub(Box::new(a), Box::new(b)),
+        }
+    }
+    pub(crate) fn mul(a: Expr, b: Expr) -> Expr {
+        match (a.konst(), b.konst()) {
+            (Some(x), Some(y)) => Expr::Const(x * y),
+            (Some(x), None) if x == 1.0 => b,
+            (None, Some(y)) if y == 1.0 => a,
+            (Some(x), None) if x == -1.0 => Expr::neg(b),
+            (None, Some(y)) if y == -1.0 => Expr::neg(a),
+            (Some(x), None) => Expr::Scale(x, Box::new(b)),
+            (None, Some(y)) => Expr::Scale(y, Box::new(a)),
+            _ => Expr::Mul(Box::new(a), Box::new(b)),
+        }
+    }
+    pub(crate) fn div(a: Expr, b: Expr) -> Expr {
+        match (a.konst(), b.konst()) {
+            (Some(x), Some(y)) => Expr::Const(x / y),
+            (None, Some(y)) if y == 1.0 => a,
+            (None, Some(y)) => Expr::Scale(1.0 / y, Box::new(a)),
+            _ => Expr::Div(Box::new(a), Box::new(b)),
+        }
+    }
+    pub(crate) fn pow(a: Expr, b: Expr) -> Expr {
+        let int = b.konst().filter(|y| y.fract() == 0.0 && y.abs() <= 1024.0).map(|y| y as i32);
+        match (a.konst(), b.konst(), int) {
+            (Some(x), _, Some(n)) => Expr::Const(x.powi(n)),
+            (Some(x), Some(y), None) => Expr::Const(x.powf(y)),
+            (None, _, Some(0)) => Expr::Const(1.0),
+            (None, _, Some(1)) => a,
+            (None, _, Some(n)) => Expr::Powi(Box::new(a), n),
+            (None, Some(y), None) => Expr::Powf(Box::new(a), y),
+            _ => Expr::Pow(Box::new(a), Box::new(b)),
+        }
+    }
+    pub(crate) fn call(f: Func, mut args: Vec<Expr>) -> Expr {
+        let e = if args.len() == 2 {
+            let b = args.pop().expect("two arguments");
+            let a = args.pop().expect("two arguments");
+            Expr::Call2(f, Box::new(a), Box::new(b))
+        } else {
+            Expr::Call(f, Box::new(args.pop().expect("one argument")))
+        };
+        let constant = match &e {
+            Expr::Call(_, a) => a.konst().is_some(),
+            Expr::Call2(_, a, b) => a.konst().is_some() && b.konst().is_some(),
+            _ => false,
+        };
+        if constant {
+            Expr::Const(e.eval::<f64>(&[]))
+        } else {
+            e
+        }
+    }
+}
+
+/// The tables of one level, parsed.
+#[derive(Debug, Clone, PartialEq)]
+struct Level {
+    /// G_k by rows
+    gain: [[Expr; 2]; 2],
+    /// G_k when every entry is a constant
+    gain_const: Option<[[f64; 2]; 2]>,
+    /// the entries of Φ_k that are not the constant 0: (row, column, expression)
+    phi: Vec<(usize, usize, Expr)>,
+}
+
+/// A plant model written as expressions: `dynamics.model = "expr"`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExprModel {
+    p: usize,
+    levels: Vec<Level>,
+    /// the tables as written (kept for messages)
+    raw: Vec<RawLevel>,
+    nonsmooth: Vec<String>,
+}
+
+fn field(li: usize, what: &str) -> String {
+    format!("dynamics.level[{li}].{what}")
+}
+
+impl ExprModel {
+    /// Parse and check the tables of `[[dynamics.level]]` for p parameters. A non-smooth
+    /// function (abs, min, max) is refused unless `accept_nonsmooth`.
+    pub fn new(levels: &[RawLevel], p: usize, accept_nonsmooth: bool) -> Result<ExprModel> {
+        let mut out = Vec::with_capacity(levels.len());
+        let mut nonsmooth = Vec::new();
+        for (li, raw) in levels.iter().enumerate() {
+            let k = li + 1;
+            let mut parse_entry = |what: String, src: &str| -> Result<Expr> {
+                let parsed = parse::parse(src, k).map_err(|e| {
+                    CorralError::invalid(&what, format!("\"{src}\""), format!("at position {}: {}", e.pos, e.message))
+                })?;
+                for (pos, name) in &parsed.nonsmooth {
+                    if !accept_nonsmooth {
+                        return Err(CorralError::invalid(
+                            &what,
+                            format!("\"{src}\""),
+                            format!(
+                                "at position {pos}: {name} is not differentiable everywhere, and the exact controller needs m-times differentiable G_k and Φ_k; set dynamics.accept_nonsmooth = true to accept a non-smooth model (reports flag it)"
+                            ),
+                        ));
+                    }
+                    nonsmooth.push(format!("{what} = \"{src}\" calls {name} at position {pos}"));
+                }
+                Ok(parsed.expr)
+            };
+            if raw.gain.len() != 2 || raw.gain.iter().any(|r| r.len() != 2) {
+                return Err(CorralError::invalid(
+                    field(li, "gain"),
+                    format!("{:?}", raw.gain),
+                    "must be a 2×2 matrix of expressions, by rows: [[\"g11\", \"g12\"], [\"g21\", \"g22\"]]",
+                ));
+            }
+            if raw.phi.len() != 2 {
+                return Err(CorralError::invalid(
+                    field(li, "phi"),
+                    format!("{} rows", raw.phi.len()),
+                    format!("must be a 2×p matrix (p = {p}, the length of dynamics.theta), by rows: the x and the y component"),
+                ));
+            }
+            for (r, row) in raw.phi.iter().enumerate() {
+                if row.len() != p {
+                    return Err(CorralError::invalid(
+                        field(li, &format!("phi[{r}]")),
+                        format!("{} columns", row.len()),
+                        format!("must have p = {p} columns, one per entry of dynamics.theta (Φ_k is 2×p)"),
+                    ));
+                }
+            }
+            let g = |r: usize, c: usize, pe: &mut dyn FnMut(String, &str) -> Result<Expr>| {
+                pe(field(li, &format!("gain[{r}][{c}]")), &raw.gain[r][c])
+            };
+            let gain = [
+                [g(0, 0, &mut parse_entry)?, g(0, 1, &mut parse_entry)?],
+                [g(1, 0, &mut parse_entry)?, g(1, 1, &mut parse_entry)?],
+            ];
+            let mut phi = Vec::new();
+            for (r, row) in raw.phi.iter().enumerate() {
+                for (c, src) in row.iter().enumerate() {
+                    let e = parse_entry(field(li, &format!("phi[{r}][{c}]")), src)?;
+                    if e != Expr::Const(0.0) {
+                        phi.push((r, c, e));
+                    }
+                }
+            }
+            let gain_const = match &gain {
+                [[Expr::Const(a), Expr::Const(b)], [Expr::Const(c), Expr::Const(d)]] => Some([[*a, *b], [*c, *d]]),
+                _ => None,
+            };
+            if let Some(gc) = gain_const {
+                check_invertible(li, &gc, &format!("{:?}", raw.gain), "")?;
+            }
+            out.push(Level { gain, gain_const, phi });
+        }
+        Ok(ExprModel { p, levels: out, raw: levels.to_vec(), nonsmooth })
+    }
+
+    /// What makes the model non-smooth (empty for a smooth one): one line per call of
+    /// abs, min or max, naming the field.
+    pub fn nonsmooth(&self) -> &[String] {
+        &self.nonsmooth
+    }
+
+    /// Refuse G_k and Φ_k that are not finite, or a G_k that is singular, at one agent's
+    /// state `q` (q_{i,1}..q_{i,m}); `who` names the state in the message.
+    pub fn check_at(&self, q: &[[f64; 2]], who: &str) -> Result<()> {
+        for (li, lv) in self.levels.iter().enumerate() {
+            let qb = &q[..li + 1];
+            let mut g = [[0.0; 2]; 2];
+            for r in 0..2 {
+                for c in 0..2 {
+                    g[r][c] = lv.gain[r][c].eval(qb);
+                    if !g[r][c].is_finite() {
+                        return Err(CorralError::invalid(
+                            field(li, &format!("gain[{r}][{c}]")),
+                            format!("\"{}\"", self.raw[li].gain[r][c]),
+                            format!("is {} at {who}: G_k must be finite", g[r][c]),
+                        ));
+                    }
+                }
+            }
+            check_invertible(li, &g, &format!("{:?}", self.raw[li].gain), &format!(" at {who}"))?;
+            for (r, c, e) in &lv.phi {
+                let v = e.eval(qb);
+                if !v.is_finite() {
+                    return Err(CorralError::invalid(
+                        field(li, &format!("phi[{r}][{c}]")),
+                        format!("\"{}\"", self.raw[li].phi[*r][*c]),
+                        format!("is {v} at {who}: Φ_k must be finite"),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// G_k (its value `g`, its text `written`) must be invertible.
+fn check_invertible(li: usize, g: &[[f64; 2]; 2], written: &str, at: &str) -> Result<()> {
+    let det = g[0][0] * g[1][1] - g[0][1] * g[1][0];
+    let scale = g.iter().flatten().fold(0.0_f64, |a, v| a.max(v.abs()));
+    if det.abs() <= 1e-12 * scale * scale || scale == 0.0 {
+        return Err(CorralError::invalid(
+            field(li, "gain"),
+            written,
+            format!("is {g:?}{at}, singular (det = {det:e}): G_k must be invertible"),
+        ));
+    }
+    Ok(())
+}
+
+impl Dynamics for ExprModel {
+    fn name(&self) -> &str {
+        "expr"
+    }
+    fn order(&self) -> usize {
+        self.levels.len()
+    }
+    fn n_params(&self) -> usize {
+        self.p
+    }
+    fn phi_vanishes(&self, k: usize) -> bool {
+        self.levels[k - 1].phi.is_empty()
+    }
+    fn phi<D: Scalar>(&self, k: usize, qbar: &[P2<D>], cols: &mut [P2<D>]) {
+        for c in cols.iter_mut() {
+            *c = v2::zero();
+        }
+        for (r, c, e) in &self.levels[k - 1].phi {
+            cols[*c][*r] = e.eval(qbar);
+        }
+    }
+    fn gain<D: Scalar>(&self, k: usize, qbar: &[P2<D>]) -> [[D; 2]; 2] {
+        let lv = &self.levels[k - 1];
+        if let Some(g) = lv.gain_const {
+            return [[D::c(g[0][0]), D::c(g[0][1])], [D::c(g[1][0]), D::c(g[1][1])]];
+        }
+        let e = |r: usize, c: usize| lv.gain[r][c].eval(qbar);
+        [[e(0, 0), e(0, 1)], [e(1, 0), e(1, 1)]]
+    }
+    fn phi_mul<D: Scalar>(&self, k: usize, qbar: &[P2<D>], v: &[D]) -> P2<D> {
+        let mut out = v2::zero();
+        for (r, c, e) in &self.levels[k - 1].phi {
+            out[*r] += e.eval(qbar) * v[*c];
+        }
+        out
+    }
+    fn phi_tr_mul<D: Scalar>(&self, k: usize, qbar: &[P2<D>], z: P2<D>, out: &mut [D]) {
+        for (r, c, e) in &self.levels[k - 1].phi {
+            out[*c] += e.eval(qbar) * z[*r];
+        }
+    }
+}
+
+impl super::Builtin for ExprModel {
+    const NAME: &'static str = "expr";
+    fn with_order(_m: usize) -> std::result::Result<Self, String> {
+        Err("model = \"expr\" needs one [[dynamics.level]] table per order k = 1..m".into())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at(src: &str, q: &[[f64; 2]]) -> f64 {
+        parse::parse(src, q.len()).expect("parses").expr.eval(q)
+    }
+
+    #[test]
+    fn precedence_and_associativity() {
+        let q = [[2.0, 3.0]];
+        assert_eq!(at("1 + 2 * 3", &q), 7.0);
+        assert_eq!(at("-x1^2", &q), -4.0);
+        assert_eq!(at("2^3^2", &q), 512.0);
+        assert_eq!(at("x1 - y1 - 1", &q), -2.0);
+        assert_eq!(at("12 / 3 / 2", &q), 2.0);
+        assert_eq!(at("2e-1 * 10", &q), 2.0);
+        assert_eq!(at("2e", &q), 2.0 * std::f64::consts::E);
+        assert_eq!(at("x1^-1", &q), 0.5);
+        assert_eq!(at("min(x1, y1) + max(x1, y1)", &q), 5.0);
+        assert_eq!(at("(x1 + y1) * (x1 - y1)", &q), -5.0);
+        assert!((at("cos(pi)", &q) + 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn constants_fold_and_zero_phi_is_matched() {
+        assert_eq!(parse::parse("2 * (3 - 1) ^ 2", 1).unwrap().expr, Expr::Const(8.0));
+        assert_eq!(parse::parse("sin(0)", 1).unwrap().expr, Expr::Const(0.0));
+        let lv = |phi: &str| RawLevel {
+            gain: vec![vec!["1".into(), "0".into()], vec!["0".into(), "1".into()]],
+            phi: vec![vec![phi.into()], vec!["0".into()]],
+        };
+        let m = ExprModel::new(&[lv("1 - 1"), lv("x2")], 1, false).unwrap();
+        assert!(m.phi_vanishes(1));
+        assert!(!m.phi_vanishes(2));
+    }
+
+    #[test]
+    fn errors_name_the_position() {
+        let err = |src: &str, level: usize| parse::parse(src, level).unwrap_err();
+        assert_eq!(err("x1 + x3", 2).pos, 6);
+        assert!(err("x1 + x3", 2).message.contains("level 3"));
+        assert_eq!(err("foo(x1)", 1).pos, 1);
+        assert_eq!(err("(x1", 1).pos, 4);
+        assert_eq!(err("x1 $ 2", 1).pos, 4);
+        assert_eq!(err("1 / 0", 1).pos, 3);
+        assert!(err("ln(0)", 1).message.contains("finite"));
+        assert!(err("min(x1)", 1).message.contains("2 arguments"));
+        assert!(err("sin", 1).message.contains("function"));
+        assert_eq!(err("", 1).pos, 1);
+        let deep = format!("{}x1{}", "(".repeat(100), ")".repeat(100));
+        assert!(err(&deep, 1).message.contains("deeper"));
+    }
+}
