@@ -8,6 +8,7 @@
 //! beside V̇ claimed by eq. (17) at a few states.
 
 use corral::controller::Controller;
+use corral::gains::{PairGains, PerAgent};
 use corral::model::identity;
 use corral::potential::{Potentials, Shape};
 use corral::region::{Axis, Region, Sinusoid};
@@ -65,16 +66,16 @@ fn main() {
         },
         pot: Potentials {
             shape: Shape::Smooth { m },
-            c_target: 0.05,
-            c_collision: 0.3,
-            c_barrier: 0.01,
+            c_target: PerAgent::shared(vec![0.05]),
+            c_collision: PairGains::Shared(0.3),
+            c_barrier: PairGains::Shared(0.01),
             r0: 2.0,
             r: 0.5,
             big_r: 1.0,
         },
-        kappa: vec![0.5, 3.0],
-        gamma: vec![0.5, 0.0, 0.0, 0.5],
-        gamma_inv: vec![2.0, 0.0, 0.0, 2.0],
+        kappa: PerAgent::shared(vec![0.5, 3.0]),
+        gamma: PerAgent::shared(vec![0.5, 0.0, 0.0, 0.5]),
+        gamma_inv: PerAgent::shared(vec![2.0, 0.0, 0.0, 2.0]),
         neighbors,
         collision_pairs: CollisionPairs::Neighbors,
         controller: Controller::Exact,

@@ -43,9 +43,12 @@ def verdict_rows(kind):
         rows += [("ring", "exact", p, k) for p in ("paper", "smooth") for k in ("neighbors", "sensed")]
         rows += [("ring", "paper", p, "neighbors") for p in ("paper", "smooth")]
         return rows
+    if kind == "hovercraft":
+        return [("hovercraft", c, p, k) for c in ("exact", "paper") for p in ("paper", "smooth") for k in ("neighbors", "sensed")]
     return [("vessel", c, p, "neighbors") for c in ("exact", "paper") for p in ("paper", "smooth")]
 
 
+FAST_HOVERCRAFT = [("hovercraft", "exact", "smooth", "neighbors"), ("hovercraft", "paper", "smooth", "sensed")]
 FAST_VERDICTS = [("paper", "exact", "paper", "neighbors"), ("paper", "exact", "smooth", "sensed"), ("ring", "exact", "smooth", "neighbors")]
 
 
@@ -152,6 +155,8 @@ TABLES = {
                  lambda fast: verdict_table("paper", FAST_VERDICTS if fast else verdict_rows("paper"))),
     "verdicts-vessel": ("README.md", "corral certify per row (scenarios/vessel.toml, properties/vessel-trajectories.toml)",
                         lambda fast: verdict_table("vessel", verdict_rows("vessel"))),
+    "verdicts-hovercraft": ("README.md", "corral certify per row (scenarios/hovercraft.toml, properties/paper.toml)",
+                            lambda fast: verdict_table("hovercraft", FAST_HOVERCRAFT if fast else verdict_rows("hovercraft"))),
     "residuals": ("proofs/paper-controller.md", "corral residuals per block (commands in §5)",
                   lambda fast: residual_table(FAST_RESIDUALS if fast else range(len(RESIDUAL_COMMANDS)))),
     "compare": ("README.md", "corral compare per row",

@@ -34,17 +34,17 @@ pub fn potential<M: Dynamics, D: Scalar>(
 ) -> PotentialParts<D> {
     let m = sys.m();
     let pos = |i: usize| x[i * m];
-    let target = (0..sys.n).map(|i| sys.pot.target(v2::sub(pos(i), y0))).fold(D::zero(), |a, b| a + b);
+    let target = (0..sys.n).map(|i| sys.pot.target(i, v2::sub(pos(i), y0))).fold(D::zero(), |a, b| a + b);
     let two = D::c(2.0);
     let collision = inter
         .collision
         .iter()
-        .map(|&(i, j)| sys.pot.collision(v2::sub(pos(i), pos(j))) * two)
+        .map(|&(i, j)| sys.pot.collision(i, j, v2::sub(pos(i), pos(j))) * two)
         .fold(D::zero(), |a, b| a + b);
     let barrier = inter
         .barrier
         .iter()
-        .map(|&(i, j)| sys.pot.barrier(v2::sub(pos(i), pos(j))) * two)
+        .map(|&(i, j)| sys.pot.barrier(i, j, v2::sub(pos(i), pos(j))) * two)
         .fold(D::zero(), |a, b| a + b);
     PotentialParts { target, collision, barrier }
 }
@@ -53,16 +53,16 @@ pub fn potential<M: Dynamics, D: Scalar>(
 pub fn gradient<M: Dynamics, D: Scalar>(sys: &System<M>, inter: &Interactions, x: &[P2<D>], y0: P2<D>) -> Vec<P2<D>> {
     let m = sys.m();
     let pos = |i: usize| x[i * m];
-    let mut g: Vec<P2<D>> = (0..sys.n).map(|i| sys.pot.target_grad(v2::sub(pos(i), y0))).collect();
+    let mut g: Vec<P2<D>> = (0..sys.n).map(|i| sys.pot.target_grad(i, v2::sub(pos(i), y0))).collect();
     let two = D::c(2.0);
     // ∇_{q_j} P(q_j − q_i) = −∇_{q_i} P(q_i − q_j): the pair terms cancel in Σ_i g_i, (20)–(21)
     for &(i, j) in &inter.collision {
-        let d = v2::scale(two, sys.pot.collision_grad(v2::sub(pos(i), pos(j))));
+        let d = v2::scale(two, sys.pot.collision_grad(i, j, v2::sub(pos(i), pos(j))));
         g[i] = v2::add(g[i], d);
         g[j] = v2::sub(g[j], d);
     }
     for &(i, j) in &inter.barrier {
-        let d = v2::scale(two, sys.pot.barrier_grad(v2::sub(pos(i), pos(j))));
+        let d = v2::scale(two, sys.pot.barrier_grad(i, j, v2::sub(pos(i), pos(j))));
         g[i] = v2::add(g[i], d);
         g[j] = v2::sub(g[j], d);
     }

@@ -28,6 +28,7 @@ pub mod controller;
 pub mod error;
 pub mod field;
 pub mod figures;
+pub mod gains;
 pub mod geometry;
 pub mod graph;
 pub mod interrupt;

@@ -60,9 +60,9 @@ pub fn v_dot_claimed<M: Dynamics, D: Scalar>(sys: &System<M>, c: &Control<D>) ->
 
 /// The magnitudes of the terms of (17), κ_{i,1}|g_i|² and κ_{i,ρ}|z_{i,ρ}|².
 pub fn claimed_terms<M: Dynamics, D: Scalar>(sys: &System<M>, c: &Control<D>) -> Vec<D> {
-    let mut terms: Vec<D> = c.g.iter().map(|g| v2::norm2(*g) * sys.kappa[0]).collect();
+    let mut terms: Vec<D> = c.g.iter().enumerate().map(|(i, g)| v2::norm2(*g) * sys.kappa(i, 1)).collect();
     for (k, z) in c.z.iter().enumerate() {
-        terms.extend(z.iter().map(|zi| v2::norm2(*zi) * sys.kappa[k + 1]));
+        terms.extend(z.iter().enumerate().map(|(i, zi)| v2::norm2(*zi) * sys.kappa(i, k + 2)));
     }
     terms
 }

@@ -20,6 +20,7 @@
 //! tested against automatic differentiation of the potentials themselves
 //! (tests/potentials.rs).
 
+use crate::gains::{PairGains, PerAgent};
 use crate::scalar::{v2, Scalar, P2};
 
 /// The shape φ of the target and collision potentials (docs/maths.md §2).
@@ -102,12 +103,12 @@ impl Shape {
 pub struct Potentials {
     /// Shape of target and collision potentials.
     pub shape: Shape,
-    /// C_i, target gain.
-    pub c_target: f64,
-    /// C_ij, collision gain.
-    pub c_collision: f64,
-    /// C'_ij, barrier gain.
-    pub c_barrier: f64,
+    /// C_i, target gains (one number per agent, or one shared).
+    pub c_target: PerAgent,
+    /// C_ij, collision gains (shared, or a symmetric table).
+    pub c_collision: PairGains,
+    /// C'_ij, barrier gains (shared, or a symmetric table).
+    pub c_barrier: PairGains,
     /// r_0, radius of the target region.
     pub r0: f64,
     /// r, danger range.
@@ -123,25 +124,43 @@ impl Potentials {
         v2::norm2(d) - D::c(self.r0 * self.r0)
     }
 
-    /// Target potential P_{i,0}, eq. (5); `d` = q_{i,1} − q_0.
+    /// C_i.
     #[inline]
-    pub fn target<D: Scalar>(&self, d: P2<D>) -> D {
+    pub fn target_gain(&self, i: usize) -> f64 {
+        self.c_target.of(i)[0]
+    }
+
+    /// Agent i's target potential P_{i,0}, eq. (5); `d` = q_{i,1} − q_0.
+    #[inline]
+    pub fn target<D: Scalar>(&self, i: usize, d: P2<D>) -> D {
+        self.target_with(self.target_gain(i), d)
+    }
+
+    /// ∂P_{i,0}/∂q_{i,1} for agent i.
+    #[inline]
+    pub fn target_grad<D: Scalar>(&self, i: usize, d: P2<D>) -> P2<D> {
+        self.target_grad_with(self.target_gain(i), d)
+    }
+
+    /// The target potential (5) with gain C.
+    #[inline]
+    pub fn target_with<D: Scalar>(&self, c: f64, d: P2<D>) -> D {
         let f = self.target_function(d);
         if f.val() <= 0.0 {
             return D::zero();
         }
-        self.shape.phi(f) * D::c(0.5 * self.c_target)
+        self.shape.phi(f) * D::c(0.5 * c)
     }
 
-    /// ∂P_{i,0}/∂q_{i,1}.
+    /// Its gradient with gain C.
     #[inline]
-    pub fn target_grad<D: Scalar>(&self, d: P2<D>) -> P2<D> {
+    pub fn target_grad_with<D: Scalar>(&self, c: f64, d: P2<D>) -> P2<D> {
         let f = self.target_function(d);
         if f.val() <= 0.0 {
             return v2::zero();
         }
         // (C/2) φ'(f) · 2 d
-        v2::scale(self.shape.dphi(f) * D::c(self.c_target), d)
+        v2::scale(self.shape.dphi(f) * D::c(c), d)
     }
 
     /// s = ln(r²/d²) for a pair closer than r (the argument of φ in eq. (7)), else None.
@@ -154,49 +173,74 @@ impl Potentials {
         }
     }
 
-    /// Collision potential P_{i,j}, eq. (7); `qt` = q_{i,1} − q_{j,1}.
+    /// Pair (i, j)'s collision potential P_{i,j}, eq. (7); `qt` = q_{i,1} − q_{j,1}.
     #[inline]
-    pub fn collision<D: Scalar>(&self, qt: P2<D>) -> D {
-        match self.collision_s(v2::norm2(qt)) {
-            Some(s) => self.shape.phi(s) * D::c(0.5 * self.c_collision),
-            None => D::zero(),
-        }
+    pub fn collision<D: Scalar>(&self, i: usize, j: usize, qt: P2<D>) -> D {
+        self.collision_with(self.c_collision.of(i, j), qt)
     }
 
     /// ∂P_{i,j}/∂q_{i,1}.
     #[inline]
-    pub fn collision_grad<D: Scalar>(&self, qt: P2<D>) -> P2<D> {
+    pub fn collision_grad<D: Scalar>(&self, i: usize, j: usize, qt: P2<D>) -> P2<D> {
+        self.collision_grad_with(self.c_collision.of(i, j), qt)
+    }
+
+    /// The collision potential (7) with gain C.
+    #[inline]
+    pub fn collision_with<D: Scalar>(&self, c: f64, qt: P2<D>) -> D {
+        match self.collision_s(v2::norm2(qt)) {
+            Some(s) => self.shape.phi(s) * D::c(0.5 * c),
+            None => D::zero(),
+        }
+    }
+
+    /// Its gradient in q_{i,1} with gain C.
+    #[inline]
+    pub fn collision_grad_with<D: Scalar>(&self, c: f64, qt: P2<D>) -> P2<D> {
         let d2 = v2::norm2(qt);
         match self.collision_s(d2) {
             // (C/2) φ'(s) · ∂s/∂q, ∂s/∂q = −2 q̃ / d²
-            Some(s) => v2::scale(-(self.shape.dphi(s) * D::c(self.c_collision)) / d2, qt),
+            Some(s) => v2::scale(-(self.shape.dphi(s) * D::c(c)) / d2, qt),
             None => v2::zero(),
         }
     }
 
-    /// Barrier potential Q_{i,j}, eq. (8); `qt` = q_{i,1} − q_{j,1}, |q̃| < R.
+    /// Pair (i, j)'s barrier potential Q_{i,j}, eq. (8); `qt` = q_{i,1} − q_{j,1}, |q̃| < R.
     #[inline]
-    pub fn barrier<D: Scalar>(&self, qt: P2<D>) -> D {
-        let r2 = D::c(self.big_r * self.big_r);
-        (r2 / (r2 - v2::norm2(qt))).ln() * D::c(0.5 * self.c_barrier)
+    pub fn barrier<D: Scalar>(&self, i: usize, j: usize, qt: P2<D>) -> D {
+        self.barrier_with(self.c_barrier.of(i, j), qt)
     }
 
-    /// ∂Q_{i,j}/∂q_{i,1} = C' q̃ / (R² − |q̃|²).
+    /// ∂Q_{i,j}/∂q_{i,1} = C'_ij q̃ / (R² − |q̃|²).
     #[inline]
-    pub fn barrier_grad<D: Scalar>(&self, qt: P2<D>) -> P2<D> {
+    pub fn barrier_grad<D: Scalar>(&self, i: usize, j: usize, qt: P2<D>) -> P2<D> {
+        self.barrier_grad_with(self.c_barrier.of(i, j), qt)
+    }
+
+    /// The barrier potential (8) with gain C'.
+    #[inline]
+    pub fn barrier_with<D: Scalar>(&self, c: f64, qt: P2<D>) -> D {
         let r2 = D::c(self.big_r * self.big_r);
-        v2::scale(D::c(self.c_barrier) / (r2 - v2::norm2(qt)), qt)
+        (r2 / (r2 - v2::norm2(qt))).ln() * D::c(0.5 * c)
+    }
+
+    /// Its gradient with gain C'.
+    #[inline]
+    pub fn barrier_grad_with<D: Scalar>(&self, c: f64, qt: P2<D>) -> P2<D> {
+        let r2 = D::c(self.big_r * self.big_r);
+        v2::scale(D::c(c) / (r2 - v2::norm2(qt)), qt)
     }
 
     /// Certified lower bound on a collision pair's distance while V_m ≤ c (docs/maths.md §5):
-    /// r · exp(−½ φ⁻¹(c / C_ij)).
+    /// r · exp(−½ φ⁻¹(c / C_ij)), with the smallest C_ij (the bound falls as C_ij does, so
+    /// it holds for every pair).
     pub fn certified_min_separation(&self, c: f64) -> f64 {
-        self.r * (-0.5 * self.shape.phi_inv(c / self.c_collision)).exp()
+        self.r * (-0.5 * self.shape.phi_inv(c / self.c_collision.min())).exp()
     }
 
     /// Certified upper bound on a neighbour pair's distance while V_m ≤ c (docs/maths.md §5):
-    /// R · √(1 − exp(−c / C'_ij)).
+    /// R · √(1 − exp(−c / C'_ij)), with the smallest C'_ij (the bound rises as C'_ij falls).
     pub fn certified_max_neighbor_distance(&self, c: f64) -> f64 {
-        self.big_r * (1.0 - (-c / self.c_barrier).exp()).sqrt()
+        self.big_r * (1.0 - (-c / self.c_barrier.min()).exp()).sqrt()
     }
 }

@@ -1,6 +1,7 @@
 //! A validated closed-loop system: plant, region, potentials, gains and sets, and the
 //! state it acts on.
 
+use crate::gains::PerAgent;
 use crate::graph;
 use crate::laws::Controller;
 use crate::model::Dynamics;
@@ -54,12 +55,12 @@ pub struct System<M: Dynamics> {
     pub region: Region,
     /// Potentials and ranges.
     pub pot: Potentials,
-    /// κ_{·,1..m}
-    pub kappa: Vec<f64>,
-    /// Γ_i (p×p, row-major, symmetric positive definite), the same for every agent.
-    pub gamma: Vec<f64>,
-    /// Γ_i⁻¹ (p×p, row-major).
-    pub gamma_inv: Vec<f64>,
+    /// κ_{i,1..m}: m numbers per agent (or one list for all)
+    pub kappa: PerAgent,
+    /// Γ_i (p×p, row-major, symmetric positive definite) per agent (or one for all)
+    pub gamma: PerAgent,
+    /// Γ_i⁻¹ (p×p, row-major), as `gamma`
+    pub gamma_inv: PerAgent,
     /// G_i of eq. (3), fixed from the initial positions.
     pub neighbors: Vec<Vec<usize>>,
     /// Collision-pair option.
@@ -94,6 +95,11 @@ impl<M: Dynamics> System<M> {
     pub fn layout(&self) -> Layout {
         Layout { n: self.n, m: self.m(), p: self.p() }
     }
+    /// κ_{i,k} (agent i 0-based, order k from 1).
+    #[inline]
+    pub fn kappa(&self, i: usize, k: usize) -> f64 {
+        self.kappa.of(i)[k - 1]
+    }
     /// j ∈ G_i.
     #[inline]
     pub fn is_neighbor(&self, i: usize, j: usize) -> bool {
@@ -108,10 +114,11 @@ impl<M: Dynamics> System<M> {
     pub fn gamma_inv_mul<D: Scalar>(&self, v: &[D]) -> Vec<D> {
         self.block_mul(&self.gamma_inv, v)
     }
-    fn block_mul<D: Scalar>(&self, mat: &[f64], v: &[D]) -> Vec<D> {
+    fn block_mul<D: Scalar>(&self, blocks: &PerAgent, v: &[D]) -> Vec<D> {
         let p = self.p();
         let mut out = vec![D::zero(); v.len()];
-        for (o, vi) in out.chunks_mut(p).zip(v.chunks(p)) {
+        for (i, (o, vi)) in out.chunks_mut(p).zip(v.chunks(p)).enumerate() {
+            let mat = blocks.of(i);
             for (a, oa) in o.iter_mut().enumerate() {
                 for (b, &vb) in vi.iter().enumerate() {
                     *oa += vb * mat[a * p + b];

@@ -200,3 +200,107 @@ fn sampler_yields_admissible_states() {
     assert!(ok >= 120, "{ok} of 200 admissible");
     assert!(away >= 100, "{away} of 200 away from switching surfaces");
 }
+
+/// The scenario with gains drawn per agent and per pair from `seed`: θ_i, κ_{i,ρ}, Γ_i
+/// (tridiagonal, diagonally dominant), C_i, and symmetric tables C_ij, C'_ij.
+fn per_agent(s: &corral::scenario::Scenario, seed: u64) -> corral::scenario::Scenario {
+    use corral::scenario::{AgentGain, GammaSpec, PairGain, ParamList};
+    let mut rng = SplitMix::stream(seed, 0x6A);
+    let mut raw = s.schema.clone();
+    let (n, m, p) = (s.system.n, s.system.m(), s.system.p());
+    let mut draw = |lo: f64, hi: f64| rng.range(lo, hi);
+    raw.dynamics.theta = ParamList::PerAgent((0..n).map(|_| (0..p).map(|_| draw(-1.0, 1.0)).collect()).collect());
+    // κ_{i,k} within a factor 1.6 of the generated problems' κ_k = 0.5 + k: the identity's
+    // rounding scale 1 + Σ|terms| assumes gains of one order (with κ drawn over 0.2–5 the
+    // rounding of V̇ reaches 1e-8 of it for a shared κ too)
+    raw.gains.kappa =
+        ParamList::PerAgent((0..n).map(|_| (0..m).map(|k| (0.5 + k as f64) * draw(0.6, 1.6)).collect()).collect());
+    raw.gains.gamma = GammaSpec::PerAgentMatrix(
+        (0..n)
+            .map(|_| {
+                let d: Vec<f64> = (0..p).map(|_| draw(0.5, 2.0)).collect();
+                let off: Vec<f64> = (0..p).map(|_| draw(-0.2, 0.2)).collect();
+                (0..p)
+                    .map(|a| {
+                        (0..p)
+                            .map(|b| {
+                                if a == b {
+                                    d[a]
+                                } else if a.abs_diff(b) == 1 {
+                                    off[a.min(b)]
+                                } else {
+                                    0.0
+                                }
+                            })
+                            .collect()
+                    })
+                    .collect()
+            })
+            .collect(),
+    );
+    raw.gains.target = AgentGain::PerAgent((0..n).map(|_| draw(0.01, 0.2)).collect());
+    let mut table = |lo: f64, hi: f64| {
+        let mut t = vec![vec![1.0; n]; n];
+        for i in 0..n {
+            for j in (i + 1)..n {
+                t[i][j] = draw(lo, hi);
+                t[j][i] = t[i][j];
+            }
+        }
+        PairGain::Table(t)
+    };
+    raw.gains.collision = table(0.05, 1.0);
+    raw.gains.barrier = table(0.005, 0.05);
+    corral::scenario::Scenario::from_schema(raw, &Default::default()).unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+
+    /// (17) holds to rounding with every gain given per agent or per pair (θ_i, κ_{i,ρ},
+    /// Γ_i, C_i, C_ij = C_ji, C'_ij = C'_ji): chains of order 1..4 and the vessel, both
+    /// collision-pair options, smooth potentials.
+    #[test]
+    fn identity_with_gains_per_agent_and_pair(seed in 0u64..1_000_000, m in 1usize..=4, n in 2usize..=6, vessel in any::<bool>(), sensed in any::<bool>()) {
+        let (model, m) = if vessel { ("vessel", 3) } else { ("integrator-chain-lip", m) };
+        let s = per_agent(&generated(model, m, &formation(seed, n, [0.0, 0.0], 0.02), "smooth", if sensed { "sensed" } else { "neighbors" }), seed);
+        let pt = state(&s, seed).ok_or_else(|| TestCaseError::reject("no admissible state"))?;
+        check_identity(&lyapunov::evaluate(&s.system, &pt))?;
+    }
+}
+
+/// Per-agent gains are read per agent: the same values written as a shared number and as
+/// a table of copies give the same controller bit for bit, and changing one agent's gain
+/// changes that agent's input.
+#[test]
+fn per_agent_gains_are_read_per_agent() {
+    use corral::scenario::{AgentGain, PairGain, ParamList};
+    let s = common::paper();
+    let n = s.system.n;
+    let pt = s.initial.clone();
+    let ev = |raw: corral::scenario::RawScenario| {
+        let s = corral::scenario::Scenario::from_schema(raw, &Default::default()).unwrap();
+        lyapunov::evaluate(&s.system, &pt)
+    };
+    let base = ev(s.schema.clone());
+    let mut copies = s.schema.clone();
+    copies.gains.target = AgentGain::PerAgent(vec![0.05; n]);
+    copies.gains.collision = PairGain::Table(vec![vec![0.3; n]; n]);
+    copies.gains.barrier = PairGain::Table(vec![vec![0.01; n]; n]);
+    copies.gains.kappa = ParamList::PerAgent(vec![vec![0.5, 4.0, 4.0]; n]);
+    assert_eq!(copies.gains.gamma, corral::scenario::GammaSpec::Scalar(5.0), "scenarios/paper.toml's Γ");
+    copies.gains.gamma = corral::scenario::GammaSpec::PerAgentScalar(vec![5.0; n]);
+    let same = ev(copies.clone());
+    assert_eq!(base.control.u, same.control.u);
+    assert_eq!(base.control.theta_hat_dot, same.control.theta_hat_dot);
+    assert_eq!((base.v, base.v_dot), (same.v, same.v_dot));
+    // agent 3's κ_3 alone: only u_3 changes (κ_{i,3} enters α_{i,3} = u_i only)
+    let mut one = copies;
+    if let ParamList::PerAgent(k) = &mut one.gains.kappa {
+        k[2][2] = 8.0;
+    }
+    let other = ev(one);
+    for i in 0..n {
+        assert_eq!(base.control.u[i] == other.control.u[i], i != 2, "agent {}", i + 1);
+    }
+}

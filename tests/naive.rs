@@ -116,14 +116,14 @@ impl<M: Dynamics> Naive<'_, M> {
         self.sys.model.gain(k, &self.qbar(v, i, k))
     }
 
-    /// Γ x for the stacked Γ = diag(Γ_i) (one p×p matrix for every agent).
+    /// Γ x for the stacked Γ = diag(Γ_i).
     fn gamma<D: Scalar>(&self, x: &[D]) -> Vec<D> {
         let p = self.b.p;
         x.chunks(p)
-            .flat_map(|xi| {
-                (0..p)
-                    .map(move |a| (0..p).fold(D::zero(), |s, c| s + xi[c] * self.sys.gamma[a * p + c]))
-                    .collect::<Vec<_>>()
+            .enumerate()
+            .flat_map(|(i, xi)| {
+                let g = self.sys.gamma.of(i);
+                (0..p).map(move |a| (0..p).fold(D::zero(), |s, c| s + xi[c] * g[a * p + c])).collect::<Vec<_>>()
             })
             .collect()
     }
@@ -164,9 +164,9 @@ impl<M: Dynamics> Naive<'_, M> {
             let g: Vec<D> = corral::field::gradient(sys, self.inter, &x, y(0)).into_iter().flatten().collect();
             let phi = self.phi(v, 1);
             let phi_th = mat_vec(&phi, &v[self.b.theta()..self.b.theta() + n * p]);
-            let k1 = D::c(sys.kappa[0]);
             let mut alpha = Vec::with_capacity(2 * n);
             for i in 0..n {
+                let k1 = D::c(sys.kappa(i, 1));
                 let rhs = [-phi_th[2 * i] + y(1)[0] - k1 * g[2 * i], -phi_th[2 * i + 1] + y(1)[1] - k1 * g[2 * i + 1]];
                 alpha.extend(solve(&self.gain(v, i, 1), rhs));
             }
@@ -194,8 +194,7 @@ impl<M: Dynamics> Naive<'_, M> {
         // τ_ρ = τ_{ρ−1} + w_ρᵀ z_ρ
         let tau: Vec<D> = prev.tau.iter().zip(mat_t_vec(&w, &z)).map(|(&a, b)| a + b).collect();
         let theta = &v[self.b.theta()..self.b.theta() + n * p];
-        let kr = D::c(sys.kappa[rho - 1]);
-        let mut rhs: Vec<D> = z.iter().map(|&zr| -kr * zr).collect();
+        let mut rhs: Vec<D> = z.iter().enumerate().map(|(r, &zr)| -D::c(sys.kappa(r / 2, rho)) * zr).collect();
         let mut add = |v2: Vec<D>, sign: f64| {
             for (r, x) in rhs.iter_mut().zip(v2) {
                 *r += x * D::c(sign);

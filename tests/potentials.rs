@@ -5,6 +5,7 @@ mod common;
 
 use approx::assert_relative_eq;
 use corral::field;
+use corral::gains::{PairGains, PerAgent};
 use corral::potential::{Potentials, Shape};
 use corral::scalar::{Scalar, L1};
 use num_dual::Dual64;
@@ -14,7 +15,15 @@ use proptest::prelude::*;
 type Case<'a> = (Box<dyn Fn([L1; 2]) -> L1 + 'a>, Box<dyn Fn([f64; 2]) -> f64 + 'a>, [f64; 2]);
 
 fn pot(shape: Shape) -> Potentials {
-    Potentials { shape, c_target: 0.05, c_collision: 0.3, c_barrier: 0.01, r0: 2.5, r: 0.5, big_r: 1.0 }
+    Potentials {
+        shape,
+        c_target: PerAgent::shared(vec![0.05]),
+        c_collision: PairGains::Shared(0.3),
+        c_barrier: PairGains::Shared(0.01),
+        r0: 2.5,
+        r: 0.5,
+        big_r: 1.0,
+    }
 }
 
 fn shapes() -> impl Strategy<Value = Shape> {
@@ -42,9 +51,9 @@ proptest! {
     #[test]
     fn target_property_1(shape in shapes(), a in 0.0..6.3f64, rad in 0.0..10.0f64, more in 0.01..3.0f64) {
         let p = pot(shape);
-        let v = p.target(polar(rad, a));
+        let v = p.target(0, polar(rad, a));
         if rad <= p.r0 { prop_assert_eq!(v, 0.0); } else { prop_assert!(v > 0.0); }
-        if rad > p.r0 { prop_assert!(p.target(polar(rad + more, a)) > v); }
+        if rad > p.r0 { prop_assert!(p.target(0, polar(rad + more, a)) > v); }
     }
 
     /// Property 2 (i), (ii): zero beyond r, positive inside (and 0 exactly at d = r, where
@@ -52,10 +61,10 @@ proptest! {
     #[test]
     fn collision_property_2(shape in shapes(), a in 0.0..6.3f64, d in 1e-3..2.0f64, less in 0.01..0.99f64) {
         let p = pot(shape);
-        let v = p.collision(polar(d, a));
+        let v = p.collision(0, 1, polar(d, a));
         if d >= p.r { prop_assert_eq!(v, 0.0); } else {
             prop_assert!(v > 0.0);
-            prop_assert!(p.collision(polar(d * less, a)) > v);
+            prop_assert!(p.collision(0, 1, polar(d * less, a)) > v);
         }
     }
 
@@ -63,9 +72,9 @@ proptest! {
     #[test]
     fn barrier_property_3(a in 0.0..6.3f64, d in 0.0..0.999f64, frac in 0.01..0.99f64) {
         let p = pot(Shape::Paper);
-        prop_assert!(p.barrier(polar(d, a)) >= 0.0);
+        prop_assert!(p.barrier(0, 1, polar(d, a)) >= 0.0);
         let d2 = d + frac * (1.0 - d);
-        prop_assert!(p.barrier(polar(d2, a)) > p.barrier(polar(d, a)));
+        prop_assert!(p.barrier(0, 1, polar(d2, a)) > p.barrier(0, 1, polar(d, a)));
     }
 
     /// The hand-written gradients equal AD of the potentials (to rounding) and central
@@ -75,9 +84,9 @@ proptest! {
         let p = pot(shape);
         let q = polar(rad, a);
         let cases: [Case; 3] = [
-            (Box::new(|x| p.target(x)), Box::new(|x| p.target(x)), p.target_grad(q)),
-            (Box::new(|x| p.collision(x)), Box::new(|x| p.collision(x)), p.collision_grad(q)),
-            (Box::new(|x| p.barrier(x)), Box::new(|x| p.barrier(x)), if rad < 0.99 { p.barrier_grad(q) } else { [0.0; 2] }),
+            (Box::new(|x| p.target(0, x)), Box::new(|x| p.target(0, x)), p.target_grad(0, q)),
+            (Box::new(|x| p.collision(0, 1, x)), Box::new(|x| p.collision(0, 1, x)), p.collision_grad(0, 1, q)),
+            (Box::new(|x| p.barrier(0, 1, x)), Box::new(|x| p.barrier(0, 1, x)), if rad < 0.99 { p.barrier_grad(0, 1, q) } else { [0.0; 2] }),
         ];
         for (k, (fd_f, f, g)) in cases.iter().enumerate() {
             if k == 2 && rad >= 0.99 { continue; }
@@ -109,10 +118,10 @@ proptest! {
 fn potentials_unbounded() {
     for shape in [Shape::Paper, Shape::Smooth { m: 3 }] {
         let p = pot(shape);
-        assert!(p.target([1e4, 0.0]) > 1e12);
-        assert!(p.collision([1e-100, 0.0]) > 1e4);
-        assert!(p.barrier([1.0 - 1e-15, 0.0]) > 0.15);
-        assert!(p.barrier([1.0 - 1e-15, 0.0]).is_finite());
+        assert!(p.target(0, [1e4, 0.0]) > 1e12);
+        assert!(p.collision(0, 1, [1e-100, 0.0]) > 1e4);
+        assert!(p.barrier(0, 1, [1.0 - 1e-15, 0.0]) > 0.15);
+        assert!(p.barrier(0, 1, [1.0 - 1e-15, 0.0]).is_finite());
     }
 }
 
@@ -133,19 +142,19 @@ fn smoothness_at_switching_surfaces() {
     let smooth = pot(Shape::Smooth { m: 3 });
     let paper = pot(Shape::Paper);
     // target: outside means rad > r0
-    let ds = ray_derivatives(|q| smooth.target(q), dir, smooth.r0 + eps);
+    let ds = ray_derivatives(|q| smooth.target(0, q), dir, smooth.r0 + eps);
     for (k, d) in ds.iter().enumerate() {
         assert!(d.abs() < 1e-4, "smooth target derivative {k} = {d}");
     }
-    let dp = ray_derivatives(|q| paper.target(q), dir, paper.r0 + eps);
+    let dp = ray_derivatives(|q| paper.target(0, q), dir, paper.r0 + eps);
     assert!(dp[1].abs() < 1e-4, "paper target is C¹");
     assert!(dp[2] > 1.0, "paper target's 2nd derivative jumps: {}", dp[2]);
     // collision: inside means rad < r
-    let ds = ray_derivatives(|q| smooth.collision(q), dir, smooth.r - eps);
+    let ds = ray_derivatives(|q| smooth.collision(0, 1, q), dir, smooth.r - eps);
     for (k, d) in ds.iter().enumerate() {
         assert!(d.abs() < 1e-4, "smooth collision derivative {k} = {d}");
     }
-    let dp = ray_derivatives(|q| paper.collision(q), dir, paper.r - eps);
+    let dp = ray_derivatives(|q| paper.collision(0, 1, q), dir, paper.r - eps);
     assert!(dp[2] > 1.0, "paper collision's 2nd derivative jumps: {}", dp[2]);
     let _ = f64::c(0.0);
 }
@@ -182,7 +191,7 @@ proptest! {
         let mut sum = [0.0; 2];
         let mut sum_t = [0.0; 2];
         for i in 0..n {
-            let t = sys.pot.target_grad([x[2 * i][0] - y0[0], x[2 * i][1] - y0[1]]);
+            let t = sys.pot.target_grad(0, [x[2 * i][0] - y0[0], x[2 * i][1] - y0[1]]);
             for c in 0..2 { sum[c] += g[i][c]; sum_t[c] += t[c]; }
         }
         for c in 0..2 {

@@ -263,3 +263,38 @@ fn an_accepted_nonsmooth_model_is_flagged_in_the_report() {
     assert!(md.contains("Non-smooth model"), "{md}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Gains per agent and per pair: lengths, signs and the symmetry of pair tables.
+#[test]
+fn per_agent_and_pair_gains_are_checked() {
+    let table = |rows: &str| with("collision = 0.3", &format!("collision = {rows}"));
+    refused(
+        &table("[[1, 0.3, 0.3, 0.3], [0.3, 1, 0.3, 0.3], [0.3, 0.3, 1, 0.5], [0.3, 0.3, 0.3, 1]]"),
+        &["gains.collision[2][3]", "0.5", "must equal gains.collision[3][2] = 0.3", "C_ij = C_ji", "(17)"],
+    );
+    refused(&table("[[1, 0.3], [0.3, 1]]"), &["gains.collision", "N×N table (N = 4)"]);
+    refused(
+        &table("[[1, 0.3, 0.3, 0.3], [0.3, 1, 0.3, 0.3], [0.3, 0.3, 1, -0.3], [0.3, 0.3, -0.3, 1]]"),
+        &["gains.collision[2][3]", "must be positive"],
+    );
+    refused(&with("barrier = 0.01", "barrier = [[1, 2, 3, 4]]"), &["gains.barrier", "N×N table"]);
+    refused(&with("target = 0.05", "target = [0.05, 0.05]"), &["gains.target", "2 entries", "N = 4"]);
+    refused(&with("target = 0.05", "target = [0.05, 0.05, 0.0, 0.05]"), &["gains.target[2]", "must be positive"]);
+    refused(
+        &with("kappa = [0.5, 4.0, 4.0]", "kappa = [[0.5, 4.0, 4.0], [0.5, 4.0, 4.0], [0.5, 4.0], [0.5, 4.0, 4.0]]"),
+        &["gains.kappa[2]", "m = 3"],
+    );
+    refused(&with("kappa = [0.5, 4.0, 4.0]", "kappa = [[0.5, 4.0, 4.0]]"), &["gains.kappa", "1 entries", "N = 4"]);
+    refused(&with("gamma = 5.0", "gamma = [5.0, 5.0, -1.0, 5.0]"), &["gains.gamma[2]", "must be positive"]);
+    let eye = "[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]";
+    let bad = "[[1.0, 0.2, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]";
+    refused(&with("gamma = 5.0", &format!("gamma = [{eye}, {eye}, {eye}, {bad}]")), &["gains.gamma[3]", "symmetric"]);
+    // accepted: a symmetric table, per-agent lists
+    let (code, err) = run_eval(&with(
+        "collision = 0.3",
+        "collision = [[1, 0.3, 0.2, 0.3], [0.3, 1, 0.3, 0.3], [0.2, 0.3, 1, 0.5], [0.3, 0.3, 0.5, 1]]",
+    ));
+    assert_eq!(code, 0, "{err}");
+    let (code, err) = run_eval(&with("gamma = 5.0", &format!("gamma = [{eye}, {eye}, {eye}, {eye}]")));
+    assert_eq!(code, 0, "{err}");
+}

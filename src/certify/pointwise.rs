@@ -118,7 +118,7 @@ pub fn violation<M: Dynamics, D: Scalar>(sys: &System<M>, claim: Pointwise, pt: 
             let mut s = v2::zero::<D>();
             let mut scale = D::one();
             for i in 0..sys.n {
-                let t = sys.pot.target_grad(v2::sub(pt.x[l.pos(i)], c));
+                let t = sys.pot.target_grad(i, v2::sub(pt.x[l.pos(i)], c));
                 s = v2::add(s, v2::sub(g[i], t));
                 scale += g[i][0].abs() + g[i][1].abs();
             }

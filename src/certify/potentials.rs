@@ -59,31 +59,35 @@ pub struct FunctionPoint {
 impl FunctionPoint {
     /// The margin of the check (negative = the property fails there): potential units for
     /// the value checks, gradient units below [`GRADIENT_TOLERANCE`] for the gradients.
+    /// With gains per agent or per pair, the smallest of each kind is used: Properties 1–3
+    /// hold for one positive gain exactly when they hold for every one, and the smallest
+    /// gives the smallest margins.
     pub fn margin(&self, pot: &Potentials) -> f64 {
         let at = |d: f64| [d * self.dir[0], d * self.dir[1]];
         let (d, d2) = (self.d, self.d2);
+        let (ct, cc, cb) = (pot.c_target.min(), pot.c_collision.min(), pot.c_barrier.min());
         match self.check {
-            Check::TargetZeroInside => 0.0 - pot.target(at(d)).abs(),
+            Check::TargetZeroInside => 0.0 - pot.target_with(ct, at(d)).abs(),
             Check::TargetIncreasing => {
-                let p = pot.target(at(d));
-                p.min(pot.target(at(d2)) - p)
+                let p = pot.target_with(ct, at(d));
+                p.min(pot.target_with(ct, at(d2)) - p)
             }
-            Check::CollisionZeroBeyond => 0.0 - pot.collision(at(d)).abs(),
+            Check::CollisionZeroBeyond => 0.0 - pot.collision_with(cc, at(d)).abs(),
             Check::CollisionIncreasing => {
-                let p = pot.collision(at(d));
-                p.min(pot.collision(at(d2)) - p)
+                let p = pot.collision_with(cc, at(d));
+                p.min(pot.collision_with(cc, at(d2)) - p)
             }
             Check::BarrierIncreasing => {
-                let q = pot.barrier(at(d));
-                let zero = 0.0 - pot.barrier([0.0, 0.0]).abs();
-                zero.min(q).min(pot.barrier(at(d2)) - q)
+                let q = pot.barrier_with(cb, at(d));
+                let zero = 0.0 - pot.barrier_with(cb, [0.0, 0.0]).abs();
+                zero.min(q).min(pot.barrier_with(cb, at(d2)) - q)
             }
             Check::TargetGradient => {
-                let g = pot.target_grad(at(d));
+                let g = pot.target_grad_with(ct, at(d));
                 GRADIENT_TOLERANCE - (g[0].abs() + g[1].abs())
             }
             Check::CollisionGradient => {
-                let g = pot.collision_grad(at(d));
+                let g = pot.collision_grad_with(cc, at(d));
                 GRADIENT_TOLERANCE - (g[0].abs() + g[1].abs())
             }
         }

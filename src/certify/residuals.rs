@@ -50,15 +50,18 @@ pub fn with_order(mut raw: RawScenario, m: usize) -> Result<RawScenario> {
         v.resize(m, last);
     };
     raw.dynamics.order = m as i64;
-    fit(&mut raw.gains.kappa);
+    match &mut raw.gains.kappa {
+        ParamList::Shared(v) => fit(v),
+        ParamList::PerAgent(vs) => vs.iter_mut().for_each(fit),
+    }
     match &mut raw.dynamics.theta {
         ParamList::Shared(v) => fit(v),
         ParamList::PerAgent(vs) => vs.iter_mut().for_each(fit),
     }
     raw.agents.theta_hat = None;
     raw.agents.higher_states = None;
-    if let GammaSpec::Matrix(_) = raw.gains.gamma {
-        return Err(CorralError::invalid("--order", m, "needs a scalar gains.gamma"));
+    if let GammaSpec::Matrix(_) | GammaSpec::PerAgentMatrix(_) = raw.gains.gamma {
+        return Err(CorralError::invalid("--order", m, "needs gains.gamma as numbers (γ·I), not matrices"));
     }
     Ok(raw)
 }

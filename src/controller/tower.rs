@@ -79,7 +79,6 @@ pub(crate) fn step1<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt:
     let y0 = sys.region.centre(pt.t);
     let y1 = sys.region.derivative(pt.t, 1);
     let g = crate::field::gradient(sys, &st.inter, &pt.x, y0);
-    let k1 = D::c(sys.kappa[0]);
     let mut alpha = Vec::with_capacity(n);
     let mut tau = vec![D::zero(); n * p];
     // Φ_1's columns once per agent for both Φ_1 Θ̂ and Φ_1ᵀ g; nothing when Φ_1 ≡ 0
@@ -87,7 +86,7 @@ pub(crate) fn step1<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt:
     let mut cols = vec![v2::zero(); p];
     for i in 0..n {
         let qb = sys.qbar(&pt.x, i, 1);
-        let mut rhs = v2::sub(y1, v2::scale(k1, g[i]));
+        let mut rhs = v2::sub(y1, v2::scale(D::c(sys.kappa(i, 1)), g[i]));
         if phi1 {
             sys.model.phi(1, qb, &mut cols);
             let th = &pt.th[l.theta_range(i)];
@@ -180,12 +179,11 @@ pub(crate) fn assemble_alpha<M: Dynamics, D: Scalar>(
     coupling: bool,
 ) -> Vec<P2<D>> {
     let l = sys.layout();
-    let kr = D::c(sys.kappa[rho - 1]);
     (0..sys.n)
         .map(|i| {
             let qb = sys.qbar(&pt.x, i, rho);
             let g_prev = sys.model.gain(rho - 1, sys.qbar(&pt.x, i, rho - 1));
-            let mut rhs = v2::scale(-kr, z[i]);
+            let mut rhs = v2::scale(D::c(-sys.kappa(i, rho)), z[i]);
             if coupling {
                 rhs = v2::sub(rhs, v2::mat_t(&g_prev, e_prev[i]));
             }
@@ -246,7 +244,9 @@ pub(crate) mod level1 {
         z: &[P2<D>],
     ) -> Vec<P2<D>> {
         let l = sys.layout();
-        let k1 = sys.kappa[0];
+        // ∇²U is symmetric: Σ_i (∂g_i/∂X)ᵀ κ_i G_1⁻ᵀ z_i = ∇²U w with w_i = κ_i G_1⁻ᵀ z_i. A
+        // shared κ_1 is factored out of the product (multiplied after it)
+        let shared = sys.kappa.is_shared().then(|| sys.kappa(0, 1));
         let lift = |a: D| D::seed(a, D::zero());
         let lift2 = |a: P2<D>| [lift(a[0]), lift(a[1])];
         let eps = |a: D::Lift| D::split(a).1;
@@ -254,7 +254,10 @@ pub(crate) mod level1 {
         let mut x: Vec<P2<D::Lift>> = pt.x.iter().map(|&q| lift2(q)).collect();
         for i in 0..sys.n {
             let qb = sys.qbar(&pt.x, i, 1);
-            let v = v2::solve(&transpose(sys.model.gain(1, qb)), z[i]);
+            let mut v = v2::solve(&transpose(sys.model.gain(1, qb)), z[i]);
+            if shared.is_none() {
+                v = v2::scale(D::c(sys.kappa(i, 1)), v);
+            }
             let q = pt.x[l.pos(i)];
             x[l.pos(i)] = [D::seed(q[0], v[0]), D::seed(q[1], v[1])];
         }
@@ -265,10 +268,10 @@ pub(crate) mod level1 {
         (0..sys.n)
             .map(|i| {
                 let hvi = [eps(hv[i][0]), eps(hv[i][1])];
-                let mut r = v2::scale(D::c(-k1), hvi);
+                let mut r = v2::scale(D::c(-shared.unwrap_or(1.0)), hvi);
                 let q = pt.x[l.pos(i)];
                 let th = &th_all[l.theta_range(i)];
-                let gi = v2::scale(D::Lift::c(k1), lift2(g[i]));
+                let gi = v2::scale(D::Lift::c(sys.kappa(i, 1)), lift2(g[i]));
                 for (c, rc) in r.iter_mut().enumerate() {
                     let mut dq = [D::zero(), D::zero()];
                     dq[c] = D::one();

@@ -1,10 +1,11 @@
 //! The rules of a scenario file, checked once when it is read; a [`RawScenario`] that
 //! passes becomes a [`Scenario`] with its [`System`].
 
-use super::schema::{GammaSpec, ParamList, RawScenario};
+use super::schema::{AgentGain, GammaSpec, PairGain, ParamList, RawScenario};
 use super::{Options, Scenario};
 use crate::controller::Controller;
 use crate::error::{CorralError, Result};
+use crate::gains::{PairGains, PerAgent};
 use crate::graph;
 use crate::models::BuiltinModel;
 use crate::point::Point;
@@ -92,6 +93,91 @@ fn params(field: &str, list: &ParamList, n: usize, p: usize) -> Result<Vec<f64>>
             Ok(vs.iter().flatten().copied().collect())
         }
     }
+}
+
+/// A per-agent list must have N entries.
+fn one_per_agent(field: &str, len: usize, n: usize, what: &str) -> Result<()> {
+    if len == n {
+        return Ok(());
+    }
+    Err(CorralError::invalid(field, format!("{len} entries"), format!("needs {what} (N = {n})")))
+}
+
+/// C_ij or C'_ij: one positive number, or a symmetric N×N table of them.
+fn pair_gains(field: &str, g: &PairGain, n: usize) -> Result<PairGains> {
+    let rows = match g {
+        PairGain::Shared(c) => return Ok(PairGains::Shared(positive(field, *c)?)),
+        PairGain::Table(rows) => rows,
+    };
+    if rows.len() != n || rows.iter().any(|r| r.len() != n) {
+        let shape = format!("{} rows of {:?} entries", rows.len(), rows.iter().map(|r| r.len()).collect::<Vec<_>>());
+        return Err(CorralError::invalid(
+            field,
+            shape,
+            format!("must be one number for every pair or an N×N table (N = {n}), table[i][j] the gain of agents i+1 and j+1"),
+        ));
+    }
+    let mut c = Vec::with_capacity(n * n);
+    for (i, row) in rows.iter().enumerate() {
+        for (j, &v) in row.iter().enumerate() {
+            c.push(positive(&format!("{field}[{i}][{j}]"), v)?);
+        }
+    }
+    for i in 0..n {
+        for j in (i + 1)..n {
+            if c[i * n + j] != c[j * n + i] {
+                return Err(CorralError::invalid(
+                    format!("{field}[{i}][{j}]"),
+                    c[i * n + j],
+                    format!(
+                        "must equal {field}[{j}][{i}] = {}: the table must be symmetric, since the pair terms of agents {} and {} cancel in V̇ (17) only when C_ij = C_ji",
+                        c[j * n + i],
+                        i + 1,
+                        j + 1
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(PairGains::Table { n, c })
+}
+
+/// One Γ_i (a number γ, γ·I, or a p×p matrix) checked: finite, symmetric, positive
+/// definite. Returns Γ_i and Γ_i⁻¹, p×p by rows.
+fn gamma_block(field: &str, spec: &GammaSpec, p: usize) -> Result<(Vec<f64>, Vec<f64>)> {
+    let gamma = match spec {
+        GammaSpec::Scalar(g) => {
+            let g = positive(field, *g)?;
+            (0..p * p).map(|k| if k % (p + 1) == 0 { g } else { 0.0 }).collect::<Vec<f64>>()
+        }
+        GammaSpec::Matrix(rows) => {
+            if rows.len() != p || rows.iter().any(|r| r.len() != p) {
+                return Err(CorralError::invalid(
+                    field,
+                    format!("{rows:?}"),
+                    format!("must be a number or a {p}×{p} matrix"),
+                ));
+            }
+            let mut g = Vec::with_capacity(p * p);
+            for (a, row) in rows.iter().enumerate() {
+                for (b, &v) in row.iter().enumerate() {
+                    g.push(finite(&format!("{field}[{a}][{b}]"), v)?);
+                }
+            }
+            g
+        }
+        _ => unreachable!("one agent's Γ_i is a number or a matrix"),
+    };
+    let gm = nalgebra::DMatrix::from_row_slice(p, p, &gamma);
+    let asym = (&gm - gm.transpose()).abs().max();
+    if asym > 1e-12 * gm.abs().max().max(1.0) {
+        return Err(CorralError::invalid(field, format!("{gamma:?}"), "must be symmetric (Γ_i = Γ_iᵀ)"));
+    }
+    let chol = nalgebra::Cholesky::new(gm.clone())
+        .ok_or_else(|| CorralError::invalid(field, format!("{gamma:?}"), "must be positive definite (Γ_i > 0)"))?;
+    let gi = chol.inverse();
+    let gamma_inv: Vec<f64> = (0..p * p).map(|k| gi[(k / p, k % p)]).collect();
+    Ok((gamma, gamma_inv))
 }
 
 fn option<T: Copy>(field: &str, value: &str, choices: &[(&str, T)]) -> Result<T> {
@@ -239,51 +325,64 @@ pub(super) fn validate(raw: RawScenario) -> Result<Scenario> {
     }
 
     // gains
-    let c_target = positive("gains.target", raw.gains.target)?;
-    let c_collision = positive("gains.collision", raw.gains.collision)?;
-    let c_barrier = positive("gains.barrier", raw.gains.barrier)?;
-    if raw.gains.kappa.len() != m {
-        return Err(CorralError::invalid(
-            "gains.kappa",
-            fmt_list(&raw.gains.kappa),
-            format!("needs m = {m} entries κ_1..κ_m"),
-        ));
-    }
-    for (k, &v) in raw.gains.kappa.iter().enumerate() {
-        positive(&format!("gains.kappa[{k}]"), v)?;
-    }
-    let gamma = match &raw.gains.gamma {
-        GammaSpec::Scalar(g) => {
-            let g = positive("gains.gamma", *g)?;
-            (0..p * p).map(|k| if k % (p + 1) == 0 { g } else { 0.0 }).collect::<Vec<f64>>()
-        }
-        GammaSpec::Matrix(rows) => {
-            if rows.len() != p || rows.iter().any(|r| r.len() != p) {
-                return Err(CorralError::invalid(
-                    "gains.gamma",
-                    format!("{rows:?}"),
-                    format!("must be a number or a {p}×{p} matrix"),
-                ));
+    let c_target = match &raw.gains.target {
+        AgentGain::Shared(c) => PerAgent::shared(vec![positive("gains.target", *c)?]),
+        AgentGain::PerAgent(cs) => {
+            one_per_agent("gains.target", cs.len(), n, "a number for all agents or one per agent")?;
+            let mut v = Vec::with_capacity(n);
+            for (i, &c) in cs.iter().enumerate() {
+                v.push(vec![positive(&format!("gains.target[{i}]"), c)?]);
             }
-            let mut g = Vec::with_capacity(p * p);
-            for (a, row) in rows.iter().enumerate() {
-                for (b, &v) in row.iter().enumerate() {
-                    g.push(finite(&format!("gains.gamma[{a}][{b}]"), v)?);
-                }
-            }
-            g
+            PerAgent::each(v)
         }
     };
-    let gm = nalgebra::DMatrix::from_row_slice(p, p, &gamma);
-    let asym = (&gm - gm.transpose()).abs().max();
-    if asym > 1e-12 * gm.abs().max().max(1.0) {
-        return Err(CorralError::invalid("gains.gamma", format!("{gamma:?}"), "must be symmetric (Γ_i = Γ_iᵀ)"));
-    }
-    let chol = nalgebra::Cholesky::new(gm.clone()).ok_or_else(|| {
-        CorralError::invalid("gains.gamma", format!("{gamma:?}"), "must be positive definite (Γ_i > 0)")
-    })?;
-    let gi = chol.inverse();
-    let gamma_inv: Vec<f64> = (0..p * p).map(|k| gi[(k / p, k % p)]).collect();
+    let c_collision = pair_gains("gains.collision", &raw.gains.collision, n)?;
+    let c_barrier = pair_gains("gains.barrier", &raw.gains.barrier, n)?;
+    let kappa_list = |field: &str, v: &[f64]| -> Result<Vec<f64>> {
+        if v.len() != m {
+            return Err(CorralError::invalid(field, fmt_list(v), format!("needs m = {m} entries κ_1..κ_m")));
+        }
+        v.iter().enumerate().map(|(k, &x)| positive(&format!("{field}[{k}]"), x)).collect()
+    };
+    let kappa = match &raw.gains.kappa {
+        ParamList::Shared(v) => PerAgent::shared(kappa_list("gains.kappa", v)?),
+        ParamList::PerAgent(vs) => {
+            one_per_agent("gains.kappa", vs.len(), n, "one list of m numbers for all agents or one per agent")?;
+            let lists: Result<Vec<Vec<f64>>> =
+                vs.iter().enumerate().map(|(i, v)| kappa_list(&format!("gains.kappa[{i}]"), v)).collect();
+            PerAgent::each(lists?)
+        }
+    };
+    let (gamma, gamma_inv) = match &raw.gains.gamma {
+        GammaSpec::Scalar(g) => {
+            let (g, gi) = gamma_block("gains.gamma", &GammaSpec::Scalar(*g), p)?;
+            (PerAgent::shared(g), PerAgent::shared(gi))
+        }
+        GammaSpec::Matrix(rows) => {
+            let (g, gi) = gamma_block("gains.gamma", &GammaSpec::Matrix(rows.clone()), p)?;
+            (PerAgent::shared(g), PerAgent::shared(gi))
+        }
+        GammaSpec::PerAgentScalar(gs) => {
+            one_per_agent("gains.gamma", gs.len(), n, "a number or a p×p matrix for all agents, or one per agent")?;
+            let blocks: Result<Vec<_>> = gs
+                .iter()
+                .enumerate()
+                .map(|(i, g)| gamma_block(&format!("gains.gamma[{i}]"), &GammaSpec::Scalar(*g), p))
+                .collect();
+            let (g, gi): (Vec<_>, Vec<_>) = blocks?.into_iter().unzip();
+            (PerAgent::each(g), PerAgent::each(gi))
+        }
+        GammaSpec::PerAgentMatrix(ms) => {
+            one_per_agent("gains.gamma", ms.len(), n, "a number or a p×p matrix for all agents, or one per agent")?;
+            let blocks: Result<Vec<_>> = ms
+                .iter()
+                .enumerate()
+                .map(|(i, g)| gamma_block(&format!("gains.gamma[{i}]"), &GammaSpec::Matrix(g.clone()), p))
+                .collect();
+            let (g, gi): (Vec<_>, Vec<_>) = blocks?.into_iter().unzip();
+            (PerAgent::each(g), PerAgent::each(gi))
+        }
+    };
 
     // options
     let controllers: Vec<(&str, Controller)> = Controller::ALL.iter().map(|c| (c.name(), *c)).collect();
@@ -344,7 +443,7 @@ pub(super) fn validate(raw: RawScenario) -> Result<Scenario> {
         theta,
         region: Region { radius: r0, x: raw.region.x.clone(), y: raw.region.y.clone() },
         pot: Potentials { shape, c_target, c_collision, c_barrier, r0, r, big_r },
-        kappa: raw.gains.kappa.clone(),
+        kappa,
         gamma,
         gamma_inv,
         neighbors,

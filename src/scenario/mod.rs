@@ -6,8 +6,8 @@ pub mod schema;
 
 pub use crate::sim::SimSettings;
 pub use schema::{
-    GammaSpec, ParamList, RawAgents, RawDynamics, RawGains, RawOptions, RawRanges, RawRegion, RawScenario,
-    RawSimulation,
+    AgentGain, GammaSpec, PairGain, ParamList, RawAgents, RawDynamics, RawGains, RawOptions, RawRanges, RawRegion,
+    RawScenario, RawSimulation,
 };
 
 use crate::controller::Controller;

@@ -16,14 +16,38 @@ pub enum ParamList {
     PerAgent(Vec<Vec<f64>>),
 }
 
-/// Γ_i: a scalar (γ·I) or a p×p matrix.
+/// Γ_i: a scalar (γ·I) or a p×p matrix, for every agent or one per agent.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum GammaSpec {
-    /// γ·I
+    /// γ·I for every agent
     Scalar(f64),
-    /// A p×p matrix, by rows.
+    /// A p×p matrix, by rows, for every agent.
     Matrix(Vec<Vec<f64>>),
+    /// γ_i·I, one number per agent.
+    PerAgentScalar(Vec<f64>),
+    /// One p×p matrix per agent.
+    PerAgentMatrix(Vec<Vec<Vec<f64>>>),
+}
+
+/// A gain of one agent (C_i): one for all agents, or one per agent.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum AgentGain {
+    /// The same gain for every agent.
+    Shared(f64),
+    /// One gain per agent.
+    PerAgent(Vec<f64>),
+}
+
+/// A gain of a pair (C_ij, C'_ij): one for all pairs, or a symmetric N×N table.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum PairGain {
+    /// The same gain for every pair.
+    Shared(f64),
+    /// `table[i][j]` = C_ij = C_ji.
+    Table(Vec<Vec<f64>>),
 }
 
 /// `[dynamics]`
@@ -87,13 +111,13 @@ pub struct RawRanges {
 #[serde(deny_unknown_fields)]
 pub struct RawGains {
     /// C_i
-    pub target: f64,
+    pub target: AgentGain,
     /// C_ij
-    pub collision: f64,
+    pub collision: PairGain,
     /// C'_ij
-    pub barrier: f64,
-    /// κ_{·,1..m}
-    pub kappa: Vec<f64>,
+    pub barrier: PairGain,
+    /// κ_{i,1..m}
+    pub kappa: ParamList,
     /// Γ_i
     pub gamma: GammaSpec,
 }

@@ -23,7 +23,7 @@ use corral::certify::sampling::{self, Domain, SplitMix};
 use corral::certify::{self, spec::PropertySpec, Certification, Property, RunSettings};
 use corral::models::RawLevel;
 use corral::region::{Axis, Sinusoid};
-use corral::scenario::{GammaSpec, Overrides, ParamList, RawRegion, RawScenario, Scenario};
+use corral::scenario::{GammaSpec, Overrides, PairGain, ParamList, RawRegion, RawScenario, Scenario};
 use corral::Point;
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};
@@ -92,7 +92,7 @@ pub fn single_agent(m: usize, potentials: &str) -> Scenario {
     raw.dynamics.theta = ParamList::Shared(vec![0.2; m]);
     static_region(&mut raw, 2.0);
     raw.agents.positions = points(&[[2.5, 0.0]]);
-    raw.gains.kappa = vec![1.0; m];
+    raw.gains.kappa = ParamList::Shared(vec![1.0; m]);
     raw.gains.gamma = GammaSpec::Scalar(1.0);
     raw.options.potentials = potentials.into();
     build(raw)
@@ -109,9 +109,9 @@ pub fn pair() -> Scenario {
     raw.dynamics.theta = ParamList::Shared(vec![0.1]);
     static_region(&mut raw, 2.5);
     raw.agents.positions = points(&[[-0.4, 0.0], [0.4, 0.0]]);
-    raw.gains.collision = 1e-4;
-    raw.gains.barrier = 1.0;
-    raw.gains.kappa = vec![1.0];
+    raw.gains.collision = PairGain::Shared(1e-4);
+    raw.gains.barrier = PairGain::Shared(1.0);
+    raw.gains.kappa = ParamList::Shared(vec![1.0]);
     raw.gains.gamma = GammaSpec::Scalar(1.0);
     raw.simulation.t_end = 40.0;
     build(raw)
@@ -130,7 +130,7 @@ pub fn generated(model: &str, m: usize, positions: &[[f64; 2]], potentials: &str
     raw.region.x = Axis { poly: vec![0.0, 1.0, 0.1], sin: vec![] };
     raw.region.y = Axis { poly: vec![], sin: vec![Sinusoid { amp: 1.0, freq: 1.0, phase: 0.3 }] };
     raw.agents.positions = points(positions);
-    raw.gains.kappa = (0..m).map(|k| 0.5 + k as f64).collect();
+    raw.gains.kappa = ParamList::Shared((0..m).map(|k| 0.5 + k as f64).collect());
     let entry = |a: usize, b: usize| match a.abs_diff(b) {
         0 => 2.0,
         1 => 0.5,

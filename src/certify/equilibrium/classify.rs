@@ -156,14 +156,14 @@ pub fn force_scale<M: Dynamics>(sys: &System<M>, p: &[[f64; 2]]) -> f64 {
     let x = plant(sys, p);
     let inter = sys.interactions(&x);
     let nrm = crate::geometry::norm;
-    let mut s: Vec<f64> = p.iter().map(|q| nrm(sys.pot.target_grad(*q))).collect();
+    let mut s: Vec<f64> = p.iter().enumerate().map(|(i, q)| nrm(sys.pot.target_grad(i, *q))).collect();
     for &(i, j) in &inter.collision {
-        let d = 2.0 * nrm(sys.pot.collision_grad(v2::sub(p[i], p[j])));
+        let d = 2.0 * nrm(sys.pot.collision_grad(i, j, v2::sub(p[i], p[j])));
         s[i] += d;
         s[j] += d;
     }
     for &(i, j) in &inter.barrier {
-        let d = 2.0 * nrm(sys.pot.barrier_grad(v2::sub(p[i], p[j])));
+        let d = 2.0 * nrm(sys.pot.barrier_grad(i, j, v2::sub(p[i], p[j])));
         s[i] += d;
         s[j] += d;
     }
