@@ -34,6 +34,39 @@ pub trait Dynamics: Send + Sync {
         self.phi(k, qbar, &mut cols);
         cols.iter().zip(v).fold(v2::zero(), |acc, (c, &vl)| v2::add(acc, v2::scale(vl, *c)))
     }
+    /// What makes the model non-smooth, one line each (empty for a smooth model: the
+    /// exact controller assumes m-times differentiable G_k and Φ_k). Reports list them.
+    fn nonsmooth(&self) -> Vec<String> {
+        Vec::new()
+    }
+
+    /// Refuse a state where the plant is not defined: `q` holds one agent's q_1..q_m, `who`
+    /// names it in the message. The default asks every G_k to be finite and invertible
+    /// and every Φ_k finite; a model may name its own fields (`model = "expr"` names the
+    /// expression).
+    fn check_state(&self, q: &[[f64; 2]], who: &str) -> crate::Result<()> {
+        let mut cols = vec![[0.0; 2]; self.n_params()];
+        for k in 1..=self.order() {
+            let qb = &q[..k];
+            let g = self.gain(k, qb);
+            let det = g[0][0] * g[1][1] - g[0][1] * g[1][0];
+            let scale = g.iter().flatten().fold(0.0_f64, |a, v| a.max(v.abs()));
+            let rule = if !g.iter().flatten().all(|v| v.is_finite()) {
+                format!("G_{k} = {g:?} at {who}: G_k must be finite")
+            } else if scale == 0.0 || det.abs() <= 1e-12 * scale * scale {
+                format!("G_{k} = {g:?} at {who}, singular (det = {det:e}): G_k must be invertible")
+            } else {
+                self.phi(k, qb, &mut cols);
+                if cols.iter().flatten().all(|v| v.is_finite()) {
+                    continue;
+                }
+                format!("Φ_{k} = {cols:?} at {who}: Φ_k must be finite")
+            };
+            return Err(crate::CorralError::invalid("dynamics.model", format!("\"{}\"", self.name()), rule));
+        }
+        Ok(())
+    }
+
     /// out += Φ_{i,k}ᵀ z. Override for speed; the default builds the columns.
     fn phi_tr_mul<D: Scalar>(&self, k: usize, qbar: &[P2<D>], z: P2<D>, out: &mut [D]) {
         let mut cols = vec![v2::zero(); self.n_params()];
@@ -43,6 +76,12 @@ pub trait Dynamics: Send + Sync {
         }
     }
 }
+
+/// A model every command and check takes: a [`Dynamics`] that can be copied into the
+/// variants a check builds (other options, another initial state) and printed.
+pub trait Model: Dynamics + Clone + std::fmt::Debug + 'static {}
+
+impl<T: Dynamics + Clone + std::fmt::Debug + 'static> Model for T {}
 
 /// The 2×2 identity over a scalar.
 pub fn identity<D: Scalar>() -> [[D; 2]; 2] {

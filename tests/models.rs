@@ -233,3 +233,14 @@ fn hovercraft_tables_are_the_stated_plant() {
     assert!((dg + 0.4 * (1.0 - (-0.9f64).tanh().powi(2))).abs() <= 1e-15);
     assert_eq!(L1::LEVEL, 1);
 }
+
+#[path = "../examples/custom_model.rs"]
+mod custom_model;
+
+/// A model written in Rust (examples/custom_model.rs) reaches the checker: `certify` on
+/// every claim through `Scenario::with_model`, a planted bug found on it, and its witness
+/// replayed with the model (`replay_with`).
+#[test]
+fn a_model_written_in_rust_reaches_certify_and_replay() {
+    custom_model::main();
+}

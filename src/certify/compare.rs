@@ -9,6 +9,7 @@ use super::sampling::{self, SplitMix};
 use super::spec::PropertySpec;
 use super::{scp, trajectory};
 use crate::error::{CorralError, Result};
+use crate::model::Model;
 use crate::point::Point;
 use crate::scenario::Scenario;
 use rayon::prelude::*;
@@ -58,8 +59,8 @@ fn first(budget: usize, over: &dyn Fn() -> bool, hit: impl Fn(usize) -> bool) ->
 /// Evaluations to the first counterexample of a pointwise claim by pure random sampling
 /// and by SCP (8 samples, then trust-region steps from the best), over seeds 1..=seeds
 /// under the same budget, as ARCH-COMP reports falsifiers.
-pub fn compare(
-    s: &Scenario,
+pub fn compare<M: Model>(
+    s: &Scenario<M>,
     spec: &PropertySpec,
     property: &str,
     seeds: u64,
@@ -116,8 +117,8 @@ pub fn compare(
 /// taken by forward differences of the simulated margin (2N + 1 simulations per
 /// gradient), each step a Clarabel SOCP that keeps the neighbour graph. Both methods
 /// count simulations.
-pub fn compare_trajectory(
-    s: &Scenario,
+pub fn compare_trajectory<M: Model>(
+    s: &Scenario<M>,
     spec: &PropertySpec,
     property: &str,
     seeds: u64,

@@ -12,6 +12,7 @@ use crate::controller;
 use crate::error::{CorralError, Result};
 use crate::lyapunov;
 use crate::model::Dynamics;
+use crate::model::Model;
 use crate::point::Point;
 use crate::scenario::Scenario;
 use crate::system::{CollisionPairs, System};
@@ -25,10 +26,10 @@ pub struct Continuity;
 impl Claim for Continuity {
     const KIND: Kind = Kind::Surface;
     const GROUP: Group = Group::ProofStep;
-    fn search(ctx: &Context) -> Result<ClaimReport> {
+    fn search<M: Model>(ctx: &Context<M>) -> Result<ClaimReport> {
         search_continuity(ctx)
     }
-    fn replay(s: &Scenario, w: &Witness) -> Result<Replay> {
+    fn replay<M: Model>(s: &Scenario<M>, w: &Witness) -> Result<Replay> {
         let sys = &s.system;
         let spec = &w.spec;
         w.expect_threshold(spec.tolerances.continuity, "tolerances.continuity")?;
@@ -251,7 +252,7 @@ pub fn draw<M: Dynamics>(
 }
 
 /// The continuity claim.
-fn search_continuity(ctx: &Context) -> Result<ClaimReport> {
+fn search_continuity<M: Model>(ctx: &Context<M>) -> Result<ClaimReport> {
     let (s, spec, run, progress) = (ctx.scenario, ctx.spec, ctx.run, ctx.progress);
     let sys = &s.system;
     let start = Instant::now();

@@ -5,6 +5,7 @@
 use super::spec::{PropertySpec, MAX_BUDGET, MAX_TIME_LIMIT};
 use super::{Progress, Report, RunSettings};
 use crate::error::{CorralError, Result};
+use crate::model::Model;
 use crate::scenario::Scenario;
 use std::path::Path;
 
@@ -25,7 +26,13 @@ pub struct Overrides {
 /// figures and manifest.json land together or not at all; witnesses of an earlier run that
 /// this one does not find again are removed. With `resume`, the interrupted run in `out`
 /// is continued ([`super::certify_resumed`]).
-pub fn into_dir(s: &Scenario, spec: &PropertySpec, ov: &Overrides, out: &Path, progress: Progress) -> Result<Report> {
+pub fn into_dir<M: Model>(
+    s: &Scenario<M>,
+    spec: &PropertySpec,
+    ov: &Overrides,
+    out: &Path,
+    progress: Progress,
+) -> Result<Report> {
     if let Some(t) = ov.time_limit {
         check_time_limit(t)?;
     }

@@ -30,9 +30,11 @@ pub mod witness;
 pub use compare::{compare, compare_trajectory, CompareRow};
 pub use property::{Claim, Kind, Property};
 pub use report::{Certified, ClaimReport, DrawBound, Report, Status};
-pub use witness::{replay, EquilibriumEvidence, Replay, View, Witness, WitnessPlot};
+pub use witness::{replay, replay_with, EquilibriumEvidence, Replay, View, Witness, WitnessPlot};
 
 use crate::error::{CorralError, Result};
+use crate::model::Model;
+use crate::models::BuiltinModel;
 use crate::scenario::Scenario;
 use spec::PropertySpec;
 use std::path::PathBuf;
@@ -58,9 +60,9 @@ pub type Progress<'a> = &'a (dyn Fn(&str, usize, usize) + Sync);
 /// Everything a claim's search reads, and what the searches share: the simulated runs of
 /// the trajectory claims (computed once, by the first claim that needs them) and the
 /// witness figures to draw.
-pub struct Context<'a> {
+pub struct Context<'a, M: Model = BuiltinModel> {
     /// the scenario
-    pub scenario: &'a Scenario,
+    pub scenario: &'a Scenario<M>,
     /// the property spec
     pub spec: &'a PropertySpec,
     /// seed, budget, time limit, output directory
@@ -68,12 +70,17 @@ pub struct Context<'a> {
     /// progress callback
     pub progress: Progress<'a>,
     runs: OnceLock<trajectory::TrajectoryRuns>,
-    plots: Mutex<Vec<WitnessPlot>>,
+    plots: Mutex<Vec<WitnessPlot<M>>>,
 }
 
-impl<'a> Context<'a> {
+impl<'a, M: Model> Context<'a, M> {
     /// A context for one certification.
-    pub fn new(scenario: &'a Scenario, spec: &'a PropertySpec, run: &'a RunSettings, progress: Progress<'a>) -> Self {
+    pub fn new(
+        scenario: &'a Scenario<M>,
+        spec: &'a PropertySpec,
+        run: &'a RunSettings,
+        progress: Progress<'a>,
+    ) -> Self {
         Context { scenario, spec, run, progress, runs: OnceLock::new(), plots: Mutex::new(Vec::new()) }
     }
     /// The trajectory claims' simulated runs, simulated on first use.
@@ -81,7 +88,7 @@ impl<'a> Context<'a> {
         self.runs.get_or_init(|| trajectory::simulate_runs(self))
     }
     /// Ask for a witness figure.
-    pub fn plot(&self, p: WitnessPlot) {
+    pub fn plot(&self, p: WitnessPlot<M>) {
         self.plots.lock().unwrap_or_else(|e| e.into_inner()).push(p);
     }
 }
@@ -95,20 +102,25 @@ pub(crate) fn elapsed_over(start: &Instant, limit: f64) -> bool {
 /// What a certification produced: the report (also written as report.json and report.md)
 /// and the witness figures to draw beside the witnesses.
 #[derive(Debug, Clone)]
-pub struct Certification {
+pub struct Certification<M: Model = BuiltinModel> {
     /// report.json
     pub report: Report,
     /// figures of the witnesses
-    pub plots: Vec<WitnessPlot>,
+    pub plots: Vec<WitnessPlot<M>>,
 }
 
 /// Run every claim; write report.json, report.md and the witnesses into `run.out`.
-pub fn certify(s: &Scenario, spec: &PropertySpec, run: &RunSettings, progress: Progress) -> Result<Certification> {
+pub fn certify<M: Model>(
+    s: &Scenario<M>,
+    spec: &PropertySpec,
+    run: &RunSettings,
+    progress: Progress,
+) -> Result<Certification<M>> {
     certify_resumed(s, spec, run, progress, None)
 }
 
 /// The checksum of everything a certification's verdicts depend on ([`Report::inputs`]).
-pub fn inputs_checksum(s: &Scenario, spec: &PropertySpec, run: &RunSettings) -> Result<String> {
+pub fn inputs_checksum<M: Model>(s: &Scenario<M>, spec: &PropertySpec, run: &RunSettings) -> Result<String> {
     let text = serde_json::json!({
         "scenario": s.to_toml()?,
         "options": format!("{:?}", s.options),
@@ -126,13 +138,13 @@ pub fn inputs_checksum(s: &Scenario, spec: &PropertySpec, run: &RunSettings) -> 
 /// searched. Each claim's search depends only on the inputs and its own seed stream, so the
 /// result is the report an uninterrupted run writes; the caller carries the finished
 /// claims' witness files over.
-pub fn certify_resumed(
-    s: &Scenario,
+pub fn certify_resumed<M: Model>(
+    s: &Scenario<M>,
     spec: &PropertySpec,
     run: &RunSettings,
     progress: Progress,
     earlier: Option<&Report>,
-) -> Result<Certification> {
+) -> Result<Certification<M>> {
     crate::io::ensure_dir(&run.out)?;
     let inputs = inputs_checksum(s, spec, run)?;
     if let Some(e) = earlier {
@@ -221,10 +233,7 @@ pub fn certify_resumed(
         budget: run.budget,
         time_limit: run.time_limit,
         corral_version: env!("CARGO_PKG_VERSION").into(),
-        nonsmooth_model: match &sys.model {
-            crate::models::BuiltinModel::Expr(e) => e.nonsmooth().to_vec(),
-            _ => Vec::new(),
-        },
+        nonsmooth_model: sys.model.nonsmooth(),
         certified,
         time_limit_cut: props.iter().any(|p| p.time_limit_cut),
         interrupted: props.iter().any(|c| c.interrupted),

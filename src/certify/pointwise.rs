@@ -14,6 +14,7 @@ use crate::error::Result;
 use crate::io::StateFile;
 use crate::lyapunov;
 use crate::model::Dynamics;
+use crate::model::Model;
 use crate::point::Point;
 use crate::scalar::{v2, Scalar};
 use crate::scenario::Scenario;
@@ -34,10 +35,10 @@ macro_rules! pointwise_claim {
         impl Claim for $t {
             const KIND: Kind = Kind::Pointwise;
             const GROUP: Group = Group::ProofStep;
-            fn search(ctx: &Context) -> Result<ClaimReport> {
+            fn search<M: Model>(ctx: &Context<M>) -> Result<ClaimReport> {
                 search_pointwise(ctx, $claim)
             }
-            fn replay(s: &Scenario, w: &Witness) -> Result<Replay> {
+            fn replay<M: Model>(s: &Scenario<M>, w: &Witness) -> Result<Replay> {
                 let claim = $claim;
                 let threshold = claim.threshold(&w.spec);
                 w.expect_threshold(threshold, claim.tolerance_field())?;
@@ -211,7 +212,7 @@ pub(crate) fn margin_ok<M: Dynamics>(sys: &System<M>, spec: &PropertySpec, pt: &
 }
 
 /// Search one pointwise claim: sampling, then SCP from the worst samples.
-fn search_pointwise(ctx: &Context, claim: Pointwise) -> Result<ClaimReport> {
+fn search_pointwise<M: Model>(ctx: &Context<M>, claim: Pointwise) -> Result<ClaimReport> {
     let (s, spec, run, progress) = (ctx.scenario, ctx.spec, ctx.run, ctx.progress);
     let sys = &s.system;
     let layout = sys.layout();

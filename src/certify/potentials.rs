@@ -11,6 +11,7 @@ use super::witness::{Replay, Witness};
 use super::Context;
 use crate::error::{CorralError, Result};
 use crate::io::StateFile;
+use crate::model::Model;
 use crate::potential::Potentials;
 use crate::scenario::Scenario;
 use serde::{Deserialize, Serialize};
@@ -124,10 +125,10 @@ impl FunctionPoint {
 impl Claim for PotentialProperties {
     const KIND: Kind = Kind::Function;
     const GROUP: Group = Group::ProofStep;
-    fn search(ctx: &Context) -> Result<ClaimReport> {
+    fn search<M: Model>(ctx: &Context<M>) -> Result<ClaimReport> {
         search_potentials(ctx)
     }
-    fn replay(s: &Scenario, w: &Witness) -> Result<Replay> {
+    fn replay<M: Model>(s: &Scenario<M>, w: &Witness) -> Result<Replay> {
         w.expect_threshold(0.0, "claim (a margin against 0)")?;
         let f = w.function_point.as_ref().ok_or_else(|| {
             CorralError::invalid("function_point", "null", "a potential_properties witness needs its function point")
@@ -162,7 +163,7 @@ fn draws(pot: &Potentials, rng: &mut SplitMix) -> [FunctionPoint; 3] {
 
 /// Properties 1–3 of the potentials, sampled over their arguments, and (iii) at the
 /// switching surfaces; the worst check that fails is the witness.
-fn search_potentials(ctx: &Context) -> Result<ClaimReport> {
+fn search_potentials<M: Model>(ctx: &Context<M>) -> Result<ClaimReport> {
     let (s, run) = (ctx.scenario, ctx.run);
     let pot = &s.system.pot;
     let mut rng = SplitMix::stream(run.seed, 0x9071);

@@ -6,6 +6,7 @@ use super::report::{ClaimReport, Group};
 use super::witness::{Replay, Witness};
 use super::Context;
 use crate::error::Result;
+use crate::model::Model;
 use crate::scenario::Scenario;
 use serde::{Deserialize, Serialize};
 
@@ -32,9 +33,9 @@ pub trait Claim {
     /// Theorem 1's conclusion, or a step of its proof.
     const GROUP: Group;
     /// Search for a counterexample within the context's budget and limits.
-    fn search(ctx: &Context) -> Result<ClaimReport>;
+    fn search<M: Model>(ctx: &Context<M>) -> Result<ClaimReport>;
     /// Re-check a witness of this claim against the scenario it embeds.
-    fn replay(s: &Scenario, w: &Witness) -> Result<Replay>;
+    fn replay<M: Model>(s: &Scenario<M>, w: &Witness) -> Result<Replay>;
 }
 
 macro_rules! properties {
@@ -61,11 +62,11 @@ macro_rules! properties {
                 match self { $(Property::$variant => <$claim as Claim>::GROUP),* }
             }
             /// Search the claim.
-            pub fn search(self, ctx: &Context) -> Result<ClaimReport> {
+            pub fn search<M: Model>(self, ctx: &Context<M>) -> Result<ClaimReport> {
                 match self { $(Property::$variant => <$claim as Claim>::search(ctx)),* }
             }
             /// Re-check a witness of the claim.
-            pub fn replay(self, s: &Scenario, w: &Witness) -> Result<Replay> {
+            pub fn replay<M: Model>(self, s: &Scenario<M>, w: &Witness) -> Result<Replay> {
                 match self { $(Property::$variant => <$claim as Claim>::replay(s, w)),* }
             }
         }

@@ -16,6 +16,7 @@ use crate::error::{CorralError, Result};
 use crate::geometry;
 use crate::io::StateFile;
 use crate::model::Dynamics;
+use crate::model::Model;
 use crate::point::Point;
 use crate::scenario::Scenario;
 use crate::sim::{self, SimSettings};
@@ -45,12 +46,12 @@ macro_rules! run_claim {
         impl Claim for $t {
             const KIND: Kind = Kind::Trajectory;
             const GROUP: Group = $group;
-            fn search(ctx: &Context) -> Result<ClaimReport> {
+            fn search<M: Model>(ctx: &Context<M>) -> Result<ClaimReport> {
                 // the scenario's own run is not a random draw: the others are
                 let sampled = ctx.trajectory_runs().runs.len().saturating_sub(1);
                 Ok(claim_report(ctx, $p)?.settle(sampled))
             }
-            fn replay(s: &Scenario, w: &Witness) -> Result<Replay> {
+            fn replay<M: Model>(s: &Scenario<M>, w: &Witness) -> Result<Replay> {
                 // the embedded spec's time limit bounds the re-simulation as it bounded the search
                 let deadline = std::time::Instant::now() + std::time::Duration::from_secs_f64(w.spec.time_limit);
                 replay_run(s, w, $p, Some(deadline), None)
@@ -66,7 +67,7 @@ run_claim!(LyapunovAlongRuns, Property::LyapunovAlongRuns, Group::ProofStep);
 impl Claim for BoundedEstimates {
     const KIND: Kind = Kind::Asymptotic;
     const GROUP: Group = Group::Conclusion;
-    fn search(ctx: &Context) -> Result<ClaimReport> {
+    fn search<M: Model>(ctx: &Context<M>) -> Result<ClaimReport> {
         let all = ctx.trajectory_runs();
         let results = &all.runs;
         let max_th = results.iter().map(|r| r.margins.max_theta_hat).fold(0.0, f64::max);
@@ -107,7 +108,7 @@ impl Claim for BoundedEstimates {
         }
         .settle(0))
     }
-    fn replay(_s: &Scenario, _w: &Witness) -> Result<Replay> {
+    fn replay<M: Model>(_s: &Scenario<M>, _w: &Witness) -> Result<Replay> {
         Err(CorralError::invalid("property", "\"bounded_estimates\"", "has no witnesses to replay"))
     }
 }
@@ -192,8 +193,8 @@ pub(crate) fn threshold<M: Dynamics>(sys: &System<M>, spec: &PropertySpec, p: Pr
 /// violation: a violation on a prefix of the horizon is one on the horizon, so a negative
 /// margin there confirms it, and a positive one does not (the claim's replay from the file
 /// always simulates the whole horizon).
-pub(crate) fn replay_run(
-    s: &Scenario,
+pub(crate) fn replay_run<M: Model>(
+    s: &Scenario<M>,
     w: &Witness,
     p: Property,
     deadline: Option<std::time::Instant>,
@@ -422,7 +423,7 @@ pub fn draw_initial<M: Dynamics>(
 
 /// The runs of the trajectory claims: the scenario's own initial state first, then
 /// sampled initial conditions, two at a time, until the count or the time limit.
-pub(crate) fn simulate_runs(ctx: &Context) -> TrajectoryRuns {
+pub(crate) fn simulate_runs<M: Model>(ctx: &Context<M>) -> TrajectoryRuns {
     let (s, spec, run, progress) = (ctx.scenario, ctx.spec, ctx.run, ctx.progress);
     let sys = &s.system;
     let start = Instant::now();
@@ -491,7 +492,7 @@ pub(crate) fn trajectory_margin(g: &Margins, p: Property, spec: &PropertySpec) -
 
 /// The report of one trajectory claim over the runs: the worst margin, the worst run whose
 /// violation replays as the witness, and what the runs say about the certified bounds.
-pub(crate) fn claim_report(ctx: &Context, name: Property) -> Result<ClaimReport> {
+pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result<ClaimReport> {
     let (s, spec, run) = (ctx.scenario, ctx.spec, ctx.run);
     let sys = &s.system;
     let safety = spec.safety_fraction * sys.pot.r;

@@ -8,6 +8,7 @@ use super::property::Property;
 use super::spec::PropertySpec;
 use crate::error::{CorralError, Result};
 use crate::io::StateFile;
+use crate::model::Model;
 use crate::models::BuiltinModel;
 use crate::point::Point;
 use crate::scenario::{Overrides, Scenario};
@@ -92,9 +93,9 @@ impl Replay {
 
 impl Witness {
     /// A witness of `property` at `state` for scenario `s` under `spec`, found by `method`.
-    pub fn new(
+    pub fn new<M: Model>(
         property: Property,
-        s: &Scenario,
+        s: &Scenario<M>,
         spec: &PropertySpec,
         state: StateFile,
         margin: f64,
@@ -165,14 +166,31 @@ impl Witness {
         })
     }
 
-    /// Rebuild the witness's scenario from the text and options it carries.
-    pub fn scenario(&self) -> Result<Scenario> {
-        let ov = Overrides {
+    fn overrides(&self) -> Overrides {
+        Overrides {
             controller: self.options.get("controller").cloned(),
             potentials: self.options.get("potentials").cloned(),
             collision_pairs: self.options.get("collision_pairs").cloned(),
-        };
-        Scenario::parse(&self.scenario_source, &ov)
+        }
+    }
+
+    /// Rebuild the witness's scenario from the text and options it carries.
+    pub fn scenario(&self) -> Result<Scenario> {
+        Scenario::parse(&self.scenario_source, &self.overrides())
+    }
+
+    /// Rebuild the witness's scenario with the plant `model` (a model written in Rust,
+    /// whose scenario text names it but cannot build it): [`Scenario::with_model`].
+    pub fn scenario_with<M: Model>(&self, model: M) -> Result<Scenario<M>> {
+        let raw = crate::scenario::RawScenario::parse(&self.scenario_source)?;
+        if raw.dynamics.model != model.name() {
+            return Err(CorralError::invalid(
+                "scenario.dynamics.model",
+                format!("\"{}\"", raw.dynamics.model),
+                format!("the witness is of model \"{}\", not \"{}\"", raw.dynamics.model, model.name()),
+            ));
+        }
+        Scenario::with_model(raw, model, &self.overrides())
     }
 
     /// Write as `DIR/counterexamples/{stem}.json` (atomically); returns the path relative
@@ -187,7 +205,7 @@ impl Witness {
 }
 
 /// The options of a scenario as a witness stores them.
-pub fn options(s: &Scenario) -> BTreeMap<String, String> {
+pub fn options<M: Model>(s: &Scenario<M>) -> BTreeMap<String, String> {
     BTreeMap::from([
         ("controller".to_string(), s.options.controller.name().to_string()),
         ("potentials".to_string(), s.options.potentials.name().to_string()),
@@ -204,6 +222,15 @@ pub fn replay(w: &Witness) -> Result<Replay> {
     let claim = w.claim()?;
     w.spec.validate().map_err(|e| within("witness.spec", e))?;
     let s = w.scenario().map_err(|e| within("witness.scenario_source", e))?;
+    claim.replay(&s, w).map_err(|e| within("witness", e))
+}
+
+/// [`replay`] for a witness of a model written in Rust: its scenario is rebuilt with
+/// `model` ([`Witness::scenario_with`]), every number is recomputed as for a named model.
+pub fn replay_with<M: Model>(w: &Witness, model: M) -> Result<Replay> {
+    let claim = w.claim()?;
+    w.spec.validate().map_err(|e| within("witness.spec", e))?;
+    let s = w.scenario_with(model).map_err(|e| within("witness.scenario_source", e))?;
     claim.replay(&s, w).map_err(|e| within("witness", e))
 }
 
@@ -243,13 +270,13 @@ pub enum View {
 
 /// A figure to draw: `DIR/{file}.png`.
 #[derive(Debug, Clone)]
-pub struct WitnessPlot {
+pub struct WitnessPlot<M: Model = BuiltinModel> {
     /// the file, relative to the output directory, without extension
     pub file: String,
     /// title
     pub title: String,
     /// the system the witness lives in (its graph may be the witness's own)
-    pub system: System<BuiltinModel>,
+    pub system: System<M>,
     /// what to show
     pub view: View,
 }

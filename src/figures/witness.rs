@@ -5,13 +5,14 @@ use super::style::*;
 use crate::certify::{View, WitnessPlot};
 use crate::error::{CorralError, Result};
 use crate::model::Dynamics;
+use crate::model::Model;
 use crate::point::Point;
 use crate::system::System;
 use plotters::prelude::*;
 use std::path::Path;
 
 /// Draw every figure a certification asked for, as `DIR/{file}.png`.
-pub fn draw_all(out: &Path, plots: &[WitnessPlot]) -> Result<()> {
+pub fn draw_all<M: Model>(out: &Path, plots: &[WitnessPlot<M>]) -> Result<()> {
     for p in plots {
         let png = out.join(format!("{}.png", p.file));
         match &p.view {

@@ -75,6 +75,12 @@ macro_rules! models {
             fn phi_tr_mul<D: Scalar>(&self, k: usize, qbar: &[P2<D>], z: P2<D>, out: &mut [D]) {
                 match self { $(BuiltinModel::$variant(m) => m.phi_tr_mul(k, qbar, z, out)),* }
             }
+            fn nonsmooth(&self) -> Vec<String> {
+                match self { $(BuiltinModel::$variant(m) => m.nonsmooth()),* }
+            }
+            fn check_state(&self, q: &[[f64; 2]], who: &str) -> Result<()> {
+                match self { $(BuiltinModel::$variant(m) => m.check_state(q, who)),* }
+            }
         }
     };
 }

@@ -7,6 +7,7 @@ use crate::controller::Controller;
 use crate::error::{CorralError, Result};
 use crate::gains::{PairGains, PerAgent};
 use crate::graph;
+use crate::model::Model;
 use crate::models::BuiltinModel;
 use crate::point::Point;
 use crate::potential::{Potentials, Shape};
@@ -199,10 +200,8 @@ fn check_axis(field: &str, a: &Axis) -> Result<()> {
     Ok(())
 }
 
-/// Validate a parsed scenario: every rule of the format, then the system it defines.
-pub(super) fn validate(raw: RawScenario) -> Result<Scenario> {
-    let mut warnings = Vec::new();
-    // dynamics
+/// The order of `[dynamics]`, checked.
+fn order(raw: &RawScenario) -> Result<usize> {
     if raw.dynamics.order < 1 || raw.dynamics.order > MAX_ORDER as i64 {
         return Err(CorralError::invalid(
             "dynamics.order",
@@ -210,9 +209,29 @@ pub(super) fn validate(raw: RawScenario) -> Result<Scenario> {
             format!("must be an integer from 1 to {MAX_ORDER}"),
         ));
     }
-    let m = raw.dynamics.order as usize;
+    Ok(raw.dynamics.order as usize)
+}
+
+/// Validate a parsed scenario: every rule of the format, then the system it defines, with
+/// the model `[dynamics]` names.
+pub(super) fn validate(raw: RawScenario) -> Result<Scenario> {
+    let m = order(&raw)?;
     let model = model_of(&raw.dynamics, m)?;
-    use crate::model::Dynamics;
+    validate_with(raw, model)
+}
+
+/// Validate a parsed scenario whose plant is `model` (a model of the library's user:
+/// `dynamics.model` is then only its name, `dynamics.order` must be its order).
+pub(super) fn validate_with<M: Model>(raw: RawScenario, model: M) -> Result<Scenario<M>> {
+    let mut warnings = Vec::new();
+    let m = order(&raw)?;
+    if model.order() != m {
+        return Err(CorralError::invalid(
+            "dynamics.order",
+            m,
+            format!("must be the order of the model \"{}\", {}", model.name(), model.order()),
+        ));
+    }
     let p = model.n_params();
 
     // agents
@@ -452,10 +471,8 @@ pub(super) fn validate(raw: RawScenario) -> Result<Scenario> {
         jacobian: JacobianMode::Colored,
     };
     let initial = Point { t: 0.0, x, th: theta_hat };
-    if let BuiltinModel::Expr(e) = &system.model {
-        for i in 0..n {
-            e.check_at(&initial.x[i * m..(i + 1) * m], &format!("agent {}'s initial state", i + 1))?;
-        }
+    for i in 0..n {
+        system.model.check_state(&initial.x[i * m..(i + 1) * m], &format!("agent {}'s initial state", i + 1))?;
     }
     finite_at_start(&system, &initial)?;
     Ok(Scenario {
@@ -520,7 +537,7 @@ fn model_of(d: &super::schema::RawDynamics, m: usize) -> Result<BuiltinModel> {
 
 /// Refuse a scenario whose closed loop is not finite at t = 0 (values that overflow): V_m,
 /// u and θ̂̇ must be finite numbers there, or no run of it means anything.
-fn finite_at_start(sys: &System<BuiltinModel>, pt: &Point<f64>) -> Result<()> {
+fn finite_at_start<M: Model>(sys: &System<M>, pt: &Point<f64>) -> Result<()> {
     let st = sys.structure(&pt.x);
     let v = crate::lyapunov::lyapunov(sys, &st, pt);
     if !v.is_finite() {

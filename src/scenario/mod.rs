@@ -12,6 +12,7 @@ pub use schema::{
 
 use crate::controller::Controller;
 use crate::error::{CorralError, Result};
+use crate::model::Model;
 use crate::models::BuiltinModel;
 use crate::point::Point;
 use crate::potential::Shape;
@@ -55,13 +56,15 @@ pub struct Options {
     pub collision_pairs: CollisionPairs,
 }
 
-/// A validated scenario.
+/// A validated scenario. Its plant is a model a scenario file can name
+/// ([`BuiltinModel`], the default), or any [`Model`] of the library's user
+/// ([`Scenario::with_model`]): every check takes either.
 #[derive(Debug, Clone)]
-pub struct Scenario {
+pub struct Scenario<M: Model = BuiltinModel> {
     /// name
     pub name: String,
     /// the closed loop
-    pub system: System<BuiltinModel>,
+    pub system: System<M>,
     /// the initial state at t = 0
     pub initial: Point<f64>,
     /// integration settings
@@ -94,22 +97,36 @@ impl Scenario {
         ov.apply(&mut raw);
         check::validate(raw)
     }
+}
+
+impl<M: Model> Scenario<M> {
+    /// Validate a parsed scenario with the plant `model` in place of the one
+    /// `dynamics.model` names: every rule of the format holds as for a file, the name is
+    /// kept for reports, and `dynamics.order` and the parameter lists must fit the model.
+    /// A scenario of a model written in Rust reaches every check this way.
+    pub fn with_model(mut raw: RawScenario, model: M, ov: &Overrides) -> Result<Scenario<M>> {
+        ov.apply(&mut raw);
+        raw.dynamics.model = model.name().to_string();
+        check::validate_with(raw, model)
+    }
 
     /// The same scenario with other options.
-    pub fn with_options(&self, ov: &Overrides) -> Result<Scenario> {
-        Self::from_schema(self.schema.clone(), ov)
+    pub fn with_options(&self, ov: &Overrides) -> Result<Scenario<M>> {
+        let mut raw = self.schema.clone();
+        ov.apply(&mut raw);
+        check::validate_with(raw, self.system.model.clone())
     }
 
     /// The same scenario started from `pt` (positions, higher states and estimates at
     /// t = 0): its neighbour graph is that of `pt`'s positions.
-    pub fn with_initial(&self, pt: &Point<f64>) -> Result<Scenario> {
+    pub fn with_initial(&self, pt: &Point<f64>) -> Result<Scenario<M>> {
         let l = self.system.layout();
         let mut raw = self.schema.clone();
         raw.agents.positions = (0..l.n).map(|i| pt.x[l.pos(i)].to_vec()).collect();
         raw.agents.higher_states =
             (l.m > 1).then(|| (0..l.n).map(|i| (2..=l.m).map(|k| pt.x[l.q(i, k)].to_vec()).collect()).collect());
         raw.agents.theta_hat = Some(ParamList::PerAgent((0..l.n).map(|i| pt.th[l.theta_range(i)].to_vec()).collect()));
-        check::validate(raw)
+        check::validate_with(raw, self.system.model.clone())
     }
 
     /// The scenario as TOML text (its schema serialised): what a witness stores.

@@ -30,6 +30,7 @@ use super::witness::{EquilibriumEvidence, Replay, View, Witness, WitnessPlot};
 use super::{elapsed_over, trajectory, Context};
 use crate::error::{CorralError, Result};
 use crate::io::StateFile;
+use crate::model::Model;
 use crate::scenario::Scenario;
 use rayon::prelude::*;
 use std::time::Instant;
@@ -40,13 +41,13 @@ pub struct RegionConvergence;
 impl Claim for RegionConvergence {
     const KIND: ClaimKind = ClaimKind::Asymptotic;
     const GROUP: Group = Group::Conclusion;
-    fn search(ctx: &Context) -> Result<ClaimReport> {
+    fn search<M: Model>(ctx: &Context<M>) -> Result<ClaimReport> {
         let mut report = runs_report(ctx);
         search_equilibria(ctx, &mut report)?;
         // an asymptotic claim: runs outside at t_end bound no probability of it
         Ok(report.settle(0))
     }
-    fn replay(s: &Scenario, w: &Witness) -> Result<Replay> {
+    fn replay<M: Model>(s: &Scenario<M>, w: &Witness) -> Result<Replay> {
         match &w.equilibrium {
             Some(ev) => replay_equilibrium(s, w, ev),
             None => Err(CorralError::invalid(
@@ -90,7 +91,7 @@ pub fn fit_tail(distance: &[(f64, f64)]) -> Option<DecayFit> {
 /// What the trajectory claims' runs say about region convergence: `inconclusive` (or
 /// `not_checked` with no run), the runs inside and outside at t_end, and for the farthest
 /// run outside the distance to Ω over time with its fitted decay law and a figure.
-fn runs_report(ctx: &Context) -> ClaimReport {
+fn runs_report<M: Model>(ctx: &Context<M>) -> ClaimReport {
     let sys = &ctx.scenario.system;
     let all = ctx.trajectory_runs();
     let runs = &all.runs;
@@ -166,7 +167,7 @@ pub(crate) fn stop_name(stop: &crate::sim::Stop) -> String {
     }
 }
 
-fn replay_equilibrium(s: &Scenario, w: &Witness, ev: &EquilibriumEvidence) -> Result<Replay> {
+fn replay_equilibrium<M: Model>(s: &Scenario<M>, w: &Witness, ev: &EquilibriumEvidence) -> Result<Replay> {
     // the configuration is an equilibrium again, of the same kind, and the closed loop
     // re-simulated at tighter tolerances keeps an agent outside at t_end
     let sys = &s.system;
@@ -194,7 +195,7 @@ fn replay_equilibrium(s: &Scenario, w: &Witness, ev: &EquilibriumEvidence) -> Re
 /// Starting configurations (positions relative to q_0) for the equilibrium search: the
 /// scenario's formation, then formations drawn as for the trajectory claims and
 /// formations contracted towards q_0 with jitter.
-pub fn starts(s: &Scenario, spec: &PropertySpec, seed: u64) -> Vec<Vec<[f64; 2]>> {
+pub fn starts<M: Model>(s: &Scenario<M>, spec: &PropertySpec, seed: u64) -> Vec<Vec<[f64; 2]>> {
     let sys = &s.system;
     let l = sys.layout();
     let c0 = sys.region.centre(s.initial.t);
@@ -224,7 +225,7 @@ pub fn starts(s: &Scenario, spec: &PropertySpec, seed: u64) -> Vec<Vec<[f64; 2]>
 /// The equilibrium search for region_convergence: every start searched, each equilibrium
 /// found classified, simulated from its closed-loop state, and the first one that replays
 /// written as `counterexamples/region_convergence_equilibrium.json`.
-fn search_equilibria(ctx: &Context, report: &mut ClaimReport) -> Result<()> {
+fn search_equilibria<M: Model>(ctx: &Context<M>, report: &mut ClaimReport) -> Result<()> {
     let (s, spec, run, progress) = (ctx.scenario, ctx.spec, ctx.run, ctx.progress);
     let sys = &s.system;
     let start = Instant::now();

@@ -372,15 +372,10 @@ impl ExprModel {
         Ok(ExprModel { p, levels: out, raw: levels.to_vec(), nonsmooth })
     }
 
-    /// What makes the model non-smooth (empty for a smooth one): one line per call of
-    /// abs, min or max, naming the field.
-    pub fn nonsmooth(&self) -> &[String] {
-        &self.nonsmooth
-    }
-
     /// Refuse G_k and Φ_k that are not finite, or a G_k that is singular, at one agent's
-    /// state `q` (q_{i,1}..q_{i,m}); `who` names the state in the message.
-    pub fn check_at(&self, q: &[[f64; 2]], who: &str) -> Result<()> {
+    /// state `q` (q_{i,1}..q_{i,m}), naming the entry and its expression; `who` names the
+    /// state in the message.
+    fn check_expressions_at(&self, q: &[[f64; 2]], who: &str) -> Result<()> {
         for (li, lv) in self.levels.iter().enumerate() {
             let qb = &q[..li + 1];
             let mut g = [[0.0; 2]; 2];
@@ -466,6 +461,13 @@ impl Dynamics for ExprModel {
         for (r, c, e) in &self.levels[k - 1].phi {
             out[*c] += e.eval(qbar) * z[*r];
         }
+    }
+    /// One line per call of abs, min or max, naming the entry.
+    fn nonsmooth(&self) -> Vec<String> {
+        self.nonsmooth.clone()
+    }
+    fn check_state(&self, q: &[[f64; 2]], who: &str) -> Result<()> {
+        self.check_expressions_at(q, who)
     }
 }
 
