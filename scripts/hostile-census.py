@@ -124,6 +124,26 @@ def cases(tmp):
         o = out("m%d" % n)
         text = paper.replace("output_dt = 0.01", "output_dt = 0.01\nmethod = %s" % v)
         yield "scenario method = %s" % v, ["simulate", "--scenario", f("m%d.toml" % n, text), "--out", o], o
+    # expression models (scenarios/hovercraft.toml): names, levels, syntax, shapes, sizes,
+    # values that overflow, singular gains, non-smooth functions not accepted
+    hover = open(os.path.join(ROOT, "scenarios", "hovercraft.toml")).read()
+    entry = '"sin(y1/3)"'
+    for n, v in enumerate(['"sin(zz)"', '"x2"', '"sin(y1"', '"y1 ** 2"', '"1/0"', '"ln(0)"', '"abs(x1)"', '""',
+                           '"%s"' % ("x1+" * 3000 + "1"), '"%sy1%s"' % ("(" * 5000, ")" * 5000), '"exp(exp(exp(x1)))"',
+                           '"1e999"', '"nan"', '"x1^1e308"', "3", '["x1"]']):
+        o = out("e%d" % n)
+        yield "expression %s" % v[:40], ["simulate", "--scenario", f("e%d.toml" % n, hover.replace(entry, v)), "--out", o], o
+    for n, (a, b) in enumerate([('gain = [["1", "0"], ["0", "1"]]', 'gain = [["1", "1"], ["1", "1"]]'),
+                                ('gain = [["1", "0"], ["0", "1"]]', 'gain = [["1", "0"]]'),
+                                ('order = 2', 'order = 3'),
+                                ('model = "expr"', 'model = "vessel"')]):
+        o = out("g%d" % n)
+        yield "expression tables %s" % b[:40], ["simulate", "--scenario", f("g%d.toml" % n, hover.replace(a, b, 1)), "--out", o], o
+    # gains per agent and per pair: wrong sizes, an asymmetric table, a huge table
+    for n, v in enumerate(["[[1, 0.3], [0.3, 1]]", "[[1, 0.3, 0.3, 0.3], [0.3, 1, 0.3, 0.3], [0.3, 0.3, 1, 0.4], [0.3, 0.3, 0.3, 1]]",
+                           "[0.3, 0.3, 0.3, 0.3]", "[[%s]]" % ", ".join(["0.3"] * 20000)]):
+        o = out("pg%d" % n)
+        yield "pair gains %s" % v[:40], ["simulate", "--scenario", f("pg%d.toml" % n, paper.replace("collision = 0.3", "collision = " + v)), "--out", o], o
     # the property spec, through certify (a tiny budget and time limit where it is legal)
     for i, key in numeric_lines(spec):
         v = VALUES[k % len(VALUES)]

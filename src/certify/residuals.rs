@@ -6,6 +6,7 @@ use super::sampling::{self, Domain, SplitMix};
 use crate::controller::Controller;
 use crate::error::{CorralError, Result};
 use crate::lyapunov;
+use crate::model::Model;
 use crate::scenario::{GammaSpec, Overrides, ParamList, RawScenario, Scenario};
 
 /// The sampling domain of `corral residuals`: states near the initial formation.
@@ -66,11 +67,11 @@ pub fn with_order(mut raw: RawScenario, m: usize) -> Result<RawScenario> {
     Ok(raw)
 }
 
-/// The table: for every controller in {exact, paper} and potentials in {smooth, paper}
-/// (or only those the overrides name), `samples` admissible states drawn with `seed` (for
-/// the paper's potentials at least 10⁻³ m from the switching surfaces, where they are
-/// smooth).
-pub fn table(raw: &RawScenario, ov: &Overrides, samples: usize, seed: u64, jitter: f64) -> Result<Vec<Row>> {
+/// The table for the scenario `base` (any model): for every controller in {exact, paper}
+/// and potentials in {smooth, paper} (or only those the overrides name), `samples`
+/// admissible states drawn with `seed` (for the paper's potentials at least 10⁻³ m from the
+/// switching surfaces, where they are smooth).
+pub fn table<M: Model>(base: &Scenario<M>, ov: &Overrides, samples: usize, seed: u64, jitter: f64) -> Result<Vec<Row>> {
     if !(jitter.is_finite() && (0.0..=1e3).contains(&jitter)) {
         return Err(CorralError::invalid("--jitter", jitter, "must be a number from 0 to 1000 (m)"));
     }
@@ -93,7 +94,7 @@ pub fn table(raw: &RawScenario, ov: &Overrides, samples: usize, seed: u64, jitte
                 potentials: Some(potentials.clone()),
                 collision_pairs: ov.collision_pairs.clone(),
             };
-            let s = Scenario::from_schema(raw.clone(), &ov)?;
+            let s = base.with_options(&ov)?;
             let paper_potentials = s.options.potentials.name() == "paper";
             let sys = &s.system;
             let mut rng = SplitMix(seed);

@@ -4,10 +4,10 @@
 //! data and a witness stores its scenario by serialising this schema.
 
 use crate::region::Axis;
-use serde::{Deserialize, Serialize};
+use serde::{de, Deserialize, Deserializer, Serialize};
 
 /// A list of parameters: one for all agents, or one per agent.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum ParamList {
     /// The same list for every agent.
@@ -17,7 +17,7 @@ pub enum ParamList {
 }
 
 /// Γ_i: a scalar (γ·I) or a p×p matrix, for every agent or one per agent.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum GammaSpec {
     /// γ·I for every agent
@@ -31,7 +31,7 @@ pub enum GammaSpec {
 }
 
 /// A gain of one agent (C_i): one for all agents, or one per agent.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum AgentGain {
     /// The same gain for every agent.
@@ -41,7 +41,7 @@ pub enum AgentGain {
 }
 
 /// A gain of a pair (C_ij, C'_ij): one for all pairs, or a symmetric N×N table.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum PairGain {
     /// The same gain for every pair.
@@ -231,5 +231,131 @@ impl RawScenario {
     /// The scenario as TOML text.
     pub fn to_toml(&self) -> crate::Result<String> {
         toml::to_string(self).map_err(|e| crate::CorralError::output("scenario", e.to_string()))
+    }
+}
+
+/// A number or a nested list of numbers, as read: the lists of numbers that may be given
+/// shared or per agent are read through it, so that a wrong entry is named by its path
+/// (`gains.kappa[1]: invalid type: string "x", expected a number or a list of numbers`) and
+/// a wrong shape by its field.
+enum Tree {
+    Num(f64),
+    List(Vec<Tree>),
+}
+
+impl<'de> Deserialize<'de> for Tree {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Tree, D::Error> {
+        struct V;
+        impl<'de> de::Visitor<'de> for V {
+            type Value = Tree;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number or a list of numbers")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Tree, E> {
+                Ok(Tree::Num(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Tree, E> {
+                Ok(Tree::Num(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Tree, E> {
+                Ok(Tree::Num(v as f64))
+            }
+            fn visit_seq<A: de::SeqAccess<'de>>(self, mut seq: A) -> Result<Tree, A::Error> {
+                let mut out = Vec::new();
+                while let Some(t) = seq.next_element::<Tree>()? {
+                    out.push(t);
+                }
+                Ok(Tree::List(out))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+impl Tree {
+    /// Nesting depth: 0 for a number, 1 for a list of numbers, … (None when mixed).
+    fn depth(&self) -> Option<usize> {
+        match self {
+            Tree::Num(_) => Some(0),
+            Tree::List(v) => {
+                let mut d = None;
+                for t in v {
+                    let e = t.depth()?;
+                    if d.is_some_and(|d| d != e) {
+                        return None;
+                    }
+                    d = Some(e);
+                }
+                Some(d.unwrap_or(0) + 1)
+            }
+        }
+    }
+    fn num(&self) -> f64 {
+        match self {
+            Tree::Num(v) => *v,
+            Tree::List(_) => unreachable!("depth checked"),
+        }
+    }
+    fn list(&self) -> Vec<f64> {
+        match self {
+            Tree::List(v) => v.iter().map(Tree::num).collect(),
+            Tree::Num(_) => unreachable!("depth checked"),
+        }
+    }
+    fn lists(&self) -> Vec<Vec<f64>> {
+        match self {
+            Tree::List(v) => v.iter().map(Tree::list).collect(),
+            Tree::Num(_) => unreachable!("depth checked"),
+        }
+    }
+    /// Read a tree of the depths `allowed` (an empty list counts as any depth ≥ 1).
+    fn read<'de, D: Deserializer<'de>>(d: D, allowed: &[usize], what: &str) -> Result<(Tree, usize), D::Error> {
+        let t = Tree::deserialize(d)?;
+        let depth = match (&t, t.depth()) {
+            (Tree::List(v), _) if v.is_empty() => allowed.iter().copied().find(|&a| a >= 1),
+            (_, Some(dp)) if allowed.contains(&dp) => Some(dp),
+            _ => None,
+        };
+        depth.map(|dp| (t, dp)).ok_or_else(|| de::Error::custom(format!("expected {what}")))
+    }
+}
+
+impl<'de> Deserialize<'de> for ParamList {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<ParamList, D::Error> {
+        match Tree::read(d, &[1, 2], "one list of numbers for all agents, or one list per agent")? {
+            (t, 1) => Ok(ParamList::Shared(t.list())),
+            (t, _) => Ok(ParamList::PerAgent(t.lists())),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for AgentGain {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<AgentGain, D::Error> {
+        match Tree::read(d, &[0, 1], "a number for all agents, or a list of one number per agent")? {
+            (t, 0) => Ok(AgentGain::Shared(t.num())),
+            (t, _) => Ok(AgentGain::PerAgent(t.list())),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for PairGain {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<PairGain, D::Error> {
+        match Tree::read(d, &[0, 2], "a number for all pairs, or an N×N table of numbers (a list of N lists)")? {
+            (t, 0) => Ok(PairGain::Shared(t.num())),
+            (t, _) => Ok(PairGain::Table(t.lists())),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for GammaSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<GammaSpec, D::Error> {
+        let what = "a number or a p×p matrix (a list of p lists) for all agents, or a list of one number or one matrix per agent";
+        match Tree::read(d, &[0, 1, 2, 3], what)? {
+            (t, 0) => Ok(GammaSpec::Scalar(t.num())),
+            (t, 1) => Ok(GammaSpec::PerAgentScalar(t.list())),
+            (t, 2) => Ok(GammaSpec::Matrix(t.lists())),
+            (Tree::List(v), _) => Ok(GammaSpec::PerAgentMatrix(v.iter().map(Tree::lists).collect())),
+            (Tree::Num(_), _) => unreachable!("depth checked"),
+        }
     }
 }

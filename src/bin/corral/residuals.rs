@@ -5,7 +5,7 @@ use crate::args::ScenarioArgs;
 use crate::Outcome;
 use corral::certify::residuals;
 use corral::error::{CorralError, Result};
-use corral::scenario::RawScenario;
+use corral::scenario::{RawScenario, Scenario};
 
 pub fn run(args: &ScenarioArgs, samples: usize, seed: u64, order: Option<usize>, jitter: f64) -> Result<Outcome> {
     let path = &args.scenario;
@@ -17,7 +17,8 @@ pub fn run(args: &ScenarioArgs, samples: usize, seed: u64, order: Option<usize>,
     if let Some(m) = order {
         raw = residuals::with_order(raw, m)?;
     }
-    let rows = residuals::table(&raw, &args.overrides(), samples, seed, jitter)?;
+    let s = Scenario::from_schema(raw, &args.overrides())?;
+    let rows = residuals::table(&s, &args.overrides(), samples, seed, jitter)?;
     crate::say!("{}", residuals::markdown(&rows).trim_end());
     Ok(Outcome::Success)
 }

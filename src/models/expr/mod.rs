@@ -200,8 +200,8 @@ impl Expr {
     pub(crate) fn add(a: Expr, b: Expr) -> Expr {
         match (a.konst(), b.konst()) {
             (Some(x), Some(y)) => Expr::Const(x + y),
-            (Some(x), None) if x == 0.0 => b,
-            (None, Some(y)) if y == 0.0 => a,
+            (Some(0.0), None) => b,
+            (None, Some(0.0)) => a,
             (Some(x), None) => Expr::Offset(x, Box::new(b)),
             (None, Some(y)) => Expr::Offset(y, Box::new(a)),
             _ => Expr::Add(Box::new(a), Box::new(b)),
@@ -210,9 +210,9 @@ impl Expr {
     pub(crate) fn sub(a: Expr, b: Expr) -> Expr {
         match (a.konst(), b.konst()) {
             (Some(x), Some(y)) => Expr::Const(x - y),
-            (None, Some(y)) if y == 0.0 => a,
+            (None, Some(0.0)) => a,
             (None, Some(y)) => Expr::Offset(-y, Box::new(a)),
-            (Some(x), None) if x == 0.0 => Expr::neg(b),
+            (Some(0.0), None) => Expr::neg(b),
             (Some(x), None) => Expr::Offset(x, Box::new(Expr::neg(b))),
             _ => Expr::Sub(Box::new(a), Box::new(b)),
         }
@@ -220,10 +220,10 @@ impl Expr {
     pub(crate) fn mul(a: Expr, b: Expr) -> Expr {
         match (a.konst(), b.konst()) {
             (Some(x), Some(y)) => Expr::Const(x * y),
-            (Some(x), None) if x == 1.0 => b,
-            (None, Some(y)) if y == 1.0 => a,
-            (Some(x), None) if x == -1.0 => Expr::neg(b),
-            (None, Some(y)) if y == -1.0 => Expr::neg(a),
+            (Some(1.0), None) => b,
+            (None, Some(1.0)) => a,
+            (Some(-1.0), None) => Expr::neg(b),
+            (None, Some(-1.0)) => Expr::neg(a),
             (Some(x), None) => Expr::Scale(x, Box::new(b)),
             (None, Some(y)) => Expr::Scale(y, Box::new(a)),
             _ => Expr::Mul(Box::new(a), Box::new(b)),
@@ -232,7 +232,7 @@ impl Expr {
     pub(crate) fn div(a: Expr, b: Expr) -> Expr {
         match (a.konst(), b.konst()) {
             (Some(x), Some(y)) => Expr::Const(x / y),
-            (None, Some(y)) if y == 1.0 => a,
+            (None, Some(1.0)) => a,
             (None, Some(y)) => Expr::Scale(1.0 / y, Box::new(a)),
             _ => Expr::Div(Box::new(a), Box::new(b)),
         }
@@ -495,7 +495,7 @@ mod tests {
         assert_eq!(at("x1 - y1 - 1", &q), -2.0);
         assert_eq!(at("12 / 3 / 2", &q), 2.0);
         assert_eq!(at("2e-1 * 10", &q), 2.0);
-        assert_eq!(at("2e", &q), 2.0 * std::f64::consts::E);
+        assert_eq!(at("2 * e", &q), 2.0 * std::f64::consts::E);
         assert_eq!(at("x1^-1", &q), 0.5);
         assert_eq!(at("min(x1, y1) + max(x1, y1)", &q), 5.0);
         assert_eq!(at("(x1 + y1) * (x1 - y1)", &q), -5.0);
@@ -528,6 +528,8 @@ mod tests {
         assert!(err("min(x1)", 1).message.contains("2 arguments"));
         assert!(err("sin", 1).message.contains("function"));
         assert_eq!(err("", 1).pos, 1);
+        // no implicit products: "2e" is the number 2 followed by the name e
+        assert_eq!(err("2e", 1).pos, 2);
         let deep = format!("{}x1{}", "(".repeat(100), ")".repeat(100));
         assert!(err(&deep, 1).message.contains("deeper"));
     }

@@ -81,7 +81,8 @@ impl Lexer {
                 while i < c.len() && (c[i].is_ascii_digit() || c[i] == '.') {
                     i += 1;
                 }
-                // an exponent only when digits follow: "2e" is 2 times e, "2e-3" is 0.002
+                // an exponent only when digits follow: "2e-3" is 0.002, "2e" the number 2
+                // followed by the name e (refused: there are no implicit products)
                 if i < c.len() && (c[i] == 'e' || c[i] == 'E') {
                     let mut j = i + 1;
                     if j < c.len() && (c[j] == '+' || c[j] == '-') {
