@@ -291,6 +291,16 @@ pub struct ExprModel {
     nonsmooth: Vec<String>,
 }
 
+/// An expression as a message shows it: quoted, cut after 60 characters.
+fn shown(src: &str) -> String {
+    let n = src.chars().count();
+    if n <= 80 {
+        format!("\"{src}\"")
+    } else {
+        format!("\"{}…\" ({n} characters)", src.chars().take(60).collect::<String>())
+    }
+}
+
 fn field(li: usize, what: &str) -> String {
     format!("dynamics.level[{li}].{what}")
 }
@@ -305,13 +315,13 @@ impl ExprModel {
             let k = li + 1;
             let mut parse_entry = |what: String, src: &str| -> Result<Expr> {
                 let parsed = parse::parse(src, k).map_err(|e| {
-                    CorralError::invalid(&what, format!("\"{src}\""), format!("at position {}: {}", e.pos, e.message))
+                    CorralError::invalid(&what, shown(src), format!("at position {}: {}", e.pos, e.message))
                 })?;
                 for (pos, name) in &parsed.nonsmooth {
                     if !accept_nonsmooth {
                         return Err(CorralError::invalid(
                             &what,
-                            format!("\"{src}\""),
+                            shown(src),
                             format!(
                                 "at position {pos}: {name} is not differentiable everywhere, and the exact controller needs m-times differentiable G_k and Φ_k; set dynamics.accept_nonsmooth = true to accept a non-smooth model (reports flag it)"
                             ),
@@ -385,7 +395,7 @@ impl ExprModel {
                     if !g[r][c].is_finite() {
                         return Err(CorralError::invalid(
                             field(li, &format!("gain[{r}][{c}]")),
-                            format!("\"{}\"", self.raw[li].gain[r][c]),
+                            shown(&self.raw[li].gain[r][c]),
                             format!("is {} at {who}: G_k must be finite", g[r][c]),
                         ));
                     }
@@ -397,7 +407,7 @@ impl ExprModel {
                 if !v.is_finite() {
                     return Err(CorralError::invalid(
                         field(li, &format!("phi[{r}][{c}]")),
-                        format!("\"{}\"", self.raw[li].phi[*r][*c]),
+                        shown(&self.raw[li].phi[*r][*c]),
                         format!("is {v} at {who}: Φ_k must be finite"),
                     ));
                 }
