@@ -49,11 +49,9 @@ pub trait Dynamics: Send + Sync {
         for k in 1..=self.order() {
             let qb = &q[..k];
             let g = self.gain(k, qb);
-            let det = g[0][0] * g[1][1] - g[0][1] * g[1][0];
-            let scale = g.iter().flatten().fold(0.0_f64, |a, v| a.max(v.abs()));
             let rule = if !g.iter().flatten().all(|v| v.is_finite()) {
                 format!("G_{k} = {g:?} at {who}: G_k must be finite")
-            } else if scale == 0.0 || det.abs() <= 1e-12 * scale * scale {
+            } else if let Some(det) = singular(&g) {
                 format!("G_{k} = {g:?} at {who}, singular (det = {det:e}): G_k must be invertible")
             } else {
                 self.phi(k, qb, &mut cols);
@@ -82,6 +80,14 @@ pub trait Dynamics: Send + Sync {
 pub trait Model: Dynamics + Clone + std::fmt::Debug + 'static {}
 
 impl<T: Dynamics + Clone + std::fmt::Debug + 'static> Model for T {}
+
+/// The determinant of a gain matrix G that counts as singular (|det| ≤ 10⁻¹² max|G|², or G
+/// = 0), else `None`: the rule every model's G_k is checked by.
+pub fn singular(g: &[[f64; 2]; 2]) -> Option<f64> {
+    let det = g[0][0] * g[1][1] - g[0][1] * g[1][0];
+    let scale = g.iter().flatten().fold(0.0_f64, |a, v| a.max(v.abs()));
+    (scale == 0.0 || det.abs() <= 1e-12 * scale * scale).then_some(det)
+}
 
 /// The 2×2 identity over a scalar.
 pub fn identity<D: Scalar>() -> [[D; 2]; 2] {

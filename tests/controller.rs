@@ -75,15 +75,20 @@ proptest! {
         let u_dual = corral::controller::control(sys, &st, &pt.seed(&dir)).u;
         let h = 1e-5;
         let shifted = |s: f64| Point { t: pt.t + s * dir.t, x: pt.x.iter().zip(&dir.x).map(|(a, b)| [a[0] + s * b[0], a[1] + s * b[1]]).collect(), th: pt.th.iter().zip(&dir.th).map(|(a, b)| a + s * b).collect() };
-        let up = corral::controller::control(sys, &st, &shifted(h)).u;
-        let um = corral::controller::control(sys, &st, &shifted(-h)).u;
+        let u_at = |s: f64| corral::controller::control(sys, &st, &shifted(s)).u;
+        let (up, um, up2, um2) = (u_at(h), u_at(-h), u_at(h / 2.0), u_at(-h / 2.0));
         for i in 0..sys.n {
             for c in 0..2 {
+                // central differences at h and h/2 and their Richardson extrapolation; the
+                // truncation error O(h²·u''') is estimated by their difference (large near a
+                // steep barrier), the rounding error is O(ε|u|/h)
                 let fd = (up[i][c] - um[i][c]) / (2.0 * h);
+                let fd2 = (up2[i][c] - um2[i][c]) / h;
+                let rich = (4.0 * fd2 - fd) / 3.0;
                 let (re, eps) = f64::split(u_dual[i][c]);
                 prop_assert!((re - corral::controller::control(sys, &st, &pt).u[i][c]).abs() <= 1e-12 * (1.0 + re.abs()));
-                // central differences: truncation O(h²·u''') plus rounding O(ε|u|/h)
-                prop_assert!((fd - eps).abs() <= 1e-5 * (1.0 + eps.abs() + re.abs()), "agent {} comp {}: AD {} FD {}", i, c, eps, fd);
+                let tol = 1e-5 * (1.0 + eps.abs() + re.abs()) + (fd - fd2).abs();
+                prop_assert!((rich - eps).abs() <= tol, "agent {} comp {}: AD {} FD {} (h/2: {}, extrapolated {})", i, c, eps, fd, fd2, rich);
             }
         }
     }

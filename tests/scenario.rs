@@ -298,3 +298,38 @@ fn per_agent_and_pair_gains_are_checked() {
     let (code, err) = run_eval(&with("gamma = 5.0", &format!("gamma = [{eye}, {eye}, {eye}, {eye}]")));
     assert_eq!(code, 0, "{err}");
 }
+
+/// A state file where an expression model's plant is not defined (G_2 singular at
+/// q_{1,2} = (−1, 0)) is refused at `q[0]`, with the model's rule.
+#[test]
+fn a_state_where_the_plant_is_singular_is_refused() {
+    let text = hovercraft_with("gain = [[\"1\", \"-0.4*tanh(y2)\"]", "gain = [[\"1 + x2\", \"-0.4*tanh(y2)\"]");
+    let dir = std::env::temp_dir().join(format!("corral-singular-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("s.toml"), text).unwrap();
+    // the scenario's own positions, agent 1 moving at (−1, 0)
+    let pos = ["[4.5, 2.0]", "[5.2, 2.4]", "[4.6, 2.9]", "[5.3, 1.6]", "[5.9, 2.1]"];
+    let qs: Vec<String> = pos
+        .iter()
+        .enumerate()
+        .map(|(i, p)| format!("[{p}, {}]", if i == 0 { "[-1.0, 0.0]" } else { "[0.0, 0.0]" }))
+        .collect();
+    std::fs::write(
+        dir.join("state.json"),
+        format!(r#"{{"t": 0, "q": [{}], "theta_hat": [[0,0],[0,0],[0,0],[0,0],[0,0]]}}"#, qs.join(", ")),
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_corral"))
+        .args(["eval", "--scenario"])
+        .arg(dir.join("s.toml"))
+        .arg("--state")
+        .arg(dir.join("state.json"))
+        .output()
+        .unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+    common::assert_refusal(
+        out.status.code().unwrap_or(-1),
+        &String::from_utf8_lossy(&out.stderr),
+        &["q[0]", "agent 1's plant is not defined here", "dynamics.level[1].gain", "singular"],
+    );
+}

@@ -131,32 +131,22 @@ pub fn check_domain<M: Dynamics>(sys: &System<M>, pt: &Point<f64>) -> Result<()>
     plant_defined(sys, pt)
 }
 
-/// The plant is defined at the state: every G_{i,k} is finite and invertible and every
-/// Φ_{i,k} finite (a model written as expressions may have singular points).
+/// The plant is defined at the state: the model's own check ([`Dynamics::check_state`]:
+/// every G_{i,k} finite and invertible, every Φ_{i,k} finite), its refusal said of `q[i]`.
 fn plant_defined<M: Dynamics>(sys: &System<M>, pt: &Point<f64>) -> Result<()> {
-    let (m, p) = (sys.m(), sys.p());
-    let mut cols = vec![[0.0; 2]; p];
+    let m = sys.m();
     for i in 0..sys.n {
-        for k in 1..=m {
-            let qb = sys.qbar(&pt.x, i, k);
-            let g = sys.model.gain(k, qb);
-            let det = g[0][0] * g[1][1] - g[0][1] * g[1][0];
-            let scale = g.iter().flatten().fold(0.0_f64, |a, v| a.max(v.abs()));
-            let bad = if !g.iter().flatten().all(|v| v.is_finite()) {
-                Some(format!("G_{k} = {g:?} is not finite there"))
-            } else if scale == 0.0 || det.abs() <= 1e-12 * scale * scale {
-                Some(format!("G_{k} = {g:?} is singular there (det = {det:e})"))
-            } else {
-                sys.model.phi(k, qb, &mut cols);
-                (!cols.iter().flatten().all(|v| v.is_finite())).then(|| format!("Φ_{k} = {cols:?} is not finite there"))
-            };
-            if let Some(rule) = bad {
+        let q = &pt.x[i * m..(i + 1) * m];
+        match sys.model.check_state(q, "this state") {
+            Ok(()) => {}
+            Err(CorralError::Invalid { field, value, rule }) => {
                 return Err(CorralError::invalid(
                     format!("q[{i}]"),
-                    format!("{:?}", &pt.x[i * m..i * m + k]),
-                    format!("agent {}'s plant is not defined at this state: {rule}", i + 1),
-                ));
+                    format!("{q:?}"),
+                    format!("agent {}'s plant is not defined here: {field} = {value} {rule}", i + 1),
+                ))
             }
+            Err(other) => return Err(other),
         }
     }
     Ok(())

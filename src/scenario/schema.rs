@@ -126,8 +126,8 @@ pub struct RawGains {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawOptions {
-    /// "exact" | "paper" | the planted bugs "mutant-alpha2", "mutant-b-gamma-tau",
-    /// "mutant-tau-sign", "mutant-gamma-inverse"
+    /// "exact" | "exact-seeded" | "paper" | the planted bugs "mutant-alpha2",
+    /// "mutant-b-gamma-tau", "mutant-tau-sign", "mutant-gamma-inverse", "mutant-own-agent"
     #[serde(default = "default_controller")]
     pub controller: String,
     /// "paper" | "smooth"

@@ -23,8 +23,9 @@ pub struct ScenarioArgs {
     /// Scenario file (TOML).
     #[arg(long)]
     pub scenario: PathBuf,
-    /// Override options.controller: "exact" | "paper" | the planted bugs "mutant-alpha2",
-    /// "mutant-b-gamma-tau", "mutant-tau-sign", "mutant-gamma-inverse".
+    /// Override options.controller: "exact" | "exact-seeded" | "paper" | the planted bugs
+    /// "mutant-alpha2", "mutant-b-gamma-tau", "mutant-tau-sign", "mutant-gamma-inverse",
+    /// "mutant-own-agent".
     #[arg(long)]
     pub controller: Option<String>,
     /// Override options.potentials ("paper" | "smooth").

@@ -419,9 +419,7 @@ impl ExprModel {
 
 /// G_k (its value `g`, its text `written`) must be invertible.
 fn check_invertible(li: usize, g: &[[f64; 2]; 2], written: &str, at: &str) -> Result<()> {
-    let det = g[0][0] * g[1][1] - g[0][1] * g[1][0];
-    let scale = g.iter().flatten().fold(0.0_f64, |a, v| a.max(v.abs()));
-    if det.abs() <= 1e-12 * scale * scale || scale == 0.0 {
+    if let Some(det) = crate::model::singular(g) {
         return Err(CorralError::invalid(
             field(li, "gain"),
             written,
