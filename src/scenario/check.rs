@@ -372,32 +372,21 @@ pub(super) fn validate_with<M: Model>(raw: RawScenario, model: M) -> Result<Scen
             PerAgent::each(lists?)
         }
     };
-    let (gamma, gamma_inv) = match &raw.gains.gamma {
-        GammaSpec::Scalar(g) => {
-            let (g, gi) = gamma_block("gains.gamma", &GammaSpec::Scalar(*g), p)?;
+    // one Γ_i for all agents, or one per agent: each checked by the same rule
+    let per_agent: Option<Vec<GammaSpec>> = match &raw.gains.gamma {
+        GammaSpec::Scalar(_) | GammaSpec::Matrix(_) => None,
+        GammaSpec::PerAgentScalar(gs) => Some(gs.iter().map(|&g| GammaSpec::Scalar(g)).collect()),
+        GammaSpec::PerAgentMatrix(ms) => Some(ms.iter().cloned().map(GammaSpec::Matrix).collect()),
+    };
+    let (gamma, gamma_inv) = match per_agent {
+        None => {
+            let (g, gi) = gamma_block("gains.gamma", &raw.gains.gamma, p)?;
             (PerAgent::shared(g), PerAgent::shared(gi))
         }
-        GammaSpec::Matrix(rows) => {
-            let (g, gi) = gamma_block("gains.gamma", &GammaSpec::Matrix(rows.clone()), p)?;
-            (PerAgent::shared(g), PerAgent::shared(gi))
-        }
-        GammaSpec::PerAgentScalar(gs) => {
-            one_per_agent("gains.gamma", gs.len(), n, "a number or a p×p matrix for all agents, or one per agent")?;
-            let blocks: Result<Vec<_>> = gs
-                .iter()
-                .enumerate()
-                .map(|(i, g)| gamma_block(&format!("gains.gamma[{i}]"), &GammaSpec::Scalar(*g), p))
-                .collect();
-            let (g, gi): (Vec<_>, Vec<_>) = blocks?.into_iter().unzip();
-            (PerAgent::each(g), PerAgent::each(gi))
-        }
-        GammaSpec::PerAgentMatrix(ms) => {
-            one_per_agent("gains.gamma", ms.len(), n, "a number or a p×p matrix for all agents, or one per agent")?;
-            let blocks: Result<Vec<_>> = ms
-                .iter()
-                .enumerate()
-                .map(|(i, g)| gamma_block(&format!("gains.gamma[{i}]"), &GammaSpec::Matrix(g.clone()), p))
-                .collect();
+        Some(specs) => {
+            one_per_agent("gains.gamma", specs.len(), n, "a number or a p×p matrix for all agents, or one per agent")?;
+            let blocks: Result<Vec<_>> =
+                specs.iter().enumerate().map(|(i, g)| gamma_block(&format!("gains.gamma[{i}]"), g, p)).collect();
             let (g, gi): (Vec<_>, Vec<_>) = blocks?.into_iter().unzip();
             (PerAgent::each(g), PerAgent::each(gi))
         }
