@@ -271,7 +271,7 @@ impl Scenario {
                 tmp.path().join("certify")
             }
         };
-        let ov = certify::into_dir::Overrides { budget, seed, time_limit, resume: false };
+        let ov = certify::into_dir::Overrides { budget, seed, time_limit, resume: false, ..Default::default() };
         let s = &self.s;
         let report = interruptible(py, || certify::into_dir::into_dir(s, &spec, &ov, &dir, &|_, _, _| {}))?
             .map_err(value_error)?;

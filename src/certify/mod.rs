@@ -10,6 +10,7 @@
 //! spurious. [`compare`](mod@compare) measures the gradient searches against random sampling and
 //! [`residuals`] tabulates the identity (17) over sampled states.
 
+pub mod campaign;
 pub mod compare;
 pub mod continuity;
 pub mod decay;
@@ -22,8 +23,10 @@ pub mod report;
 pub mod residuals;
 pub mod sampling;
 pub mod scp;
+pub mod shard;
 pub mod spec;
 pub mod stats;
+pub mod sweep;
 pub mod trajectory;
 pub mod witness;
 
@@ -69,8 +72,26 @@ pub struct Context<'a, M: Model = BuiltinModel> {
     pub run: &'a RunSettings,
     /// progress callback
     pub progress: Progress<'a>,
-    runs: OnceLock<trajectory::TrajectoryRuns>,
+    runs: OnceLock<campaign::Runs>,
+    plan: Plan,
     plots: Mutex<Vec<WitnessPlot<M>>>,
+}
+
+/// Which part of a certification to do: a shard of it, continuing the runs of an
+/// interrupted one.
+#[derive(Debug, Clone, Default)]
+pub struct Plan {
+    /// the shard (the whole certification when None)
+    pub shard: Option<campaign::Shard>,
+    /// the campaign's runs an interrupted run finished
+    pub earlier_runs: Option<campaign::Runs>,
+}
+
+impl Plan {
+    /// The shard, or the whole.
+    pub fn shard(&self) -> campaign::Shard {
+        self.shard.unwrap_or(campaign::Shard::WHOLE)
+    }
 }
 
 impl<'a, M: Model> Context<'a, M> {
@@ -81,11 +102,40 @@ impl<'a, M: Model> Context<'a, M> {
         run: &'a RunSettings,
         progress: Progress<'a>,
     ) -> Self {
-        Context { scenario, spec, run, progress, runs: OnceLock::new(), plots: Mutex::new(Vec::new()) }
+        Context {
+            scenario,
+            spec,
+            run,
+            progress,
+            runs: OnceLock::new(),
+            plan: Plan::default(),
+            plots: Mutex::new(Vec::new()),
+        }
     }
-    /// The trajectory claims' simulated runs, simulated on first use.
-    pub fn trajectory_runs(&self) -> &trajectory::TrajectoryRuns {
-        self.runs.get_or_init(|| trajectory::simulate_runs(self))
+    /// A context for part of a certification (a shard, a resumed run).
+    pub fn planned(mut self, plan: Plan) -> Self {
+        self.plan = plan;
+        self
+    }
+    /// A context whose campaign's runs are given (merged from shards): they are not
+    /// simulated.
+    pub fn with_runs(self, runs: campaign::Runs) -> Self {
+        let _ = self.runs.set(runs);
+        self
+    }
+    /// The campaign's runs (the trajectory claims'), simulated on first use.
+    pub fn campaign(&self) -> &campaign::Runs {
+        self.runs.get_or_init(|| {
+            campaign::run(
+                self.scenario,
+                self.spec,
+                self.run.seed,
+                self.run.time_limit,
+                self.plan.shard(),
+                self.plan.earlier_runs.as_ref(),
+                self.progress,
+            )
+        })
     }
     /// Ask for a witness figure.
     pub fn plot(&self, p: WitnessPlot<M>) {
@@ -145,36 +195,58 @@ pub fn certify_resumed<M: Model>(
     progress: Progress,
     earlier: Option<&Report>,
 ) -> Result<Certification<M>> {
-    crate::io::ensure_dir(&run.out)?;
-    let inputs = inputs_checksum(s, spec, run)?;
-    if let Some(e) = earlier {
-        // the inputs the report names, then the rest by the checksum
-        for (field, was, now) in [
-            ("seed", e.seed.to_string(), run.seed.to_string()),
-            ("budget", e.budget.to_string(), run.budget.to_string()),
-            ("time_limit", e.time_limit.to_string(), run.time_limit.to_string()),
-            ("controller", e.controller.clone(), s.options.controller.name().to_string()),
-            ("potentials", e.potentials.clone(), s.options.potentials.name().to_string()),
-            ("collision_pairs", e.collision_pairs.clone(), s.options.collision_pairs.name().to_string()),
-        ] {
-            if was != now {
-                return Err(CorralError::invalid(
-                    format!("--resume: report.json {field}"),
-                    was,
-                    format!("differs from this run's {now}: resume with the interrupted run's inputs"),
-                ));
-            }
-        }
-        if e.inputs != inputs {
+    certify_planned(s, spec, run, progress, earlier, Plan::default())
+}
+
+/// Refuse to resume from a report of other inputs.
+pub(crate) fn check_resume<M: Model>(s: &Scenario<M>, e: &Report, run: &RunSettings, inputs: &str) -> Result<()> {
+    // the inputs the report names, then the rest by the checksum
+    for (field, was, now) in [
+        ("seed", e.seed.to_string(), run.seed.to_string()),
+        ("budget", e.budget.to_string(), run.budget.to_string()),
+        ("time_limit", e.time_limit.to_string(), run.time_limit.to_string()),
+        ("controller", e.controller.clone(), s.options.controller.name().to_string()),
+        ("potentials", e.potentials.clone(), s.options.potentials.name().to_string()),
+        ("collision_pairs", e.collision_pairs.clone(), s.options.collision_pairs.name().to_string()),
+    ] {
+        if was != now {
             return Err(CorralError::invalid(
-                "--resume: report.json inputs",
-                format!("\"{}\"", e.inputs),
-                format!("differs from this run's \"{inputs}\": the scenario or the property spec changed"),
+                format!("--resume: report.json {field}"),
+                was,
+                format!("differs from this run's {now}: resume with the interrupted run's inputs"),
             ));
         }
     }
-    let sys = &s.system;
-    let ctx = Context::new(s, spec, run, progress);
+    if e.inputs != inputs {
+        return Err(CorralError::invalid(
+            "--resume: report.json inputs",
+            format!("\"{}\"", e.inputs),
+            format!("differs from this run's \"{inputs}\": the scenario or the property spec changed"),
+        ));
+    }
+    Ok(())
+}
+
+/// The name of the campaign's runs in an output directory: every run's record, by index
+/// (what `--resume` continues and what `corral merge` rebuilds).
+pub const CAMPAIGN_FILE: &str = "campaign.json";
+
+/// [`certify_resumed`] under a [`Plan`]: the campaign's runs continue `plan.earlier_runs`.
+/// (A shard is certified by [`shard::certify_shard`].)
+pub fn certify_planned<M: Model>(
+    s: &Scenario<M>,
+    spec: &PropertySpec,
+    run: &RunSettings,
+    progress: Progress,
+    earlier: Option<&Report>,
+    plan: Plan,
+) -> Result<Certification<M>> {
+    crate::io::ensure_dir(&run.out)?;
+    let inputs = inputs_checksum(s, spec, run)?;
+    if let Some(e) = earlier {
+        check_resume(s, e, run, &inputs)?;
+    }
+    let ctx = Context::new(s, spec, run, progress).planned(Plan { shard: None, ..plan });
     let mut props = Vec::new();
     for &p in Property::ALL {
         let finished = earlier.and_then(|e| e.properties.iter().find(|c| c.name == p && !c.interrupted));
@@ -193,6 +265,13 @@ pub fn certify_resumed<M: Model>(
             }
         });
     }
+    assemble(ctx, props, inputs)
+}
+
+/// Write report.json, report.md and campaign.json for the claims' reports `props`.
+pub(crate) fn assemble<M: Model>(ctx: Context<M>, props: Vec<ClaimReport>, inputs: String) -> Result<Certification<M>> {
+    let (s, spec, run) = (ctx.scenario, ctx.spec, ctx.run);
+    let sys = &s.system;
     // the bounds of docs/maths.md §5 at the initial state; certified only when this
     // certification established their premise
     let failed: Vec<String> =
@@ -238,11 +317,15 @@ pub fn certify_resumed<M: Model>(
         time_limit_cut: props.iter().any(|p| p.time_limit_cut),
         interrupted: props.iter().any(|c| c.interrupted),
         inputs,
+        campaign: ctx.runs.get().map(|r| campaign::CampaignReport::of(r, spec)),
         proof: report::proof_status(&props, s.system.collision_pairs),
         properties: props,
     };
     crate::io::write_json(&run.out.join("report.json"), &report)?;
     crate::io::write_atomic(&run.out.join("report.md"), report::markdown(&report).as_bytes())?;
+    if let Some(runs) = ctx.runs.get() {
+        crate::io::write_json(&run.out.join(CAMPAIGN_FILE), runs)?;
+    }
     let plots = ctx.plots.into_inner().unwrap_or_else(|e| e.into_inner());
     Ok(Certification { report, plots })
 }

@@ -105,6 +105,12 @@ impl Property {
             _ => self.group() == Group::ProofStep,
         }
     }
+    /// The claims decided by the campaign's runs alone (a violation on a run falsifies
+    /// them): the collision claims, connectivity and V_m along the runs.
+    pub fn is_campaign_claim(self) -> bool {
+        use Property::*;
+        matches!(self, CollisionAvoidance | CollisionPairAvoidance | Connectivity | LyapunovAlongRuns)
+    }
     /// Every name, for messages.
     pub fn names() -> Vec<&'static str> {
         Property::ALL.iter().map(|p| p.name()).collect()

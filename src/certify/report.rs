@@ -103,6 +103,17 @@ pub struct ClaimReport {
     /// distribution of initial conditions, from `violations` of `runs`
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub interval: Option<[f64; 2]>,
+    /// with no violation in `runs` runs: the one-sided 95 % upper bound 1 − 0.05^{1/runs}
+    /// on the violation probability
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub upper95: Option<f64>,
+    /// the margins of the `runs` runs: order statistics
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub margin_quantiles: Option<super::campaign::Quantiles>,
+    /// the outcome classes of the sampled runs, with their fractions and, for a class of
+    /// violations, a witness
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub outcomes: Vec<super::campaign::OutcomeClass>,
 }
 
 impl ClaimReport {
@@ -130,6 +141,9 @@ impl ClaimReport {
             runs: None,
             violations: None,
             interval: None,
+            upper95: None,
+            margin_quantiles: None,
+            outcomes: Vec::new(),
         }
     }
     /// Not searched: the run was interrupted (SIGINT/SIGTERM) before its search began.
@@ -254,6 +268,9 @@ pub struct Report {
     /// `certify --resume` continues a run only with the same inputs
     #[serde(default)]
     pub inputs: String,
+    /// the campaign of the trajectory claims: its runs and their law, the sequential test
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub campaign: Option<super::campaign::CampaignReport>,
     /// what the proof steps' verdicts mean for the conclusions' proof
     pub proof: ProofStatus,
     /// one entry per property

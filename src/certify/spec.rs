@@ -158,6 +158,93 @@ pub struct PropertySpec {
     /// claims not to search (reported `not_applicable` with this reason)
     #[serde(default)]
     pub skip: Vec<String>,
+    /// the campaign of the trajectory claims: how many sampled runs, from which law
+    #[serde(default, skip_serializing_if = "Campaign::is_default")]
+    pub campaign: Campaign,
+}
+
+/// How a campaign draws an initial condition. Both move the scenario's formation by one
+/// shift, uniform in the disc of radius `offset`, and each agent's position by a shift
+/// uniform in the square [−jitter, jitter]²; higher states and estimates stay the
+/// scenario's. Both keep the scenario's neighbour graph with margin `domain.eps`
+/// (neighbours closer than R − ε, other pairs farther than R + ε, every pair farther than
+/// ε).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Law {
+    /// the agents in turn: a move that breaks the graph is redrawn up to 16 times, then
+    /// the agent keeps its place (a draw that still breaks the graph is dropped)
+    #[default]
+    PerAgent,
+    /// the whole draw is redrawn until it keeps the graph (up to `max_attempts`): exactly
+    /// the uniform law above conditioned on the graph
+    Rejection,
+}
+
+/// `[campaign.sequential]`: Wald's sequential probability ratio test on one claim's
+/// violation probability p, H0: p ≤ p0 against H1: p ≥ p1, at error rates alpha (deciding
+/// H1 when H0 holds) and beta (deciding H0 when H1 holds). The campaign stops at the first
+/// run (in index order) where the test decides.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sequential {
+    /// the trajectory claim tested
+    pub claim: String,
+    /// H0: p ≤ p0
+    pub p0: f64,
+    /// H1: p ≥ p1 (p0 < p1)
+    pub p1: f64,
+    /// P(deciding H1 | H0)
+    #[serde(default = "default_error_rate")]
+    pub alpha: f64,
+    /// P(deciding H0 | H1)
+    #[serde(default = "default_error_rate")]
+    pub beta: f64,
+}
+
+fn default_error_rate() -> f64 {
+    0.05
+}
+
+/// `[campaign]`: the sampled runs of the trajectory claims and their law.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Campaign {
+    /// sampled runs (the scenario's own initial state is simulated besides them); when
+    /// absent, `trajectories` − 1. `--runs` overrides it
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub runs: Option<usize>,
+    /// how an initial condition is drawn
+    #[serde(default, skip_serializing_if = "is_default_law")]
+    pub law: Law,
+    /// the formation's shift, up to (m); default `domain.offset`
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset: Option<f64>,
+    /// each position's shift, per coordinate, up to (m); default `domain.jitter`
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub jitter: Option<f64>,
+    /// with `law = "rejection"`: draws per run before the run counts as not drawn
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_attempts: Option<usize>,
+    /// wall-clock limit of the whole campaign (s); default `time_limit`
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_limit: Option<f64>,
+    /// an optional sequential test that stops the campaign once it decides
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sequential: Option<Sequential>,
+}
+
+fn is_default_law(l: &Law) -> bool {
+    *l == Law::PerAgent
+}
+
+/// The default `max_attempts` of the rejection law.
+pub const DEFAULT_MAX_ATTEMPTS: usize = 1000;
+
+impl Campaign {
+    fn is_default(&self) -> bool {
+        *self == Campaign::default()
+    }
 }
 
 fn default_trajectories() -> usize {
@@ -297,6 +384,68 @@ impl PropertySpec {
                 "needs at least two positive gaps, strictly decreasing",
             ));
         }
+        let c = &s.campaign;
+        if let Some(r) = c.runs {
+            count("campaign.runs", r)?;
+        }
+        for (f, v) in [("campaign.offset", c.offset), ("campaign.jitter", c.jitter)] {
+            if let Some(v) = v {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err(CorralError::invalid(f, v, "must be a non-negative finite number"));
+                }
+            }
+        }
+        if let Some(a) = c.max_attempts {
+            if a == 0 || a > MAX_COUNT {
+                return Err(CorralError::invalid("campaign.max_attempts", a, format!("must be from 1 to {MAX_COUNT}")));
+            }
+            if c.law != Law::Rejection {
+                return Err(CorralError::invalid(
+                    "campaign.max_attempts",
+                    a,
+                    "applies only to law = \"rejection\"",
+                ));
+            }
+        }
+        if let Some(t) = c.time_limit {
+            pos("campaign.time_limit", t)?;
+            if t > MAX_TIME_LIMIT {
+                return Err(CorralError::invalid(
+                    "campaign.time_limit",
+                    t,
+                    format!("must be at most {MAX_TIME_LIMIT} s (a week)"),
+                ));
+            }
+        }
+        if let Some(q) = &c.sequential {
+            match Property::from_name(&q.claim) {
+                Some(p) if p.is_campaign_claim() => {}
+                _ => {
+                    return Err(CorralError::invalid(
+                        "campaign.sequential.claim",
+                        format!("\"{}\"", q.claim),
+                        "must name a trajectory claim: collision_avoidance, collision_pair_avoidance, connectivity or lyapunov_along_runs",
+                    ))
+                }
+            }
+            for (f, v) in [("campaign.sequential.p0", q.p0), ("campaign.sequential.p1", q.p1)] {
+                if !(v > 0.0 && v < 1.0) {
+                    return Err(CorralError::invalid(f, v, "must be a probability strictly between 0 and 1"));
+                }
+            }
+            if q.p0 >= q.p1 {
+                return Err(CorralError::invalid(
+                    "campaign.sequential.p1",
+                    q.p1,
+                    format!("must exceed campaign.sequential.p0 = {}", q.p0),
+                ));
+            }
+            for (f, v) in [("campaign.sequential.alpha", q.alpha), ("campaign.sequential.beta", q.beta)] {
+                if !(v > 0.0 && v < 0.5) {
+                    return Err(CorralError::invalid(f, v, "must be an error rate strictly between 0 and 0.5"));
+                }
+            }
+        }
         for k in &s.skip {
             if Property::from_name(k).is_none() {
                 return Err(CorralError::invalid(
@@ -307,6 +456,15 @@ impl PropertySpec {
             }
         }
         Ok(())
+    }
+
+    /// The sampled runs of the campaign: `campaign.runs`, else `trajectories` − 1.
+    pub fn sampled_runs(&self) -> usize {
+        self.campaign.runs.unwrap_or(self.trajectories.saturating_sub(1))
+    }
+    /// The campaign's wall-clock limit (s) when the per-claim limit is `per_claim`.
+    pub fn campaign_time_limit(&self, per_claim: f64) -> f64 {
+        self.campaign.time_limit.unwrap_or(per_claim)
     }
 
     /// Whether the spec skips a claim.

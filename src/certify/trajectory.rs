@@ -8,10 +8,11 @@
 
 use super::property::{Claim, Kind, Property};
 use super::report::{ClaimReport, Group, Status};
+use super::campaign;
 use super::sampling::{self, SplitMix};
 use super::spec::PropertySpec;
 use super::witness::{Replay, View, Witness, WitnessPlot};
-use super::{elapsed_over, Context};
+use super::Context;
 use crate::error::{CorralError, Result};
 use crate::geometry;
 use crate::io::StateFile;
@@ -21,7 +22,6 @@ use crate::point::Point;
 use crate::scenario::Scenario;
 use crate::sim::{self, SimSettings};
 use crate::system::{CollisionPairs, System};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
@@ -48,7 +48,7 @@ macro_rules! run_claim {
             const GROUP: Group = $group;
             fn search<M: Model>(ctx: &Context<M>) -> Result<ClaimReport> {
                 // the scenario's own run is not a random draw: the others are
-                let sampled = ctx.trajectory_runs().runs.len().saturating_sub(1);
+                let sampled = ctx.campaign().sampled().count();
                 Ok(claim_report(ctx, $p)?.settle(sampled))
             }
             fn replay<M: Model>(s: &Scenario<M>, w: &Witness) -> Result<Replay> {
@@ -68,26 +68,13 @@ impl Claim for BoundedEstimates {
     const KIND: Kind = Kind::Asymptotic;
     const GROUP: Group = Group::Conclusion;
     fn search<M: Model>(ctx: &Context<M>) -> Result<ClaimReport> {
-        let all = ctx.trajectory_runs();
-        let results = &all.runs;
+        let all = ctx.campaign();
+        let results = &all.records;
         let max_th = results.iter().map(|r| r.margins.max_theta_hat).fold(0.0, f64::max);
         // still growing: the largest |θ̂| of the last quarter of a run above that of the rest
-        let growing = results
-            .iter()
-            .filter(|r| {
-                let n = r.run.samples.len();
-                let big =
-                    |s: &[sim::Sample]| s.iter().flat_map(|x| x.point.th.iter()).fold(0.0f64, |a, b| a.max(b.abs()));
-                n >= 4 && big(&r.run.samples[3 * n / 4..]) > big(&r.run.samples[..3 * n / 4])
-            })
-            .count();
-        let blown: Vec<String> = results
-            .iter()
-            .filter_map(|r| match r.run.stop {
-                sim::Stop::NonFinite { t } => Some(format!("t = {t:.3} s")),
-                _ => None,
-            })
-            .collect();
+        let growing = results.iter().filter(|r| r.estimates_growing).count();
+        let blown: Vec<String> = results.iter().filter_map(|r| r.nonfinite_at.map(|t| format!("t = {t:.3} s"))).collect();
+        let spec = ctx.spec;
         Ok(ClaimReport {
             status: Status::Inconclusive,
             checked: results.len(),
@@ -104,6 +91,7 @@ impl Claim for BoundedEstimates {
                 }
             )),
             time_limit_cut: all.cut(),
+            outcomes: campaign::classes(all, Property::BoundedEstimates, spec),
             ..ClaimReport::new(Property::BoundedEstimates, "simulation")
         }
         .settle(0))
@@ -251,58 +239,39 @@ pub(crate) fn replay_run<M: Model>(
     Ok(r)
 }
 
-/// The runs of the trajectory claims and how many were planned.
-#[derive(Debug, Clone)]
-pub struct TrajectoryRuns {
-    /// the runs simulated (the scenario's own first)
-    pub runs: Vec<TrajectoryRun>,
-    /// the runs the spec asked for (fewer were simulated when the time limit passed)
-    pub planned: usize,
-}
-
-impl TrajectoryRuns {
-    /// Whether the time limit cut the runs: fewer simulated than planned, or one truncated.
-    pub fn cut(&self) -> bool {
-        self.runs.len() < self.planned || self.runs.iter().any(|r| r.margins.truncated)
-    }
-}
-
-/// One simulated run of the trajectory claims: its initial state, margins and samples.
-#[derive(Debug, Clone)]
-pub struct TrajectoryRun {
-    /// the initial state
-    pub initial: Point<f64>,
-    /// its margins
-    pub margins: Margins,
-    /// the run
-    pub run: sim::Run,
-}
-
 /// Robustness margins of one run (negative = the claim fails on it).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Margins {
     /// min over time and all pairs of (distance − safety distance) (m)
+    #[serde(with = "crate::io::nonfinite")]
     pub collision: f64,
     /// the pair (0-based) and time of that minimum
     pub collision_at: (usize, usize, f64),
     /// min over time of the distance between collision pairs (m; ∞ if none came within r)
+    #[serde(with = "crate::io::nonfinite")]
     pub min_collision_pair: f64,
     /// min over time and collision pairs of (distance − safety distance) (m)
+    #[serde(with = "crate::io::nonfinite")]
     pub collision_pair: f64,
     /// the collision pair (0-based) and time of that minimum
     pub collision_pair_at: (usize, usize, f64),
     /// max over time of the largest neighbour distance (m)
+    #[serde(with = "crate::io::nonfinite")]
     pub max_neighbor: f64,
     /// min over time of (R − largest neighbour distance) (m)
+    #[serde(with = "crate::io::nonfinite")]
     pub connectivity: f64,
     /// the neighbour pair (0-based) and time of that minimum
     pub connectivity_at: (usize, usize, f64),
     /// r_0 − largest distance of an agent from q_0 at the final time (m)
+    #[serde(with = "crate::io::nonfinite")]
     pub region: f64,
     /// largest |θ̂_{i,l}| seen
+    #[serde(with = "crate::io::nonfinite")]
     pub max_theta_hat: f64,
     /// largest rise of V_m above its lowest value so far, relative to max(1, |V_m(0)|),
     /// and when
+    #[serde(with = "crate::io::nonfinite::pair")]
     pub v_rise: (f64, f64),
     /// whether the run reached t_end
     pub complete: bool,
@@ -421,39 +390,6 @@ pub fn draw_initial<M: Dynamics>(
     keeps_graph(&x).then(|| Point { t: initial.t, x, th: initial.th.clone() })
 }
 
-/// The runs of the trajectory claims: the scenario's own initial state first, then
-/// sampled initial conditions, two at a time, until the count or the time limit.
-pub(crate) fn simulate_runs<M: Model>(ctx: &Context<M>) -> TrajectoryRuns {
-    let (s, spec, run, progress) = (ctx.scenario, ctx.spec, ctx.run, ctx.progress);
-    let sys = &s.system;
-    let start = Instant::now();
-    let safety = spec.safety_fraction * sys.pot.r;
-    let dom = &spec.domain;
-    let n = spec.trajectories.max(1);
-    let inits: Vec<Point<f64>> = std::iter::once(s.initial.clone())
-        .chain(
-            (1..n)
-                .filter_map(|k| draw_initial(sys, &s.initial, dom, &mut SplitMix::stream(run.seed ^ 0x7A7, k as u64))),
-        )
-        .collect();
-    let mut results: Vec<TrajectoryRun> = Vec::new();
-    let deadline = start + std::time::Duration::from_secs_f64(run.time_limit);
-    for chunk in inits.chunks(2) {
-        if elapsed_over(&start, run.time_limit) && !results.is_empty() {
-            break;
-        }
-        let got: Vec<(Margins, sim::Run)> =
-            chunk.par_iter().map(|p| simulate_margins(sys, p, &s.sim, safety, Some(deadline))).collect();
-        results.extend(chunk.iter().cloned().zip(got).map(|(initial, (margins, run))| TrajectoryRun {
-            initial,
-            margins,
-            run,
-        }));
-        progress("trajectories", results.len(), inits.len());
-    }
-    TrajectoryRuns { runs: results, planned: inits.len() }
-}
-
 impl Margins {
     /// The pair (0-based) a collision claim's margin is attained by.
     pub fn pair_of(&self, p: Property) -> Option<(usize, usize)> {
@@ -480,7 +416,7 @@ impl Margins {
 
 /// The margin a trajectory claim is judged by (negative = violated); for
 /// region_convergence, r_0 − the farthest agent's distance from q_0 at t_end.
-pub(crate) fn trajectory_margin(g: &Margins, p: Property, spec: &PropertySpec) -> f64 {
+pub fn trajectory_margin(g: &Margins, p: Property, spec: &PropertySpec) -> f64 {
     match p {
         Property::CollisionAvoidance => g.collision,
         Property::CollisionPairAvoidance => g.collision_pair,
@@ -490,16 +426,16 @@ pub(crate) fn trajectory_margin(g: &Margins, p: Property, spec: &PropertySpec) -
     }
 }
 
-/// The report of one trajectory claim over the runs: the worst margin, the worst run whose
-/// violation replays as the witness, and what the runs say about the certified bounds.
+/// The report of one trajectory claim over the campaign's runs: the worst margin, the
+/// worst run whose violation replays as the witness, a witness for every other class of
+/// violation, the statistics over the sampled runs and what the runs say about the
+/// certified bounds.
 pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result<ClaimReport> {
     let (s, spec, run) = (ctx.scenario, ctx.spec, ctx.run);
     let sys = &s.system;
     let safety = spec.safety_fraction * sys.pot.r;
-    // V_m at a run's initial state: the c of its certified bounds (docs/maths.md §5)
-    let run_v0 = |p: &Point<f64>| crate::lyapunov::lyapunov(sys, &sys.structure(&p.x), p);
-    let all = ctx.trajectory_runs();
-    let results = &all.runs;
+    let all = ctx.campaign();
+    let results = &all.records;
     let what = match name {
         Property::CollisionAvoidance => format!("min over all pairs (not only collision pairs) and time of distance − {safety} m ({}·r)", spec.safety_fraction),
         Property::CollisionPairAvoidance => format!(
@@ -518,39 +454,89 @@ pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result
     // the violating runs, worst first (ties by run index): the witness is the worst that
     // survives the re-simulation
     let mut bad: Vec<usize> = (0..results.len()).filter(|&k| margin(&results[k].margins) < 0.0).collect();
-    bad.sort_by(|&a, &b| margin(&results[a].margins).total_cmp(&margin(&results[b].margins)).then(a.cmp(&b)));
+    bad.sort_by(|&a, &b| {
+        margin(&results[a].margins).total_cmp(&margin(&results[b].margins)).then(results[a].index.cmp(&results[b].index))
+    });
     let mut witness = None;
     let mut spurious = 0;
     let mut unreplayed = 0;
     let mut encounter = None;
+    let mut outcomes = campaign::classes(all, name, spec);
     let deadline = Instant::now() + std::time::Duration::from_secs_f64(run.time_limit);
-    for &k in bad.iter().take(3) {
+    // the main witness: the worst violating run that replays; then, for every other class
+    // of violation among the sampled runs, the worst of that class that replays
+    // (at most 3 tries for the main witness, 2 per other class)
+    let mut class_done: Vec<&str> = Vec::new();
+    let mut tries: Vec<(&str, usize)> = Vec::new();
+    let mut main_tries = 0;
+    for &k in &bad {
         let tr = &results[k];
-        let (p, g, r) = (&tr.initial, &tr.margins, &tr.run);
-        let method = if k == 0 { "scenario initial state" } else { "sampled initial condition" };
+        let (class, _, _) = campaign::class_of(tr, name, spec);
+        if witness.is_none() {
+            if main_tries >= 3 {
+                break;
+            }
+            main_tries += 1;
+        } else {
+            if tr.index == 0 || class_done.contains(&class) {
+                continue;
+            }
+            let t = match tries.iter_mut().find(|t| t.0 == class) {
+                Some(t) => t,
+                None => {
+                    tries.push((class, 0));
+                    tries.last_mut().expect("just pushed")
+                }
+            };
+            if t.1 >= 2 {
+                continue;
+            }
+            t.1 += 1;
+        }
+        let Some(p) = campaign::initial_of(s, spec, run.seed, tr.index) else { continue };
+        let g = &tr.margins;
+        let method = if tr.index == 0 { "scenario initial state" } else { "sampled initial condition" };
         let mut w =
-            Witness::new(name, s, spec, StateFile::from_point(sys, p), margin(g), threshold(sys, spec, name), method)?;
+            Witness::new(name, s, spec, StateFile::from_point(sys, &p), margin(g), threshold(sys, spec, name), method)?;
         let mark = g.pair_of(name);
-        w.encounter = mark.and_then(|pair| Encounter::of(sys, r, pair));
+        w.encounter =
+            if name == Property::CollisionPairAvoidance { tr.pair_encounter.clone() } else { tr.encounter.clone() };
         let again = replay_run(s, &w, name, Some(deadline), g.time_of(name))?;
         if again.cut {
-            unreplayed += 1;
+            if witness.is_none() {
+                unreplayed += 1;
+            }
             continue;
         }
-        if again.confirmed {
-            w.recheck = [again.margin, again.error];
-            let at = g.time_of(name).unwrap_or(0.0);
-            witness = Some(w.write(&run.out, name.name())?);
-            encounter = w.encounter.clone();
-            ctx.plot(WitnessPlot {
-                file: format!("counterexamples/{}", name.name()),
-                title: w.run_title(at, mark),
-                system: sys.clone(),
-                view: View::Run { run: r.clone(), at, mark },
-            });
-            break;
+        if !again.confirmed {
+            if witness.is_none() {
+                spurious += 1;
+            }
+            continue;
         }
-        spurious += 1;
+        w.recheck = [again.margin, again.error];
+        let at = g.time_of(name).unwrap_or(0.0);
+        let stem = if witness.is_none() { name.name().to_string() } else { format!("{}-{class}", name.name()) };
+        let file = w.write(&run.out, &stem)?;
+        // the figure's run: simulated again from the same initial state (the same run,
+        // the time limit aside)
+        let shown = crate::sim::simulate_until(sys, &p, &s.sim, None, |_| {});
+        ctx.plot(WitnessPlot {
+            file: format!("counterexamples/{stem}"),
+            title: w.run_title(at, mark),
+            system: sys.clone(),
+            view: View::Run { run: shown, at, mark },
+        });
+        if tr.index > 0 {
+            class_done.push(class);
+            if let Some(c) = outcomes.iter_mut().find(|c| c.class == class) {
+                c.witness = Some(file.clone());
+            }
+        }
+        if witness.is_none() {
+            witness = Some(file);
+            encounter = w.encounter.clone();
+        }
     }
     let extra = match name {
         Property::CollisionAvoidance | Property::CollisionPairAvoidance => {
@@ -573,10 +559,8 @@ pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result
                     "not neighbours; a collision pair whenever closer than r (\"sensed\")"
                 }
             };
-            let held = results
-                .iter()
-                .filter(|r| r.margins.min_collision_pair >= sys.pot.certified_min_separation(run_v0(&r.initial)))
-                .count();
+            let held =
+                results.iter().filter(|r| r.margins.min_collision_pair >= sys.pot.certified_min_separation(r.v0)).count();
             let how = encounter.as_ref().map(|e| format!("; the witness run: {}", e.describe())).unwrap_or_default();
             format!(
                 "; closest: agents {} and {} at t = {t:.2} s ({kind}){how}; the certified separation of docs/maths.md §5 (c = V_m(0) of each run) held on {held} of {} runs",
@@ -588,7 +572,7 @@ pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result
         Property::Connectivity => {
             let held = results
                 .iter()
-                .filter(|r| r.margins.max_neighbor <= sys.pot.certified_max_neighbor_distance(run_v0(&r.initial)))
+                .filter(|r| r.margins.max_neighbor <= sys.pot.certified_max_neighbor_distance(r.v0))
                 .count();
             let far = results.iter().map(|r| r.margins.max_neighbor).fold(0.0, f64::max);
             format!(
@@ -614,7 +598,7 @@ pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result
         .iter()
         .enumerate()
         .filter(|(_, r)| !r.margins.complete)
-        .map(|(k, r)| format!("run {} ({})", k + 1, super::equilibrium::stop_name(&r.run.stop)))
+        .map(|(k, r)| format!("run {} ({})", k + 1, r.stop))
         .collect();
     let status = match (&witness, unreplayed) {
         (Some(_), _) => Status::Falsified,
@@ -633,9 +617,10 @@ pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result
     };
     // the campaign's statistic over the sampled runs (run 0 is the scenario's own): a run
     // decides the claim when it violated it or reached t_end
-    let sampled = || results.iter().skip(1).filter(|r| margin(&r.margins) < 0.0 || r.margins.complete);
-    let n_runs = sampled().count();
-    let k_bad = sampled().filter(|r| margin(&r.margins) < 0.0).count();
+    let deciding: Vec<f64> =
+        all.sampled().map(|r| margin(&r.margins)).zip(all.sampled()).filter(|(m, r)| *m < 0.0 || r.margins.complete).map(|(m, _)| m).collect();
+    let n_runs = deciding.len();
+    let k_bad = deciding.iter().filter(|m| **m < 0.0).count();
     let interval = super::stats::clopper_pearson(k_bad, n_runs, 0.95);
     let stat_note = match interval {
         Some([lo, hi]) => format!(
@@ -644,6 +629,17 @@ pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result
         ),
         None => String::new(),
     };
+    let mut figures = Vec::new();
+    if n_runs >= 2 {
+        let file = format!("{}_margins", name.name());
+        figures.push(format!("{file}.png"));
+        ctx.plot(WitnessPlot {
+            file,
+            title: format!("{}: margins of {n_runs} sampled runs ({k_bad} violate it, margin < 0)", name.name()),
+            system: sys.clone(),
+            view: View::Histogram { margins: deciding.clone(), unit: margin_unit(name).into() },
+        });
+    }
     Ok(ClaimReport {
         status,
         checked: results.len(),
@@ -652,6 +648,10 @@ pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result
         runs: Some(n_runs),
         violations: Some(k_bad),
         interval,
+        upper95: (k_bad == 0 && n_runs > 0).then(|| 1.0 - 0.05f64.powf(1.0 / n_runs as f64)),
+        margin_quantiles: campaign::Quantiles::of(&deciding),
+        outcomes,
+        figures,
         witness,
         evaluations: results.len(),
         first_counterexample_at: first,
@@ -664,4 +664,12 @@ pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result
         time_limit_cut: all.cut() || unreplayed > 0,
         ..ClaimReport::new(name, "simulation (scenario's initial state, then sampled initial conditions)")
     })
+}
+
+/// The unit of a trajectory claim's margin, for its histogram.
+fn margin_unit(p: Property) -> &'static str {
+    match p {
+        Property::LyapunovAlongRuns => "margin (relative rise of V_m below the tolerance)",
+        _ => "margin (m)",
+    }
 }

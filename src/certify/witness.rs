@@ -266,6 +266,13 @@ pub enum View {
         /// the law fitted to the second half
         fit: Option<super::decay::DecayFit>,
     },
+    /// a histogram of a claim's margins over a campaign's runs, zero marked
+    Histogram {
+        /// the margins
+        margins: Vec<f64>,
+        /// the x axis's label
+        unit: String,
+    },
 }
 
 /// A figure to draw: `DIR/{file}.png`.

@@ -5,6 +5,7 @@
 pub mod animation;
 mod paper;
 mod style;
+pub mod sweep;
 mod verification;
 pub mod witness;
 

@@ -19,6 +19,7 @@ pub fn draw_all<M: Model>(out: &Path, plots: &[WitnessPlot<M>]) -> Result<()> {
             View::State(pt) => state_figure(&png, &p.system, pt, &p.title)?,
             View::Run { run, at, mark } => run_figure(&png, &p.system, run, *at, *mark, &p.title)?,
             View::Decay { distance, fit } => decay_figure(&png, distance, fit.as_ref(), &p.title)?,
+            View::Histogram { margins, unit } => histogram_figure(&png, margins, unit, &p.title)?,
         }
     }
     Ok(())
@@ -43,6 +44,54 @@ pub fn decay_figure(
         let root = BitMapBackend::new(&tmp, (1000, 600)).into_drawing_area();
         root.fill(&WHITE).map_err(e2s)?;
         panel(&root, title, "distance to Ω (m)", &series, true)?;
+        root.present().map_err(e2s)
+    };
+    draw().map_err(|e| CorralError::output(path.display().to_string(), e))?;
+    std::fs::rename(&tmp, path).map_err(|e| CorralError::io(path, e))
+}
+
+/// A histogram of a claim's margins over a campaign's runs: √n bins (from 5 to 60) over
+/// the finite margins, the violations (margin < 0) in red, a dashed line at 0.
+pub fn histogram_figure(path: &Path, margins: &[f64], unit: &str, title: &str) -> Result<()> {
+    register_font();
+    let v: Vec<f64> = margins.iter().copied().filter(|m| m.is_finite()).collect();
+    let (lo, hi) = range(v.iter().copied().chain([0.0]), 0.02);
+    let bins = ((v.len() as f64).sqrt().round() as usize).clamp(5, 60);
+    let width = (hi - lo) / bins as f64;
+    let mut count = vec![0usize; bins];
+    for m in &v {
+        count[(((m - lo) / width) as usize).min(bins - 1)] += 1;
+    }
+    let top = count.iter().copied().max().unwrap_or(1).max(1) as f64 * 1.1;
+    let tmp = path.with_extension("tmp.png");
+    let draw = || -> DResult {
+        let root = BitMapBackend::new(&tmp, (1000, 600)).into_drawing_area();
+        root.fill(&WHITE).map_err(e2s)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, font(20))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(lo..hi, 0.0..top)
+            .map_err(e2s)?;
+        chart
+            .configure_mesh()
+            .x_desc(unit)
+            .y_desc("runs")
+            .label_style(font(14))
+            .axis_desc_style(font(16))
+            .draw()
+            .map_err(e2s)?;
+        chart
+            .draw_series(count.iter().enumerate().filter(|(_, c)| **c > 0).map(|(b, &c)| {
+                let (x0, x1) = (lo + b as f64 * width, lo + (b + 1) as f64 * width);
+                let fill = if x1 <= 0.0 { RED } else { color(0) };
+                Rectangle::new([(x0, 0.0), (x1, c as f64)], fill.mix(0.7).filled())
+            }))
+            .map_err(e2s)?;
+        chart
+            .draw_series(DashedLineSeries::new([(0.0, 0.0), (0.0, top)], 6, 4, BLACK.stroke_width(2)))
+            .map_err(e2s)?;
         root.present().map_err(e2s)
     };
     draw().map_err(|e| CorralError::output(path.display().to_string(), e))?;

@@ -192,3 +192,61 @@ where
     let len = v.len();
     v.try_into().map_err(|_| D::Error::invalid_length(len, &format!("an array of {N} elements").as_str()))
 }
+
+/// Serde for an f64 that may be infinite or NaN, which JSON numbers cannot hold: a finite
+/// value is a number, the others the strings "inf", "-inf" and "nan".
+pub mod nonfinite {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Num {
+        N(f64),
+        S(String),
+    }
+
+    /// Write `v`.
+    pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+        if v.is_finite() {
+            s.serialize_f64(*v)
+        } else if v.is_nan() {
+            s.serialize_str("nan")
+        } else if *v > 0.0 {
+            s.serialize_str("inf")
+        } else {
+            s.serialize_str("-inf")
+        }
+    }
+
+    /// Read a number, or "inf", "-inf", "nan".
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        use serde::de::Error;
+        match Num::deserialize(d)? {
+            Num::N(v) => Ok(v),
+            Num::S(t) => match t.as_str() {
+                "inf" => Ok(f64::INFINITY),
+                "-inf" => Ok(f64::NEG_INFINITY),
+                "nan" => Ok(f64::NAN),
+                _ => Err(D::Error::custom(format!("\"{t}\" is not a number, \"inf\", \"-inf\" or \"nan\""))),
+            },
+        }
+    }
+
+    /// The same for a pair (value, time).
+    pub mod pair {
+        use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+        #[derive(Serialize, Deserialize)]
+        struct P(#[serde(with = "super")] f64, #[serde(with = "super")] f64);
+
+        /// Write `v`.
+        pub fn serialize<S: Serializer>(v: &(f64, f64), s: S) -> Result<S::Ok, S::Error> {
+            P(v.0, v.1).serialize(s)
+        }
+        /// Read a pair.
+        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<(f64, f64), D::Error> {
+            let P(a, b) = P::deserialize(d)?;
+            Ok((a, b))
+        }
+    }
+}

@@ -144,6 +144,71 @@ pub enum Command {
         /// kept, the others searched; the report is the one an uninterrupted run writes.
         #[arg(long, value_name = "DIR", conflicts_with = "out")]
         resume: Option<PathBuf>,
+        /// Sampled runs of the campaign of the trajectory claims (overrides the spec's
+        /// campaign.runs; the scenario's own initial state is simulated besides).
+        #[arg(long)]
+        runs: Option<usize>,
+        /// Do part K of N (K = 1..N): the runs whose index k has k mod N = K − 1 and the
+        /// claims not decided by runs at the positions with that residue; writes
+        /// DIR/shard.json. `corral merge` combines the N shard directories.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+    },
+    /// Run the campaign of the trajectory claims at every point of a grid over one or two
+    /// numbers of the scenario file; write DIR/sweep.csv, DIR/sweep.md (per point: the
+    /// violation probability of each trajectory claim with its 95 % interval, the smallest
+    /// separation, the median time to enter Ω, the median V_m(0)) and DIR/sweep.png (a
+    /// heatmap of --statistic).
+    Sweep {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        /// PATH=LO..HI:K — K values from LO to HI of the number at PATH in the scenario
+        /// file (e.g. gains.collision=0.1..1.0:10); once or twice.
+        #[arg(long, required = true)]
+        vary: Vec<String>,
+        /// Property spec (TOML; its [campaign] is the campaign at each point); default:
+        /// properties/paper.toml (compiled in).
+        #[arg(long)]
+        properties: Option<PathBuf>,
+        /// Sampled runs per point (overrides campaign.runs).
+        #[arg(long)]
+        runs: Option<usize>,
+        /// Seed (overrides the spec); the same initial conditions at every point.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Wall-clock seconds per point's campaign (overrides the spec).
+        #[arg(long = "time-limit")]
+        time_limit: Option<f64>,
+        /// The heatmap's statistic: violation_probability (of --claim), min_separation,
+        /// time_to_enter or v0.
+        #[arg(long, default_value = "violation_probability")]
+        statistic: String,
+        /// The claim of violation_probability.
+        #[arg(long, default_value = "collision_avoidance")]
+        claim: String,
+        /// Worker threads (default: all cores). The outputs do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Do part K of N: the grid points p with p mod N = K − 1; writes
+        /// DIR/sweep-shard.json for `corral merge`.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<String>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Combine the N directories of a `certify --shard K/N` run into the report the
+    /// unsharded run writes (report.json, report.md, campaign.json, witnesses, figures),
+    /// or those of a `sweep --shard K/N` run into its sweep.csv, sweep.md and sweep.png.
+    /// Refuses shards of different scenarios, specs, seeds or versions, and a missing or
+    /// repeated shard.
+    Merge {
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// The shard directories, in any order.
+        #[arg(required = true, value_name = "SHARD_DIR")]
+        shards: Vec<PathBuf>,
     },
     /// Evaluations to the first counterexample, a gradient method against pure random
     /// sampling, over seeds 1..=N under the same budget (Markdown table rows): SCP on

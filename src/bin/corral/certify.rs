@@ -12,27 +12,18 @@ use std::path::Path;
 pub fn run(
     args: &ScenarioArgs,
     properties: Option<&Path>,
-    budget: Option<usize>,
-    seed: Option<u64>,
-    time_limit: Option<f64>,
+    ov: certify::into_dir::Overrides,
     threads: Option<usize>,
+    shard: Option<&str>,
     out: &Path,
-    resume: bool,
 ) -> Result<Outcome> {
+    let shard = shard.map(certify::campaign::Shard::parse).transpose()?;
     let s = args.load()?;
     let spec = match properties {
         Some(p) => PropertySpec::load(p)?,
         None => PropertySpec::parse(certify::spec::DEFAULT_SPEC)?,
     };
-    if let Some(t) = threads {
-        if t == 0 || t > 1024 {
-            return Err(CorralError::invalid("--threads", t, "must be from 1 to 1024"));
-        }
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(t)
-            .build_global()
-            .map_err(|e| CorralError::invalid("--threads", t, e.to_string()))?;
-    }
+    set_threads(threads)?;
     let pb = crate::progress::Progress::new();
     let progress = |name: &str, done: usize, total: usize| {
         // what each search counts: simulated runs, equilibrium-search starts, or
@@ -44,10 +35,55 @@ pub fn run(
         };
         pb.count(&format!("certify {name}"), done, total, unit);
     };
-    let ov = certify::into_dir::Overrides { budget, seed, time_limit, resume };
+    if let Some(shard) = shard {
+        let done = certify::into_dir::shard_into_dir(&s, &spec, &ov, shard, out, &progress);
+        pb.finish();
+        let done = done?;
+        let runs = done.runs.as_ref().map_or(0, |r| r.records.len());
+        let claims: Vec<&str> = done.claims.iter().map(|c| c.name.name()).collect();
+        crate::say!(
+            "shard {}: {runs} runs, {}{}; wrote {}",
+            done.shard,
+            if claims.is_empty() { "no pointwise claims".to_string() } else { claims.join(", ") },
+            if done.equilibria.is_some() { ", the equilibrium search" } else { "" },
+            out.join(certify::shard::SHARD_FILE).display()
+        );
+        return Ok(if done.interrupted { Outcome::Undecided } else { Outcome::Success });
+    }
     let report = certify::into_dir::into_dir(&s, &spec, &ov, out, &progress);
     pb.finish();
-    let report = report?;
+    print_report(&report?)
+}
+
+/// `corral merge`: the shards' report, printed as certify prints its own (or a sweep's
+/// table, for sweep shards).
+pub fn merge(shards: &[std::path::PathBuf], out: &Path) -> Result<Outcome> {
+    if shards.first().is_some_and(|d| d.join(certify::sweep::SWEEP_SHARD_FILE).is_file()) {
+        let points = certify::sweep::merge(shards, out)?;
+        crate::say!("merged {} grid points into {}", points.len(), out.display());
+        return Ok(Outcome::Success);
+    }
+    let pb = crate::progress::Progress::new();
+    let progress = |name: &str, done: usize, total: usize| pb.count(&format!("merge {name}"), done, total, "runs");
+    let report = certify::shard::merge(shards, out, &progress);
+    pb.finish();
+    print_report(&report?)
+}
+
+fn set_threads(threads: Option<usize>) -> Result<()> {
+    if let Some(t) = threads {
+        if t == 0 || t > 1024 {
+            return Err(CorralError::invalid("--threads", t, "must be from 1 to 1024"));
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build_global()
+            .map_err(|e| CorralError::invalid("--threads", t, e.to_string()))?;
+    }
+    Ok(())
+}
+
+fn print_report(report: &certify::Report) -> Result<Outcome> {
     crate::say!(
         "{:<25} {:<11} {:<15} {:>8}  {:>11}  witness",
         "property",
@@ -78,4 +114,61 @@ pub fn run(
     } else {
         Outcome::Success
     })
+}
+
+/// The flags of `corral sweep`.
+pub struct SweepArgs<'a> {
+    pub vary: &'a [String],
+    pub properties: Option<&'a Path>,
+    pub runs: Option<usize>,
+    pub seed: Option<u64>,
+    pub time_limit: Option<f64>,
+    pub statistic: &'a str,
+    pub claim: &'a str,
+    pub threads: Option<usize>,
+    pub shard: Option<&'a str>,
+}
+
+/// `corral sweep`.
+pub fn sweep(args: &ScenarioArgs, a: SweepArgs, out: &Path) -> Result<Outcome> {
+    use certify::sweep::{self, Statistic, SweepSettings, Vary};
+    let shard = a.shard.map(certify::campaign::Shard::parse).transpose()?;
+    let varies = a.vary.iter().map(|v| Vary::parse(v)).collect::<Result<Vec<_>>>()?;
+    let statistic = Statistic::parse(a.statistic)?;
+    let claim = certify::Property::from_name(a.claim).ok_or_else(|| {
+        CorralError::invalid("--claim", format!("\"{}\"", a.claim), "must be collision_avoidance, collision_pair_avoidance, connectivity or lyapunov_along_runs")
+    })?;
+    let spec = match a.properties {
+        Some(p) => PropertySpec::load(p)?,
+        None => PropertySpec::parse(certify::spec::DEFAULT_SPEC)?,
+    };
+    let ov = certify::into_dir::Overrides { runs: a.runs, ..Default::default() };
+    let mut spec = certify::into_dir::apply(&spec, &ov)?;
+    if let Some(t) = a.time_limit {
+        certify::into_dir::check_time_limit(t)?;
+        spec.campaign.time_limit = Some(t);
+    }
+    set_threads(a.threads)?;
+    // the scenario as given is read first: its own errors are said as such
+    let s = args.load()?;
+    let text = corral::io::read_text(&args.scenario)?;
+    let set = SweepSettings {
+        varies,
+        seed: a.seed.unwrap_or(spec.seed),
+        time_limit: a.time_limit.unwrap_or(spec.campaign_time_limit(spec.time_limit)),
+        statistic,
+        claim,
+    };
+    drop(s);
+    let pb = crate::progress::Progress::new();
+    let progress = |name: &str, done: usize, total: usize| pb.count(name, done, total, "points");
+    let points = sweep::into_dir(&text, &args.overrides(), &spec, &set, shard, out, &progress);
+    pb.finish();
+    let points = points?;
+    if shard.is_some() {
+        crate::say!("{} grid points; wrote {}", points.len(), out.join(sweep::SWEEP_SHARD_FILE).display());
+    } else {
+        crate::say!("{}", sweep::markdown(&set.varies, &points, &spec).trim_end());
+    }
+    Ok(Outcome::Success)
 }

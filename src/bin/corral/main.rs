@@ -34,13 +34,48 @@ fn main() -> ExitCode {
         Command::Eval { scenario, state, compact } => eval::run(scenario, state, *compact),
         Command::Simulate { scenario, out, compact } => simulate::run(scenario, out, *compact),
         Command::Figures { scenario, out } => figures::run(scenario, out),
-        Command::Certify { scenario, properties, budget, seed, time_limit, threads, out, resume } => {
+        Command::Certify { scenario, properties, budget, seed, time_limit, threads, out, resume, runs, shard } => {
             let Some(dir) = resume.as_ref().or(out.as_ref()) else {
                 eprintln!("error: certify needs --out DIR or --resume DIR (see corral certify --help)");
                 return ExitCode::from(2);
             };
-            certify::run(scenario, properties.as_deref(), *budget, *seed, *time_limit, *threads, dir, resume.is_some())
+            let ov = corral::certify::into_dir::Overrides {
+                budget: *budget,
+                seed: *seed,
+                time_limit: *time_limit,
+                resume: resume.is_some(),
+                runs: *runs,
+            };
+            certify::run(scenario, properties.as_deref(), ov, *threads, shard.as_deref(), dir)
         }
+        Command::Merge { out, shards } => certify::merge(shards, out),
+        Command::Sweep {
+            scenario,
+            vary,
+            properties,
+            runs,
+            seed,
+            time_limit,
+            statistic,
+            claim,
+            threads,
+            shard,
+            out,
+        } => certify::sweep(
+            scenario,
+            certify::SweepArgs {
+                vary,
+                properties: properties.as_deref(),
+                runs: *runs,
+                seed: *seed,
+                time_limit: *time_limit,
+                statistic,
+                claim,
+                threads: *threads,
+                shard: shard.as_deref(),
+            },
+            out,
+        ),
         Command::Compare { scenario, properties, property, seeds, budget, time_limit } => {
             compare::run(scenario, properties.as_deref(), property, *seeds, *budget, *time_limit)
         }

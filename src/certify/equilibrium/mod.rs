@@ -33,6 +33,7 @@ use crate::io::StateFile;
 use crate::model::Model;
 use crate::scenario::Scenario;
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 use std::time::Instant;
 
 /// `region_convergence`.
@@ -42,10 +43,8 @@ impl Claim for RegionConvergence {
     const KIND: ClaimKind = ClaimKind::Asymptotic;
     const GROUP: Group = Group::Conclusion;
     fn search<M: Model>(ctx: &Context<M>) -> Result<ClaimReport> {
-        let mut report = runs_report(ctx);
-        search_equilibria(ctx, &mut report)?;
-        // an asymptotic claim: runs outside at t_end bound no probability of it
-        Ok(report.settle(0))
+        let part = search_equilibria(ctx)?;
+        Ok(region_report(ctx, &part))
     }
     fn replay<M: Model>(s: &Scenario<M>, w: &Witness) -> Result<Replay> {
         match &w.equilibrium {
@@ -88,20 +87,31 @@ pub fn fit_tail(distance: &[(f64, f64)]) -> Option<DecayFit> {
     decay::fit(&ts, &ds)
 }
 
-/// What the trajectory claims' runs say about region convergence: `inconclusive` (or
-/// `not_checked` with no run), the runs inside and outside at t_end, and for the farthest
-/// run outside the distance to Ω over time with its fitted decay law and a figure.
+/// region_convergence's report: what the campaign's runs say, then the equilibrium
+/// search's `part` (searched by this run, or by the shard that owned it).
+pub fn region_report<M: Model>(ctx: &Context<M>, part: &EquilibriumPart) -> ClaimReport {
+    let mut report = runs_report(ctx);
+    part.apply(&mut report);
+    // an asymptotic claim: runs outside at t_end bound no probability of it
+    report.settle(0)
+}
+
+/// What the campaign's runs say about region convergence: `inconclusive` (or
+/// `not_checked` with no run), the runs inside and outside at t_end, the outcome classes,
+/// and for the farthest run outside the distance to Ω over time with its fitted decay law
+/// and a figure.
 fn runs_report<M: Model>(ctx: &Context<M>) -> ClaimReport {
-    let sys = &ctx.scenario.system;
-    let all = ctx.trajectory_runs();
-    let runs = &all.runs;
+    let (s, spec) = (ctx.scenario, ctx.spec);
+    let sys = &s.system;
+    let all = ctx.campaign();
+    let runs = &all.records;
     let complete: Vec<usize> = (0..runs.len()).filter(|&k| runs[k].margins.complete).collect();
     let outside: Vec<usize> = complete.iter().copied().filter(|&k| runs[k].margins.region < 0.0).collect();
     let stopped: Vec<String> = runs
         .iter()
         .enumerate()
         .filter(|(_, r)| !r.margins.complete && !r.margins.truncated)
-        .map(|(k, r)| format!("run {} ({})", k + 1, stop_name(&r.run.stop)))
+        .map(|(k, r)| format!("run {} ({})", k + 1, r.stop))
         .collect();
     let truncated = runs.iter().filter(|r| r.margins.truncated).count();
     let worst = complete.iter().map(|&k| runs[k].margins.region).fold(f64::INFINITY, f64::min);
@@ -121,9 +131,13 @@ fn runs_report<M: Model>(ctx: &Context<M>) -> ClaimReport {
     }
     let mut figures = Vec::new();
     if let Some(&k) = outside.iter().min_by(|&&a, &&b| runs[a].margins.region.total_cmp(&runs[b].margins.region)) {
-        let distance = distance_to_region(sys, &runs[k].run);
+        // the run simulated again from its initial state (the same run: it reached t_end)
+        let index = runs[k].index;
+        let run = super::campaign::initial_of(s, spec, ctx.run.seed, index)
+            .map(|p| crate::sim::simulate_until(sys, &p, &s.sim, None, |_| {}));
+        let distance = run.as_ref().map(|r| distance_to_region(sys, r)).unwrap_or_default();
         let fit = fit_tail(&distance);
-        let who = if k == 0 { "the scenario's own run".to_string() } else { format!("run {} (sampled)", k + 1) };
+        let who = if index == 0 { "the scenario's own run".to_string() } else { format!("run {} (sampled)", k + 1) };
         lines.push(format!(
             "farthest outside at t_end: {who}, {:.3e} m; {}",
             -runs[k].margins.region,
@@ -147,10 +161,53 @@ fn runs_report<M: Model>(ctx: &Context<M>) -> ClaimReport {
         note: Some(lines.join("; ")),
         time_limit_cut: all.cut(),
         figures,
+        outcomes: super::campaign::classes(all, Property::RegionConvergence, spec),
         ..ClaimReport::new(
             Property::RegionConvergence,
             "simulation (scenario's initial state, then sampled initial conditions)",
         )
+    }
+}
+
+/// What the equilibrium search adds to region_convergence's report: kept apart from the
+/// runs' part so that a shard can search it and the merge combine the two.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EquilibriumPart {
+    /// starts searched
+    pub starts: usize,
+    /// LM steps
+    pub steps: usize,
+    /// Clarabel statuses
+    pub clarabel_statuses: std::collections::BTreeMap<String, usize>,
+    /// equilibria that did not replay
+    pub spurious: usize,
+    /// whether the time limit cut the search
+    pub time_limit_cut: bool,
+    /// the note's sentences
+    pub lines: Vec<String>,
+    /// the witness file and its margin, if one replayed
+    pub witness: Option<(String, f64)>,
+}
+
+impl EquilibriumPart {
+    /// Add the search to `report` (the runs' part).
+    pub fn apply(&self, report: &mut ClaimReport) {
+        report.time_limit_cut |= self.time_limit_cut;
+        for (k, v) in &self.clarabel_statuses {
+            *report.clarabel_statuses.entry(k.clone()).or_insert(0) += v;
+        }
+        report.method.push_str(" + equilibrium search (constrained Levenberg–Marquardt, Clarabel QPs)");
+        report.evaluations += self.steps;
+        report.checked += self.starts;
+        report.spurious += self.spurious;
+        if let Some((w, margin)) = &self.witness {
+            report.witness = Some(w.clone());
+            report.first_counterexample_at = Some(report.checked);
+            report.worst = Some(*margin);
+            report.status = Status::Falsified;
+        }
+        let note = report.note.take().unwrap_or_default();
+        report.note = Some(format!("{note}. {}", self.lines.join(". ")));
     }
 }
 
@@ -225,7 +282,7 @@ pub fn starts<M: Model>(s: &Scenario<M>, spec: &PropertySpec, seed: u64) -> Vec<
 /// The equilibrium search for region_convergence: every start searched, each equilibrium
 /// found classified, simulated from its closed-loop state, and the first one that replays
 /// written as `counterexamples/region_convergence_equilibrium.json`.
-fn search_equilibria<M: Model>(ctx: &Context<M>, report: &mut ClaimReport) -> Result<()> {
+pub fn search_equilibria<M: Model>(ctx: &Context<M>) -> Result<EquilibriumPart> {
     let (s, spec, run, progress) = (ctx.scenario, ctx.spec, ctx.run, ctx.progress);
     let sys = &s.system;
     let start = Instant::now();
@@ -239,11 +296,19 @@ fn search_equilibria<M: Model>(ctx: &Context<M>, report: &mut ClaimReport) -> Re
         outcomes.extend(chunk.par_iter().map(|p| search(sys, p, set)).collect::<Vec<_>>());
         progress("equilibria", outcomes.len(), starts.len());
     }
-    report.time_limit_cut |= outcomes.len() < starts.len();
-    let steps: usize = outcomes.iter().map(|o| o.steps).sum();
+    let mut part = EquilibriumPart {
+        starts: outcomes.len(),
+        steps: outcomes.iter().map(|o| o.steps).sum(),
+        clarabel_statuses: Default::default(),
+        spurious: 0,
+        time_limit_cut: outcomes.len() < starts.len(),
+        lines: Vec::new(),
+        witness: None,
+    };
+    let steps = part.steps;
     for o in &outcomes {
         for (k, v) in &o.statuses {
-            *report.clarabel_statuses.entry(k.clone()).or_insert(0) += v;
+            *part.clarabel_statuses.entry(k.clone()).or_insert(0) += v;
         }
     }
     let rejected = outcomes.iter().filter(|o| o.rejected.is_some()).count();
@@ -257,9 +322,6 @@ fn search_equilibria<M: Model>(ctx: &Context<M>, report: &mut ClaimReport) -> Re
     }
     // local minima first: they are counterexamples on an open set
     found.sort_by_key(|f| !f.attracts_open_set());
-    report.method.push_str(" + equilibrium search (constrained Levenberg–Marquardt, Clarabel QPs)");
-    report.evaluations += steps;
-    report.checked += outcomes.len();
     let mut lines = vec![format!(
         "equilibrium search: {} starts ({} rejected), {steps} LM steps, {} distinct equilibria with an agent outside Ω; smallest relative residual reached {best:.1e}",
         outcomes.len(),
@@ -298,19 +360,15 @@ fn search_equilibria<M: Model>(ctx: &Context<M>, report: &mut ClaimReport) -> Re
                 view: View::State(pt),
             });
         } else {
-            report.spurious += 1;
+            part.spurious += 1;
         }
     }
-    if let Some((w, margin)) = eq_witness {
+    if let Some((w, _)) = &eq_witness {
         lines.push(format!(
             "equilibrium witness (the first that replays, local minima first): [{w}]({w}); the report's margin is its r_0 − farthest distance from q_0"
         ));
-        report.witness = Some(w);
-        report.first_counterexample_at = Some(report.checked);
-        report.worst = Some(margin);
-        report.status = Status::Falsified;
     }
-    let note = report.note.take().unwrap_or_default();
-    report.note = Some(format!("{note}. {}", lines.join(". ")));
-    Ok(())
+    part.lines = lines;
+    part.witness = eq_witness;
+    Ok(part)
 }

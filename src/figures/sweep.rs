@@ -1,0 +1,107 @@
+//! The heatmap of a gain sweep: one cell per grid point, coloured by the statistic, with
+//! its value written in it (one row for a single vary).
+
+use super::style::*;
+use crate::error::{CorralError, Result};
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use std::path::Path;
+
+/// A colour from dark blue (0) through green to yellow (1), a viridis-like ramp.
+fn ramp(t: f64) -> RGBColor {
+    const STOPS: [(f64, [f64; 3]); 5] = [
+        (0.0, [68.0, 1.0, 84.0]),
+        (0.25, [59.0, 82.0, 139.0]),
+        (0.5, [33.0, 145.0, 140.0]),
+        (0.75, [94.0, 201.0, 98.0]),
+        (1.0, [253.0, 231.0, 37.0]),
+    ];
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 0.0 };
+    let k = STOPS.iter().position(|s| s.0 >= t).unwrap_or(4).max(1);
+    let (a, b) = (STOPS[k - 1], STOPS[k]);
+    let u = (t - a.0) / (b.0 - a.0);
+    let c = |i: usize| (a.1[i] + u * (b.1[i] - a.1[i])).round() as u8;
+    RGBColor(c(0), c(1), c(2))
+}
+
+/// Draw `path`: `cells[i][j]` is the value at x = `xs[i]`, y = `ys[j]` (None: undefined,
+/// drawn grey); `fixed` is the colour scale's range (None: the values' own).
+pub fn heatmap(
+    path: &Path,
+    title: &str,
+    (xname, xs): (&str, &[f64]),
+    (yname, ys): (&str, &[f64]),
+    cells: &[Vec<Option<f64>>],
+    fixed: Option<(f64, f64)>,
+) -> Result<()> {
+    register_font();
+    let vals: Vec<f64> = cells.iter().flatten().flatten().copied().filter(|v| v.is_finite()).collect();
+    let (lo, hi) = fixed.unwrap_or_else(|| {
+        let lo = vals.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = vals.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        if lo.is_finite() {
+            (lo, if hi > lo { hi } else { lo + 1.0 })
+        } else {
+            (0.0, 1.0)
+        }
+    });
+    let (nx, ny) = (xs.len(), ys.len().max(1));
+    let tmp = path.with_extension("tmp.png");
+    let h = (160 + 60 * ny).clamp(300, 1200) as u32;
+    let draw = || -> DResult {
+        let root = BitMapBackend::new(&tmp, (1000, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(e2s)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, font(18))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(-0.5..nx as f64 - 0.5, -0.5..ny as f64 - 0.5)
+            .map_err(e2s)?;
+        let label = |v: &[f64], x: &f64| {
+            let k = x.round();
+            if (x - k).abs() < 1e-6 && k >= 0.0 && (k as usize) < v.len() {
+                format!("{}", v[k as usize])
+            } else {
+                String::new()
+            }
+        };
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_labels(nx.min(20))
+            .y_labels(ny.min(20))
+            .x_label_formatter(&|x| label(xs, x))
+            .y_label_formatter(&|y| if ys.is_empty() { String::new() } else { label(ys, y) })
+            .x_desc(xname)
+            .y_desc(yname)
+            .label_style(font(13))
+            .axis_desc_style(font(15))
+            .draw()
+            .map_err(e2s)?;
+        for (i, col) in cells.iter().enumerate() {
+            for (j, v) in col.iter().enumerate() {
+                let (x, y) = (i as f64, j as f64);
+                let fill = match v {
+                    Some(v) if v.is_finite() => ramp((v - lo) / (hi - lo)),
+                    _ => RGBColor(200, 200, 200),
+                };
+                chart
+                    .draw_series([Rectangle::new([(x - 0.5, y - 0.5), (x + 0.5, y + 0.5)], fill.filled())])
+                    .map_err(e2s)?;
+                let text = v.map(|v| format!("{v:.3}")).unwrap_or_else(|| "–".into());
+                let ink = if v.is_some_and(|v| (v - lo) / (hi - lo) > 0.6) { BLACK } else { WHITE };
+                chart
+                    .draw_series([Text::new(
+                        text,
+                        (x, y),
+                        font(13).color(&ink).pos(Pos::new(HPos::Center, VPos::Center)),
+                    )])
+                    .map_err(e2s)?;
+            }
+        }
+        root.present().map_err(e2s)
+    };
+    draw().map_err(|e| CorralError::output(path.display().to_string(), e))?;
+    std::fs::rename(&tmp, path).map_err(|e| CorralError::io(path, e))
+}

@@ -1,0 +1,421 @@
+//! Campaigns: the statistics of the trajectory claims over a declared law of initial
+//! conditions, shards and their merge (byte-identical to the unsharded report for N = 1,
+//! 2, 3, 7), the sequential test, resuming an interrupted campaign, gain sweeps.
+
+mod common;
+
+use corral::certify::campaign::{self, Record, Runs, Shard};
+use corral::certify::spec::PropertySpec;
+use corral::certify::{stats, Property, Report, Status};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+/// properties/paper.toml made cheap for a test: small budgets, a campaign of `runs` runs,
+/// no time limit that could cut a search (so the reports are deterministic).
+fn spec_text(runs: usize, extra: &str) -> String {
+    include_str!("../properties/paper.toml")
+        .replace("budget = 3000", "budget = 200")
+        .replace("time_limit = 120.0", "time_limit = 600.0")
+        .replace("restarts = 6", "restarts = 2")
+        .replace("steps = 25", "steps = 5")
+        .replace("starts = 12", "starts = 3")
+        .replace("steps = 80", "steps = 30")
+        + &format!("\n[campaign]\nruns = {runs}\n{extra}")
+}
+
+fn corral(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_corral")).args(args).stdin(Stdio::null()).output().unwrap()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// Every file under `dir` but the manifest (whose `command` names the command that wrote
+/// it), with its bytes.
+fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    fn walk(root: &Path, d: &Path, out: &mut Vec<(String, Vec<u8>)>) {
+        for e in std::fs::read_dir(d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                walk(root, &p, out);
+            } else {
+                let rel = p.strip_prefix(root).unwrap().display().to_string();
+                if rel != "manifest.json" {
+                    out.push((rel, std::fs::read(&p).unwrap()));
+                }
+            }
+        }
+    }
+    let mut out = Vec::new();
+    walk(dir, dir, &mut out);
+    out.sort();
+    out
+}
+
+fn report(dir: &Path) -> Report {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap()
+}
+
+/// `certify --shard K/N` for K = 1..N and `merge` give the directory the unsharded run
+/// writes, file for file and byte for byte (report.json, campaign.json, the witnesses and
+/// every figure), for N = 1, 2, 3 and 7, with the shards given in any order.
+#[test]
+fn merged_shards_are_the_unsharded_certification() {
+    let base = common::tmp("campaign-shards");
+    std::fs::create_dir_all(&base).unwrap();
+    let spec = base.join("spec.toml");
+    std::fs::write(&spec, spec_text(13, "")).unwrap();
+    let whole = base.join("whole");
+    let out = corral(&["certify", "--scenario", "scenarios/paper.toml", "--properties", s(&spec), "--out", s(&whole)]);
+    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
+    let r = report(&whole);
+    assert!(!r.time_limit_cut, "a cut search would make the comparison meaningless");
+    let expect = files(&whole);
+    assert!(expect.iter().any(|(f, _)| f == "campaign.json") && expect.iter().any(|(f, _)| f.ends_with("_margins.png")));
+    for n in [1usize, 2, 3, 7] {
+        let mut dirs: Vec<PathBuf> = Vec::new();
+        for k in 1..=n {
+            let d = base.join(format!("n{n}-k{k}"));
+            let shard = format!("{k}/{n}");
+            let o = corral(&[
+                "certify",
+                "--scenario",
+                "scenarios/paper.toml",
+                "--properties",
+                s(&spec),
+                "--shard",
+                &shard,
+                "--out",
+                s(&d),
+            ]);
+            assert_eq!(o.status.code(), Some(0), "{shard}: {}", String::from_utf8_lossy(&o.stderr));
+            dirs.push(d);
+        }
+        dirs.reverse();
+        let merged = base.join(format!("merged-{n}"));
+        let mut args = vec!["merge", "--out", s(&merged)];
+        args.extend(dirs.iter().map(|d| s(d)));
+        let o = corral(&args);
+        assert_eq!(o.status.code(), Some(1), "N = {n}: {}", String::from_utf8_lossy(&o.stderr));
+        let got = files(&merged);
+        assert_eq!(
+            got.iter().map(|f| &f.0).collect::<Vec<_>>(),
+            expect.iter().map(|f| &f.0).collect::<Vec<_>>(),
+            "N = {n}: the files"
+        );
+        for ((f, a), (_, b)) in got.iter().zip(&expect) {
+            assert!(a == b, "N = {n}: {f} differs from the unsharded run's");
+        }
+    }
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+/// merge refuses shards that are not the N parts of one certification: another seed,
+/// another spec, a missing or repeated shard, an interrupted one, a run in the wrong
+/// shard; `--shard` itself is checked.
+#[test]
+fn merge_refuses_shards_that_do_not_belong_together() {
+    let base = common::tmp("campaign-merge-refusals");
+    std::fs::create_dir_all(&base).unwrap();
+    let spec = base.join("spec.toml");
+    // the pointwise claims are not what this test is about: skip them to keep it short
+    let skip = "skip = [\"potential_properties\", \"pair_cancellation\", \"lyapunov_identity\", \"lyapunov_decrease\", \"continuity\"]\n";
+    let lean = spec_text(4, "").replacen("seed = 1\n", &format!("seed = 1\n{skip}"), 1);
+    std::fs::write(&spec, &lean).unwrap();
+    let shard = |k: usize, n: usize, seed: &str, name: &str| {
+        let d = base.join(name);
+        let o = corral(&[
+            "certify",
+            "--scenario",
+            "scenarios/paper.toml",
+            "--properties",
+            s(&spec),
+            "--seed",
+            seed,
+            "--shard",
+            &format!("{k}/{n}"),
+            "--out",
+            s(&d),
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        d
+    };
+    let (a, b) = (shard(1, 2, "1", "a"), shard(2, 2, "1", "b"));
+    let other_seed = shard(2, 2, "5", "c");
+    let of3 = shard(2, 3, "1", "d");
+    let merge = |dirs: &[&PathBuf]| {
+        let out = base.join("merged");
+        let mut args = vec!["merge", "--out", s(&out)];
+        args.extend(dirs.iter().map(|d| s(d)));
+        corral(&args)
+    };
+    let refused = |o: Output, expect: &[&str]| {
+        let err = String::from_utf8_lossy(&o.stderr).to_string();
+        common::assert_refusal(o.status.code().unwrap_or(-1), &err, expect);
+    };
+    refused(merge(&[&a, &other_seed]), &["seed", "differs"]);
+    refused(merge(&[&a, &of3]), &["shard count", "differs"]);
+    refused(merge(&[&a]), &["shard 2/2", "missing"]);
+    refused(merge(&[&a, &a, &b]), &["shard 1/2", "twice"]);
+    // a run moved into the wrong shard
+    let forged = base.join("forged");
+    std::fs::create_dir_all(&forged).unwrap();
+    let mut f: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(b.join("shard.json")).unwrap()).unwrap();
+    f["runs"]["records"][0]["index"] = serde_json::json!(2);
+    std::fs::write(forged.join("shard.json"), f.to_string()).unwrap();
+    refused(merge(&[&a, &forged]), &["runs", "run 2", "is not shard 2/2's"]);
+    // an interrupted shard
+    f = serde_json::from_str(&std::fs::read_to_string(b.join("shard.json")).unwrap()).unwrap();
+    f["interrupted"] = serde_json::json!(true);
+    std::fs::write(forged.join("shard.json"), f.to_string()).unwrap();
+    refused(merge(&[&a, &forged]), &["interrupted", "--resume"]);
+    // the embedded spec altered, checksum kept
+    for k in [&a, &b] {
+        let mut g: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(k.join("shard.json")).unwrap()).unwrap();
+        g["spec"]["safety_fraction"] = serde_json::json!(0.2);
+        let d = base.join(format!("altered-{}", k.file_name().unwrap().to_string_lossy()));
+        std::fs::create_dir_all(&d).unwrap();
+        std::fs::write(d.join("shard.json"), g.to_string()).unwrap();
+    }
+    refused(merge(&[&base.join("altered-a"), &base.join("altered-b")]), &["inputs", "altered"]);
+    // the merge of the genuine pair is accepted
+    let o = merge(&[&b, &a]);
+    assert!(matches!(o.status.code(), Some(1) | Some(3)), "{}", String::from_utf8_lossy(&o.stderr));
+    for (bad, expect) in [("0/3", "K must be from 1 to N"), ("4/3", "K must be from 1 to N"), ("a/b", "whole number"), ("3", "K/N")]
+    {
+        let o = corral(&["certify", "--scenario", "scenarios/paper.toml", "--shard", bad, "--out", s(&base.join("x"))]);
+        refused(o, &["--shard", expect]);
+    }
+    let o = corral(&["certify", "--scenario", "scenarios/paper.toml", "--runs", "2000000", "--out", s(&base.join("x"))]);
+    refused(o, &["--runs", "2000000", "at most"]);
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+/// The campaign's numbers are what its records say: k of n with the Clopper–Pearson
+/// interval (the one-sided bound when k = 0), nearest-rank quantiles that are margins of
+/// runs, outcome classes that partition the sampled runs; every class of violations has a
+/// witness that replays.
+#[test]
+fn campaign_statistics_are_what_the_records_say() {
+    let out = common::tmp("campaign-stats");
+    let sp = PropertySpec::parse(&spec_text(24, "")).unwrap();
+    let sc = common::paper();
+    let rs = corral::certify::RunSettings { seed: 3, budget: 200, time_limit: 600.0, out: out.clone() };
+    let r = corral::certify::certify(&sc, &sp, &rs, &|_, _, _| {}).unwrap().report;
+    let runs: Runs = serde_json::from_str(&std::fs::read_to_string(out.join("campaign.json")).unwrap()).unwrap();
+    assert_eq!(runs.records.len() + runs.undrawn.len(), 25);
+    let c = r.campaign.as_ref().unwrap();
+    assert_eq!((c.runs, c.simulated + c.undrawn), (24, 24));
+    for p in Property::ALL.iter().copied().filter(|p| p.is_campaign_claim()) {
+        let claim = common::claim(&r, p);
+        let margins: Vec<f64> = runs
+            .sampled()
+            .map(|x| corral::certify::trajectory::trajectory_margin(&x.margins, p, &sp))
+            .zip(runs.sampled())
+            .filter(|(m, x)| *m < 0.0 || x.margins.complete)
+            .map(|(m, _)| m)
+            .collect();
+        let k = margins.iter().filter(|m| **m < 0.0).count();
+        assert_eq!((claim.violations, claim.runs), (Some(k), Some(margins.len())), "{p}");
+        assert_eq!(claim.interval, stats::clopper_pearson(k, margins.len(), 0.95), "{p}");
+        if let Some([lo, hi]) = claim.interval {
+            let phat = k as f64 / margins.len() as f64;
+            assert!(lo <= phat && phat <= hi, "{p}");
+        }
+        assert_eq!(claim.upper95.is_some(), k == 0, "{p}");
+        let q = claim.margin_quantiles.as_ref().unwrap();
+        for v in [q.min, q.p01, q.p05, q.p25, q.median, q.p75, q.p95, q.p99, q.max] {
+            assert!(margins.contains(&v), "{p}: a quantile that no run had");
+        }
+        assert!(q.min <= q.p25 && q.p25 <= q.median && q.median <= q.p75 && q.p75 <= q.max);
+        let total: usize = claim.outcomes.iter().map(|o| o.runs).sum();
+        assert_eq!(total, runs.sampled().count(), "{p}: the classes partition the sampled runs");
+        let frac: f64 = claim.outcomes.iter().map(|o| o.fraction).sum();
+        assert!((frac - 1.0).abs() < 1e-12);
+        for o in &claim.outcomes {
+            let violating = runs.sampled().any(|x| {
+                let (class, _, bad) = campaign::class_of(x, p, &sp);
+                class == o.class && bad
+            });
+            if let Some(w) = &o.witness {
+                assert!(violating);
+                let wit: corral::certify::Witness =
+                    serde_json::from_str(&std::fs::read_to_string(out.join(w)).unwrap()).unwrap();
+                assert!(corral::certify::replay(&wit).unwrap().confirmed, "{p}: {} witness does not replay", o.class);
+            }
+        }
+        if claim.status == Status::Falsified {
+            assert!(claim.outcomes.iter().any(|o| o.witness.is_some()), "{p}");
+        }
+        assert!(claim.figures.contains(&format!("{}_margins.png", p.name())), "{p}: the histogram");
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// Wald's test stops the campaign at the first run where it decides, and where it stops is
+/// what the log-likelihood ratio over the full campaign's records says.
+#[test]
+fn the_sequential_test_stops_where_the_likelihood_ratio_decides() {
+    let sc = common::paper();
+    let seq = "[campaign.sequential]\nclaim = \"collision_avoidance\"\np0 = 0.1\np1 = 0.4\nalpha = 0.05\nbeta = 0.05\n";
+    let sp = PropertySpec::parse(&spec_text(40, seq)).unwrap();
+    let full_spec = PropertySpec::parse(&spec_text(40, "")).unwrap();
+    let full = campaign::run(&sc, &full_spec, 1, 600.0, Shard::WHOLE, None, &|_, _, _| {});
+    // by hand: the deciding runs in index order
+    let (lo, hi) = ((0.05f64 / 0.95).ln(), (0.95f64 / 0.05).ln());
+    let (mut llr, mut stop) = (0.0, None);
+    for x in full.sampled() {
+        let m = corral::certify::trajectory::trajectory_margin(&x.margins, Property::CollisionAvoidance, &sp);
+        if m < 0.0 {
+            llr += (0.4f64 / 0.1).ln();
+        } else if x.margins.complete {
+            llr += (0.6f64 / 0.9).ln();
+        } else {
+            continue;
+        }
+        if llr <= lo || llr >= hi {
+            stop = Some(x.index);
+            break;
+        }
+    }
+    let stop = stop.expect("a violation rate near 0.5 decides within 40 runs");
+    let got = campaign::run(&sc, &sp, 1, 600.0, Shard::WHOLE, None, &|_, _, _| {});
+    let q = got.sequential.as_ref().unwrap();
+    assert_eq!(q.stopped_at, Some(stop));
+    assert_eq!(q.decision, if llr >= hi { "p >= p1" } else { "p <= p0" });
+    assert_eq!(got.records.last().unwrap().index, stop);
+    assert!(!got.cut());
+    let same: Vec<&Record> = full.records.iter().filter(|r| r.index <= stop).collect();
+    assert_eq!(got.records.iter().collect::<Vec<_>>(), same, "the records up to the stop are the full campaign's");
+    // the spec's test is checked
+    for (bad, field) in [
+        (seq.replace("p1 = 0.4", "p1 = 0.05"), "campaign.sequential.p1"),
+        (seq.replace("claim = \"collision_avoidance\"", "claim = \"region_convergence\""), "campaign.sequential.claim"),
+        (seq.replace("alpha = 0.05", "alpha = 0.7"), "campaign.sequential.alpha"),
+    ] {
+        let e = PropertySpec::parse(&spec_text(40, &bad)).unwrap_err().to_string();
+        assert!(e.contains(field), "{e}");
+    }
+}
+
+/// The rejection law keeps the graph in every draw it makes, and a run's initial condition
+/// depends on its index alone; the per-agent law is the one the trajectory claims always
+/// used.
+#[test]
+fn initial_conditions_depend_on_the_index_alone() {
+    let sc = common::paper();
+    let sys = &sc.system;
+    let rej = PropertySpec::parse(&spec_text(10, "law = \"rejection\"\nmax_attempts = 50\n")).unwrap();
+    let per = PropertySpec::parse(&spec_text(10, "")).unwrap();
+    let mut drawn = 0;
+    for k in 1..200 {
+        let a = campaign::initial_of(&sc, &rej, 7, k);
+        assert_eq!(a, campaign::initial_of(&sc, &rej, 7, k));
+        if let Some(p) = a {
+            drawn += 1;
+            let pos = p.positions(sys.layout());
+            assert!(corral::geometry::keeps_graph(&pos, &sys.neighbors, sys.pot.big_r, rej.domain.eps));
+        }
+        let mut rng = corral::certify::sampling::SplitMix::stream(7 ^ 0x7A7, k as u64);
+        let old = corral::certify::trajectory::draw_initial(sys, &sc.initial, &per.domain, &mut rng);
+        assert_eq!(campaign::initial_of(&sc, &per, 7, k), old);
+    }
+    assert!(drawn > 150, "{drawn} of 199 drawn");
+    let e = PropertySpec::parse(&spec_text(10, "max_attempts = 5\n")).unwrap_err().to_string();
+    assert!(e.contains("campaign.max_attempts") && e.contains("rejection"), "{e}");
+}
+
+/// A campaign interrupted part-way keeps its runs in campaign.json; `--resume` completes
+/// it to the uninterrupted report, byte for byte.
+#[test]
+fn an_interrupted_campaign_resumes_to_the_same_report() {
+    let base = common::tmp("campaign-resume");
+    std::fs::create_dir_all(&base).unwrap();
+    let spec = base.join("spec.toml");
+    let skip = "skip = [\"potential_properties\", \"pair_cancellation\", \"lyapunov_identity\", \"lyapunov_decrease\", \"continuity\"]\n";
+    std::fs::write(&spec, spec_text(80, "").replacen("seed = 1\n", &format!("seed = 1\n{skip}"), 1)).unwrap();
+    let (whole, cut) = (base.join("whole"), base.join("cut"));
+    let o = corral(&["certify", "--scenario", "scenarios/paper.toml", "--properties", s(&spec), "--threads", "1", "--out", s(&whole)]);
+    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_corral"))
+        .args(["certify", "--scenario", "scenarios/paper.toml", "--properties", s(&spec), "--threads", "1", "--out", s(&cut)])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(2500));
+    let _ = Command::new("kill").args(["-TERM", &child.id().to_string()]).status();
+    let st = child.wait().unwrap();
+    assert_eq!(st.code(), Some(130));
+    let runs: Runs = serde_json::from_str(&std::fs::read_to_string(cut.join("campaign.json")).unwrap()).unwrap();
+    assert!(runs.cut && runs.records.len() < 81, "{} runs: the interrupt came too late to test anything", runs.records.len());
+    assert!(report(&cut).interrupted);
+    let o = corral(&["certify", "--scenario", "scenarios/paper.toml", "--properties", s(&spec), "--resume", s(&cut)]);
+    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(files(&cut), files(&whole));
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+/// `corral sweep` over two numbers: a row per grid point with the value set in the
+/// scenario (the danger radius shows in the safety distance), sharded and merged to the
+/// same files; bad --vary refused.
+#[test]
+fn sweeps_tabulate_the_grid_and_merge_from_shards() {
+    let base = common::tmp("campaign-sweep");
+    std::fs::create_dir_all(&base).unwrap();
+    let spec = base.join("spec.toml");
+    std::fs::write(&spec, spec_text(4, "")).unwrap();
+    let sweep = |extra: &[&str], out: &Path| {
+        let mut a = vec![
+            "sweep",
+            "--scenario",
+            "scenarios/paper.toml",
+            "--properties",
+            s(&spec),
+            "--vary",
+            "gains.collision=0.1..0.5:2",
+            "--vary",
+            "ranges.danger=0.3..0.5:3",
+            "--out",
+            s(out),
+        ];
+        a.extend(extra);
+        corral(&a)
+    };
+    let whole = base.join("whole");
+    let o = sweep(&[], &whole);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(whole.join("sweep.csv")).unwrap();
+    let rows: Vec<&str> = csv.lines().collect();
+    assert_eq!(rows.len(), 7);
+    assert!(rows[0].starts_with("gains.collision,ranges.danger,runs,undrawn,collision_avoidance_violations"));
+    assert!(rows[1].starts_with("0.1,0.3,4,") && rows[6].starts_with("0.5,0.5,4,"), "{csv}");
+    assert!(whole.join("sweep.png").is_file() && whole.join("sweep.md").is_file());
+    let mut dirs = Vec::new();
+    for k in 1..=4 {
+        let d = base.join(format!("k{k}"));
+        let o = sweep(&["--shard", &format!("{k}/4")], &d);
+        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        dirs.push(d);
+    }
+    let merged = base.join("merged");
+    let mut args = vec!["merge", "--out", s(&merged)];
+    args.extend(dirs.iter().rev().map(|d| s(d)));
+    let o = corral(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(files(&merged), files(&whole));
+    for (bad, expect) in [
+        ("gains.collision", "PATH=LO..HI:K"),
+        ("gains.collision=0.1..x:3", "HI must be a finite number"),
+        ("gains.collision=0.1..0.2:0", "K must be from 1 to 1000"),
+        ("gains.nothing=0.1..0.2:2", "no number at this path"),
+        ("gains.collision=-1..0.2:2", "gains.collision"),
+    ] {
+        let o = corral(&["sweep", "--scenario", "scenarios/paper.toml", "--vary", bad, "--runs", "1", "--out", s(&base.join("x"))]);
+        let err = String::from_utf8_lossy(&o.stderr).to_string();
+        common::assert_refusal(o.status.code().unwrap_or(-1), &err, &[expect]);
+    }
+    let _ = std::fs::remove_dir_all(&base);
+}
