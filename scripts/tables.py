@@ -148,6 +148,99 @@ def compare_table(entries):
     return ["| scenario | controller | potentials | property | method | seeds falsified | median evaluations |", "|---|---|---|---|---|---|---|"] + rows
 
 
+# ---- the campaign and sweep tables of README: results/ holds the runs they come from ----
+#
+# `write` runs the campaign (`corral certify --properties properties/campaign.toml`) and the
+# sweeps (`corral sweep`) and keeps, in results/, the files the tables are read from
+# (report.json, campaign.json, the collision histogram; sweep.csv, sweep.md, sweep.png).
+# `check` reads the tables from those files (the fast path: tests/campaign.rs re-simulates
+# records of campaign.json and a grid point of each sweep against them), or with --all
+# re-runs everything into a temporary directory.
+
+CAMPAIGN_PAIRS = ("neighbors", "sensed")
+SWEEP_ARGS = ["--vary", "gains.collision=0.1..0.7:4", "--vary", "ranges.danger=0.2..0.6:5", "--runs", "100"]
+KEEP_CAMPAIGN = ("report.json", "campaign.json", "collision_avoidance_margins.png")
+KEEP_SWEEP = ("sweep.csv", "sweep.md", "sweep.png")
+
+
+def results(*parts):
+    return os.path.join(ROOT, "results", *parts)
+
+
+def run_campaign(pairs, into):
+    with tempfile.TemporaryDirectory() as out:
+        corral("certify", "--scenario", "scenarios/paper.toml", "--properties", "properties/campaign.toml",
+               "--collision-pairs", pairs, "--out", out, ok=(0, 1, 3))
+        os.makedirs(into, exist_ok=True)
+        for f in KEEP_CAMPAIGN:
+            open(os.path.join(into, f), "wb").write(open(os.path.join(out, f), "rb").read())
+
+
+def campaign_table(fresh):
+    def cell(c):
+        if c.get("runs") is None:
+            return "–"
+        lo, hi = c["interval"]
+        return "%d of %d: %.3f [%.3f, %.3f]" % (c["violations"], c["runs"], c["violations"] / c["runs"], lo, hi)
+
+    def classes(c):
+        return ", ".join("%s %.3f" % (o["class"], o["fraction"]) for o in c.get("outcomes", []))
+
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for k in CAMPAIGN_PAIRS:
+            d = os.path.join(tmp, k) if fresh else results("campaign-" + k)
+            if fresh:
+                run_campaign(k, d)
+            r = json.load(open(os.path.join(d, "report.json")))
+            by = {c["name"]: c for c in r["properties"]}
+            ca, cp, cn, rc = (by[n] for n in ("collision_avoidance", "collision_pair_avoidance", "connectivity", "region_convergence"))
+            rows.append("| %s | %d | %s | %s | %s | %s | %s | %s |" % (
+                k, r["campaign"]["simulated"], cell(ca), classes(ca), cell(cp), cell(cn), classes(rc),
+                "%.3g" % ca["margin_quantiles"]["median"]))
+    return ["| collision pairs | sampled runs | collision_avoidance: violations, p [95 %] | its outcomes (fractions) | collision_pair_avoidance | connectivity | region_convergence outcomes | median margin of collision_avoidance (m) |",
+            "|---|---|---|---|---|---|---|---|"] + rows
+
+
+def sweep_table(pairs, fresh):
+    with tempfile.TemporaryDirectory() as tmp:
+        d = os.path.join(tmp, "sweep") if fresh else results("sweep-" + pairs)
+        if fresh:
+            corral("sweep", "--scenario", "scenarios/paper.toml", "--collision-pairs", pairs, *SWEEP_ARGS, "--out", d)
+        lines = open(os.path.join(d, "sweep.md")).read().strip().splitlines()
+    # the table of sweep.md (its caption first)
+    i = next(k for k, l in enumerate(lines) if l.startswith("|"))
+    return lines[i:]
+
+
+CHECKING = False  # set by `check`: a fresh run goes into a temporary directory, never into results/
+
+
+def campaign_make(fast):
+    if fast:
+        return campaign_table(False)
+    if CHECKING:
+        return campaign_table(True)
+    for k in CAMPAIGN_PAIRS:
+        run_campaign(k, results("campaign-" + k))
+    return campaign_table(False)
+
+
+def sweep_make(pairs):
+    def make(fast):
+        if not fast and CHECKING:
+            return sweep_table(pairs, True)
+        if not fast:
+            d = results("sweep-" + pairs)
+            with tempfile.TemporaryDirectory() as out:
+                corral("sweep", "--scenario", "scenarios/paper.toml", "--collision-pairs", pairs, *SWEEP_ARGS, "--out", out)
+                os.makedirs(d, exist_ok=True)
+                for f in KEEP_SWEEP:
+                    open(os.path.join(d, f), "wb").write(open(os.path.join(out, f), "rb").read())
+        return sweep_table(pairs, False)
+    return make
+
+
 # ---- the tables ------------------------------------------------------------------------
 
 TABLES = {
@@ -161,6 +254,10 @@ TABLES = {
                   lambda fast: residual_table(FAST_RESIDUALS if fast else range(len(RESIDUAL_COMMANDS)))),
     "compare": ("README.md", "corral compare per row",
                 lambda fast: compare_table(FAST_COMPARE if fast else range(len(COMPARE)))),
+    "campaign": ("README.md", "corral certify --properties properties/campaign.toml per row (into results/campaign-K)",
+                 campaign_make),
+    "sweep-sensed": ("README.md", "corral sweep --collision-pairs sensed (into results/sweep-sensed)", sweep_make("sensed")),
+    "sweep-neighbors": ("README.md", "corral sweep --collision-pairs neighbors (into results/sweep-neighbors)", sweep_make("neighbors")),
 }
 SLOW = {"verdicts-vessel"}
 
@@ -193,6 +290,8 @@ def write(names):
 
 
 def check(names, everything):
+    global CHECKING
+    CHECKING = True
     bad = 0
     for name in names:
         if name in SLOW and not everything:
@@ -208,7 +307,7 @@ def check(names, everything):
             bad += 1
         for row in fresh[2:]:
             # the committed row with the same leading cells (the row's key)
-            width = 3 if name.startswith("verdicts") else 5
+            width = 3 if name.startswith("verdicts") else 1 if name == "campaign" else 2 if name.startswith("sweep") else 5
             same = [c for c in committed[2:] if c[:width] == row[:width]]
             if row not in same:
                 print("%s (%s): row %s\n  fresh     %s\n  committed %s" % (name, path, " | ".join(row[:width]), row, same))

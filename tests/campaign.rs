@@ -72,7 +72,9 @@ fn merged_shards_are_the_unsharded_certification() {
     let r = report(&whole);
     assert!(!r.time_limit_cut, "a cut search would make the comparison meaningless");
     let expect = files(&whole);
-    assert!(expect.iter().any(|(f, _)| f == "campaign.json") && expect.iter().any(|(f, _)| f.ends_with("_margins.png")));
+    assert!(
+        expect.iter().any(|(f, _)| f == "campaign.json") && expect.iter().any(|(f, _)| f.ends_with("_margins.png"))
+    );
     for n in [1usize, 2, 3, 7] {
         let mut dirs: Vec<PathBuf> = Vec::new();
         for k in 1..=n {
@@ -161,7 +163,8 @@ fn merge_refuses_shards_that_do_not_belong_together() {
     // a run moved into the wrong shard
     let forged = base.join("forged");
     std::fs::create_dir_all(&forged).unwrap();
-    let mut f: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(b.join("shard.json")).unwrap()).unwrap();
+    let mut f: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(b.join("shard.json")).unwrap()).unwrap();
     f["runs"]["records"][0]["index"] = serde_json::json!(2);
     std::fs::write(forged.join("shard.json"), f.to_string()).unwrap();
     refused(merge(&[&a, &forged]), &["runs", "run 2", "is not shard 2/2's"]);
@@ -183,12 +186,14 @@ fn merge_refuses_shards_that_do_not_belong_together() {
     // the merge of the genuine pair is accepted
     let o = merge(&[&b, &a]);
     assert!(matches!(o.status.code(), Some(1) | Some(3)), "{}", String::from_utf8_lossy(&o.stderr));
-    for (bad, expect) in [("0/3", "K must be from 1 to N"), ("4/3", "K must be from 1 to N"), ("a/b", "whole number"), ("3", "K/N")]
+    for (bad, expect) in
+        [("0/3", "K must be from 1 to N"), ("4/3", "K must be from 1 to N"), ("a/b", "whole number"), ("3", "K/N")]
     {
         let o = corral(&["certify", "--scenario", "scenarios/paper.toml", "--shard", bad, "--out", s(&base.join("x"))]);
         refused(o, &["--shard", expect]);
     }
-    let o = corral(&["certify", "--scenario", "scenarios/paper.toml", "--runs", "2000000", "--out", s(&base.join("x"))]);
+    let o =
+        corral(&["certify", "--scenario", "scenarios/paper.toml", "--runs", "2000000", "--out", s(&base.join("x"))]);
     refused(o, &["--runs", "2000000", "at most"]);
     let _ = std::fs::remove_dir_all(&base);
 }
@@ -337,10 +342,30 @@ fn an_interrupted_campaign_resumes_to_the_same_report() {
     let skip = "skip = [\"potential_properties\", \"pair_cancellation\", \"lyapunov_identity\", \"lyapunov_decrease\", \"continuity\"]\n";
     std::fs::write(&spec, spec_text(80, "").replacen("seed = 1\n", &format!("seed = 1\n{skip}"), 1)).unwrap();
     let (whole, cut) = (base.join("whole"), base.join("cut"));
-    let o = corral(&["certify", "--scenario", "scenarios/paper.toml", "--properties", s(&spec), "--threads", "1", "--out", s(&whole)]);
+    let o = corral(&[
+        "certify",
+        "--scenario",
+        "scenarios/paper.toml",
+        "--properties",
+        s(&spec),
+        "--threads",
+        "1",
+        "--out",
+        s(&whole),
+    ]);
     assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
     let mut child = Command::new(env!("CARGO_BIN_EXE_corral"))
-        .args(["certify", "--scenario", "scenarios/paper.toml", "--properties", s(&spec), "--threads", "1", "--out", s(&cut)])
+        .args([
+            "certify",
+            "--scenario",
+            "scenarios/paper.toml",
+            "--properties",
+            s(&spec),
+            "--threads",
+            "1",
+            "--out",
+            s(&cut),
+        ])
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
@@ -350,7 +375,11 @@ fn an_interrupted_campaign_resumes_to_the_same_report() {
     let st = child.wait().unwrap();
     assert_eq!(st.code(), Some(130));
     let runs: Runs = serde_json::from_str(&std::fs::read_to_string(cut.join("campaign.json")).unwrap()).unwrap();
-    assert!(runs.cut && runs.records.len() < 81, "{} runs: the interrupt came too late to test anything", runs.records.len());
+    assert!(
+        runs.cut && runs.records.len() < 81,
+        "{} runs: the interrupt came too late to test anything",
+        runs.records.len()
+    );
     assert!(report(&cut).interrupted);
     let o = corral(&["certify", "--scenario", "scenarios/paper.toml", "--properties", s(&spec), "--resume", s(&cut)]);
     assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
@@ -413,9 +442,97 @@ fn sweeps_tabulate_the_grid_and_merge_from_shards() {
         ("gains.nothing=0.1..0.2:2", "no number at this path"),
         ("gains.collision=-1..0.2:2", "gains.collision"),
     ] {
-        let o = corral(&["sweep", "--scenario", "scenarios/paper.toml", "--vary", bad, "--runs", "1", "--out", s(&base.join("x"))]);
+        let o = corral(&[
+            "sweep",
+            "--scenario",
+            "scenarios/paper.toml",
+            "--vary",
+            bad,
+            "--runs",
+            "1",
+            "--out",
+            s(&base.join("x")),
+        ]);
         let err = String::from_utf8_lossy(&o.stderr).to_string();
         common::assert_refusal(o.status.code().unwrap_or(-1), &err, &[expect]);
+    }
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+/// The campaign tables of README are read from results/campaign-K (scripts/tables.py):
+/// every record there is what corral simulates for its index (checked on 17 of them, spread
+/// over the 2,001), and every claim's statistics are what the records say.
+#[test]
+fn the_committed_campaigns_are_reproduced() {
+    for pairs in ["neighbors", "sensed"] {
+        let dir = Path::new("results").join(format!("campaign-{pairs}"));
+        let r = report(&dir);
+        let runs: Runs = serde_json::from_str(&std::fs::read_to_string(dir.join("campaign.json")).unwrap()).unwrap();
+        let sp = PropertySpec::load(Path::new("properties/campaign.toml")).unwrap();
+        let sc = common::shipped("paper", None, None, Some(pairs));
+        assert_eq!(r.inputs.len(), 16);
+        assert_eq!(r.campaign.as_ref().unwrap().runs, 2000);
+        let n = runs.records.len();
+        for j in 0..17 {
+            let rec = &runs.records[j * (n - 1) / 16];
+            let p = campaign::initial_of(&sc, &sp, r.seed, rec.index).unwrap();
+            let (again, _) = campaign::simulate_record(&sc, &sp, rec.index, &p, None);
+            assert_eq!(
+                serde_json::to_string(&again).unwrap(),
+                serde_json::to_string(rec).unwrap(),
+                "{pairs}: run {}",
+                rec.index
+            );
+        }
+        for p in Property::ALL.iter().copied().filter(|p| p.is_campaign_claim()) {
+            let claim = common::claim(&r, p);
+            let m: Vec<f64> = runs
+                .sampled()
+                .map(|x| corral::certify::trajectory::trajectory_margin(&x.margins, p, &sp))
+                .zip(runs.sampled())
+                .filter(|(m, x)| *m < 0.0 || x.margins.complete)
+                .map(|(m, _)| m)
+                .collect();
+            let k = m.iter().filter(|x| **x < 0.0).count();
+            assert_eq!((claim.violations, claim.runs), (Some(k), Some(m.len())), "{pairs}: {p}");
+            assert_eq!(claim.interval, stats::clopper_pearson(k, m.len(), 0.95));
+            assert_eq!(claim.margin_quantiles, campaign::Quantiles::of(&m));
+            let mut classes = campaign::classes(&runs, p, &sp);
+            for (c, o) in classes.iter_mut().zip(&claim.outcomes) {
+                c.witness = o.witness.clone();
+            }
+            assert_eq!(classes, claim.outcomes, "{pairs}: {p}");
+        }
+    }
+}
+
+/// The sweep tables of README are read from results/sweep-K/sweep.csv: a corner of each
+/// grid, swept again on its own, gives the committed row.
+#[test]
+fn the_committed_sweeps_are_reproduced() {
+    let base = common::tmp("campaign-sweep-rows");
+    for pairs in ["sensed", "neighbors"] {
+        let csv = std::fs::read_to_string(format!("results/sweep-{pairs}/sweep.csv")).unwrap();
+        let row = csv.lines().find(|l| l.starts_with("0.7,0.2,")).expect("the corner C = 0.7, r = 0.2");
+        let out = base.join(pairs);
+        let o = corral(&[
+            "sweep",
+            "--scenario",
+            "scenarios/paper.toml",
+            "--collision-pairs",
+            pairs,
+            "--vary",
+            "gains.collision=0.7..0.7:1",
+            "--vary",
+            "ranges.danger=0.2..0.2:1",
+            "--runs",
+            "100",
+            "--out",
+            s(&out),
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        let again = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+        assert_eq!(again.lines().nth(1), Some(row), "{pairs}");
     }
     let _ = std::fs::remove_dir_all(&base);
 }

@@ -314,7 +314,8 @@ pub fn run<M: Model>(
     let mut records: Vec<Record> = Vec::new();
     let mut undrawn: Vec<usize> = Vec::new();
     if let Some(e) = earlier {
-        records.extend(e.records.iter().filter(|r| shard.owns(r.index) && r.index <= n && !r.margins.truncated).cloned());
+        records
+            .extend(e.records.iter().filter(|r| shard.owns(r.index) && r.index <= n && !r.margins.truncated).cloned());
         undrawn.extend(e.undrawn.iter().copied().filter(|&k| shard.owns(k) && k <= n));
     }
     let done = |k: usize, r: &[Record], u: &[usize]| r.iter().any(|x| x.index == k) || u.contains(&k);

@@ -324,7 +324,9 @@ pub(crate) fn assemble<M: Model>(ctx: Context<M>, props: Vec<ClaimReport>, input
     crate::io::write_json(&run.out.join("report.json"), &report)?;
     crate::io::write_atomic(&run.out.join("report.md"), report::markdown(&report).as_bytes())?;
     if let Some(runs) = ctx.runs.get() {
-        crate::io::write_json(&run.out.join(CAMPAIGN_FILE), runs)?;
+        // one line: a machine file of thousands of records
+        let text = serde_json::to_string(runs).map_err(|e| CorralError::output(CAMPAIGN_FILE, e.to_string()))?;
+        crate::io::write_atomic(&run.out.join(CAMPAIGN_FILE), text.as_bytes())?;
     }
     let plots = ctx.plots.into_inner().unwrap_or_else(|e| e.into_inner());
     Ok(Certification { report, plots })

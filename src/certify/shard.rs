@@ -98,7 +98,9 @@ pub fn certify_shard<M: Model>(
             return Err(CorralError::invalid(
                 "--resume: shard.json inputs",
                 format!("\"{}\" (shard {})", e.inputs, e.shard),
-                format!("differs from this run's \"{inputs}\" (shard {shard}): resume with the interrupted run's inputs"),
+                format!(
+                    "differs from this run's \"{inputs}\" (shard {shard}): resume with the interrupted run's inputs"
+                ),
             ));
         }
     }
@@ -219,13 +221,23 @@ pub fn check_shards(shards: &[(PathBuf, ShardFile)]) -> Result<()> {
         return Err(CorralError::invalid("merge", "no shard directories", "needs the N directories of a sharded run"));
     };
     let n = first.shard.count;
+    if n == 0 || n > campaign::MAX_SHARDS {
+        return Err(CorralError::invalid(
+            format!("{}/shard.json shard", dir0.display()),
+            first.shard,
+            format!("N must be from 1 to {}", campaign::MAX_SHARDS),
+        ));
+    }
     for (dir, f) in shards {
         let here = |field: &str| format!("{}/shard.json {field}", dir.display());
         let differs = |field: &str, was: String, now: String| {
             Err(CorralError::invalid(
                 here(field),
                 now,
-                format!("differs from {}/shard.json's {was}: the shards are not parts of one certification", dir0.display()),
+                format!(
+                    "differs from {}/shard.json's {was}: the shards are not parts of one certification",
+                    dir0.display()
+                ),
             ))
         };
         if f.corral_version != first.corral_version {
@@ -259,7 +271,17 @@ pub fn check_shards(shards: &[(PathBuf, ShardFile)]) -> Result<()> {
             ));
         }
         if let Some(r) = &f.runs {
-            if let Some(bad) = r.records.iter().map(|x| x.index).chain(r.undrawn.iter().copied()).find(|&k| !f.shard.owns(k)) {
+            let last = f.spec.sampled_runs();
+            if let Some(bad) = r.records.iter().map(|x| x.index).chain(r.undrawn.iter().copied()).find(|&k| k > last) {
+                return Err(CorralError::invalid(
+                    here("runs"),
+                    format!("run {bad}"),
+                    format!("is beyond the spec's {last} runs"),
+                ));
+            }
+            if let Some(bad) =
+                r.records.iter().map(|x| x.index).chain(r.undrawn.iter().copied()).find(|&k| !f.shard.owns(k))
+            {
                 return Err(CorralError::invalid(
                     here("runs"),
                     format!("run {bad}"),
@@ -327,7 +349,13 @@ pub fn merge(dirs: &[PathBuf], out: &Path, progress: Progress) -> Result<Report>
     }
     let mut ctx = Context::new(&s, &spec, &run, progress);
     if shards.iter().all(|(_, f)| f.runs.is_some()) {
-        let mut runs = Runs { records: Vec::new(), undrawn: Vec::new(), planned: spec.sampled_runs() + 1, cut: false, sequential: None };
+        let mut runs = Runs {
+            records: Vec::new(),
+            undrawn: Vec::new(),
+            planned: spec.sampled_runs() + 1,
+            cut: false,
+            sequential: None,
+        };
         for (_, f) in &shards {
             let r = f.runs.as_ref().expect("checked above");
             runs.records.extend(r.records.iter().cloned());

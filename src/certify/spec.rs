@@ -400,11 +400,7 @@ impl PropertySpec {
                 return Err(CorralError::invalid("campaign.max_attempts", a, format!("must be from 1 to {MAX_COUNT}")));
             }
             if c.law != Law::Rejection {
-                return Err(CorralError::invalid(
-                    "campaign.max_attempts",
-                    a,
-                    "applies only to law = \"rejection\"",
-                ));
+                return Err(CorralError::invalid("campaign.max_attempts", a, "applies only to law = \"rejection\""));
             }
         }
         if let Some(t) = c.time_limit {

@@ -29,7 +29,8 @@ impl Vary {
     /// Read `PATH=LO..HI:K`.
     pub fn parse(text: &str) -> Result<Vary> {
         let bad = |why: &str| CorralError::invalid("--vary", format!("\"{text}\""), why.to_string());
-        let (path, range) = text.split_once('=').ok_or_else(|| bad("must be PATH=LO..HI:K, e.g. gains.collision=0.1..1.0:10"))?;
+        let (path, range) =
+            text.split_once('=').ok_or_else(|| bad("must be PATH=LO..HI:K, e.g. gains.collision=0.1..1.0:10"))?;
         let path = path.trim();
         if path.is_empty() || path.split('.').any(|p| p.is_empty()) {
             return Err(bad("PATH must be a dotted path of a number in the scenario file, e.g. gains.collision"));
@@ -71,8 +72,8 @@ pub fn grid(varies: &[Vary]) -> Vec<Vec<f64>> {
 /// The scenario text with each vary's number set to `values`; the path must name a number
 /// the file has.
 pub fn set_values(text: &str, varies: &[Vary], values: &[f64]) -> Result<String> {
-    let mut doc: toml::Table =
-        toml::from_str(text).map_err(|e| CorralError::Parse { path: "scenario".into(), message: e.message().into() })?;
+    let mut doc: toml::Table = toml::from_str(text)
+        .map_err(|e| CorralError::Parse { path: "scenario".into(), message: e.message().into() })?;
     for (v, &x) in varies.iter().zip(values) {
         let mut at: &mut toml::Table = &mut doc;
         let parts: Vec<&str> = v.path.split('.').collect();
@@ -421,7 +422,12 @@ pub struct SweepSettings {
 }
 
 /// Write sweep.csv, sweep.md and sweep.png into `dir`.
-pub fn write_outputs(dir: &std::path::Path, set: &SweepSettings, spec: &PropertySpec, points: &[PointStat]) -> Result<()> {
+pub fn write_outputs(
+    dir: &std::path::Path,
+    set: &SweepSettings,
+    spec: &PropertySpec,
+    points: &[PointStat],
+) -> Result<()> {
     crate::io::write_atomic(&dir.join("sweep.csv"), csv(&set.varies, points).as_bytes())?;
     crate::io::write_atomic(&dir.join("sweep.md"), markdown(&set.varies, points, spec).as_bytes())?;
     let v = &set.varies;
@@ -489,7 +495,11 @@ pub fn into_dir(
     check(set)?;
     let points = run(text, ov, spec, &set.varies, set.seed, set.time_limit, shard.unwrap_or(Shard::WHOLE), progress)?;
     if crate::interrupt::requested() {
-        return Err(CorralError::invalid("sweep", "interrupted", "nothing written: a sweep's outputs are all-or-nothing"));
+        return Err(CorralError::invalid(
+            "sweep",
+            "interrupted",
+            "nothing written: a sweep's outputs are all-or-nothing",
+        ));
     }
     let stage = crate::io::staging::Staging::new(out, if shard.is_some() { "sweep --shard" } else { "sweep" }, &[])?;
     match shard {
@@ -498,7 +508,16 @@ pub fn into_dir(
                 format: "corral-sweep-shard/1".into(),
                 corral_version: env!("CARGO_PKG_VERSION").into(),
                 shard: k,
-                inputs: inputs_checksum(text, ov, spec, &set.varies, set.seed, set.time_limit, set.statistic, set.claim),
+                inputs: inputs_checksum(
+                    text,
+                    ov,
+                    spec,
+                    &set.varies,
+                    set.seed,
+                    set.time_limit,
+                    set.statistic,
+                    set.claim,
+                ),
                 varies: set.varies.clone(),
                 statistic: set.statistic,
                 claim: set.claim.name().into(),
@@ -519,13 +538,26 @@ pub fn merge(dirs: &[std::path::PathBuf], out: &std::path::Path) -> Result<Vec<P
     for d in dirs {
         let path = d.join(SWEEP_SHARD_FILE);
         if !path.is_file() {
-            return Err(CorralError::invalid("shard", d.display(), "holds no sweep-shard.json of a `sweep --shard` run"));
+            return Err(CorralError::invalid(
+                "shard",
+                d.display(),
+                "holds no sweep-shard.json of a `sweep --shard` run",
+            ));
         }
         let f: SweepShard = crate::io::from_json(&crate::io::read_text(&path)?, &path.display().to_string())?;
         shards.push((d.clone(), f));
     }
-    let (d0, first) = shards.first().ok_or_else(|| CorralError::invalid("merge", "no shard directories", "needs the N directories"))?;
+    let (d0, first) = shards
+        .first()
+        .ok_or_else(|| CorralError::invalid("merge", "no shard directories", "needs the N directories"))?;
     let n = first.shard.count;
+    if n == 0 || n > super::campaign::MAX_SHARDS {
+        return Err(CorralError::invalid(
+            format!("{}/{SWEEP_SHARD_FILE} shard", d0.display()),
+            first.shard,
+            format!("N must be from 1 to {}", super::campaign::MAX_SHARDS),
+        ));
+    }
     for (d, f) in &shards {
         for (field, same) in [
             ("format", f.format == first.format),
@@ -540,6 +572,13 @@ pub fn merge(dirs: &[std::path::PathBuf], out: &std::path::Path) -> Result<Vec<P
                     format!("from {}/{SWEEP_SHARD_FILE}: the shards are not parts of one sweep", d0.display()),
                 ));
             }
+        }
+        if f.shard.index == 0 || f.shard.index > n {
+            return Err(CorralError::invalid(
+                format!("{}/{SWEEP_SHARD_FILE} shard", d.display()),
+                f.shard,
+                format!("K must be from 1 to {n}"),
+            ));
         }
         if let Some(p) = f.points.iter().find(|p| !f.shard.owns(p.index)) {
             return Err(CorralError::invalid(
@@ -561,13 +600,8 @@ pub fn merge(dirs: &[std::path::PathBuf], out: &std::path::Path) -> Result<Vec<P
     }
     let claim = Property::from_name(&first.claim)
         .ok_or_else(|| CorralError::invalid("sweep-shard.json claim", first.claim.clone(), "is not a claim"))?;
-    let set = SweepSettings {
-        varies: first.varies.clone(),
-        seed: 0,
-        time_limit: 1.0,
-        statistic: first.statistic,
-        claim,
-    };
+    let set =
+        SweepSettings { varies: first.varies.clone(), seed: 0, time_limit: 1.0, statistic: first.statistic, claim };
     check(&set)?;
     let mut points: Vec<PointStat> = shards.iter().flat_map(|(_, f)| f.points.iter().cloned()).collect();
     points.sort_by_key(|p| p.index);

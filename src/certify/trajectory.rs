@@ -6,9 +6,9 @@
 //! and the proof step V_m(t) ≤ V_m(0) along the runs. Region convergence, asymptotic, is
 //! in [`equilibrium`](super::equilibrium).
 
+use super::campaign;
 use super::property::{Claim, Kind, Property};
 use super::report::{ClaimReport, Group, Status};
-use super::campaign;
 use super::sampling::{self, SplitMix};
 use super::spec::PropertySpec;
 use super::witness::{Replay, View, Witness, WitnessPlot};
@@ -73,7 +73,8 @@ impl Claim for BoundedEstimates {
         let max_th = results.iter().map(|r| r.margins.max_theta_hat).fold(0.0, f64::max);
         // still growing: the largest |θ̂| of the last quarter of a run above that of the rest
         let growing = results.iter().filter(|r| r.estimates_growing).count();
-        let blown: Vec<String> = results.iter().filter_map(|r| r.nonfinite_at.map(|t| format!("t = {t:.3} s"))).collect();
+        let blown: Vec<String> =
+            results.iter().filter_map(|r| r.nonfinite_at.map(|t| format!("t = {t:.3} s"))).collect();
         let spec = ctx.spec;
         Ok(ClaimReport {
             status: Status::Inconclusive,
@@ -455,7 +456,9 @@ pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result
     // survives the re-simulation
     let mut bad: Vec<usize> = (0..results.len()).filter(|&k| margin(&results[k].margins) < 0.0).collect();
     bad.sort_by(|&a, &b| {
-        margin(&results[a].margins).total_cmp(&margin(&results[b].margins)).then(results[a].index.cmp(&results[b].index))
+        margin(&results[a].margins)
+            .total_cmp(&margin(&results[b].margins))
+            .then(results[a].index.cmp(&results[b].index))
     });
     let mut witness = None;
     let mut spurious = 0;
@@ -559,8 +562,10 @@ pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result
                     "not neighbours; a collision pair whenever closer than r (\"sensed\")"
                 }
             };
-            let held =
-                results.iter().filter(|r| r.margins.min_collision_pair >= sys.pot.certified_min_separation(r.v0)).count();
+            let held = results
+                .iter()
+                .filter(|r| r.margins.min_collision_pair >= sys.pot.certified_min_separation(r.v0))
+                .count();
             let how = encounter.as_ref().map(|e| format!("; the witness run: {}", e.describe())).unwrap_or_default();
             format!(
                 "; closest: agents {} and {} at t = {t:.2} s ({kind}){how}; the certified separation of docs/maths.md §5 (c = V_m(0) of each run) held on {held} of {} runs",
@@ -617,8 +622,13 @@ pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result
     };
     // the campaign's statistic over the sampled runs (run 0 is the scenario's own): a run
     // decides the claim when it violated it or reached t_end
-    let deciding: Vec<f64> =
-        all.sampled().map(|r| margin(&r.margins)).zip(all.sampled()).filter(|(m, r)| *m < 0.0 || r.margins.complete).map(|(m, _)| m).collect();
+    let deciding: Vec<f64> = all
+        .sampled()
+        .map(|r| margin(&r.margins))
+        .zip(all.sampled())
+        .filter(|(m, r)| *m < 0.0 || r.margins.complete)
+        .map(|(m, _)| m)
+        .collect();
     let n_runs = deciding.len();
     let k_bad = deciding.iter().filter(|m| **m < 0.0).count();
     let interval = super::stats::clopper_pearson(k_bad, n_runs, 0.95);

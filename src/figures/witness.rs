@@ -89,9 +89,7 @@ pub fn histogram_figure(path: &Path, margins: &[f64], unit: &str, title: &str) -
                 Rectangle::new([(x0, 0.0), (x1, c as f64)], fill.mix(0.7).filled())
             }))
             .map_err(e2s)?;
-        chart
-            .draw_series(DashedLineSeries::new([(0.0, 0.0), (0.0, top)], 6, 4, BLACK.stroke_width(2)))
-            .map_err(e2s)?;
+        chart.draw_series(DashedLineSeries::new([(0.0, 0.0), (0.0, top)], 6, 4, BLACK.stroke_width(2))).map_err(e2s)?;
         root.present().map_err(e2s)
     };
     draw().map_err(|e| CorralError::output(path.display().to_string(), e))?;

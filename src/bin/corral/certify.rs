@@ -136,7 +136,11 @@ pub fn sweep(args: &ScenarioArgs, a: SweepArgs, out: &Path) -> Result<Outcome> {
     let varies = a.vary.iter().map(|v| Vary::parse(v)).collect::<Result<Vec<_>>>()?;
     let statistic = Statistic::parse(a.statistic)?;
     let claim = certify::Property::from_name(a.claim).ok_or_else(|| {
-        CorralError::invalid("--claim", format!("\"{}\"", a.claim), "must be collision_avoidance, collision_pair_avoidance, connectivity or lyapunov_along_runs")
+        CorralError::invalid(
+            "--claim",
+            format!("\"{}\"", a.claim),
+            "must be collision_avoidance, collision_pair_avoidance, connectivity or lyapunov_along_runs",
+        )
     })?;
     let spec = match a.properties {
         Some(p) => PropertySpec::load(p)?,
