@@ -536,3 +536,219 @@ fn the_committed_sweeps_are_reproduced() {
     }
     let _ = std::fs::remove_dir_all(&base);
 }
+
+/// A campaign killed outright (SIGKILL: no report, no campaign.json) leaves its checkpoint
+/// in the output directory; `--resume` continues from it and ends with the files an
+/// uninterrupted run writes, the checkpoint removed.
+#[test]
+fn a_killed_campaign_resumes_from_its_checkpoint() {
+    let base = common::tmp("campaign-kill");
+    std::fs::create_dir_all(&base).unwrap();
+    let spec = base.join("spec.toml");
+    let skip = "skip = [\"potential_properties\", \"pair_cancellation\", \"lyapunov_identity\", \"lyapunov_decrease\", \"continuity\"]\n";
+    std::fs::write(&spec, spec_text(120, "").replacen("seed = 1\n", &format!("seed = 1\n{skip}"), 1)).unwrap();
+    let (whole, cut) = (base.join("whole"), base.join("cut"));
+    let args = |out: &Path, flag: &'static str| -> Vec<String> {
+        ["certify", "--scenario", "scenarios/paper.toml", "--properties", s(&spec), "--threads", "1", flag, s(out)]
+            .map(String::from)
+            .to_vec()
+    };
+    let o = Command::new(env!("CARGO_BIN_EXE_corral")).args(args(&whole, "--out")).output().unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut child = Command::new(env!("CARGO_BIN_EXE_corral"))
+        .args(args(&cut, "--out"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let ck = cut.join(campaign::CHECKPOINT_FILE);
+    let start = std::time::Instant::now();
+    while !ck.is_file() && start.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(ck.is_file(), "no checkpoint within a minute");
+    assert!(!cut.join("report.json").exists());
+    let kept: campaign::Checkpoint = serde_json::from_str(&std::fs::read_to_string(&ck).unwrap()).unwrap();
+    assert!(!kept.runs.records.is_empty() && kept.runs.records.len() < 121, "{} runs", kept.runs.records.len());
+    // another seed is refused, naming the checkpoint
+    let mut other = args(&cut, "--resume");
+    other.extend(["--seed".into(), "9".into()]);
+    let o = Command::new(env!("CARGO_BIN_EXE_corral")).args(&other).output().unwrap();
+    common::assert_refusal(
+        o.status.code().unwrap_or(-1),
+        &String::from_utf8_lossy(&o.stderr),
+        &["campaign.checkpoint.json", "differs"],
+    );
+    let o = Command::new(env!("CARGO_BIN_EXE_corral")).args(args(&cut, "--resume")).output().unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!ck.exists(), "the checkpoint outlived the commit");
+    assert_eq!(files(&cut), files(&whole));
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+/// Shard, report and sweep files read back are input: a witness path that leaves the
+/// directory, runs listed twice, missing or both drawn and undrawn, a merge into one of its
+/// own shards and a sweep shard altered under its checksum are refused with one line
+/// (exit 2), and no file outside the output directory is touched.
+#[test]
+fn forged_shard_files_are_refused() {
+    let base = common::tmp("campaign-forged");
+    std::fs::create_dir_all(&base).unwrap();
+    let spec = base.join("spec.toml");
+    // lyapunov_identity kept (a pointwise claim a shard carries), the others skipped
+    let skip = "skip = [\"potential_properties\", \"pair_cancellation\", \"lyapunov_decrease\", \"continuity\"]\n";
+    std::fs::write(&spec, spec_text(4, "").replacen("seed = 1\n", &format!("seed = 1\n{skip}"), 1)).unwrap();
+    let shard = |k: usize, extra: &[&str]| {
+        let d = base.join(format!("s{k}"));
+        let mut a = vec![
+            "certify",
+            "--scenario",
+            "scenarios/paper.toml",
+            "--properties",
+            s(&spec),
+            "--shard",
+            if k == 1 { "1/2" } else { "2/2" },
+            "--out",
+            s(&d),
+        ];
+        a.extend(extra);
+        let o = corral(&a);
+        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        d
+    };
+    let (a, b) = (shard(1, &["--controller", "mutant-alpha2"]), shard(2, &["--controller", "mutant-alpha2"]));
+    let victim = base.join("victim.txt");
+    std::fs::write(&victim, "keep me").unwrap();
+    let refused = |o: Output, expect: &[&str]| {
+        let err = String::from_utf8_lossy(&o.stderr).to_string();
+        common::assert_refusal(o.status.code().unwrap_or(-1), &err, expect);
+    };
+    let forge = |from: &Path, name: &str, edit: &dyn Fn(&mut serde_json::Value)| {
+        let d = base.join(name);
+        std::fs::create_dir_all(&d).unwrap();
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(from.join("shard.json")).unwrap()).unwrap();
+        edit(&mut v);
+        std::fs::write(d.join("shard.json"), v.to_string()).unwrap();
+        d
+    };
+    let merge = |dirs: &[&Path], out: &Path| {
+        let mut args = vec!["merge", "--out", s(out)];
+        args.extend(dirs.iter().map(|d| s(d)));
+        corral(&args)
+    };
+    let out = base.join("out");
+    // which shard carries lyapunov_identity (position 3 of the parts: 3 mod 2 = 1, shard 2)
+    let f: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(b.join("shard.json")).unwrap()).unwrap();
+    assert_eq!(f["claims"][0]["name"], "lyapunov_identity");
+    assert!(f["claims"][0]["witness"].is_string(), "the mutant's identity witness");
+    let v = victim.display().to_string();
+    for (name, path) in [("abs", v.as_str()), ("up", "../victim.txt"), ("deep", "a/b/c.json")] {
+        let d = forge(&b, name, &|x| x["claims"][0]["witness"] = serde_json::json!(path));
+        refused(merge(&[&a, &d], &out), &["witness", "must be a file of the output directory"]);
+    }
+    assert_eq!(std::fs::read_to_string(&victim).unwrap(), "keep me");
+    let d = forge(&a, "dup", &|x| {
+        let r = x["runs"]["records"][0].clone();
+        x["runs"]["records"].as_array_mut().unwrap().insert(0, r);
+    });
+    refused(merge(&[&d, &b], &out), &["runs.records", "once each"]);
+    let d = forge(&a, "missing", &|x| {
+        x["runs"]["records"].as_array_mut().unwrap().pop();
+    });
+    refused(merge(&[&d, &b], &out), &["runs.records", "must be there"]);
+    let d = forge(&a, "overlap", &|x| x["runs"]["undrawn"] = serde_json::json!([2]));
+    refused(merge(&[&d, &b], &out), &["runs.undrawn", "run 2", "either drawn or not"]);
+    // merging into one of the shards is refused and the shard survives
+    refused(merge(&[&a, &b], &a), &["--out", "one of the shard directories"]);
+    assert!(a.join("shard.json").is_file());
+    // resume: a forged witness path in report.json
+    let whole = base.join("whole");
+    let o = corral(&[
+        "certify",
+        "--scenario",
+        "scenarios/paper.toml",
+        "--properties",
+        s(&spec),
+        "--controller",
+        "mutant-alpha2",
+        "--out",
+        s(&whole),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let mut r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(whole.join("report.json")).unwrap()).unwrap();
+    r["interrupted"] = serde_json::json!(true);
+    let k = r["properties"].as_array().unwrap().iter().position(|c| c["name"] == "lyapunov_identity").unwrap();
+    r["properties"][k]["witness"] = serde_json::json!(v);
+    std::fs::write(whole.join("report.json"), r.to_string()).unwrap();
+    let o = corral(&[
+        "certify",
+        "--scenario",
+        "scenarios/paper.toml",
+        "--properties",
+        s(&spec),
+        "--controller",
+        "mutant-alpha2",
+        "--resume",
+        s(&whole),
+    ]);
+    refused(o, &["lyapunov_identity.witness", "must be a file of the output directory"]);
+    assert_eq!(std::fs::read_to_string(&victim).unwrap(), "keep me");
+    // a sweep shard altered under its checksum
+    let sw = |k: usize| {
+        let d = base.join(format!("w{k}"));
+        let o = corral(&[
+            "sweep",
+            "--scenario",
+            "scenarios/paper.toml",
+            "--properties",
+            s(&spec),
+            "--vary",
+            "gains.collision=0.2..0.4:2",
+            "--runs",
+            "2",
+            "--shard",
+            &format!("{k}/2"),
+            "--out",
+            s(&d),
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+        d
+    };
+    let (w1, w2) = (sw(1), sw(2));
+    for (name, edit) in [
+        (
+            "claim",
+            Box::new(|x: &mut serde_json::Value| x["claim"] = serde_json::json!("connectivity"))
+                as Box<dyn Fn(&mut serde_json::Value)>,
+        ),
+        ("values", Box::new(|x: &mut serde_json::Value| x["points"][0]["values"] = serde_json::json!([0.9]))),
+        (
+            "counts",
+            Box::new(|x: &mut serde_json::Value| x["points"][0]["claims"][0]["violations"] = serde_json::json!(99)),
+        ),
+    ] {
+        let d = base.join(format!("wf-{name}"));
+        std::fs::create_dir_all(&d).unwrap();
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(w2.join("sweep-shard.json")).unwrap()).unwrap();
+        edit(&mut v);
+        std::fs::write(d.join("sweep-shard.json"), v.to_string()).unwrap();
+        let o = merge(&[&w1, &d], &base.join("wout"));
+        assert_eq!(o.status.code(), Some(2), "{name}: {}", String::from_utf8_lossy(&o.stderr));
+    }
+    let o = merge(&[&w1, &w2], &base.join("wout"));
+    assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
+    for bad in ["gains.collision=1...2:2", " gains.collision=1..2:2", "gains.collision=1..2: 2"] {
+        let o = corral(&["sweep", "--scenario", "scenarios/paper.toml", "--vary", bad, "--out", s(&base.join("x"))]);
+        refused(o, &["--vary"]);
+    }
+    for bad in [" 1/2", "1/ 2", "+1/2", "01/2"] {
+        let o = corral(&["certify", "--scenario", "scenarios/paper.toml", "--shard", bad, "--out", s(&base.join("x"))]);
+        refused(o, &["--shard"]);
+    }
+    let _ = std::fs::remove_dir_all(&base);
+}

@@ -19,9 +19,10 @@ set -u
 K=${SLURM_ARRAY_TASK_ID:?not an array task}
 N=${SLURM_ARRAY_TASK_COUNT:?not an array task}
 DIR="$CORRAL_OUT/shard-$K"
-# a task that was pre-empted (SIGTERM, `--signal` above) left an interrupted shard.json:
-# continue it instead of starting again
-if [ -f "$DIR/shard.json" ] && grep -q '"interrupted": true' "$DIR/shard.json"; then
+# a task that was pre-empted left an interrupted shard.json (SIGTERM, `--signal` above) or,
+# killed outright, its campaign.checkpoint.json: continue it instead of starting again
+if { [ -f "$DIR/shard.json" ] && grep -q '"interrupted": true' "$DIR/shard.json"; } ||
+    { [ ! -f "$DIR/shard.json" ] && [ -f "$DIR/campaign.checkpoint.json" ]; }; then
     # shellcheck disable=SC2086
     exec "$CORRAL" certify $CORRAL_ARGS --threads "${SLURM_CPUS_PER_TASK:-1}" --shard "$K/$N" --resume "$DIR"
 fi

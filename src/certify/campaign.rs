@@ -45,8 +45,10 @@ impl Shard {
     pub fn parse(text: &str) -> Result<Shard> {
         let bad = |why: &str| CorralError::invalid("--shard", format!("\"{text}\""), why.to_string());
         let (k, n) = text.split_once('/').ok_or_else(|| bad("must be K/N, e.g. 2/7"))?;
-        let k: usize = k.trim().parse().map_err(|_| bad("K must be a whole number"))?;
-        let n: usize = n.trim().parse().map_err(|_| bad("N must be a whole number"))?;
+        let whole =
+            |t: &str| !t.is_empty() && t.bytes().all(|b| b.is_ascii_digit()) && !(t.len() > 1 && t.starts_with('0'));
+        let k: usize = k.parse().ok().filter(|_| whole(k)).ok_or_else(|| bad("K must be a whole number"))?;
+        let n: usize = n.parse().ok().filter(|_| whole(n)).ok_or_else(|| bad("N must be a whole number"))?;
         if n == 0 || n > MAX_SHARDS {
             return Err(bad(&format!("N must be from 1 to {MAX_SHARDS}")));
         }
@@ -161,6 +163,52 @@ impl Runs {
     /// truncated.
     pub fn cut(&self) -> bool {
         self.cut || self.records.iter().any(|r| r.margins.truncated)
+    }
+    /// Check runs read back from a file (campaign.json, shard.json, a checkpoint), naming
+    /// `field`: every index at most `n` and `shard`'s, records and undrawn indices each
+    /// strictly increasing and disjoint, and — unless the runs were cut — every index of the
+    /// shard present once.
+    pub fn check(&self, field: &str, n: usize, shard: Shard) -> Result<()> {
+        let idx: Vec<usize> = self.records.iter().map(|r| r.index).collect();
+        for (what, list) in [("records", &idx), ("undrawn", &self.undrawn)] {
+            if let Some(w) = list.windows(2).find(|w| w[1] <= w[0]) {
+                return Err(CorralError::invalid(
+                    format!("{field}.{what}"),
+                    format!("run {} after run {}", w[1], w[0]),
+                    "the runs must be listed once each, by increasing index",
+                ));
+            }
+            if let Some(&k) = list.iter().find(|&&k| k > n) {
+                return Err(CorralError::invalid(
+                    format!("{field}.{what}"),
+                    format!("run {k}"),
+                    format!("is beyond the spec's {n} runs"),
+                ));
+            }
+            if let Some(&k) = list.iter().find(|&&k| !shard.owns(k)) {
+                return Err(CorralError::invalid(
+                    format!("{field}.{what}"),
+                    format!("run {k}"),
+                    format!("is not shard {shard}'s (k mod {} = {})", shard.count, shard.index - 1),
+                ));
+            }
+        }
+        if let Some(k) = self.undrawn.iter().find(|k| idx.binary_search(k).is_ok()) {
+            return Err(CorralError::invalid(
+                format!("{field}.undrawn"),
+                format!("run {k}"),
+                "also has a record: a run is either drawn or not",
+            ));
+        }
+        let owned = (0..=n).filter(|&k| shard.owns(k)).count();
+        if !self.cut && self.sequential.is_none() && idx.len() + self.undrawn.len() != owned {
+            return Err(CorralError::invalid(
+                format!("{field}.records"),
+                format!("{} runs", idx.len() + self.undrawn.len()),
+                format!("the runs are not cut, so all {owned} of the shard's runs must be there"),
+            ));
+        }
+        Ok(())
     }
     /// The sampled runs (the scenario's own left out).
     pub fn sampled(&self) -> impl Iterator<Item = &Record> {
@@ -306,6 +354,82 @@ pub fn run<M: Model>(
     earlier: Option<&Runs>,
     progress: Progress,
 ) -> Runs {
+    run_checkpointed(s, spec, seed, time_limit, shard, earlier, progress, None)
+}
+
+/// The file a campaign keeps its finished runs in while it runs, in the output directory
+/// itself (not the staging directory), so that a run killed outright (SIGKILL, a node
+/// lost) can be resumed from it: `certify --resume DIR` reads it when the run wrote no
+/// report. A run that commits its outputs removes it.
+pub const CHECKPOINT_FILE: &str = "campaign.checkpoint.json";
+
+/// Seconds between two writes of the checkpoint, at least.
+pub const CHECKPOINT_EVERY: f64 = 2.0;
+
+/// campaign.checkpoint.json.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Checkpoint {
+    /// "corral-checkpoint/1"
+    pub format: String,
+    /// the inputs' checksum of the run that wrote it ([`super::Report::inputs`])
+    pub inputs: String,
+    /// the shard it ran
+    pub shard: Shard,
+    /// the runs finished so far
+    pub runs: Runs,
+}
+
+impl Checkpoint {
+    /// Read `dir`'s checkpoint, if it has one, refusing one of other inputs or another shard.
+    pub fn read(dir: &std::path::Path, inputs: &str, shard: Shard, n: usize) -> Result<Option<Runs>> {
+        let path = dir.join(CHECKPOINT_FILE);
+        if !path.is_file() {
+            return Ok(None);
+        }
+        let c: Checkpoint = crate::io::from_json(&crate::io::read_text(&path)?, &path.display().to_string())?;
+        if c.format != "corral-checkpoint/1" {
+            return Err(CorralError::invalid(
+                format!("{}: format", path.display()),
+                format!("\"{}\"", c.format),
+                "must be \"corral-checkpoint/1\"",
+            ));
+        }
+        if c.inputs != inputs || c.shard != shard {
+            return Err(CorralError::invalid(
+                format!("--resume: {CHECKPOINT_FILE} inputs"),
+                format!("\"{}\" (shard {})", c.inputs, c.shard),
+                format!("differs from this run's \"{inputs}\" (shard {shard}): resume with the killed run's inputs"),
+            ));
+        }
+        c.runs.check(CHECKPOINT_FILE, n, shard)?;
+        Ok(Some(c.runs))
+    }
+}
+
+/// Where and for what a campaign writes its checkpoint.
+#[derive(Debug, Clone)]
+pub struct CheckpointTo {
+    /// the file
+    pub path: std::path::PathBuf,
+    /// the inputs' checksum
+    pub inputs: String,
+}
+
+/// [`run`], writing the finished runs to `checkpoint` after a chunk of runs, at most every
+/// [`CHECKPOINT_EVERY`] seconds (a failed write is said on stderr and the campaign goes on:
+/// the checkpoint is a convenience, its outputs are written at the end as always).
+pub fn run_checkpointed<M: Model>(
+    s: &Scenario<M>,
+    spec: &PropertySpec,
+    seed: u64,
+    time_limit: f64,
+    shard: Shard,
+    earlier: Option<&Runs>,
+    progress: Progress,
+    checkpoint: Option<&CheckpointTo>,
+) -> Runs {
+    let mut saved = Instant::now();
     let start = Instant::now();
     let limit = spec.campaign_time_limit(time_limit);
     let deadline = start + std::time::Duration::from_secs_f64(limit);
@@ -340,6 +464,29 @@ pub fn run<M: Model>(
         records.sort_by_key(|r| r.index);
         undrawn.sort_unstable();
         progress("trajectories", records.len() + undrawn.len(), planned.len());
+        if let Some(c) = checkpoint {
+            if saved.elapsed().as_secs_f64() >= CHECKPOINT_EVERY {
+                saved = Instant::now();
+                let file = Checkpoint {
+                    format: "corral-checkpoint/1".into(),
+                    inputs: c.inputs.clone(),
+                    shard,
+                    runs: Runs {
+                        records: records.clone(),
+                        undrawn: undrawn.clone(),
+                        planned: planned.len(),
+                        cut: true,
+                        sequential: None,
+                    },
+                };
+                let written = serde_json::to_string(&file)
+                    .map_err(|e| CorralError::output(CHECKPOINT_FILE, e.to_string()))
+                    .and_then(|t| crate::io::write_atomic(&c.path, t.as_bytes()));
+                if let Err(e) = written {
+                    eprintln!("warning: the campaign's checkpoint was not written ({e}); the campaign goes on");
+                }
+            }
+        }
         if shard.is_whole() {
             if let Some(q) = &spec.campaign.sequential {
                 if sequential(q, spec, &records, &undrawn).stopped_at.is_some() {

@@ -61,32 +61,52 @@ pub fn into_dir<M: Model>(
 ) -> Result<Report> {
     check(ov)?;
     let spec = &apply(spec, ov)?;
-    let earlier = if ov.resume { Some(interrupted_report(out)?) } else { None };
-    // the campaign's runs the interrupted run finished
-    let earlier_runs = match &earlier {
-        Some(_) if out.join(super::CAMPAIGN_FILE).is_file() => {
-            let path = out.join(super::CAMPAIGN_FILE);
-            let runs: super::campaign::Runs =
+    let settings = |out: &Path| RunSettings {
+        seed: ov.seed.unwrap_or(spec.seed),
+        budget: ov.budget.unwrap_or(spec.budget),
+        time_limit: ov.time_limit.unwrap_or(spec.time_limit),
+        out: out.to_path_buf(),
+    };
+    let inputs = super::inputs_checksum(s, spec, &settings(out))?;
+    let checkpoint = out.join(super::campaign::CHECKPOINT_FILE);
+    // what an earlier run left: the report of an interrupted run (its finished claims, its
+    // runs in campaign.json), or only the checkpoint of a killed one
+    let (earlier, earlier_runs) = if !ov.resume {
+        (None, None)
+    } else if out.join("report.json").is_file() || !checkpoint.is_file() {
+        let e = interrupted_report(out)?;
+        let path = out.join(super::CAMPAIGN_FILE);
+        let runs = if path.is_file() {
+            let r: super::campaign::Runs =
                 crate::io::from_json(&crate::io::read_text(&path)?, &path.display().to_string())?;
-            Some(runs)
-        }
-        _ => None,
+            r.check(super::CAMPAIGN_FILE, spec.sampled_runs(), super::campaign::Shard::WHOLE)?;
+            Some(r)
+        } else {
+            super::campaign::Checkpoint::read(out, &inputs, super::campaign::Shard::WHOLE, spec.sampled_runs())?
+        };
+        (Some(e), runs)
+    } else {
+        (None, super::campaign::Checkpoint::read(out, &inputs, super::campaign::Shard::WHOLE, spec.sampled_runs())?)
     };
     let stage = crate::io::staging::Staging::new(out, "certify", &["counterexamples"])?;
     if let Some(e) = &earlier {
         carry_finished(e, out, stage.path())?;
     }
-    let run = RunSettings {
-        seed: ov.seed.unwrap_or(spec.seed),
-        budget: ov.budget.unwrap_or(spec.budget),
-        time_limit: ov.time_limit.unwrap_or(spec.time_limit),
-        out: stage.path().to_path_buf(),
-    };
-    let plan = super::Plan { shard: None, earlier_runs };
+    let run = settings(stage.path());
+    let plan = super::Plan { shard: None, earlier_runs, checkpoint: Some(checkpoint.clone()) };
     let done = super::certify_planned(s, spec, &run, progress, earlier.as_ref(), plan)?;
     crate::figures::witness::draw_all(stage.path(), &done.plots)?;
     stage.commit()?;
+    remove_checkpoint(&checkpoint)?;
     Ok(done.report)
+}
+
+/// Remove a campaign's checkpoint once the outputs it stood in for are in place.
+fn remove_checkpoint(path: &Path) -> Result<()> {
+    match std::fs::remove_file(path) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(CorralError::io(path, e)),
+        _ => Ok(()),
+    }
 }
 
 /// Certify shard `shard` of `s` into `out` (shard.json, the witnesses of its claims and
@@ -102,7 +122,17 @@ pub fn shard_into_dir<M: Model>(
 ) -> Result<super::shard::ShardFile> {
     check(ov)?;
     let spec = &apply(spec, ov)?;
-    let earlier = if ov.resume {
+    let settings = |out: &Path| RunSettings {
+        seed: ov.seed.unwrap_or(spec.seed),
+        budget: ov.budget.unwrap_or(spec.budget),
+        time_limit: ov.time_limit.unwrap_or(spec.time_limit),
+        out: out.to_path_buf(),
+    };
+    let inputs = super::inputs_checksum(s, spec, &settings(out))?;
+    let checkpoint = out.join(super::campaign::CHECKPOINT_FILE);
+    let (earlier, earlier_runs) = if !ov.resume {
+        (None, None)
+    } else if out.join(super::shard::SHARD_FILE).is_file() || !checkpoint.is_file() {
         let e = super::shard::read_shard(out)?;
         if !e.interrupted {
             return Err(CorralError::invalid(
@@ -111,44 +141,41 @@ pub fn shard_into_dir<M: Model>(
                 "the shard in this directory finished: there is nothing to resume",
             ));
         }
-        Some(e)
+        let runs = match e.runs.clone() {
+            Some(r) => {
+                r.check("--resume: shard.json runs", spec.sampled_runs(), shard)?;
+                Some(r)
+            }
+            None => super::campaign::Checkpoint::read(out, &inputs, shard, spec.sampled_runs())?,
+        };
+        (Some(e), runs)
     } else {
-        None
+        (None, super::campaign::Checkpoint::read(out, &inputs, shard, spec.sampled_runs())?)
     };
     let stage = crate::io::staging::Staging::new(out, "certify --shard", &["counterexamples"])?;
     if let Some(e) = &earlier {
         // the files of the claims it finished
-        let mut files: Vec<String> = Vec::new();
         for c in &e.claims {
-            files.extend(c.figures.iter().cloned());
-            if let Some(w) = &c.witness {
-                files.push(w.clone());
-                files.push(Path::new(w).with_extension("png").display().to_string());
-            }
+            let field = format!("--resume: shard.json {}.witness", c.name.name());
+            crate::io::staging::carry(&super::shard::files_of(c), out, stage.path(), &field, c.witness.as_deref())?;
         }
         if let Some((w, _)) = e.equilibria.as_ref().and_then(|q| q.witness.as_ref()) {
-            files.push(w.clone());
-            files.push(Path::new(w).with_extension("png").display().to_string());
-        }
-        for f in files {
-            let (from, to) = (out.join(&f), stage.path().join(&f));
-            if from.is_file() {
-                if let Some(parent) = to.parent() {
-                    crate::io::ensure_dir(parent)?;
-                }
-                std::fs::copy(&from, &to).map_err(|e| CorralError::io(&to, e))?;
-            }
+            let png = Path::new(w).with_extension("png").display().to_string();
+            crate::io::staging::carry(
+                &[w.clone(), png],
+                out,
+                stage.path(),
+                "--resume: shard.json equilibria.witness",
+                Some(w),
+            )?;
         }
     }
-    let run = RunSettings {
-        seed: ov.seed.unwrap_or(spec.seed),
-        budget: ov.budget.unwrap_or(spec.budget),
-        time_limit: ov.time_limit.unwrap_or(spec.time_limit),
-        out: stage.path().to_path_buf(),
-    };
-    let (file, plots) = super::shard::certify_shard(s, spec, &run, progress, shard, earlier.as_ref())?;
+    let run = settings(stage.path());
+    let plan = super::Plan { shard: Some(shard), earlier_runs, checkpoint: Some(checkpoint.clone()) };
+    let (file, plots) = super::shard::certify_shard_planned(s, spec, &run, progress, shard, earlier.as_ref(), plan)?;
     crate::figures::witness::draw_all(stage.path(), &plots)?;
     stage.commit()?;
+    remove_checkpoint(&checkpoint)?;
     Ok(file)
 }
 
@@ -171,7 +198,7 @@ fn interrupted_report(dir: &Path) -> Result<Report> {
         return Err(CorralError::invalid(
             "--resume",
             dir.display(),
-            "holds no report.json of an interrupted certify run",
+            "holds no report.json of an interrupted certify run, nor the campaign.checkpoint.json of a killed one",
         ));
     }
     let text = crate::io::read_text(&path)?;
@@ -191,29 +218,8 @@ fn interrupted_report(dir: &Path) -> Result<Report> {
 /// lists them as its own.
 fn carry_finished(earlier: &Report, dir: &Path, stage: &Path) -> Result<()> {
     for c in earlier.properties.iter().filter(|c| !c.interrupted) {
-        let mut files: Vec<String> = c.figures.clone();
-        if let Some(w) = &c.witness {
-            files.push(w.clone());
-            files.push(Path::new(w).with_extension("png").display().to_string());
-        }
-        for f in files {
-            let from = dir.join(&f);
-            if !from.is_file() {
-                if c.witness.as_deref() == Some(f.as_str()) {
-                    return Err(CorralError::invalid(
-                        format!("--resume: {}.witness", c.name.name()),
-                        f,
-                        "is missing from the directory: the finished claims cannot be carried over",
-                    ));
-                }
-                continue;
-            }
-            let to = stage.join(&f);
-            if let Some(parent) = to.parent() {
-                crate::io::ensure_dir(parent)?;
-            }
-            std::fs::copy(&from, &to).map_err(|e| CorralError::io(&to, e))?;
-        }
+        let field = format!("--resume: {}.witness", c.name.name());
+        crate::io::staging::carry(&super::shard::files_of(c), dir, stage, &field, c.witness.as_deref())?;
     }
     Ok(())
 }

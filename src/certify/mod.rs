@@ -85,6 +85,8 @@ pub struct Plan {
     pub shard: Option<campaign::Shard>,
     /// the campaign's runs an interrupted run finished
     pub earlier_runs: Option<campaign::Runs>,
+    /// where the campaign keeps its checkpoint while it runs
+    pub checkpoint: Option<std::path::PathBuf>,
 }
 
 impl Plan {
@@ -126,7 +128,11 @@ impl<'a, M: Model> Context<'a, M> {
     /// The campaign's runs (the trajectory claims'), simulated on first use.
     pub fn campaign(&self) -> &campaign::Runs {
         self.runs.get_or_init(|| {
-            campaign::run(
+            let checkpoint = self.plan.checkpoint.as_ref().and_then(|path| {
+                let inputs = inputs_checksum(self.scenario, self.spec, self.run).ok()?;
+                Some(campaign::CheckpointTo { path: path.clone(), inputs })
+            });
+            campaign::run_checkpointed(
                 self.scenario,
                 self.spec,
                 self.run.seed,
@@ -134,6 +140,7 @@ impl<'a, M: Model> Context<'a, M> {
                 self.plan.shard(),
                 self.plan.earlier_runs.as_ref(),
                 self.progress,
+                checkpoint.as_ref(),
             )
         })
     }
@@ -264,6 +271,11 @@ pub fn certify_planned<M: Model>(
                 r
             }
         });
+    }
+    // the campaign's runs are part of the outputs whenever a claim reads them, also when
+    // every such claim was carried over from an interrupted run
+    if !crate::interrupt::requested() && Property::ALL.iter().any(|&p| shard::reads_runs(p) && !spec.skips(p)) {
+        ctx.campaign();
     }
     assemble(ctx, props, inputs)
 }

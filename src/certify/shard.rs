@@ -91,6 +91,22 @@ pub fn certify_shard<M: Model>(
     shard: Shard,
     earlier: Option<&ShardFile>,
 ) -> Result<(ShardFile, Vec<WitnessPlot<M>>)> {
+    let plan = Plan { shard: Some(shard), earlier_runs: earlier.and_then(|e| e.runs.clone()), checkpoint: None };
+    certify_shard_planned(s, spec, run, progress, shard, earlier, plan)
+}
+
+/// [`certify_shard`] under `plan` (its shard is `shard`): the runs continue
+/// `plan.earlier_runs` (from `earlier`'s or a checkpoint's) and keep a checkpoint where
+/// `plan.checkpoint` says.
+pub fn certify_shard_planned<M: Model>(
+    s: &Scenario<M>,
+    spec: &PropertySpec,
+    run: &RunSettings,
+    progress: Progress,
+    shard: Shard,
+    earlier: Option<&ShardFile>,
+    plan: Plan,
+) -> Result<(ShardFile, Vec<WitnessPlot<M>>)> {
     crate::io::ensure_dir(&run.out)?;
     let inputs = super::inputs_checksum(s, spec, run)?;
     if let Some(e) = earlier {
@@ -104,7 +120,7 @@ pub fn certify_shard<M: Model>(
             ));
         }
     }
-    let plan = Plan { shard: Some(shard), earlier_runs: earlier.and_then(|e| e.runs.clone()) };
+    let plan = Plan { shard: Some(shard), ..plan };
     let ctx = Context::new(s, spec, run, progress).planned(plan);
     let runs = Property::ALL.iter().any(|&p| reads_runs(p) && !spec.skips(p)).then(|| ctx.campaign().clone());
     let mut claims: Vec<ClaimReport> = Vec::new();
@@ -181,37 +197,13 @@ pub fn read_shard(dir: &Path) -> Result<ShardFile> {
 
 /// The files of a claim's report (its witness with the witness's figure, its other
 /// figures), relative to the output directory.
-fn files_of(c: &ClaimReport) -> Vec<String> {
+pub(crate) fn files_of(c: &ClaimReport) -> Vec<String> {
     let mut files = c.figures.clone();
     if let Some(w) = &c.witness {
         files.push(w.clone());
         files.push(Path::new(w).with_extension("png").display().to_string());
     }
     files
-}
-
-/// Copy `files` from `from` into `to` (a missing figure is left out; a missing witness is
-/// an error naming the shard).
-fn copy_files(files: &[String], from: &Path, to: &Path, witness: Option<&str>) -> Result<()> {
-    for f in files {
-        let src = from.join(f);
-        if !src.is_file() {
-            if witness == Some(f.as_str()) {
-                return Err(CorralError::invalid(
-                    "shard",
-                    from.display(),
-                    format!("lacks its witness {f}: the shard's output is incomplete"),
-                ));
-            }
-            continue;
-        }
-        let dst = to.join(f);
-        if let Some(parent) = dst.parent() {
-            crate::io::ensure_dir(parent)?;
-        }
-        std::fs::copy(&src, &dst).map_err(|e| CorralError::io(&dst, e))?;
-    }
-    Ok(())
 }
 
 /// Check that `shards` are the N parts of one certification: one version, one set of
@@ -271,23 +263,7 @@ pub fn check_shards(shards: &[(PathBuf, ShardFile)]) -> Result<()> {
             ));
         }
         if let Some(r) = &f.runs {
-            let last = f.spec.sampled_runs();
-            if let Some(bad) = r.records.iter().map(|x| x.index).chain(r.undrawn.iter().copied()).find(|&k| k > last) {
-                return Err(CorralError::invalid(
-                    here("runs"),
-                    format!("run {bad}"),
-                    format!("is beyond the spec's {last} runs"),
-                ));
-            }
-            if let Some(bad) =
-                r.records.iter().map(|x| x.index).chain(r.undrawn.iter().copied()).find(|&k| !f.shard.owns(k))
-            {
-                return Err(CorralError::invalid(
-                    here("runs"),
-                    format!("run {bad}"),
-                    format!("is not shard {}'s (k mod {n} = {})", f.shard, f.shard.index - 1),
-                ));
-            }
+            r.check(&here("runs"), f.spec.sampled_runs(), f.shard)?;
         }
     }
     for k in 1..=n {
@@ -313,10 +289,27 @@ pub fn check_shards(shards: &[(PathBuf, ShardFile)]) -> Result<()> {
     Ok(())
 }
 
+/// Refuse an output directory that is one of the shard directories (the merge's outputs
+/// would replace the shard's).
+pub fn refuse_out_among(out: &Path, dirs: &[PathBuf]) -> Result<()> {
+    let Ok(o) = out.canonicalize() else { return Ok(()) };
+    for d in dirs {
+        if d.canonicalize().is_ok_and(|c| c == o) {
+            return Err(CorralError::invalid(
+                "--out",
+                out.display(),
+                "is one of the shard directories: merge into a directory of its own",
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Merge the shard directories `dirs` into `out`: report.json, report.md, campaign.json,
 /// the witnesses and figures, all-or-nothing. Only named models (a scenario file's
 /// `dynamics.model`) can be merged: the scenario is rebuilt from the shards' text.
 pub fn merge(dirs: &[PathBuf], out: &Path, progress: Progress) -> Result<Report> {
+    refuse_out_among(out, dirs)?;
     let mut shards = Vec::new();
     for d in dirs {
         shards.push((d.clone(), read_shard(d)?));
@@ -386,7 +379,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path, progress: Progress) -> Result<Report>
             })?;
             if let Some((w, _)) = &part.witness {
                 let png = Path::new(w).with_extension("png").display().to_string();
-                copy_files(&[w.clone(), png], dir, stage.path(), Some(w))?;
+                let field = format!("{}/shard.json equilibria.witness", dir.display());
+                crate::io::staging::carry(&[w.clone(), png], dir, stage.path(), &field, Some(w))?;
             }
             equilibrium::region_report(&ctx, part)
         } else if reads_runs(p) {
@@ -400,7 +394,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path, progress: Progress) -> Result<Report>
                     "is missing: the shard that owns it did not search it",
                 )
             })?;
-            copy_files(&files_of(&c), dir, stage.path(), c.witness.as_deref())?;
+            let field = format!("{}/shard.json {}.witness", dir.display(), p.name());
+            crate::io::staging::carry(&files_of(&c), dir, stage.path(), &field, c.witness.as_deref())?;
             c
         };
         props.push(c);

@@ -29,6 +29,9 @@ impl Vary {
     /// Read `PATH=LO..HI:K`.
     pub fn parse(text: &str) -> Result<Vary> {
         let bad = |why: &str| CorralError::invalid("--vary", format!("\"{text}\""), why.to_string());
+        if text.chars().any(char::is_whitespace) || text.contains("...") {
+            return Err(bad("must be PATH=LO..HI:K without spaces, e.g. gains.collision=0.1..1.0:10"));
+        }
         let (path, range) =
             text.split_once('=').ok_or_else(|| bad("must be PATH=LO..HI:K, e.g. gains.collision=0.1..1.0:10"))?;
         let path = path.trim();
@@ -45,7 +48,11 @@ impl Vary {
                 .ok_or_else(|| bad(&format!("{what} must be a finite number")))
         };
         let (lo, hi) = (num(lo, "LO")?, num(hi, "HI")?);
-        let k: usize = k.trim().parse().map_err(|_| bad("K must be a whole number"))?;
+        let k: usize = k
+            .parse()
+            .ok()
+            .filter(|_| k.bytes().all(|b| b.is_ascii_digit()))
+            .ok_or_else(|| bad("K must be a whole number"))?;
         if k == 0 || k > 1000 {
             return Err(bad("K must be from 1 to 1000"));
         }
@@ -369,9 +376,14 @@ pub struct SweepShard {
     pub corral_version: String,
     /// K/N
     pub shard: Shard,
-    /// the checksum of the inputs: the scenario text, the options, the spec, the varies, the
-    /// seed, the time limit, the statistic and the claim
+    /// the checksum of the inputs: of `scenario` and the fields below
     pub inputs: String,
+    /// the checksum of the scenario text and the options over it
+    pub scenario: String,
+    /// seed
+    pub seed: u64,
+    /// the campaign's time limit per point (s)
+    pub time_limit: f64,
     /// the varies
     pub varies: Vec<Vary>,
     /// the statistic of the figure
@@ -387,20 +399,26 @@ pub struct SweepShard {
 /// The sweep shard file's name.
 pub const SWEEP_SHARD_FILE: &str = "sweep-shard.json";
 
-/// The checksum of a sweep's inputs.
+/// The checksum of a sweep's scenario: its text and the options over it.
+pub fn scenario_checksum(text: &str, ov: &Overrides) -> String {
+    let t = serde_json::json!({ "scenario": text, "options": format!("{ov:?}") }).to_string();
+    format!("{:016x}", crate::io::staging::fnv1a64(t.as_bytes()))
+}
+
+/// The checksum of a sweep's inputs, from what a sweep shard records of them (so that
+/// `merge` recomputes it from the file and refuses one whose fields were altered).
 pub fn inputs_checksum(
-    text: &str,
-    ov: &Overrides,
+    scenario: &str,
     spec: &PropertySpec,
     varies: &[Vary],
     seed: u64,
     time_limit: f64,
     statistic: Statistic,
-    claim: Property,
+    claim: &str,
 ) -> String {
     let t = serde_json::json!({
-        "scenario": text, "options": format!("{ov:?}"), "spec": spec, "varies": varies, "seed": seed,
-        "time_limit": time_limit, "statistic": statistic, "claim": claim.name(),
+        "scenario": scenario, "spec": spec, "varies": varies, "seed": seed,
+        "time_limit": time_limit, "statistic": statistic, "claim": claim,
     })
     .to_string();
     format!("{:016x}", crate::io::staging::fnv1a64(t.as_bytes()))
@@ -495,11 +513,8 @@ pub fn into_dir(
     check(set)?;
     let points = run(text, ov, spec, &set.varies, set.seed, set.time_limit, shard.unwrap_or(Shard::WHOLE), progress)?;
     if crate::interrupt::requested() {
-        return Err(CorralError::invalid(
-            "sweep",
-            "interrupted",
-            "nothing written: a sweep's outputs are all-or-nothing",
-        ));
+        // a sweep's outputs are all-or-nothing: an interrupted one writes nothing
+        return Ok(points);
     }
     let stage = crate::io::staging::Staging::new(out, if shard.is_some() { "sweep --shard" } else { "sweep" }, &[])?;
     match shard {
@@ -509,15 +524,17 @@ pub fn into_dir(
                 corral_version: env!("CARGO_PKG_VERSION").into(),
                 shard: k,
                 inputs: inputs_checksum(
-                    text,
-                    ov,
+                    &scenario_checksum(text, ov),
                     spec,
                     &set.varies,
                     set.seed,
                     set.time_limit,
                     set.statistic,
-                    set.claim,
+                    set.claim.name(),
                 ),
+                scenario: scenario_checksum(text, ov),
+                seed: set.seed,
+                time_limit: set.time_limit,
                 varies: set.varies.clone(),
                 statistic: set.statistic,
                 claim: set.claim.name().into(),
@@ -534,6 +551,7 @@ pub fn into_dir(
 
 /// Merge sweep shard directories into `out`: the outputs the unsharded sweep writes.
 pub fn merge(dirs: &[std::path::PathBuf], out: &std::path::Path) -> Result<Vec<PointStat>> {
+    super::shard::refuse_out_among(out, dirs)?;
     let mut shards: Vec<(std::path::PathBuf, SweepShard)> = Vec::new();
     for d in dirs {
         let path = d.join(SWEEP_SHARD_FILE);
@@ -559,17 +577,20 @@ pub fn merge(dirs: &[std::path::PathBuf], out: &std::path::Path) -> Result<Vec<P
         ));
     }
     for (d, f) in &shards {
-        for (field, same) in [
-            ("format", f.format == first.format),
-            ("corral_version", f.corral_version == first.corral_version),
-            ("inputs", f.inputs == first.inputs),
-            ("shard count", f.shard.count == n),
+        for (field, now, was) in [
+            ("format", f.format.clone(), first.format.clone()),
+            ("corral_version", f.corral_version.clone(), first.corral_version.clone()),
+            ("inputs", f.inputs.clone(), first.inputs.clone()),
+            ("shard count", f.shard.count.to_string(), n.to_string()),
         ] {
-            if !same {
+            if now != was {
                 return Err(CorralError::invalid(
                     format!("{}/{SWEEP_SHARD_FILE} {field}", d.display()),
-                    "differs",
-                    format!("from {}/{SWEEP_SHARD_FILE}: the shards are not parts of one sweep", d0.display()),
+                    now,
+                    format!(
+                        "differs from {}/{SWEEP_SHARD_FILE}'s {was}: the shards are not parts of one sweep",
+                        d0.display()
+                    ),
                 ));
             }
         }
@@ -579,6 +600,36 @@ pub fn merge(dirs: &[std::path::PathBuf], out: &std::path::Path) -> Result<Vec<P
                 f.shard,
                 format!("K must be from 1 to {n}"),
             ));
+        }
+        let here = |field: &str| format!("{}/{SWEEP_SHARD_FILE} {field}", d.display());
+        let again = inputs_checksum(&f.scenario, &f.spec, &f.varies, f.seed, f.time_limit, f.statistic, &f.claim);
+        if again != f.inputs {
+            return Err(CorralError::invalid(
+                here("inputs"),
+                format!("\"{}\"", f.inputs),
+                format!("does not match the file's own fields (\"{again}\"): the shard file was altered"),
+            ));
+        }
+        let pts = grid(&f.varies);
+        let names: Vec<&str> = Property::ALL.iter().filter(|p| p.is_campaign_claim()).map(|p| p.name()).collect();
+        for p in &f.points {
+            let at = here(&format!("points[{}]", p.index));
+            if pts.get(p.index) != Some(&p.values) {
+                return Err(CorralError::invalid(
+                    at,
+                    format!("{:?}", p.values),
+                    "are not the grid's values at this index",
+                ));
+            }
+            if p.claims.iter().map(|c| c.claim.as_str()).collect::<Vec<_>>() != names
+                || p.claims.iter().any(|c| c.violations > c.runs || c.runs > p.runs)
+            {
+                return Err(CorralError::invalid(
+                    at,
+                    "claims",
+                    format!("must hold {} with violations ≤ runs ≤ the point's runs", names.join(", ")),
+                ));
+            }
         }
         if let Some(p) = f.points.iter().find(|p| !f.shard.owns(p.index)) {
             return Err(CorralError::invalid(

@@ -242,3 +242,48 @@ impl Staging {
         Ok(manifest)
     }
 }
+
+/// A file path an output file names (a witness, a figure): relative, of plain names only
+/// (no root, no `..`, no `.`), at most two deep (`counterexamples/NAME.json`). A report,
+/// shard or checkpoint read back is input like any other, so a path in it that could reach
+/// outside the directory is refused, naming `field`.
+pub fn output_path<'a>(rel: &'a str, field: &str) -> Result<&'a Path> {
+    use std::path::Component;
+    let p = Path::new(rel);
+    let plain = p.components().all(|c| matches!(c, Component::Normal(_)));
+    if rel.is_empty() || !plain || p.components().count() > 2 {
+        return Err(CorralError::invalid(
+            field,
+            format!("\"{rel}\""),
+            "must be a file of the output directory (NAME or counterexamples/NAME, no root, no ..)",
+        ));
+    }
+    Ok(p)
+}
+
+/// Copy the output files `files` (paths relative to the directories, checked by
+/// [`output_path`]) from `from` into `to`, the staging directory of a run that carries them
+/// over. A missing file is left out, unless it is `required` (a witness), which is an error
+/// naming `field`.
+pub fn carry(files: &[String], from: &Path, to: &Path, field: &str, required: Option<&str>) -> Result<()> {
+    for f in files {
+        let rel = output_path(f, field)?;
+        let src = from.join(rel);
+        if !src.is_file() {
+            if required == Some(f.as_str()) {
+                return Err(CorralError::invalid(
+                    field,
+                    f,
+                    format!("is missing from {}: the finished claims cannot be carried over", from.display()),
+                ));
+            }
+            continue;
+        }
+        let dst = to.join(rel);
+        if let Some(parent) = dst.parent() {
+            ensure_dir(parent)?;
+        }
+        std::fs::copy(&src, &dst).map_err(|e| CorralError::io(&dst, e))?;
+    }
+    Ok(())
+}

@@ -169,6 +169,13 @@ pub fn sweep(args: &ScenarioArgs, a: SweepArgs, out: &Path) -> Result<Outcome> {
     let points = sweep::into_dir(&text, &args.overrides(), &spec, &set, shard, out, &progress);
     pb.finish();
     let points = points?;
+    if corral::interrupt::requested() {
+        eprintln!(
+            "sweep interrupted after {} grid points: nothing written (a sweep's outputs are all-or-nothing)",
+            points.len()
+        );
+        return Ok(Outcome::Undecided);
+    }
     if shard.is_some() {
         crate::say!("{} grid points; wrote {}", points.len(), out.join(sweep::SWEEP_SHARD_FILE).display());
     } else {
