@@ -267,7 +267,7 @@ fn the_sequential_test_stops_where_the_likelihood_ratio_decides() {
     let seq = "[campaign.sequential]\nclaim = \"collision_avoidance\"\np0 = 0.1\np1 = 0.4\nalpha = 0.05\nbeta = 0.05\n";
     let sp = PropertySpec::parse(&spec_text(40, seq)).unwrap();
     let full_spec = PropertySpec::parse(&spec_text(40, "")).unwrap();
-    let full = campaign::run(&sc, &full_spec, 1, 600.0, Shard::WHOLE, None, &|_, _, _| {});
+    let full = campaign::run(&sc, &full_spec, 1, 600.0, Shard::WHOLE, None, &|_, _, _| {}, None);
     // by hand: the deciding runs in index order
     let (lo, hi) = ((0.05f64 / 0.95).ln(), (0.95f64 / 0.05).ln());
     let (mut llr, mut stop) = (0.0, None);
@@ -286,7 +286,7 @@ fn the_sequential_test_stops_where_the_likelihood_ratio_decides() {
         }
     }
     let stop = stop.expect("a violation rate near 0.5 decides within 40 runs");
-    let got = campaign::run(&sc, &sp, 1, 600.0, Shard::WHOLE, None, &|_, _, _| {});
+    let got = campaign::run(&sc, &sp, 1, 600.0, Shard::WHOLE, None, &|_, _, _| {}, None);
     let q = got.sequential.as_ref().unwrap();
     assert_eq!(q.stopped_at, Some(stop));
     assert_eq!(q.decision, if llr >= hi { "p >= p1" } else { "p <= p0" });

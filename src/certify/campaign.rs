@@ -210,6 +210,15 @@ impl Runs {
         }
         Ok(())
     }
+    /// The margins of claim `p` on the sampled runs that decide it: every run that violated
+    /// it, and every run that reached t_end without violating it (in index order).
+    pub fn deciding(&self, p: Property, spec: &PropertySpec) -> Vec<f64> {
+        self.sampled()
+            .map(|r| (trajectory::trajectory_margin(&r.margins, p, spec), r.margins.complete))
+            .filter(|&(m, complete)| m < 0.0 || complete)
+            .map(|(m, _)| m)
+            .collect()
+    }
     /// The sampled runs (the scenario's own left out).
     pub fn sampled(&self) -> impl Iterator<Item = &Record> {
         self.records.iter().filter(|r| r.index > 0)
@@ -345,18 +354,6 @@ pub fn simulate_record<M: Model>(
 /// of a few per thread until every planned index is done, the campaign's time limit
 /// passes or a signal arrives; for the whole campaign, the sequential test (if any) stops
 /// it at the first index where it decides.
-pub fn run<M: Model>(
-    s: &Scenario<M>,
-    spec: &PropertySpec,
-    seed: u64,
-    time_limit: f64,
-    shard: Shard,
-    earlier: Option<&Runs>,
-    progress: Progress,
-) -> Runs {
-    run_checkpointed(s, spec, seed, time_limit, shard, earlier, progress, None)
-}
-
 /// The file a campaign keeps its finished runs in while it runs, in the output directory
 /// itself (not the staging directory), so that a run killed outright (SIGKILL, a node
 /// lost) can be resumed from it: `certify --resume DIR` reads it when the run wrote no
@@ -416,10 +413,14 @@ pub struct CheckpointTo {
     pub inputs: String,
 }
 
-/// [`run`], writing the finished runs to `checkpoint` after a chunk of runs, at most every
-/// [`CHECKPOINT_EVERY`] seconds (a failed write is said on stderr and the campaign goes on:
-/// the checkpoint is a convenience, its outputs are written at the end as always).
-pub fn run_checkpointed<M: Model>(
+/// Run the campaign's runs of `shard`, continuing `earlier` (the records of an interrupted
+/// run of the same inputs): the indices it holds are not simulated again. Runs go in chunks
+/// of a few per thread until every planned index is done, the campaign's time limit
+/// passes or a signal arrives; for the whole campaign, the sequential test (if any) stops
+/// it at the first index where it decides. With `checkpoint`, the finished runs are written
+/// there after a chunk, at most every [`CHECKPOINT_EVERY`] seconds (a failed write is said
+/// on stderr and the campaign goes on: its outputs are written at the end as always).
+pub fn run<M: Model>(
     s: &Scenario<M>,
     spec: &PropertySpec,
     seed: u64,

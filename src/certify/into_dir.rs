@@ -36,6 +36,16 @@ pub fn apply(spec: &PropertySpec, ov: &Overrides) -> Result<PropertySpec> {
     Ok(spec)
 }
 
+/// The run's settings: the spec's, with the overrides over them, writing into `out`.
+fn settings(spec: &PropertySpec, ov: &Overrides, out: &Path) -> RunSettings {
+    RunSettings {
+        seed: ov.seed.unwrap_or(spec.seed),
+        budget: ov.budget.unwrap_or(spec.budget),
+        time_limit: ov.time_limit.unwrap_or(spec.time_limit),
+        out: out.to_path_buf(),
+    }
+}
+
 fn check(ov: &Overrides) -> Result<()> {
     if let Some(t) = ov.time_limit {
         check_time_limit(t)?;
@@ -61,12 +71,7 @@ pub fn into_dir<M: Model>(
 ) -> Result<Report> {
     check(ov)?;
     let spec = &apply(spec, ov)?;
-    let settings = |out: &Path| RunSettings {
-        seed: ov.seed.unwrap_or(spec.seed),
-        budget: ov.budget.unwrap_or(spec.budget),
-        time_limit: ov.time_limit.unwrap_or(spec.time_limit),
-        out: out.to_path_buf(),
-    };
+    let settings = |out: &Path| settings(spec, ov, out);
     let inputs = super::inputs_checksum(s, spec, &settings(out))?;
     let checkpoint = out.join(super::campaign::CHECKPOINT_FILE);
     // what an earlier run left: the report of an interrupted run (its finished claims, its
@@ -122,12 +127,7 @@ pub fn shard_into_dir<M: Model>(
 ) -> Result<super::shard::ShardFile> {
     check(ov)?;
     let spec = &apply(spec, ov)?;
-    let settings = |out: &Path| RunSettings {
-        seed: ov.seed.unwrap_or(spec.seed),
-        budget: ov.budget.unwrap_or(spec.budget),
-        time_limit: ov.time_limit.unwrap_or(spec.time_limit),
-        out: out.to_path_buf(),
-    };
+    let settings = |out: &Path| settings(spec, ov, out);
     let inputs = super::inputs_checksum(s, spec, &settings(out))?;
     let checkpoint = out.join(super::campaign::CHECKPOINT_FILE);
     let (earlier, earlier_runs) = if !ov.resume {

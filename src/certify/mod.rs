@@ -132,7 +132,7 @@ impl<'a, M: Model> Context<'a, M> {
                 let inputs = inputs_checksum(self.scenario, self.spec, self.run).ok()?;
                 Some(campaign::CheckpointTo { path: path.clone(), inputs })
             });
-            campaign::run_checkpointed(
+            campaign::run(
                 self.scenario,
                 self.spec,
                 self.run.seed,

@@ -8,7 +8,7 @@
 
 use super::campaign::{self, Runs, Shard};
 use super::spec::PropertySpec;
-use super::{trajectory, Progress, Property};
+use super::{Progress, Property};
 use crate::error::{CorralError, Result};
 use crate::scenario::{Overrides, Scenario};
 use serde::{Deserialize, Serialize};
@@ -213,13 +213,7 @@ pub fn point_stat(index: usize, values: Vec<f64>, s: &Scenario, spec: &PropertyS
         .iter()
         .filter(|p| p.is_campaign_claim())
         .map(|&p| {
-            let m: Vec<f64> = sampled
-                .iter()
-                .map(|r| trajectory::trajectory_margin(&r.margins, p, spec))
-                .zip(&sampled)
-                .filter(|(m, r)| *m < 0.0 || r.margins.complete)
-                .map(|(m, _)| m)
-                .collect();
+            let m = runs.deciding(p, spec);
             let k = m.iter().filter(|x| **x < 0.0).count();
             ClaimStat {
                 claim: p.name().into(),
@@ -281,7 +275,7 @@ pub fn run(
         if crate::interrupt::requested() {
             break;
         }
-        let runs = campaign::run(&s, spec, seed, time_limit, Shard::WHOLE, None, &|_, _, _| {});
+        let runs = campaign::run(&s, spec, seed, time_limit, Shard::WHOLE, None, &|_, _, _| {}, None);
         out.push(point_stat(j, v, &s, spec, &runs));
         progress("sweep", done + 1, total);
     }

@@ -622,13 +622,7 @@ pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result
     };
     // the campaign's statistic over the sampled runs (run 0 is the scenario's own): a run
     // decides the claim when it violated it or reached t_end
-    let deciding: Vec<f64> = all
-        .sampled()
-        .map(|r| margin(&r.margins))
-        .zip(all.sampled())
-        .filter(|(m, r)| *m < 0.0 || r.margins.complete)
-        .map(|(m, _)| m)
-        .collect();
+    let deciding = all.deciding(name, spec);
     let n_runs = deciding.len();
     let k_bad = deciding.iter().filter(|m| **m < 0.0).count();
     let interval = super::stats::clopper_pearson(k_bad, n_runs, 0.95);
