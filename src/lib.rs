@@ -39,6 +39,7 @@ pub mod model;
 pub mod models;
 pub mod point;
 pub mod potential;
+pub mod proof;
 pub mod region;
 pub mod scalar;
 pub mod scenario;

@@ -291,7 +291,7 @@ pub(crate) fn assemble<M: Model>(ctx: Context<M>, props: Vec<ClaimReport>, input
             .iter()
             .filter_map(|&p| {
                 let c = props.iter().find(|c| c.name == p)?;
-                (c.status != Status::Holds).then(|| format!("{p} is {}", c.status))
+                (!c.status.established()).then(|| format!("{p} is {}", c.status))
             })
             .collect();
     let premise_failed = if s.system.controller != crate::laws::Controller::Exact {

@@ -211,6 +211,36 @@ fn search_potentials<M: Model>(ctx: &Context<M>) -> Result<ClaimReport> {
         )),
         ..ClaimReport::new(Property::PotentialProperties, "sampling")
     };
+    let falsified = worst.is_some_and(|w| w.0 < 0.0);
+    if !falsified {
+        // sampling found nothing: the proof over the whole domains (interval branch and bound)
+        let t = std::time::Instant::now();
+        let proved = crate::proof::potentials::prove_potentials(pot);
+        let seconds = t.elapsed().as_secs_f64();
+        let note = report.note.take().unwrap_or_default();
+        report.note = Some(match proved {
+            Ok(pp) => {
+                let boxes: usize = pp.obligations.iter().map(|o| o.boxes).sum();
+                let line = format!(
+                    "Proved over {}: {} inequalities by interval branch and bound ({boxes} boxes, {seconds:.3} s) — {}; the ends and tails argued: {}",
+                    pp.over,
+                    pp.obligations.len(),
+                    pp.obligations.iter().map(|o| format!("{} on [{}, {}]", o.statement, o.range[0], o.range[1])).collect::<Vec<_>>().join("; "),
+                    pp.argued.join("; ")
+                );
+                report.status = Status::Proved;
+                report.proved = true;
+                report.proof = Some(super::report::ProofRecord {
+                    statement: format!("Properties 1–3 of the {} potentials over {}", pp.shape, pp.over),
+                    seconds,
+                    equilibrium: None,
+                    potentials: Some(pp),
+                });
+                format!("{note}. {line}")
+            }
+            Err(e) => format!("{note}. Not proved in interval arithmetic: {e}"),
+        });
+    }
     if let Some((m, f)) = worst.filter(|w| w.0 < 0.0) {
         let state = StateFile::from_point(&s.system, &s.initial);
         let mut w = Witness::new(Property::PotentialProperties, s, ctx.spec, state, m, 0.0, "sampling")?;

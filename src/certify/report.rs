@@ -23,6 +23,33 @@ pub enum Status {
     NotChecked,
     /// not searched, with the reason
     NotApplicable,
+    /// holds, with a proof (interval arithmetic plus the argument the report states), over
+    /// the set the claim's `proof` names
+    Proved,
+}
+
+impl Status {
+    /// Whether the claim is established: `holds` on what was searched, or `proved`.
+    pub fn established(self) -> bool {
+        matches!(self, Status::Holds | Status::Proved)
+    }
+}
+
+/// A computer-assisted proof attached to a claim (proofs/interval-arithmetic.md): what it
+/// shows, in words, the time it took, and its numbers.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ProofRecord {
+    /// what was proved, and from what
+    pub statement: String,
+    /// the wall-clock seconds the proof took
+    pub seconds: f64,
+    /// an equilibrium proof: the box, the slice, the Krawczyk contraction, the Hessian's
+    /// eigenvalue enclosures
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub equilibrium: Option<crate::proof::EquilibriumProof>,
+    /// a proof of Properties 1–3: the inequalities proved by branch and bound, the steps argued
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub potentials: Option<crate::proof::potentials::PotentialProof>,
 }
 
 /// What n independent random draws without a violation say: under the stated sampling
@@ -114,9 +141,24 @@ pub struct ClaimReport {
     /// violations, a witness
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub outcomes: Vec<super::campaign::OutcomeClass>,
+    /// the verdict rests on a proof (`proof` says what it shows): `proved`, or `falsified`
+    /// by a proved counterexample
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub proved: bool,
+    /// the proof, when `proved`
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub proof: Option<ProofRecord>,
 }
 
 impl ClaimReport {
+    /// The verdict in words: the status, with "(proved)" after a proved counterexample.
+    pub fn verdict(&self) -> String {
+        if self.proved && self.status == Status::Falsified {
+            "falsified (proved)".into()
+        } else {
+            self.status.name().into()
+        }
+    }
     /// An empty report on `name` searched by `method`: holds, nothing checked yet; the
     /// searches fill in the rest (`ClaimReport { checked, .., ..ClaimReport::new(..) }`).
     pub fn new(name: Property, method: impl Into<String>) -> Self {
@@ -144,6 +186,8 @@ impl ClaimReport {
             upper95: None,
             margin_quantiles: None,
             outcomes: Vec::new(),
+            proved: false,
+            proof: None,
         }
     }
     /// Not searched: the run was interrupted (SIGINT/SIGTERM) before its search began.
@@ -281,7 +325,7 @@ pub struct Report {
 pub fn proof_status(props: &[ClaimReport], pairs: crate::system::CollisionPairs) -> ProofStatus {
     let not_established: Vec<(Property, Status)> = props
         .iter()
-        .filter(|c| c.group == Group::ProofStep && c.status != Status::Holds)
+        .filter(|c| c.group == Group::ProofStep && !c.status.established())
         .map(|c| (c.name, c.status))
         .collect();
     let conclusions = Property::ALL
@@ -324,6 +368,7 @@ impl Status {
             Status::Inconclusive => "inconclusive",
             Status::NotChecked => "not_checked",
             Status::NotApplicable => "not_applicable",
+            Status::Proved => "proved",
         }
     }
 }
@@ -363,8 +408,9 @@ fn fmt_opt(v: Option<f64>) -> String {
     v.map(|x| format!("{x:.3e}")).unwrap_or_else(|| "–".into())
 }
 
-/// The five statuses, as report.md, README and `certify --help` explain them.
-pub const STATUS_LEGEND: &str = "`falsified`: a counterexample to the claim as stated, re-checked independently, with a witness that `corral replay` re-checks again; \
+/// The six statuses, as report.md, README and `certify --help` explain them.
+pub const STATUS_LEGEND: &str = "`proved`: holds with a proof — interval arithmetic and the argument the claim's note and `proof` state, over the set they name; \
+`falsified`: a counterexample to the claim as stated, re-checked independently, with a witness that `corral replay` re-checks again (`falsified (proved)`: the counterexample itself is proved, and replay re-proves it); \
 `holds`: searched and nothing found, with what was searched (for random draws, `draw_bound` says what they bound) — no stronger word; \
 `inconclusive`: a finite search cannot decide (an asymptotic claim not reached by t_end, a search cut by the time limit); \
 `not_checked`: not one check was made (nothing admissible drawn, or the budget or the time ran out first); \
@@ -376,7 +422,7 @@ fn table(s: &mut String, r: &Report, group: Group) {
         s.push_str(&format!(
             "| {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
             p.name,
-            p.status,
+            p.verdict(),
             p.checked,
             fmt_opt(p.worst),
             fmt_opt(p.threshold),
@@ -408,7 +454,7 @@ pub fn markdown(r: &Report) -> String {
     table(&mut s, r, Group::ProofStep);
     s.push_str("\n## What the steps mean for the proof\n\n");
     if r.proof.steps_not_established.is_empty() {
-        s.push_str("Every proof step held on what was searched.\n");
+        s.push_str("Every proof step held on what was searched, or was proved.\n");
     } else {
         s.push_str(&format!(
             "Not established: {}. A failed step breaks the proof of the conclusions resting on it; it is not by itself a counterexample to them (their own verdicts are above).\n\n",
@@ -456,7 +502,7 @@ pub fn markdown(r: &Report) -> String {
                 p.clarabel_statuses.iter().map(|(k, v)| format!("{k} × {v}")).collect::<Vec<_>>().join(", ")
             )
         };
-        s.push_str(&format!("- **{}** ({}): {}{}\n", p.name, p.status, p.note.as_deref().unwrap_or(""), statuses));
+        s.push_str(&format!("- **{}** ({}): {}{}\n", p.name, p.verdict(), p.note.as_deref().unwrap_or(""), statuses));
         if let Some(w) = &p.witness {
             let png = w.replace(".json", ".png");
             s.push_str(&format!("\n  ![{}]({png})\n\n", p.name));

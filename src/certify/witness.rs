@@ -58,6 +58,10 @@ pub struct Witness {
     /// for potential_properties: the argument at which a property of the potentials fails
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub function_point: Option<super::potentials::FunctionPoint>,
+    /// for a proved equilibrium: the box, the slice and the enclosures; replay proves it
+    /// again from the box and the slice alone (proofs/interval-arithmetic.md)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub proof: Option<crate::proof::EquilibriumProof>,
 }
 
 /// What an equilibrium witness carries beyond its state.
@@ -82,12 +86,14 @@ pub struct Replay {
     pub detail: Option<String>,
     /// the re-simulation was stopped by its deadline before it could decide
     pub cut: bool,
+    /// the witness's proof was proved again (interval arithmetic)
+    pub proved: bool,
 }
 
 impl Replay {
     /// A replay whose margin is confirmed negative when it is below −error.
     pub fn of(margin: f64, error: f64) -> Self {
-        Replay { confirmed: margin + error < 0.0, margin, error, detail: None, cut: false }
+        Replay { confirmed: margin + error < 0.0, margin, error, detail: None, cut: false, proved: false }
     }
 }
 
@@ -117,6 +123,7 @@ impl Witness {
             equilibrium: None,
             encounter: None,
             function_point: None,
+            proof: None,
         })
     }
 

@@ -12,7 +12,9 @@ pub fn run(path: &Path) -> Result<Outcome> {
     crate::say!(
         "{}: {} (margin {:.6e} ± {:.1e}, negative = violated; threshold {:.1e}){}",
         w.property,
-        if r.confirmed {
+        if r.confirmed && r.proved {
+            "confirmed and proved again"
+        } else if r.confirmed {
             "confirmed"
         } else if r.cut {
             "UNDECIDED (the re-simulation reached the spec's time_limit first)"

@@ -187,6 +187,9 @@ pub struct EquilibriumPart {
     pub lines: Vec<String>,
     /// the witness file and its margin, if one replayed
     pub witness: Option<(String, f64)>,
+    /// the witness's equilibrium proved in interval arithmetic, and what that shows
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub proof: Option<super::report::ProofRecord>,
 }
 
 impl EquilibriumPart {
@@ -205,6 +208,10 @@ impl EquilibriumPart {
             report.first_counterexample_at = Some(report.checked);
             report.worst = Some(*margin);
             report.status = Status::Falsified;
+            if let Some(p) = &self.proof {
+                report.proved = true;
+                report.proof = Some(p.clone());
+            }
         }
         let note = report.note.take().unwrap_or_default();
         report.note = Some(format!("{note}. {}", self.lines.join(". ")));
@@ -224,6 +231,63 @@ pub(crate) fn stop_name(stop: &crate::sim::Stop) -> String {
     }
 }
 
+/// What a proved equilibrium shows about region_convergence: with the exact controller the
+/// equilibrium's closed-loop state is a trajectory that keeps the agents outside for ever
+/// (proofs/region-convergence.md §1), so the claim is falsified by a proved
+/// counterexample; with the smooth potentials and a proved strict local minimum, from an
+/// open set of initial conditions (§3, proofs/interval-arithmetic.md §4). With another
+/// controller the proof shows the equilibrium of U only.
+pub fn proof_record<M: crate::model::Dynamics>(
+    sys: &crate::system::System<M>,
+    pr: &crate::proof::EquilibriumProof,
+    seconds: f64,
+) -> super::report::ProofRecord {
+    use crate::laws::Controller;
+    let exact = matches!(sys.controller, Controller::Exact | Controller::ExactSeeded);
+    let smooth = matches!(sys.pot.shape, crate::potential::Shape::Smooth { m } if m >= 2);
+    let conclusion = match (&pr.kind, exact, smooth) {
+        (_, false, _) => format!("with the {} controller this proves the equilibrium of U, not a trajectory of the closed loop", sys.controller.name()),
+        (Kind::LocalMinimum, true, true) => "with the exact controller and the smooth potentials, V_m does not increase and U has a strict local minimum modulo the symmetries there: region convergence fails from an open set of initial conditions around the equilibrium's closed-loop state".to_string(),
+        (_, true, _) => "with the exact controller, the closed-loop state at the equilibrium (z = 0, Θ̂ = Θ) is a trajectory on which these agents stay outside Ω for ever: region convergence fails from that initial condition".to_string(),
+    };
+    super::report::ProofRecord {
+        statement: format!("{}; {conclusion}", pr.statement),
+        seconds,
+        equilibrium: Some(pr.clone()),
+        potentials: None,
+    }
+}
+
+/// Whether a witness's positions (relative to q_0) lie in its proof's box: free
+/// coordinates within the radius, held ones at their value, up to the rounding of q − q_0.
+fn in_box(p: &[[f64; 2]], pr: &crate::proof::EquilibriumProof, c: [f64; 2]) -> Result<()> {
+    if p.len() != pr.center.len() {
+        return Err(CorralError::invalid(
+            "proof.center",
+            format!("{} agents", pr.center.len()),
+            format!("the proof's box must have the witness's {} agents", p.len()),
+        ));
+    }
+    for (i, (q, b)) in p.iter().zip(&pr.center).enumerate() {
+        for a in 0..2 {
+            let held = pr.held.iter().any(|h| h.agent == i && h.axis == a);
+            let slack = 8.0 * f64::EPSILON * (c[a].abs() + q[a].abs() + 1.0);
+            let r = if held { 0.0 } else { pr.radius };
+            if (q[a] - b[a]).abs() > r + slack {
+                return Err(CorralError::invalid(
+                    format!("state.q[{i}][0][{a}]"),
+                    format!("{}", q[a] + c[a]),
+                    format!(
+                        "the position must lie in the proof's box (proof.center {} ± {:e} relative to q_0): it lies outside the proof's box",
+                        b[a], r
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 fn replay_equilibrium<M: Model>(s: &Scenario<M>, w: &Witness, ev: &EquilibriumEvidence) -> Result<Replay> {
     // the configuration is an equilibrium again, of the same kind, and the closed loop
     // re-simulated at tighter tolerances keeps an agent outside at t_end
@@ -233,6 +297,20 @@ fn replay_equilibrium<M: Model>(s: &Scenario<M>, w: &Witness, ev: &EquilibriumEv
     let l = sys.layout();
     let c = sys.region.centre(pt.t);
     let p: Vec<[f64; 2]> = (0..sys.n).map(|i| [pt.x[l.pos(i)][0] - c[0], pt.x[l.pos(i)][1] - c[1]]).collect();
+    // a proof is re-proved from its box and slice alone, and must contain the witness
+    let (proved, proof_detail) = match &w.proof {
+        None => (false, String::new()),
+        Some(pr) => {
+            in_box(&p, pr, c)?;
+            match crate::proof::verify(&crate::proof::landscape(sys), &pr.center, pr.radius, &pr.held) {
+                Ok(again) if again.kind == pr.kind => {
+                    (true, format!("; proved again in interval arithmetic: {}", again.statement))
+                }
+                Ok(again) => (false, format!("; the proof gives {:?}, the witness says {:?}", again.kind, pr.kind)),
+                Err(e) => (false, format!("; the proof does not check again: {e}")),
+            }
+        }
+    };
     let again = classify(sys, &p);
     let mut set = s.sim.clone();
     set.rtol *= 0.01;
@@ -240,12 +318,14 @@ fn replay_equilibrium<M: Model>(s: &Scenario<M>, w: &Witness, ev: &EquilibriumEv
     let g = trajectory::margins(sys, &pt, &set, 0.0, None);
     // the search accepted it at relative residual ≤ equilibria.tol: so must the replay
     let same = again.kind == ev.equilibrium.kind && again.relative_residual <= w.spec.equilibria.tol;
+    let proof_ok = w.proof.is_none() || proved;
     Ok(Replay {
-        confirmed: same && g.region < 0.0,
+        confirmed: same && g.region < 0.0 && proof_ok,
         margin: g.region,
         error: again.relative_residual,
-        detail: Some(again.describe()),
+        detail: Some(format!("{}{proof_detail}", again.describe())),
         cut: false,
+        proved,
     })
 }
 
@@ -304,6 +384,7 @@ pub fn search_equilibria<M: Model>(ctx: &Context<M>) -> Result<EquilibriumPart> 
         time_limit_cut: outcomes.len() < starts.len(),
         lines: Vec::new(),
         witness: None,
+        proof: None,
     };
     let steps = part.steps;
     for o in &outcomes {
@@ -348,8 +429,27 @@ pub fn search_equilibria<M: Model>(ctx: &Context<M>) -> Result<EquilibriumPart> 
         let state = StateFile::from_point(&sys_eq, &pt);
         let mut w = Witness::new(Property::RegionConvergence, &s_eq, spec, state, margin, 0.0, "equilibrium search")?;
         w.equilibrium = Some(EquilibriumEvidence { equilibrium: eq.clone(), stationarity: st });
+        // the proof in interval arithmetic (proofs/interval-arithmetic.md)
+        let t = Instant::now();
+        let proved = crate::proof::prove(&crate::proof::landscape(&sys_eq), &eq.positions);
+        let seconds = t.elapsed().as_secs_f64();
+        let record = match proved {
+            Ok(pr) => {
+                let record = proof_record(sys, &pr, seconds);
+                lines.push(format!("proved in interval arithmetic in {seconds:.3} s: {}", record.statement));
+                w.proof = Some(pr);
+                Some(record)
+            }
+            Err(e) => {
+                lines.push(format!("not proved in interval arithmetic: {e}"));
+                None
+            }
+        };
         let again = RegionConvergence::replay(&s_eq, &w)?;
         if again.confirmed {
+            // the claim is falsified by a proved counterexample only with the exact controller
+            let exact = matches!(sys.controller, crate::laws::Controller::Exact | crate::laws::Controller::ExactSeeded);
+            part.proof = record.filter(|_| again.proved && exact);
             w.recheck = [again.margin, again.error];
             let stem = "region_convergence_equilibrium";
             eq_witness = Some((w.write(&run.out, stem)?, w.margin));

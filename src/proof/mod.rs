@@ -1,0 +1,27 @@
+//! Computer-assisted proofs in outward-rounded interval arithmetic
+//! (proofs/interval-arithmetic.md): [`interval`] is the arithmetic, [`field`] encloses U's
+//! gradient and Hessian over a box of positions, [`equilibrium`] proves equilibria of U
+//! and their type, [`potentials`] proves Properties 1–3 of the potentials over their
+//! whole domains.
+
+pub mod equilibrium;
+pub mod field;
+pub mod interval;
+pub mod potentials;
+
+pub use equilibrium::{prove, verify, EquilibriumProof, Held, Symmetry};
+pub use field::{IMatrix, Landscape, Obstacle};
+pub use interval::Interval;
+
+use crate::model::Dynamics;
+use crate::system::{CollisionPairs, System};
+
+/// U's landscape for a system whose G is the configuration's graph.
+pub fn landscape<M: Dynamics>(sys: &System<M>) -> Landscape<'_> {
+    let graph = crate::geometry::graph_pairs(&sys.neighbors);
+    let collision = match sys.collision_pairs {
+        CollisionPairs::Neighbors => graph.clone(),
+        CollisionPairs::Sensed => (0..sys.n).flat_map(|i| (i + 1..sys.n).map(move |j| (i, j))).collect(),
+    };
+    Landscape { pot: &sys.pot, n: sys.n, graph, collision }
+}
