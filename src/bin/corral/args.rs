@@ -109,13 +109,14 @@ pub enum Command {
     /// conclusions and the steps of its proof); write DIR/report.json, DIR/report.md and
     /// DIR/counterexamples/*.json.
     ///
-    /// Each claim ends falsified (a replayed counterexample, with a witness), holds
-    /// (searched, nothing found; what was searched is reported), inconclusive (a finite
-    /// search cannot decide: an asymptotic claim, a search cut by the time limit),
-    /// not_checked (not one check made) or not_applicable (with the reason). Margins are
-    /// negative when violated.
+    /// Each claim ends proved (holds with a proof in interval arithmetic, over the set
+    /// the report names), falsified (a replayed counterexample, with a witness; "falsified
+    /// (proved)" when the counterexample is proved too), holds (searched, nothing found;
+    /// what was searched is reported), inconclusive (a finite search cannot decide: an
+    /// asymptotic claim, a search cut by the time limit), not_checked (not one check made)
+    /// or not_applicable (with the reason). Margins are negative when violated.
     ///
-    /// Exit 0 when every claim holds or does not apply, 1 when one is falsified, 3 when
+    /// Exit 0 when every claim holds, is proved or does not apply, 1 when one is falsified, 3 when
     /// none is falsified but one is inconclusive or not checked, 2 on bad input, 130 when
     /// interrupted (the report of the claims done is written; `--resume DIR` continues).
     Certify {
