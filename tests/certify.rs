@@ -67,7 +67,9 @@ fn exact_smooth_holds_on_pointwise_claims() {
             Property::LyapunovDecrease,
             Property::Continuity,
         ] {
-            assert_eq!(status(&r, name), Status::Holds, "{path}: {name}");
+            // Properties 1–3 are proved; the others hold on what was searched
+            let expected = if name == Property::PotentialProperties { Status::Proved } else { Status::Holds };
+            assert_eq!(status(&r, name), expected, "{path}: {name}");
             assert!(claim(&r, name).checked > 0);
             assert!(claim(&r, name).worst.unwrap() >= 0.0, "{path}: {name}: a margin, non-negative when it holds");
         }
@@ -298,7 +300,8 @@ fn no_claim_holds_on_zero_checks() {
     let c = claim(&r, Property::LyapunovIdentity);
     assert_eq!((c.status, c.checked), (Status::NotChecked, 0), "{:?}", c.note);
     let p = claim(&r, Property::PotentialProperties);
-    assert_eq!(p.status, Status::Holds);
+    // proved, and its sampled checks still state what they bound
+    assert_eq!(p.status, Status::Proved);
     let b = p.draw_bound.expect("a bound for random draws");
     assert!((b.p95 - (1.0 - 0.05f64.powf(1.0 / b.draws as f64))).abs() < 1e-15 && b.p95 < 0.05);
     let spec_file = out.join("spec.toml");

@@ -223,12 +223,18 @@ fn certify_reports_the_ring_equilibrium_with_a_witness_that_replays() {
     assert_eq!(ev.equilibrium.outside.len(), 16);
     let again = certify::replay(&w).unwrap();
     assert!(again.confirmed && again.margin < -0.1 && again.error < 1e-11, "replay: {again:?}");
-    // a planted change: the same configuration pulled 5 cm inwards is no equilibrium
+    // a planted change: the same configuration pulled 5 cm inwards is no equilibrium;
+    // it has left the box of the witness's proof (refused as bad input), and without the
+    // proof it does not replay
     let mut bad = w.clone();
     for q in &mut bad.state.q {
         let c = s.system.region.centre(0.0);
         q[0] = vec![c[0] + 0.96 * (q[0][0] - c[0]), c[1] + 0.96 * (q[0][1] - c[1])];
     }
+    assert!(w.proof.is_some() && again.proved, "the saddle is proved and re-proved");
+    let e = certify::replay(&bad).unwrap_err().to_string();
+    assert!(e.contains("outside the proof's box"), "{e}");
+    bad.proof = None;
     let again = certify::replay(&bad).unwrap();
     assert!(!again.confirmed && again.error > 1e-6, "a non-equilibrium must not replay ({again:?})");
 }

@@ -229,6 +229,7 @@ fn forged_and_tampered_witnesses_are_refused_or_not_confirmed() {
             NotConfirmed,
         ),
         (
+            // out of the box of its proof: bad input
             "equilibrium: pulled 4 % inwards",
             with(&eq, |v| {
                 for q in v["state"]["q"].as_array_mut().unwrap() {
@@ -237,6 +238,24 @@ fn forged_and_tampered_witnesses_are_refused_or_not_confirmed() {
                     }
                 }
             }),
+            Refused,
+        ),
+        (
+            // and with the proof removed, a floating-point witness that does not replay
+            "equilibrium: pulled 4 % inwards, no proof",
+            with(&eq, |v| {
+                v.as_object_mut().unwrap().remove("proof");
+                for q in v["state"]["q"].as_array_mut().unwrap() {
+                    for c in 0..2 {
+                        q[0][c] = json!(0.96 * q[0][c].as_f64().unwrap());
+                    }
+                }
+            }),
+            NotConfirmed,
+        ),
+        (
+            "equilibrium: its proof's box shrunk below what the Krawczyk test needs",
+            with(&eq, |v| v["proof"]["radius"] = json!(1e-300)),
             NotConfirmed,
         ),
     ];

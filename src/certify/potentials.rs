@@ -214,15 +214,13 @@ fn search_potentials<M: Model>(ctx: &Context<M>) -> Result<ClaimReport> {
     let falsified = worst.is_some_and(|w| w.0 < 0.0);
     if !falsified {
         // sampling found nothing: the proof over the whole domains (interval branch and bound)
-        let t = std::time::Instant::now();
         let proved = crate::proof::potentials::prove_potentials(pot);
-        let seconds = t.elapsed().as_secs_f64();
         let note = report.note.take().unwrap_or_default();
         report.note = Some(match proved {
             Ok(pp) => {
                 let boxes: usize = pp.obligations.iter().map(|o| o.boxes).sum();
                 let line = format!(
-                    "Proved over {}: {} inequalities by interval branch and bound ({boxes} boxes, {seconds:.3} s) — {}; the ends and tails argued: {}",
+                    "Proved over {}: {} inequalities by interval branch and bound ({boxes} boxes) — {}; the ends and tails argued: {}",
                     pp.over,
                     pp.obligations.len(),
                     pp.obligations.iter().map(|o| format!("{} on [{}, {}]", o.statement, o.range[0], o.range[1])).collect::<Vec<_>>().join("; "),
@@ -232,7 +230,6 @@ fn search_potentials<M: Model>(ctx: &Context<M>) -> Result<ClaimReport> {
                 report.proved = true;
                 report.proof = Some(super::report::ProofRecord {
                     statement: format!("Properties 1–3 of the {} potentials over {}", pp.shape, pp.over),
-                    seconds,
                     equilibrium: None,
                     potentials: Some(pp),
                 });

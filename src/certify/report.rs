@@ -36,13 +36,12 @@ impl Status {
 }
 
 /// A computer-assisted proof attached to a claim (proofs/interval-arithmetic.md): what it
-/// shows, in words, the time it took, and its numbers.
+/// shows, in words, and its numbers (no wall-clock time: the same seed gives the same
+/// report; `cargo bench --bench proofs` times the proofs).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ProofRecord {
     /// what was proved, and from what
     pub statement: String,
-    /// the wall-clock seconds the proof took
-    pub seconds: f64,
     /// an equilibrium proof: the box, the slice, the Krawczyk contraction, the Hessian's
     /// eigenvalue enclosures
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -221,7 +220,10 @@ impl ClaimReport {
     /// The verdict as reported: a claim that "holds" on zero checks is `not_checked`, and one
     /// that holds on random draws states what they bound (`draws` of them).
     pub fn settle(mut self, draws: usize) -> Self {
-        if matches!(self.status, Status::Holds | Status::Inconclusive) {
+        if self.status == Status::Proved {
+            // the proof stands on its own; its sampled checks still state what they bound
+            self.draw_bound = DrawBound::of(draws);
+        } else if matches!(self.status, Status::Holds | Status::Inconclusive) {
             if self.checked == 0 {
                 self.status = Status::NotChecked;
                 let why =

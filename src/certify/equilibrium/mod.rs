@@ -240,7 +240,6 @@ pub(crate) fn stop_name(stop: &crate::sim::Stop) -> String {
 pub fn proof_record<M: crate::model::Dynamics>(
     sys: &crate::system::System<M>,
     pr: &crate::proof::EquilibriumProof,
-    seconds: f64,
 ) -> super::report::ProofRecord {
     use crate::laws::Controller;
     let exact = matches!(sys.controller, Controller::Exact | Controller::ExactSeeded);
@@ -252,9 +251,18 @@ pub fn proof_record<M: crate::model::Dynamics>(
     };
     super::report::ProofRecord {
         statement: format!("{}; {conclusion}", pr.statement),
-        seconds,
         equilibrium: Some(pr.clone()),
         potentials: None,
+    }
+}
+
+/// The eigenvalue enclosures for a note: the three lowest and the highest.
+fn enclosures(e: &[[f64; 2]]) -> String {
+    let f = |x: &[f64; 2]| format!("[{:.6e}, {:.6e}]", x[0], x[1]);
+    match e.len() {
+        0 => "–".into(),
+        1..=4 => e.iter().map(f).collect::<Vec<_>>().join(", "),
+        n => format!("{}, … ({} in all), {}", e[..3].iter().map(f).collect::<Vec<_>>().join(", "), n, f(&e[n - 1])),
     }
 }
 
@@ -430,13 +438,18 @@ pub fn search_equilibria<M: Model>(ctx: &Context<M>) -> Result<EquilibriumPart> 
         let mut w = Witness::new(Property::RegionConvergence, &s_eq, spec, state, margin, 0.0, "equilibrium search")?;
         w.equilibrium = Some(EquilibriumEvidence { equilibrium: eq.clone(), stationarity: st });
         // the proof in interval arithmetic (proofs/interval-arithmetic.md)
-        let t = Instant::now();
         let proved = crate::proof::prove(&crate::proof::landscape(&sys_eq), &eq.positions);
-        let seconds = t.elapsed().as_secs_f64();
         let record = match proved {
             Ok(pr) => {
-                let record = proof_record(sys, &pr, seconds);
-                lines.push(format!("proved in interval arithmetic in {seconds:.3} s: {}", record.statement));
+                let record = proof_record(sys, &pr);
+                lines.push(format!(
+                    "proved in interval arithmetic: {}; the reduced Hessian's eigenvalues enclosed in {} (Gershgorin intervals after a congruence; widest entry of its enclosure {:.1e}), Krawczyk contraction {:.3}, the zero within {:.1e} m of the box's centre",
+                    record.statement,
+                    enclosures(&pr.eigenvalues),
+                    pr.hessian_width,
+                    pr.contraction,
+                    pr.zero_within
+                ));
                 w.proof = Some(pr);
                 Some(record)
             }

@@ -1,0 +1,45 @@
+//! The interval proofs' cost (proofs/interval-arithmetic.md): one equilibrium proof on the
+//! 16-agent ring (smooth potentials: a strict local minimum; the paper's: a saddle of
+//! index 9) and on the 48-agent ring of scenarios/ring48.toml, side by side with one
+//! floating-point classification of the same equilibrium (the num-dual Hessian and its
+//! eigenvalues), and the proof of Properties 1–3.
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use common::shipped;
+use corral::certify::equilibrium::{self, EqSettings};
+use corral::proof;
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
+
+fn bench_proofs(c: &mut Criterion) {
+    let mut g = c.benchmark_group("proof");
+    g.sample_size(20);
+    for (name, pot) in [("ring", "smooth"), ("ring", "paper"), ("ring48", "smooth")] {
+        let s = shipped(name, None, Some(pot), None);
+        let m = s.system.m();
+        let c0 = s.system.region.centre(0.0);
+        let start: Vec<[f64; 2]> = s.initial.x.iter().step_by(m).map(|q| [q[0] - c0[0], q[1] - c0[1]]).collect();
+        let p = equilibrium::search(&s.system, &start, &EqSettings::default())
+            .found
+            .expect("the ring's equilibrium")
+            .positions;
+        let sys = equilibrium::system_for(&s.system, &p);
+        let land = proof::landscape(&sys);
+        g.bench_function(format!("equilibrium/{name}-{pot}"), |b| {
+            b.iter(|| proof::prove(&land, black_box(&p)).unwrap())
+        });
+        g.bench_function(format!("classify/{name}-{pot}"), |b| b.iter(|| equilibrium::classify(&sys, black_box(&p))));
+    }
+    for pot in ["paper", "smooth"] {
+        let s = shipped("paper", None, Some(pot), None);
+        g.bench_function(format!("potentials/{pot}"), |b| {
+            b.iter(|| proof::potentials::prove_potentials(black_box(&s.system.pot)).unwrap())
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_proofs);
+criterion_main!(benches);
