@@ -254,6 +254,16 @@ fn forged_and_tampered_witnesses_are_refused_or_not_confirmed() {
             NotConfirmed,
         ),
         (
+            "equilibrium: its proof holds a coordinate that does not exist",
+            with(&eq, |v| v["proof"]["held"][0]["axis"] = json!(7)),
+            NotConfirmed,
+        ),
+        (
+            "equilibrium: its proof's box is not finite",
+            with(&eq, |v| v["proof"]["radius"] = json!(1e308)),
+            NotConfirmed,
+        ),
+        (
             "equilibrium: its proof's box shrunk below what the Krawczyk test needs",
             with(&eq, |v| v["proof"]["radius"] = json!(1e-300)),
             NotConfirmed,

@@ -127,7 +127,11 @@ fn check_slice(land: &Landscape, x: &[[Interval; 2]], held: &[Held]) -> Result<(
     }
     for h in held {
         if h.agent >= land.n || h.axis > 1 {
-            return Err(format!("held coordinate (agent {}, axis {}) is out of range", h.agent + 1, h.axis));
+            return Err(format!(
+                "held coordinate (agent {}, axis {}) is out of range",
+                h.agent.saturating_add(1),
+                h.axis
+            ));
         }
         if !seen.insert(h.agent) {
             return Err(format!("agent {} holds two coordinates", h.agent + 1));
@@ -143,7 +147,7 @@ fn check_slice(land: &Landscape, x: &[[Interval; 2]], held: &[Held]) -> Result<(
             }
             Symmetry::Swing { about } => {
                 if about >= land.n || about == h.agent {
-                    return Err(format!("agent {} cannot swing about agent {}", h.agent + 1, about + 1));
+                    return Err(format!("agent {} cannot swing about agent {}", h.agent + 1, about.saturating_add(1)));
                 }
                 if !land.bound_only_to(x, h.agent, about) {
                     return Err(format!(
@@ -257,7 +261,14 @@ pub fn verify(land: &Landscape, center: &[[f64; 2]], radius: f64, held: &[Held])
         return Err("the box's centre is not finite".into());
     }
     for h in held {
-        if h.agent < n && h.axis < 2 && center[h.agent][h.axis] != h.value {
+        if h.agent >= n || h.axis > 1 {
+            return Err(format!(
+                "held coordinate (agent {}, axis {}) is out of range",
+                h.agent.saturating_add(1),
+                h.axis
+            ));
+        }
+        if center[h.agent][h.axis] != h.value {
             return Err(format!(
                 "held coordinate of agent {} is {} in the centre, {} in the slice",
                 h.agent + 1,
