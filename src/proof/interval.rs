@@ -171,6 +171,17 @@ impl From<f64> for Interval {
     }
 }
 
+/// The four rounded endpoint products (or quotients) widened outwards; (−∞, ∞) if one is NaN.
+#[inline]
+fn corners(p: [f64; 4]) -> Interval {
+    if p.iter().any(|x| x.is_nan()) {
+        return Interval::ENTIRE;
+    }
+    let lo = p.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = p.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    Interval::new(down(lo), up(hi))
+}
+
 impl Add for Interval {
     type Output = Interval;
     #[inline]
@@ -208,13 +219,7 @@ impl Mul for Interval {
             return Interval::ZERO;
         }
         // 0 × ∞ is NaN: the ends are then not a real interval
-        let p = [self.lo * o.lo, self.lo * o.hi, self.hi * o.lo, self.hi * o.hi];
-        if p.iter().any(|x| x.is_nan()) {
-            return Interval::ENTIRE;
-        }
-        let lo = p.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = p.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        Interval::new(down(lo), up(hi))
+        corners([self.lo * o.lo, self.lo * o.hi, self.hi * o.lo, self.hi * o.hi])
     }
 }
 impl Div for Interval {
@@ -227,13 +232,7 @@ impl Div for Interval {
         if self == Interval::ZERO {
             return Interval::ZERO;
         }
-        let p = [self.lo / o.lo, self.lo / o.hi, self.hi / o.lo, self.hi / o.hi];
-        if p.iter().any(|x| x.is_nan()) {
-            return Interval::ENTIRE;
-        }
-        let lo = p.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = p.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        Interval::new(down(lo), up(hi))
+        corners([self.lo / o.lo, self.lo / o.hi, self.hi / o.lo, self.hi / o.hi])
     }
 }
 impl Mul<f64> for Interval {

@@ -241,8 +241,7 @@ pub fn proof_record<M: crate::model::Dynamics>(
     sys: &crate::system::System<M>,
     pr: &crate::proof::EquilibriumProof,
 ) -> super::report::ProofRecord {
-    use crate::laws::Controller;
-    let exact = matches!(sys.controller, Controller::Exact | Controller::ExactSeeded);
+    let exact = exact_controller(sys);
     let smooth = matches!(sys.pot.shape, crate::potential::Shape::Smooth { m } if m >= 2);
     let conclusion = match (&pr.kind, exact, smooth) {
         (_, false, _) => format!("with the {} controller this proves the equilibrium of U, not a trajectory of the closed loop", sys.controller.name()),
@@ -254,6 +253,12 @@ pub fn proof_record<M: crate::model::Dynamics>(
         equilibrium: Some(pr.clone()),
         potentials: None,
     }
+}
+
+/// Whether the closed loop runs the exact controller (either evaluation of it), under
+/// which a proved equilibrium is a proved trajectory of the closed loop.
+fn exact_controller<M: crate::model::Dynamics>(sys: &crate::system::System<M>) -> bool {
+    matches!(sys.controller, crate::laws::Controller::Exact | crate::laws::Controller::ExactSeeded)
 }
 
 /// The eigenvalue enclosures for a note: the three lowest and the highest.
@@ -461,8 +466,7 @@ pub fn search_equilibria<M: Model>(ctx: &Context<M>) -> Result<EquilibriumPart> 
         let again = RegionConvergence::replay(&s_eq, &w)?;
         if again.confirmed {
             // the claim is falsified by a proved counterexample only with the exact controller
-            let exact = matches!(sys.controller, crate::laws::Controller::Exact | crate::laws::Controller::ExactSeeded);
-            part.proof = record.filter(|_| again.proved && exact);
+            part.proof = record.filter(|_| again.proved && exact_controller(sys));
             w.recheck = [again.margin, again.error];
             let stem = "region_convergence_equilibrium";
             eq_witness = Some((w.write(&run.out, stem)?, w.margin));
