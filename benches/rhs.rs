@@ -1,7 +1,8 @@
 //! Right-hand-side and simulation cost: the paper scenario, the vessel (compiled and as
 //! expressions), the hovercraft, and lattice
-//! swarms of N = 4 … 1000 triple integrators (cost per agent must stay flat in N); one
-//! step of the equilibrium search on rings of N = 16 and 50 agents.
+//! swarms of N = 4 … 1000 triple integrators (cost per agent must stay flat in N); 1 s of
+//! the generated lattice at N = 64 and 1024; one step of the equilibrium search on rings
+//! of N = 16 and 50 agents.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -53,6 +54,24 @@ fn bench_simulate(c: &mut Criterion) {
     g.finish();
 }
 
+/// 1 s of the generated lattice (`corral generate lattice --n N`) at N = 64 and 1024, side
+/// by side: criterion's throughput is agents × simulated seconds per second, so the ratio
+/// of the two is the growth of the cost per agent and simulated second.
+fn bench_simulate_lattice(c: &mut Criterion) {
+    use corral::scenario::{generate, Overrides, Scenario};
+    let mut g = c.benchmark_group("simulate_lattice");
+    g.sample_size(10);
+    for n in [64usize, 1024] {
+        let text = generate::lattice(n, 0.8).unwrap().replace("t_end = 20.0", "t_end = 1.0");
+        let s = Scenario::parse(&text, &Overrides::default()).unwrap();
+        g.throughput(Throughput::Elements(n as u64));
+        g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+            b.iter(|| sim::simulate(&s.system, &s.initial, &s.sim, |_| {}))
+        });
+    }
+    g.finish();
+}
+
 fn bench_equilibrium(c: &mut Criterion) {
     use corral::certify::equilibrium::{self, EqSettings};
     let mut g = c.benchmark_group("equilibrium_step");
@@ -70,5 +89,11 @@ fn bench_equilibrium(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_rhs, bench_simulate, bench_equilibrium);
+fn allocator(c: &mut Criterion) {
+    // as the corral binary runs (corral::alloc)
+    corral::alloc::keep_freed_memory();
+    let _ = c;
+}
+
+criterion_group!(benches, allocator, bench_rhs, bench_simulate, bench_simulate_lattice, bench_equilibrium);
 criterion_main!(benches);

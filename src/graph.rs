@@ -57,6 +57,61 @@ pub fn pairs_within(positions: &[[f64; 2]], radius: f64, inclusive: bool) -> Vec
     out
 }
 
+/// The closest pair (i < j) and its distance, the first in (i, j) order among equals: the
+/// result of comparing every pair, found with [`pairs_within`] at a radius that doubles
+/// until some pair falls inside, O(N) cells instead of N²/2 pairs for a spread swarm.
+/// `None` for fewer than two points or when no distance is a number.
+pub fn closest_pair(positions: &[[f64; 2]]) -> Option<(f64, (usize, usize))> {
+    let n = positions.len();
+    let dense = || {
+        let mut best: Option<(f64, (usize, usize))> = None;
+        for i in 0..n {
+            for j in i + 1..n {
+                let d = crate::geometry::dist(positions[i], positions[j]);
+                if best.is_none_or(|(b, _)| d < b) && !d.is_nan() {
+                    best = Some((d, (i, j)));
+                }
+            }
+        }
+        best
+    };
+    if n <= 32 {
+        return dense();
+    }
+    // start from the spacing of N points spread evenly over the bounding box
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in positions {
+        for c in 0..2 {
+            lo[c] = lo[c].min(p[c]);
+            hi[c] = hi[c].max(p[c]);
+        }
+    }
+    let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+    let mut h = extent / (n as f64).sqrt();
+    if !(h.is_finite() && h > 0.0) || positions.iter().any(|p| !(p[0].is_finite() && p[1].is_finite())) {
+        return dense();
+    }
+    for _ in 0..64 {
+        // every pair closer than h is in the list, so the closest one is when any is
+        let near = pairs_within(positions, h, false);
+        let best = near.iter().fold(None::<(f64, (usize, usize))>, |best, &(i, j)| {
+            let d = crate::geometry::dist(positions[i], positions[j]);
+            if best.is_none_or(|(b, _)| d < b) {
+                Some((d, (i, j)))
+            } else {
+                best
+            }
+        });
+        if let Some((d, ij)) = best {
+            if d < h {
+                return Some((d, ij));
+            }
+        }
+        h *= 2.0;
+    }
+    dense()
+}
+
 /// True when the undirected graph with these adjacency lists is connected (N ≤ 1 is).
 pub fn is_connected(adj: &[Vec<usize>]) -> bool {
     if adj.len() <= 1 {

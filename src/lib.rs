@@ -23,6 +23,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod alloc;
 pub mod certify;
 pub mod controller;
 pub mod error;

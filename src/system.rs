@@ -206,35 +206,36 @@ pub struct Distances {
 }
 
 impl<M: Dynamics> System<M> {
-    /// Pair distances at positions `x` (agent-major plant states).
+    /// Pair distances at positions `x` (agent-major plant states): the closest pair from
+    /// a uniform grid, the neighbour extremes from G's pairs, so O(N + |G|) for a spread
+    /// swarm. Among equal distances the first pair in (i, j) order is named.
     pub fn distances(&self, x: &[[f64; 2]]) -> Distances {
-        let sys = self;
-        let l = sys.layout();
+        let l = self.layout();
+        let pos: Vec<[f64; 2]> = (0..self.n).map(|i| x[l.pos(i)]).collect();
+        let (min_pair, min_pair_agents) = graph::closest_pair(&pos).unwrap_or((f64::INFINITY, (0, 0)));
         let mut d = Distances {
-            min_pair: f64::INFINITY,
-            min_pair_agents: (0, 0),
+            min_pair,
+            min_pair_agents,
             min_collision_pair: f64::INFINITY,
             min_collision_pair_agents: (0, 0),
             max_neighbor: 0.0,
             max_neighbor_agents: (0, 0),
         };
-        for i in 0..sys.n {
-            for j in (i + 1)..sys.n {
-                let dist = crate::geometry::dist(x[l.pos(i)], x[l.pos(j)]);
-                if dist < d.min_pair {
-                    d.min_pair = dist;
-                    d.min_pair_agents = (i, j);
-                }
-                let neighbor = sys.is_neighbor(i, j);
-                if (neighbor || sys.collision_pairs == CollisionPairs::Sensed) && dist < d.min_collision_pair {
-                    d.min_collision_pair = dist;
-                    d.min_collision_pair_agents = (i, j);
-                }
-                if neighbor && dist > d.max_neighbor {
-                    d.max_neighbor = dist;
-                    d.max_neighbor_agents = (i, j);
-                }
+        // graph_pairs lists G's pairs in (i, j) order
+        for (i, j) in crate::geometry::graph_pairs(&self.neighbors) {
+            let dist = crate::geometry::dist(pos[i], pos[j]);
+            if self.collision_pairs == CollisionPairs::Neighbors && dist < d.min_collision_pair {
+                d.min_collision_pair = dist;
+                d.min_collision_pair_agents = (i, j);
             }
+            if dist > d.max_neighbor {
+                d.max_neighbor = dist;
+                d.max_neighbor_agents = (i, j);
+            }
+        }
+        if self.collision_pairs == CollisionPairs::Sensed {
+            d.min_collision_pair = d.min_pair;
+            d.min_collision_pair_agents = d.min_pair_agents;
         }
         d
     }

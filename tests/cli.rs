@@ -62,8 +62,49 @@ fn the_template_is_a_valid_scenario_with_every_key() {
     assert_eq!(corral(&["template", "--out", p.to_str().unwrap()]).0, 0);
     let (code, _, err) = corral(&["template", "--out", p.to_str().unwrap()]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("never overwrites"), "{err}");
+    assert!(err.contains("never overwritten"), "{err}");
     let _ = std::fs::remove_file(&p);
+}
+
+/// `generate lattice` writes a scenario that `simulate` reads; it never overwrites a file,
+/// and a size or spacing outside the rules is one line naming the flag, exit 2.
+#[test]
+fn generate_lattice_writes_a_scenario_that_runs() {
+    let dir = std::env::temp_dir().join(format!("corral-generate-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("lattice.toml");
+    let f = file.to_str().unwrap();
+    let (code, _, err) = corral(&["generate", "lattice", "--n", "9", "--out", f]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = corral(&["generate", "lattice", "--n", "9", "--out", f]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("never overwritten"), "{err}");
+    // stdout is the same text as the file
+    let (code, text, _) = corral(&["generate", "lattice", "--n", "9"]);
+    assert_eq!(code, 0);
+    assert_eq!(text.trim_end(), std::fs::read_to_string(&file).unwrap().trim_end());
+    let mut short = text.replace("t_end = 20.0", "t_end = 0.5");
+    short.push('\n');
+    std::fs::write(&file, short).unwrap();
+    let out = dir.join("run");
+    let (code, summary, err) = corral(&["simulate", "--scenario", f, "--out", out.to_str().unwrap(), "--compact"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&summary).unwrap();
+    assert_eq!(v["scenario"], "lattice-9");
+    assert_eq!(v["stop"]["kind"], "reached_end");
+    for (args, field) in [(["--n", "0"], "--n"), (["--n", "100001"], "--n"), (["--spacing", "1.0"], "--spacing")] {
+        let mut a = vec!["generate", "lattice"];
+        if field == "--spacing" {
+            a.extend(["--n", "4"]);
+        }
+        a.extend(args);
+        let (code, _, err) = corral(&a);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(field), "{err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

@@ -347,3 +347,77 @@ fn readme_summary_table_matches_the_committed_run() {
         }
     }
 }
+
+/// Every pair compared, in (i, j) order: what [`corral::graph::closest_pair`] must equal.
+fn closest_by_every_pair(p: &[[f64; 2]]) -> Option<(f64, (usize, usize))> {
+    let mut best: Option<(f64, (usize, usize))> = None;
+    for i in 0..p.len() {
+        for j in i + 1..p.len() {
+            let d = corral::geometry::dist(p[i], p[j]);
+            if best.is_none_or(|(b, _)| d < b) {
+                best = Some((d, (i, j)));
+            }
+        }
+    }
+    best
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 128, ..Default::default() })]
+    /// The grid's closest pair is the one of comparing every pair, ties named alike: points
+    /// on a coarse lattice (many equal distances, coincident points) and spread ones, from
+    /// 2 to 300 points (the grid takes over above 32).
+    #[test]
+    fn closest_pair_is_the_pairwise_minimum(
+        pts in proptest::collection::vec((0i32..40, 0i32..40, -1000.0f64..1000.0, -1000.0f64..1000.0), 2..300),
+        lattice in proptest::bool::ANY,
+        scale in 1e-3f64..1e3,
+    ) {
+        let p: Vec<[f64; 2]> = pts
+            .iter()
+            .map(|&(a, b, x, y)| if lattice { [a as f64 * 0.8 * scale, b as f64 * 0.8 * scale] } else { [x * scale, y * scale] })
+            .collect();
+        proptest::prop_assert_eq!(corral::graph::closest_pair(&p), closest_by_every_pair(&p));
+    }
+}
+
+/// `System::distances` (grid and graph pairs) equals comparing every pair on the
+/// 1024-agent lattice moved at random, for both collision-pair options.
+#[test]
+fn distances_equal_every_pair_compared_on_a_large_lattice() {
+    use corral::certify::sampling::SplitMix;
+    for sensed in [false, true] {
+        let mut s = common::lattice(1024);
+        if sensed {
+            s.system.collision_pairs = corral::system::CollisionPairs::Sensed;
+        }
+        let sys = &s.system;
+        let l = sys.layout();
+        let mut rng = SplitMix::stream(7, 0xD1);
+        let mut x = s.initial.x.clone();
+        for i in 0..sys.n {
+            let q = &mut x[l.pos(i)];
+            q[0] += 0.6 * (rng.uniform() - 0.5);
+            q[1] += 0.6 * (rng.uniform() - 0.5);
+        }
+        let d = sys.distances(&x);
+        let pos: Vec<[f64; 2]> = (0..sys.n).map(|i| x[l.pos(i)]).collect();
+        let (m, ij) = closest_by_every_pair(&pos).unwrap();
+        assert_eq!((d.min_pair, d.min_pair_agents), (m, ij));
+        let (mut cmin, mut cij, mut nmax, mut nij) = (f64::INFINITY, (0, 0), 0.0, (0, 0));
+        for i in 0..sys.n {
+            for j in i + 1..sys.n {
+                let dist = corral::geometry::dist(pos[i], pos[j]);
+                let nb = sys.is_neighbor(i, j);
+                if (nb || sensed) && dist < cmin {
+                    (cmin, cij) = (dist, (i, j));
+                }
+                if nb && dist > nmax {
+                    (nmax, nij) = (dist, (i, j));
+                }
+            }
+        }
+        assert_eq!((d.min_collision_pair, d.min_collision_pair_agents), (cmin, cij));
+        assert_eq!((d.max_neighbor, d.max_neighbor_agents), (nmax, nij));
+    }
+}

@@ -2,6 +2,7 @@
 //! typed options and builders, so that no caller goes back through text to change one.
 
 pub mod check;
+pub mod generate;
 pub mod schema;
 
 pub use crate::sim::SimSettings;

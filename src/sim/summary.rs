@@ -96,14 +96,14 @@ pub fn close_approaches<M: Dynamics>(sys: &System<M>, run: &Run) -> Vec<CloseApp
     let r = sys.pot.r;
     let mut found: std::collections::BTreeMap<(usize, usize), (f64, f64)> = Default::default();
     for smp in run.samples.iter().filter(|s| s.dist.min_pair < r) {
-        for i in 0..sys.n {
-            for j in (i + 1)..sys.n {
-                let d = crate::geometry::dist(smp.point.x[l.pos(i)], smp.point.x[l.pos(j)]);
-                if d < r {
-                    let e = found.entry((i, j)).or_insert((d, smp.point.t));
-                    if d < e.0 {
-                        *e = (d, smp.point.t);
-                    }
+        let pos: Vec<[f64; 2]> = (0..sys.n).map(|i| smp.point.x[l.pos(i)]).collect();
+        // the grid's candidates (a hair wider than r), then the exact test d < r
+        for (i, j) in crate::graph::pairs_within(&pos, r * (1.0 + 1e-9), false) {
+            let d = crate::geometry::dist(pos[i], pos[j]);
+            if d < r {
+                let e = found.entry((i, j)).or_insert((d, smp.point.t));
+                if d < e.0 {
+                    *e = (d, smp.point.t);
                 }
             }
         }

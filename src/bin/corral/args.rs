@@ -55,11 +55,35 @@ impl ScenarioArgs {
     }
 }
 
+/// The scenario generators of `corral generate`.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum Generated {
+    /// N agents on a square lattice (corral::scenario::generate::lattice).
+    Lattice,
+}
+
 #[derive(Subcommand)]
 pub enum Command {
     /// Print a commented scenario to start from (scenarios/template.toml), or write it to
     /// FILE (refused if FILE exists).
     Template {
+        /// Write here instead of stdout.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+    /// Write a generated scenario to stdout, or to FILE (refused if FILE exists):
+    /// `lattice`, N agents of the paper's model on a square lattice herded into a moving
+    /// disc (docs/formats.md, "Generated scenarios").
+    Generate {
+        /// What to generate.
+        #[arg(value_enum)]
+        kind: Generated,
+        /// Number of agents N.
+        #[arg(long)]
+        n: usize,
+        /// Distance between lattice rows and columns (m), strictly between r = 0.5 and R = 1.
+        #[arg(long, default_value_t = 0.8)]
+        spacing: f64,
         /// Write here instead of stdout.
         #[arg(long)]
         out: Option<PathBuf>,

@@ -16,6 +16,7 @@ pub use output::Outcome;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    corral::alloc::keep_freed_memory();
     let cli = match args::parse() {
         Ok(cli) => cli,
         Err(code) => return code,
@@ -31,6 +32,9 @@ fn main() -> ExitCode {
     });
     let result = match &cli.command {
         Command::Template { out } => template(out.as_deref()),
+        Command::Generate { kind: args::Generated::Lattice, n, spacing, out } => {
+            corral::scenario::generate::lattice(*n, *spacing).and_then(|text| write_new(out.as_deref(), &text))
+        }
         Command::Eval { scenario, state, compact } => eval::run(scenario, state, *compact),
         Command::Simulate { scenario, out, compact } => simulate::run(scenario, out, *compact),
         Command::Figures { scenario, out } => figures::run(scenario, out),
@@ -110,17 +114,17 @@ fn main() -> ExitCode {
 
 /// `corral template`: the commented starting scenario, on stdout or into a new file.
 fn template(out: Option<&std::path::Path>) -> corral::Result<Outcome> {
-    const TEMPLATE: &str = include_str!("../../../scenarios/template.toml");
+    write_new(out, include_str!("../../../scenarios/template.toml"))
+}
+
+/// A scenario text to stdout, or to a file that must not exist yet.
+fn write_new(out: Option<&std::path::Path>, text: &str) -> corral::Result<Outcome> {
     match out {
-        None => say!("{}", TEMPLATE.trim_end()),
+        None => say!("{}", text.trim_end()),
         Some(p) if p.exists() => {
-            return Err(corral::CorralError::invalid(
-                "--out",
-                p.display(),
-                "exists: the template never overwrites a file",
-            ))
+            return Err(corral::CorralError::invalid("--out", p.display(), "exists: a scenario is never overwritten"))
         }
-        Some(p) => corral::io::write_atomic(p, TEMPLATE.as_bytes())?,
+        Some(p) => corral::io::write_atomic(p, text.as_bytes())?,
     }
     Ok(Outcome::Success)
 }
