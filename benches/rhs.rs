@@ -2,7 +2,7 @@
 //! expressions), the hovercraft, and lattice
 //! swarms of N = 4 … 1000 triple integrators (cost per agent must stay flat in N); 1 s of
 //! the generated lattice at N = 64 and 1024; one step of the equilibrium search on rings
-//! of N = 16 and 50 agents.
+//! of N = 16, 50, 256 and 1024 agents.
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -76,7 +76,8 @@ fn bench_equilibrium(c: &mut Criterion) {
     use corral::certify::equilibrium::{self, EqSettings};
     let mut g = c.benchmark_group("equilibrium_step");
     g.sample_size(10);
-    for n in [16usize, 50] {
+    // 256 and 1024: the dense Hessian, H² and its Cholesky factor that the step still uses
+    for n in [16usize, 50, 256, 1024] {
         let (s, p) = ring_of(n);
         // one Levenberg–Marquardt step (Hessian by duals, one Clarabel QP, the checks)
         let set = EqSettings { steps: 1, ..EqSettings::default() };

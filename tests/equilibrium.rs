@@ -330,3 +330,25 @@ fn region_convergence_outside_at_t_end_is_inconclusive_with_a_decay_fit() {
     }
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// Above 128 agents the Hessian is taken per colour of a distance-2 colouring: it must
+/// equal the dense one (one dual evaluation per coordinate) entry for entry, on a ring of
+/// 150 agents moved off its circle (the lattice's four-neighbour pattern and a second ring
+/// of interactions would do as well; the ring keeps it cheap).
+#[test]
+fn the_coloured_hessian_equals_the_dense_one() {
+    use corral::certify::equilibrium::classify::{hessian, hessian_dense};
+    let (s, mut p) = common::ring_of(150);
+    for (k, q) in p.iter_mut().enumerate() {
+        let f = 1.0 + 0.01 * ((k * 7 % 11) as f64 - 5.0) / 5.0;
+        *q = [q[0] * f, q[1] * f];
+    }
+    let a = hessian(&s.system, &p);
+    let b = hessian_dense(&s.system, &p);
+    assert_eq!(a.shape(), (300, 300));
+    let scale = b.amax();
+    assert!(scale > 0.0);
+    assert!((&a - &b).amax() <= 1e-14 * scale, "{} of {scale}", (&a - &b).amax());
+    // and it is not diagonal: the products reached the neighbours
+    assert!(a[(0, 2)].abs() > 1e-6 * scale);
+}

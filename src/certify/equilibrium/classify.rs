@@ -130,6 +130,65 @@ pub fn hessian<M: Dynamics>(sys: &System<M>, p: &[[f64; 2]]) -> DMatrix<f64> {
     let x0 = plant(sys, p);
     let inter = sys.interactions(&x0);
     let mut h = DMatrix::zeros(2 * n, 2 * n);
+    if 2 * n > super::lm::SPARSE_FROM {
+        // g_j depends on q_i only for i ∈ ball(j, 1) of the interaction graph: one dual
+        // evaluation per colour of a distance-2 colouring and coordinate gives every
+        // column of that colour (Curtis–Powell–Reid), 2C evaluations instead of 2N
+        let mut search = graph::BallSearch::new(n);
+        let balls: Vec<Vec<usize>> = (0..n).map(|j| search.ball(&inter.adj, j, 1)).collect();
+        let col = graph::Coloring::new(&inter.adj, &balls, 1);
+        for (c, members) in col.members.iter().enumerate() {
+            for a in 0..2 {
+                let pd: Vec<P2<L1>> = p
+                    .iter()
+                    .enumerate()
+                    .map(|(i, q)| {
+                        let e = |b: usize| if col.color[i] == c && a == b { 1.0 } else { 0.0 };
+                        [Dual::new(q[0], e(0)), Dual::new(q[1], e(1))]
+                    })
+                    .collect();
+                let x = plant(sys, &pd);
+                let g = crate::field::gradient(sys, &inter, &x, [Dual::from(0.0), Dual::from(0.0)]);
+                for &(j, i) in members {
+                    h[(2 * j, 2 * i + a)] = g[j][0].eps;
+                    h[(2 * j + 1, 2 * i + a)] = g[j][1].eps;
+                }
+            }
+        }
+        // symmetric up to rounding; made exactly so on the non-zeros alone (the dense
+        // transpose of 2N × 2N entries was a third of a step at N = 1024)
+        for (j, i) in col.members.iter().flatten().copied().filter(|&(j, i)| j < i) {
+            for (r, c) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+                let (a, b) = ((2 * j + r, 2 * i + c), (2 * i + c, 2 * j + r));
+                let v = (h[a] + h[b]) * 0.5;
+                h[a] = v;
+                h[b] = v;
+            }
+        }
+        for j in 0..n {
+            let v = (h[(2 * j, 2 * j + 1)] + h[(2 * j + 1, 2 * j)]) * 0.5;
+            h[(2 * j, 2 * j + 1)] = v;
+            h[(2 * j + 1, 2 * j)] = v;
+        }
+        return h;
+    }
+    hessian_dense_into(sys, p, &inter, h)
+}
+
+/// The dense reference of [`hessian`]: one dual evaluation of g per coordinate.
+pub fn hessian_dense<M: Dynamics>(sys: &System<M>, p: &[[f64; 2]]) -> DMatrix<f64> {
+    let x0 = plant(sys, p);
+    let inter = sys.interactions(&x0);
+    hessian_dense_into(sys, p, &inter, DMatrix::zeros(2 * sys.n, 2 * sys.n))
+}
+
+fn hessian_dense_into<M: Dynamics>(
+    sys: &System<M>,
+    p: &[[f64; 2]],
+    inter: &crate::system::Interactions,
+    mut h: DMatrix<f64>,
+) -> DMatrix<f64> {
+    let n = sys.n;
     for k in 0..2 * n {
         let pd: Vec<P2<L1>> = p
             .iter()
@@ -140,7 +199,7 @@ pub fn hessian<M: Dynamics>(sys: &System<M>, p: &[[f64; 2]]) -> DMatrix<f64> {
             })
             .collect();
         let x = plant(sys, &pd);
-        let g = crate::field::gradient(sys, &inter, &x, [Dual::from(0.0), Dual::from(0.0)]);
+        let g = crate::field::gradient(sys, inter, &x, [Dual::from(0.0), Dual::from(0.0)]);
         for (i, gi) in g.iter().enumerate() {
             h[(2 * i, k)] = gi[0].eps;
             h[(2 * i + 1, k)] = gi[1].eps;

@@ -57,12 +57,190 @@ fn flat(g: &[[f64; 2]]) -> Vec<f64> {
     g.iter().flat_map(|a| [a[0], a[1]]).collect()
 }
 
+/// Above this many coordinates (2N) a step works on H's non-zeros only: H², Hg and the
+/// free step's length cost O(non-zeros), not O((2N)³). Below it, the dense products keep
+/// the results of small problems bit for bit as they were.
+pub(super) const SPARSE_FROM: usize = 256;
+
+/// The symmetric Hessian by its non-zero columns.
+struct SparseSym {
+    cols: Vec<Vec<(usize, f64)>>,
+}
+
+impl SparseSym {
+    fn from_dense(h: &DMatrix<f64>) -> Self {
+        let cols = (0..h.ncols())
+            .map(|c| h.column(c).iter().enumerate().filter(|(_, v)| **v != 0.0).map(|(r, v)| (r, *v)).collect())
+            .collect();
+        SparseSym { cols }
+    }
+    /// H v.
+    fn mul(&self, v: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; v.len()];
+        for (c, col) in self.cols.iter().enumerate() {
+            for &(r, h) in col {
+                out[r] += h * v[c];
+            }
+        }
+        out
+    }
+    /// The upper triangle (r ≤ c) of H² + μI as triplets, and its largest |entry|.
+    /// (H²)_{rc} = Σ_k H_kr H_kc, as H is symmetric.
+    fn square_plus(&self, mu: f64) -> (Vec<(usize, usize, f64)>, f64) {
+        let n = self.cols.len();
+        let mut acc = vec![0.0; n];
+        let mut touched: Vec<usize> = Vec::new();
+        let mut seen = vec![false; n];
+        let (mut out, mut amax) = (Vec::new(), 0.0f64);
+        for c in 0..n {
+            for &(k, hkc) in &self.cols[c] {
+                for &(r, hkr) in &self.cols[k] {
+                    if r <= c {
+                        if !seen[r] {
+                            seen[r] = true;
+                            touched.push(r);
+                        }
+                        acc[r] += hkr * hkc;
+                    }
+                }
+            }
+            if !seen[c] {
+                seen[c] = true;
+                touched.push(c);
+            }
+            acc[c] += mu;
+            touched.sort_unstable();
+            for &r in &touched {
+                amax = amax.max(acc[r].abs());
+                if acc[r] != 0.0 {
+                    out.push((r, c, acc[r]));
+                }
+                acc[r] = 0.0;
+                seen[r] = false;
+            }
+            touched.clear();
+        }
+        (out, amax)
+    }
+    /// |x| for (H² + μI) x = b, by conjugate gradients to a relative residual of 1e-8 (at
+    /// most 4·dim iterations): the length of the free LM step, which only scales the
+    /// trust region.
+    fn solve_norm(&self, mu: f64, b: &[f64]) -> Option<f64> {
+        let apply = |v: &[f64]| -> Vec<f64> {
+            let hv = self.mul(v);
+            self.mul(&hv).iter().zip(v).map(|(a, x)| a + mu * x).collect()
+        };
+        let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+        let mut x = vec![0.0; b.len()];
+        let mut r = b.to_vec();
+        let mut d = r.clone();
+        let mut rr = dot(&r, &r);
+        let stop = 1e-16 * rr;
+        for _ in 0..4 * b.len().max(1) {
+            if rr <= stop || rr == 0.0 {
+                break;
+            }
+            let ad = apply(&d);
+            let dad = dot(&d, &ad);
+            // not positive definite along d (or not a number): no length
+            if dad.is_nan() || dad <= 0.0 {
+                return None;
+            }
+            let a = rr / dad;
+            x.iter_mut().zip(&d).for_each(|(xi, di)| *xi += a * di);
+            r.iter_mut().zip(&ad).for_each(|(ri, ai)| *ri -= a * ai);
+            let rr_new = dot(&r, &r);
+            let beta = rr_new / rr;
+            rr = rr_new;
+            d.iter_mut().zip(&r).for_each(|(di, ri)| *di = ri + beta * *di);
+        }
+        let n = dot(&x, &x).sqrt();
+        n.is_finite().then_some(n)
+    }
+}
+
+/// H and P = H² + μI of one LM step, dense for small problems and by non-zeros above
+/// [`SPARSE_FROM`] coordinates.
+enum StepMatrices {
+    Dense { h: DMatrix<f64>, pm: DMatrix<f64> },
+    Sparse { h: SparseSym, pm_upper: Vec<(usize, usize, f64)>, pm_amax: f64, mu: f64 },
+}
+
+impl StepMatrices {
+    fn new(h: DMatrix<f64>, mu: f64) -> Self {
+        if h.ncols() > SPARSE_FROM {
+            let h = SparseSym::from_dense(&h);
+            let (pm_upper, pm_amax) = h.square_plus(mu);
+            StepMatrices::Sparse { h, pm_upper, pm_amax, mu }
+        } else {
+            let mut pm = &h * &h;
+            for j in 0..h.ncols() {
+                pm[(j, j)] += mu;
+            }
+            StepMatrices::Dense { h, pm }
+        }
+    }
+    /// H v.
+    fn h_mul(&self, v: &[f64]) -> Vec<f64> {
+        match self {
+            StepMatrices::Dense { h, .. } => (h * nalgebra::DVector::from_column_slice(v)).as_slice().to_vec(),
+            StepMatrices::Sparse { h, .. } => h.mul(v),
+        }
+    }
+    /// The length of the free LM step −P⁻¹Hg, if P is found positive definite.
+    fn free_step_norm(&self, g: &[f64]) -> Option<f64> {
+        let rhs: Vec<f64> = self.h_mul(g).iter().map(|v| -v).collect();
+        match self {
+            StepMatrices::Dense { pm, .. } => {
+                pm.clone().cholesky().map(|c| c.solve(&nalgebra::DVector::from_column_slice(&rhs)).norm())
+            }
+            StepMatrices::Sparse { h, mu, .. } => h.solve_norm(*mu, &rhs),
+        }
+    }
+    /// max |P_rc|.
+    fn pm_amax(&self) -> f64 {
+        match self {
+            StepMatrices::Dense { pm, .. } => pm.amax(),
+            StepMatrices::Sparse { pm_amax, .. } => *pm_amax,
+        }
+    }
+    /// The non-zeros of the upper triangle of P·Δ²/scale as triplets (r ≤ c).
+    fn pm_upper_scaled(&self, radius: f64, scale: f64) -> Vec<(usize, usize, f64)> {
+        let mut upper = Vec::new();
+        let mut put = |r: usize, c: usize, v: f64| {
+            let v = v * radius * radius / scale;
+            if v != 0.0 {
+                upper.push((r, c, v));
+            }
+        };
+        match self {
+            StepMatrices::Dense { pm, .. } => {
+                for c in 0..pm.ncols() {
+                    for r in 0..=c {
+                        put(r, c, pm[(r, c)]);
+                    }
+                }
+            }
+            StepMatrices::Sparse { pm_upper, .. } => pm_upper.iter().for_each(|&(r, c, v)| put(r, c, v)),
+        }
+        upper
+    }
+    /// |g + H d|², the linear model's residual after the step d.
+    fn model_residual2(&self, g: &[f64], d: &[f64]) -> f64 {
+        match self {
+            StepMatrices::Dense { h, .. } => {
+                (nalgebra::DVector::from_column_slice(g) + h * nalgebra::DVector::from_column_slice(d)).norm_squared()
+            }
+            StepMatrices::Sparse { h, .. } => h.mul(d).iter().zip(g).map(|(a, b)| (a + b) * (a + b)).sum(),
+        }
+    }
+}
+
 /// The QP of one LM step in the scaled step d = δ/Δ (so that Clarabel works on numbers of
 /// order one however small the step): min ½dᵀ(Δ²P)d + (Δq)ᵀd within the constraints,
-/// with P = H² + μI (`pm`) and q = Hg.
+/// with P = H² + μI and q = Hg.
 fn lm_step(
-    h: &DMatrix<f64>,
-    pm: &DMatrix<f64>,
+    mats: &StepMatrices,
     g: &[f64],
     p: &[[f64; 2]],
     nb: &[Vec<usize>],
@@ -72,18 +250,10 @@ fn lm_step(
     radius: f64,
     set: &EqSettings,
 ) -> (Option<Vec<f64>>, clarabel::solver::SolverStatus) {
-    let n2 = g.len();
-    let q = h * nalgebra::DVector::from_column_slice(g);
-    let scale = (radius * q.amax() + radius * radius * pm.amax()).max(1e-300);
-    let mut upper = Vec::new();
-    for c in 0..n2 {
-        for r in 0..=c {
-            let v = pm[(r, c)] * radius * radius / scale;
-            if v != 0.0 {
-                upper.push((r, c, v));
-            }
-        }
-    }
+    let q = mats.h_mul(g);
+    let q_amax = q.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let scale = (radius * q_amax + radius * radius * mats.pm_amax()).max(1e-300);
+    let upper = mats.pm_upper_scaled(radius, scale);
     let qs: Vec<f64> = q.iter().map(|v| v * radius / scale).collect();
     let mut c = Convex::default();
     // agent k outside: −p̂ᵀ d Δ ≤ |p_k| − r0 − margin
@@ -169,14 +339,10 @@ pub fn search<M: Dynamics + Clone>(sys: &System<M>, start: &[[f64; 2]], set: &Eq
         let g2: f64 = gf.iter().map(|v| v * v).sum();
         let mu = lambda * g2.sqrt() * h.amax().max(1e-300);
         // the unconstrained LM step's length sets the scale of the QP's trust region
-        let mut pm = &h * &h;
-        for j in 0..gf.len() {
-            pm[(j, j)] += mu;
-        }
-        let rhs = -(&h * nalgebra::DVector::from_column_slice(&gf));
-        let free = pm.clone().cholesky().map(|c| c.solve(&rhs).norm()).unwrap_or(radius);
+        let mats = StepMatrices::new(h, mu);
+        let free = mats.free_step_norm(&gf).unwrap_or(radius);
         let r = radius.min(2.0 * free).max(1e-15);
-        let (step, status) = lm_step(&h, &pm, &gf, &p, &nb, big_r, r0, k, r, set);
+        let (step, status) = lm_step(&mats, &gf, &p, &nb, big_r, r0, k, r, set);
         *out.statuses.entry(format!("{status:?}")).or_insert(0) += 1;
         let Some(d) = step else {
             radius *= 0.5;
@@ -190,9 +356,7 @@ pub fn search<M: Dynamics + Clone>(sys: &System<M>, start: &[[f64; 2]], set: &Eq
         let gnew = gradient(&sys, &pn);
         let new2: f64 = flat(&gnew).iter().map(|v| v * v).sum();
         // predicted decrease of ½|g|² by the linear model
-        let dv = nalgebra::DVector::from_column_slice(&d);
-        let lin = nalgebra::DVector::from_column_slice(&gf) + &h * &dv;
-        let pred = 0.5 * (g2 - lin.norm_squared());
+        let pred = 0.5 * (g2 - mats.model_residual2(&gf, &d));
         let actual = 0.5 * (g2 - new2);
         if actual > 0.0 && new2.is_finite() {
             let ratio = if pred > 0.0 { actual / pred } else { 1.0 };
@@ -222,4 +386,56 @@ pub fn search<M: Dynamics + Clone>(sys: &System<M>, start: &[[f64; 2]], set: &Eq
         out.found = Some(e);
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A symmetric, sparse H with the pattern of a ring's Hessian (2×2 blocks on the
+    /// diagonal and next to it), indefinite, 300 coordinates.
+    fn ring_like(n2: usize) -> DMatrix<f64> {
+        let mut h = DMatrix::zeros(n2, n2);
+        for r in 0..n2 {
+            for c in 0..n2 {
+                let (a, b) = (r / 2, c / 2);
+                let near = a == b || a.abs_diff(b) == 1 || a.abs_diff(b) == n2 / 2 - 1;
+                if near && r <= c {
+                    let v = ((r * 31 + c * 17) % 23) as f64 / 7.0 - 1.5;
+                    h[(r, c)] = v;
+                    h[(c, r)] = v;
+                }
+            }
+        }
+        h
+    }
+
+    #[test]
+    fn the_sparse_step_matrices_equal_the_dense_ones() {
+        let h = ring_like(300);
+        let mu = 0.37;
+        let sp = SparseSym::from_dense(&h);
+        let mut pm = &h * &h;
+        for j in 0..300 {
+            pm[(j, j)] += mu;
+        }
+        let (upper, amax) = sp.square_plus(mu);
+        let mut back = DMatrix::zeros(300, 300);
+        for &(r, c, v) in &upper {
+            assert!(r <= c);
+            back[(r, c)] = v;
+            back[(c, r)] = v;
+        }
+        let scale = pm.amax();
+        assert!((&back - &pm).amax() <= 1e-13 * scale, "{}", (&back - &pm).amax());
+        assert!((amax - scale).abs() <= 1e-13 * scale);
+        let v: Vec<f64> = (0..300).map(|k| (k as f64 * 0.7).sin()).collect();
+        let dense = &h * nalgebra::DVector::from_column_slice(&v);
+        let hv = sp.mul(&v);
+        assert!(hv.iter().zip(dense.iter()).all(|(a, b)| (a - b).abs() <= 1e-13 * (1.0 + b.abs())));
+        // the free step's length: CG against the Cholesky solve
+        let x = pm.clone().cholesky().unwrap().solve(&nalgebra::DVector::from_column_slice(&v)).norm();
+        let y = sp.solve_norm(mu, &v).unwrap();
+        assert!((x - y).abs() <= 1e-6 * x, "{x} vs {y}");
+    }
 }
