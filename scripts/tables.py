@@ -241,6 +241,30 @@ def sweep_make(pairs):
     return make
 
 
+# ---- the lattice runs of README: `corral generate lattice` then `corral simulate` --------
+
+LATTICE = [64, 256, 1024]
+FAST_LATTICE = [64]
+LATTICE_TIMINGS = 3  # the last three columns are wall-clock figures, never compared
+
+
+def lattice_table(ns):
+    rows = [
+        "| N | right-hand sides | steps (rejected) | all inside at | wall (s) | µs per agent and right-hand side | ms per agent and simulated second |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for n in ns:
+        with tempfile.TemporaryDirectory() as d:
+            f = os.path.join(d, "lattice.toml")
+            corral("generate", "lattice", "--n", str(n), "--out", f)
+            s = json.loads(corral("simulate", "--scenario", f, "--out", os.path.join(d, "run"), "--compact"))
+        wall, rhs = s["wall_seconds"], s["rhs_evaluations"]
+        inside = "never" if s["all_inside_time"] is None else "%.1f s" % s["all_inside_time"]
+        rows.append("| %d | {:,} | {:,} ({:,}) | %s | %s | %.2f | %.2f |".format(rhs, s["steps"], s["rejected_steps"])
+                    % (n, inside, "%.2f" % wall if wall < 10 else "%.1f" % wall, wall / rhs / n * 1e6, wall / n / s["t_end"] * 1e3))
+    return rows
+
+
 # ---- the tables ------------------------------------------------------------------------
 
 TABLES = {
@@ -258,6 +282,8 @@ TABLES = {
                  campaign_make),
     "sweep-sensed": ("README.md", "corral sweep --collision-pairs sensed (into results/sweep-sensed)", sweep_make("sensed")),
     "sweep-neighbors": ("README.md", "corral sweep --collision-pairs neighbors (into results/sweep-neighbors)", sweep_make("neighbors")),
+    "lattice-runs": ("README.md", "corral generate lattice --n N, then corral simulate, per row",
+                     lambda fast: lattice_table(FAST_LATTICE if fast else LATTICE)),
 }
 SLOW = {"verdicts-vessel"}
 
@@ -271,9 +297,10 @@ def block(text, name):
 
 
 def key_and_cells(line, seconds):
+    """The cells of a row without its last `seconds` (wall-clock) cells."""
     c = [x.strip() for x in line.strip().strip("|").split("|")]
     if seconds:
-        c = c[:-1]
+        c = c[:-seconds]
     return c
 
 
@@ -299,7 +326,7 @@ def check(names, everything):
         path, _, make = TABLES[name]
         text = open(os.path.join(ROOT, path)).read()
         a, b = block(text, name)
-        seconds = name.startswith("verdicts")
+        seconds = 1 if name.startswith("verdicts") else LATTICE_TIMINGS if name == "lattice-runs" else 0
         committed = [key_and_cells(l, seconds) for l in text[a:b].strip().splitlines()]
         fresh = [key_and_cells(l, seconds) for l in make(not everything)]
         if fresh[0] != committed[0]:
@@ -307,7 +334,8 @@ def check(names, everything):
             bad += 1
         for row in fresh[2:]:
             # the committed row with the same leading cells (the row's key)
-            width = 3 if name.startswith("verdicts") else 1 if name == "campaign" else 2 if name.startswith("sweep") else 5
+            width = (3 if name.startswith("verdicts") else 1 if name in ("campaign", "lattice-runs")
+                     else 2 if name.startswith("sweep") else 5)
             same = [c for c in committed[2:] if c[:width] == row[:width]]
             if row not in same:
                 print("%s (%s): row %s\n  fresh     %s\n  committed %s" % (name, path, " | ".join(row[:width]), row, same))
