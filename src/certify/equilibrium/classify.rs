@@ -156,7 +156,7 @@ pub fn hessian<M: Dynamics>(sys: &System<M>, p: &[[f64; 2]]) -> DMatrix<f64> {
             }
         }
         // symmetric up to rounding; made exactly so on the non-zeros alone (the dense
-        // transpose of 2N × 2N entries was a third of a step at N = 1024)
+        // transpose of 2N × 2N entries was half of a step at N = 1024)
         for (j, i) in col.members.iter().flatten().copied().filter(|&(j, i)| j < i) {
             for (r, c) in [(0, 0), (0, 1), (1, 0), (1, 1)] {
                 let (a, b) = ((2 * j + r, 2 * i + c), (2 * i + c, 2 * j + r));
