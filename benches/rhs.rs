@@ -9,7 +9,7 @@ mod common;
 
 use common::{lattice, ring_of, shipped};
 use corral::sim;
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use criterion::{criterion_group, BenchmarkId, Criterion, Throughput};
 use std::hint::black_box;
 
 fn bench_rhs(c: &mut Criterion) {
@@ -90,11 +90,11 @@ fn bench_equilibrium(c: &mut Criterion) {
     g.finish();
 }
 
-fn allocator(c: &mut Criterion) {
-    // as the corral binary runs (corral::alloc)
-    corral::alloc::keep_freed_memory();
-    let _ = c;
-}
+criterion_group!(benches, bench_rhs, bench_simulate, bench_simulate_lattice, bench_equilibrium);
 
-criterion_group!(benches, allocator, bench_rhs, bench_simulate, bench_simulate_lattice, bench_equilibrium);
-criterion_main!(benches);
+// criterion_main!, with the allocator set as the corral binary sets it (corral::alloc)
+fn main() {
+    corral::alloc::keep_freed_memory();
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

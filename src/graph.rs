@@ -63,20 +63,9 @@ pub fn pairs_within(positions: &[[f64; 2]], radius: f64, inclusive: bool) -> Vec
 /// `None` for fewer than two points or when no distance is a number.
 pub fn closest_pair(positions: &[[f64; 2]]) -> Option<(f64, (usize, usize))> {
     let n = positions.len();
-    let dense = || {
-        let mut best: Option<(f64, (usize, usize))> = None;
-        for i in 0..n {
-            for j in i + 1..n {
-                let d = crate::geometry::dist(positions[i], positions[j]);
-                if best.is_none_or(|(b, _)| d < b) && !d.is_nan() {
-                    best = Some((d, (i, j)));
-                }
-            }
-        }
-        best
-    };
+    let every_pair = || first_closest(positions, (0..n).flat_map(|i| (i + 1..n).map(move |j| (i, j))));
     if n <= 32 {
-        return dense();
+        return every_pair();
     }
     // start from the spacing of N points spread evenly over the bounding box
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
@@ -89,27 +78,28 @@ pub fn closest_pair(positions: &[[f64; 2]]) -> Option<(f64, (usize, usize))> {
     let extent = (hi[0] - lo[0]).max(hi[1] - lo[1]);
     let mut h = extent / (n as f64).sqrt();
     if !(h.is_finite() && h > 0.0) || positions.iter().any(|p| !(p[0].is_finite() && p[1].is_finite())) {
-        return dense();
+        return every_pair();
     }
     for _ in 0..64 {
-        // every pair closer than h is in the list, so the closest one is when any is
-        let near = pairs_within(positions, h, false);
-        let best = near.iter().fold(None::<(f64, (usize, usize))>, |best, &(i, j)| {
-            let d = crate::geometry::dist(positions[i], positions[j]);
-            if best.is_none_or(|(b, _)| d < b) {
-                Some((d, (i, j)))
-            } else {
-                best
-            }
-        });
-        if let Some((d, ij)) = best {
-            if d < h {
-                return Some((d, ij));
-            }
+        // every pair closer than h is in the (sorted) list, so the closest one is when any is
+        match first_closest(positions, pairs_within(positions, h, false).into_iter()) {
+            Some((d, ij)) if d < h => return Some((d, ij)),
+            _ => h *= 2.0,
         }
-        h *= 2.0;
     }
-    dense()
+    every_pair()
+}
+
+/// The first pair of `pairs` at the smallest distance that is a number.
+fn first_closest(positions: &[[f64; 2]], pairs: impl Iterator<Item = (usize, usize)>) -> Option<(f64, (usize, usize))> {
+    let mut best: Option<(f64, (usize, usize))> = None;
+    for (i, j) in pairs {
+        let d = crate::geometry::dist(positions[i], positions[j]);
+        if !d.is_nan() && best.is_none_or(|(b, _)| d < b) {
+            best = Some((d, (i, j)));
+        }
+    }
+    best
 }
 
 /// True when the undirected graph with these adjacency lists is connected (N ≤ 1 is).

@@ -221,8 +221,13 @@ impl<M: Dynamics> System<M> {
             max_neighbor: 0.0,
             max_neighbor_agents: (0, 0),
         };
-        // graph_pairs lists G's pairs in (i, j) order
-        for (i, j) in crate::geometry::graph_pairs(&self.neighbors) {
+        // G's pairs in (i, j) order (the lists are sorted), as comparing every pair meets them
+        let pairs = self
+            .neighbors
+            .iter()
+            .enumerate()
+            .flat_map(|(i, g)| g.iter().filter(move |&&j| j > i).map(move |&j| (i, j)));
+        for (i, j) in pairs {
             let dist = crate::geometry::dist(pos[i], pos[j]);
             if self.collision_pairs == CollisionPairs::Neighbors && dist < d.min_collision_pair {
                 d.min_collision_pair = dist;
