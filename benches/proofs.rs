@@ -4,11 +4,12 @@
 //! floating-point classification of the same equilibrium (the num-dual Hessian and its
 //! eigenvalues), and the proof of Properties 1–3.
 
-#[path = "../tests/common/mod.rs"]
+#[path = "../tests/it/common/mod.rs"]
 mod common;
 
 use common::shipped;
-use corral::certify::equilibrium::{self, EqSettings};
+use corral::certify::search::{classify as equilibrium, lm};
+use corral::certify::spec::EqSettings;
 use corral::proof;
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
@@ -21,10 +22,7 @@ fn bench_proofs(c: &mut Criterion) {
         let m = s.system.m();
         let c0 = s.system.region.centre(0.0);
         let start: Vec<[f64; 2]> = s.initial.x.iter().step_by(m).map(|q| [q[0] - c0[0], q[1] - c0[1]]).collect();
-        let p = equilibrium::search(&s.system, &start, &EqSettings::default())
-            .found
-            .expect("the ring's equilibrium")
-            .positions;
+        let p = lm::search(&s.system, &start, &EqSettings::default()).found.expect("the ring's equilibrium").positions;
         let sys = equilibrium::system_for(&s.system, &p);
         let land = proof::landscape(&sys);
         g.bench_function(format!("equilibrium/{name}-{pot}"), |b| {

@@ -4,7 +4,7 @@
 //! the generated lattice at N = 64 and 1024; one step of the equilibrium search on rings
 //! of N = 16, 50, 256 and 1024 agents.
 
-#[path = "../tests/common/mod.rs"]
+#[path = "../tests/it/common/mod.rs"]
 mod common;
 
 use common::{lattice, ring_of, shipped};
@@ -73,7 +73,8 @@ fn bench_simulate_lattice(c: &mut Criterion) {
 }
 
 fn bench_equilibrium(c: &mut Criterion) {
-    use corral::certify::equilibrium::{self, EqSettings};
+    use corral::certify::search::lm;
+    use corral::certify::spec::EqSettings;
     let mut g = c.benchmark_group("equilibrium_step");
     g.sample_size(10);
     // 256 and 1024: the dense Hessian, H² and its Cholesky factor that the step still uses
@@ -81,10 +82,10 @@ fn bench_equilibrium(c: &mut Criterion) {
         let (s, p) = ring_of(n);
         // one Levenberg–Marquardt step (Hessian by duals, one Clarabel QP, the checks)
         let set = EqSettings { steps: 1, ..EqSettings::default() };
-        let o = equilibrium::search(&s.system, &p, &set);
+        let o = lm::search(&s.system, &p, &set);
         assert!(o.rejected.is_none() && o.steps == 1, "the benchmark must take a real step: {:?}", o.rejected);
         g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
-            b.iter(|| equilibrium::search(&s.system, black_box(&p), &set))
+            b.iter(|| lm::search(&s.system, black_box(&p), &set))
         });
     }
     g.finish();

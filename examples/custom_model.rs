@@ -57,7 +57,7 @@ impl Dynamics for DampedDrag {
     }
 }
 
-/// Run the example (tests/models.rs runs it too).
+/// Run the example (tests/it/models.rs runs it too).
 pub fn main() {
     let positions = [[3.0, 0.5], [3.6, 0.9], [3.4, 0.0]];
     let n = positions.len();

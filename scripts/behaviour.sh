@@ -27,7 +27,7 @@ record() {
   mkdir -p "$out"
   local vspec="$out/vessel-pointwise.toml"
   # top-level keys go before the first table
-  { printf '%s\n' 'skip = ["collision_avoidance", "connectivity", "region_convergence", "bounded_estimates"]'
+  { printf '%s\n' 'skip = ["collision_avoidance", "collision_pair_avoidance", "connectivity", "region_convergence", "bounded_estimates", "lyapunov_along_runs"]'
     sed -e 's/^time_limit = .*/time_limit = 1000.0/' properties/paper.toml; } > "$vspec"
   for s in paper ring vessel; do
     for st in scenarios/states/"$s"-*.json; do
@@ -50,6 +50,11 @@ record() {
     local dir="$out/certify-$s-$c-$p-$k"
     "$bin" certify --scenario "scenarios/$s.toml" --properties "$spec" --controller "$c" --potentials "$p" \
       --collision-pairs "$k" --seed 1 --out "$dir" > "$dir.stdout" 2>/dev/null || echo "exit $?" >> "$dir.stdout"
+    # a search the wall clock cut is not reproducible: such a record compares nothing
+    if grep -q '"time_limit_cut": true' "$dir/report.json" 2>/dev/null; then
+      echo "error: $dir: a time limit cut a search, so this record is not reproducible" >&2
+      exit 1
+    fi
     for w in "$dir"/counterexamples/*.json; do
       [ -e "$w" ] || continue
       "$bin" replay "$w" > "$w.replay" 2>&1 || echo "exit $?" >> "$w.replay"
@@ -61,8 +66,9 @@ record() {
   rm -f "$vspec"
 }
 
-# JSON with timing fields removed and a witness's embedded scenario parsed, pretty-printed
-# with sorted keys; other files as they are.
+# JSON with timing fields removed (and a manifest's size and checksum of summary.json, the
+# file that holds one) and a witness's embedded scenario parsed, pretty-printed with sorted
+# keys; other files as they are.
 normalise() {
   python3 - "$1" <<'PY'
 import json, sys
@@ -78,6 +84,8 @@ def strip(v):
         out = {}
         for k, x in v.items():
             if k in ("wall_seconds", "elapsed_seconds"):
+                continue
+            if k in ("bytes", "fnv1a64") and v.get("path") == "summary.json":
                 continue
             if k == "scenario_source":
                 # a witness's scenario compared as data (comments and layout aside), with

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Regenerate, or re-check, every table of README.md and proofs/ from the commands that
-produce them.
+"""Regenerate, or re-check, every table of README.md, docs/guide/ and proofs/ from the
+commands that produce them.
 
   python3 scripts/tables.py write [TABLE ...]        recompute and rewrite (all by default)
   python3 scripts/tables.py check [--all] [TABLE ...]  recompute a fast subset of rows (all
@@ -12,7 +12,7 @@ Options: --bin PATH (the corral binary; default target/release/corral, built if 
 
 A table sits between the lines `<!-- table NAME: python3 scripts/tables.py write NAME -->`
 and `<!-- end table NAME -->`. Wall-clock columns (`s`) are written but never compared.
-tests/tables.rs runs `check` on the fast subset.
+tests/it/tables.rs runs `check` on the fast subset.
 """
 
 import json
@@ -59,8 +59,11 @@ def certify_row(row):
     spec = "properties/vessel-trajectories.toml" if s == "vessel" else "properties/paper.toml"
     with tempfile.TemporaryDirectory() as out:
         start = time.time()
+        # a check compares rows whose committed runs no time limit cut: it gives a week per
+        # claim, so that a loaded machine cannot cut what it compares
+        limit = ["--time-limit", "604800"] if CHECKING else []
         corral("certify", "--scenario", "scenarios/%s.toml" % s, "--properties", spec, "--controller", c,
-               "--potentials", p, "--collision-pairs", k, "--out", out, ok=(0, 1, 3))
+               "--potentials", p, "--collision-pairs", k, "--out", out, *limit, ok=(0, 1, 3))
         secs = time.time() - start
         r = json.load(open(os.path.join(out, "report.json")))
     cells = []
@@ -105,7 +108,7 @@ def residual_table(blocks):
     return header + rows
 
 
-# ---- the comparison table of README: `corral compare` -----------------------------------
+# ---- the comparison table of docs/guide/certify.md: `corral compare` ---------------------
 
 COMPARE = [
     # (label, scenario, controller, potentials, pairs, property, budget, safety fraction or None)
@@ -131,6 +134,8 @@ def compare_rows(entry):
             spec = os.path.join(d, "spec.toml")
             open(spec, "w").write(re.sub(r"(?m)^budget = .*$", lambda m: m.group(0) + "\nsafety_fraction = %s" % safety, text, count=1))
             args += ["--properties", spec]
+        if CHECKING:
+            args += ["--time-limit", "604800"]
         out = corral("compare", *args).strip().splitlines()
     rows = []
     for line in out[2:]:  # after the header
@@ -148,12 +153,12 @@ def compare_table(entries):
     return ["| scenario | controller | potentials | property | method | seeds falsified | median evaluations |", "|---|---|---|---|---|---|---|"] + rows
 
 
-# ---- the campaign and sweep tables of README: results/ holds the runs they come from ----
+# ---- the campaign and sweep tables of docs/guide/campaigns.md (results/ holds their runs) -
 #
 # `write` runs the campaign (`corral certify --properties properties/campaign.toml`) and the
 # sweeps (`corral sweep`) and keeps, in results/, the files the tables are read from
 # (report.json, campaign.json, the collision histogram; sweep.csv, sweep.md, sweep.png).
-# `check` reads the tables from those files (the fast path: tests/campaign.rs re-simulates
+# `check` reads the tables from those files (the fast path: tests/it/campaign.rs re-simulates
 # records of campaign.json and a grid point of each sweep against them), or with --all
 # re-runs everything into a temporary directory.
 
@@ -241,7 +246,7 @@ def sweep_make(pairs):
     return make
 
 
-# ---- the lattice runs of README: `corral generate lattice` then `corral simulate` --------
+# ---- the lattice runs of docs/guide/performance.md: `corral generate lattice`, `simulate` -
 
 LATTICE = [64, 256, 1024]
 FAST_LATTICE = [64]
@@ -270,19 +275,19 @@ def lattice_table(ns):
 TABLES = {
     "verdicts": ("README.md", "corral certify per row (scenarios/S.toml, properties/paper.toml)",
                  lambda fast: verdict_table("paper", FAST_VERDICTS if fast else verdict_rows("paper"))),
-    "verdicts-vessel": ("README.md", "corral certify per row (scenarios/vessel.toml, properties/vessel-trajectories.toml)",
+    "verdicts-vessel": ("docs/guide/certify.md", "corral certify per row (scenarios/vessel.toml, properties/vessel-trajectories.toml)",
                         lambda fast: verdict_table("vessel", verdict_rows("vessel"))),
-    "verdicts-hovercraft": ("README.md", "corral certify per row (scenarios/hovercraft.toml, properties/paper.toml)",
+    "verdicts-hovercraft": ("docs/guide/certify.md", "corral certify per row (scenarios/hovercraft.toml, properties/paper.toml)",
                             lambda fast: verdict_table("hovercraft", FAST_HOVERCRAFT if fast else verdict_rows("hovercraft"))),
     "residuals": ("proofs/paper-controller.md", "corral residuals per block (commands in §5)",
                   lambda fast: residual_table(FAST_RESIDUALS if fast else range(len(RESIDUAL_COMMANDS)))),
-    "compare": ("README.md", "corral compare per row",
+    "compare": ("docs/guide/certify.md", "corral compare per row",
                 lambda fast: compare_table(FAST_COMPARE if fast else range(len(COMPARE)))),
-    "campaign": ("README.md", "corral certify --properties properties/campaign.toml per row (into results/campaign-K)",
+    "campaign": ("docs/guide/campaigns.md", "corral certify --properties properties/campaign.toml per row (into results/campaign-K)",
                  campaign_make),
-    "sweep-sensed": ("README.md", "corral sweep --collision-pairs sensed (into results/sweep-sensed)", sweep_make("sensed")),
-    "sweep-neighbors": ("README.md", "corral sweep --collision-pairs neighbors (into results/sweep-neighbors)", sweep_make("neighbors")),
-    "lattice-runs": ("README.md", "corral generate lattice --n N, then corral simulate, per row",
+    "sweep-sensed": ("docs/guide/campaigns.md", "corral sweep --collision-pairs sensed (into results/sweep-sensed)", sweep_make("sensed")),
+    "sweep-neighbors": ("docs/guide/campaigns.md", "corral sweep --collision-pairs neighbors (into results/sweep-neighbors)", sweep_make("neighbors")),
+    "lattice-runs": ("docs/guide/performance.md", "corral generate lattice --n N, then corral simulate, per row",
                      lambda fast: lattice_table(FAST_LATTICE if fast else LATTICE)),
 }
 SLOW = {"verdicts-vessel"}

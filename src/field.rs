@@ -6,6 +6,7 @@
 use crate::model::Dynamics;
 use crate::scalar::{v2, Scalar, P2};
 use crate::system::{Interactions, System};
+use serde::{Deserialize, Serialize};
 
 /// The parts of U at a state.
 #[derive(Debug, Clone, Copy)]
@@ -67,4 +68,23 @@ pub fn gradient<M: Dynamics, D: Scalar>(sys: &System<M>, inter: &Interactions, x
         g[j] = v2::sub(g[j], d);
     }
     g
+}
+
+/// What a critical point of U is, by the eigenvalues of U's Hessian there (in floating
+/// point by `certify::search::classify`, proved by `proof::equilibrium`).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Kind {
+    /// every eigenvalue outside the named symmetries positive
+    LocalMinimum,
+    /// `index` negative eigenvalues
+    Saddle {
+        /// number of negative eigenvalues
+        index: usize,
+    },
+    /// no negative eigenvalue, but zero modes no symmetry explains (higher-order terms decide)
+    Degenerate {
+        /// unexplained zero eigenvalues
+        unexplained: usize,
+    },
 }

@@ -105,6 +105,34 @@ pub fn evaluate<M: Dynamics>(sys: &System<M>, pt: &Point<f64>) -> Evaluation {
     Evaluation { control, v, v_dot, v_dot_claimed, scale, parts }
 }
 
+/// The magnitude of the sum V̇ = ∇V_m · f that (17) is compared with: Σ_k |∂V_m/∂y_k · f_k|
+/// over the state's coordinates y_k (positions, higher states, estimates) and t, each
+/// ∂V_m/∂y_k by one dual evaluation. Where the products cancel — large gains, large higher
+/// states, u of order 1e10 — the rounding of V̇ is a few ulps of this sum, not of (17)'s
+/// terms, so a rounding-aware check of the identity compares |V̇ − (17)| with it.
+pub fn v_dot_magnitude<M: Dynamics>(sys: &System<M>, pt: &Point<f64>) -> f64 {
+    let st = sys.structure(&pt.x);
+    let control = controller::control(sys, &st, pt);
+    let field = closed_loop_field(sys, pt, &control);
+    let l = sys.layout();
+    let f = field.to_state();
+    let mut e = vec![0.0; f.len()];
+    let mut total = 0.0;
+    for k in 0..=f.len() {
+        let dir = if k < f.len() {
+            e[k] = 1.0;
+            let d = Point::from_state(l, 0.0, &e);
+            e[k] = 0.0;
+            d
+        } else {
+            Point::from_state(l, 1.0, &e)
+        };
+        let dv = f64::split(lyapunov(sys, &st, &pt.seed(&dir))).1;
+        total += (dv * if k < f.len() { f[k] } else { 1.0 }).abs();
+    }
+    total
+}
+
 /// Positions of all agents at a state (real parts).
 pub fn positions(x: &[P2<f64>], m: usize) -> Vec<[f64; 2]> {
     x.iter().step_by(m).copied().collect()

@@ -44,7 +44,7 @@ pub trait Dynamics: Send + Sync {
     /// names it in the message. The default asks every G_k to be finite and invertible
     /// and every Φ_k finite; a model may name its own fields (`model = "expr"` names the
     /// expression).
-    fn check_state(&self, q: &[[f64; 2]], who: &str) -> crate::Result<()> {
+    fn check_state(&self, q: &[[f64; 2]], who: &str) -> crate::error::Result<()> {
         let mut cols = vec![[0.0; 2]; self.n_params()];
         for k in 1..=self.order() {
             let qb = &q[..k];
@@ -60,7 +60,7 @@ pub trait Dynamics: Send + Sync {
                 }
                 format!("Φ_{k} = {cols:?} at {who}: Φ_k must be finite")
             };
-            return Err(crate::CorralError::invalid("dynamics.model", format!("\"{}\"", self.name()), rule));
+            return Err(crate::error::CorralError::invalid("dynamics.model", format!("\"{}\"", self.name()), rule));
         }
         Ok(())
     }

@@ -18,7 +18,7 @@
 //! `$m+1$` at `$s = 0$`, so that the controller of order `$m$` can differentiate them `$m$`
 //! times. The gradients are written by hand (they sit in the controller's hot path) and are
 //! tested against automatic differentiation of the potentials themselves
-//! (tests/potentials.rs).
+//! (tests/it/potentials.rs).
 
 use crate::gains::{PairGains, PerAgent};
 use crate::scalar::{v2, Scalar, P2};
@@ -174,13 +174,11 @@ impl Potentials {
     }
 
     /// Pair (i, j)'s collision potential P_{i,j}, eq. (7); `qt` = q_{i,1} − q_{j,1}.
-    #[inline]
     pub fn collision<D: Scalar>(&self, i: usize, j: usize, qt: P2<D>) -> D {
         self.collision_with(self.c_collision.of(i, j), qt)
     }
 
     /// ∂P_{i,j}/∂q_{i,1}.
-    #[inline]
     pub fn collision_grad<D: Scalar>(&self, i: usize, j: usize, qt: P2<D>) -> P2<D> {
         self.collision_grad_with(self.c_collision.of(i, j), qt)
     }
@@ -205,18 +203,6 @@ impl Potentials {
         }
     }
 
-    /// Pair (i, j)'s barrier potential Q_{i,j}, eq. (8); `qt` = q_{i,1} − q_{j,1}, |q̃| < R.
-    #[inline]
-    pub fn barrier<D: Scalar>(&self, i: usize, j: usize, qt: P2<D>) -> D {
-        self.barrier_with(self.c_barrier.of(i, j), qt)
-    }
-
-    /// ∂Q_{i,j}/∂q_{i,1} = C'_ij q̃ / (R² − |q̃|²).
-    #[inline]
-    pub fn barrier_grad<D: Scalar>(&self, i: usize, j: usize, qt: P2<D>) -> P2<D> {
-        self.barrier_grad_with(self.c_barrier.of(i, j), qt)
-    }
-
     /// The barrier potential (8) with gain C'.
     #[inline]
     pub fn barrier_with<D: Scalar>(&self, c: f64, qt: P2<D>) -> D {
@@ -229,6 +215,16 @@ impl Potentials {
     pub fn barrier_grad_with<D: Scalar>(&self, c: f64, qt: P2<D>) -> P2<D> {
         let r2 = D::c(self.big_r * self.big_r);
         v2::scale(D::c(c) / (r2 - v2::norm2(qt)), qt)
+    }
+
+    /// Pair (i, j)'s barrier potential Q_{i,j}, eq. (8); `qt` = q_{i,1} − q_{j,1}, |q̃| < R.
+    pub fn barrier<D: Scalar>(&self, i: usize, j: usize, qt: P2<D>) -> D {
+        self.barrier_with(self.c_barrier.of(i, j), qt)
+    }
+
+    /// ∂Q_{i,j}/∂q_{i,1} = C'_ij q̃ / (R² − |q̃|²).
+    pub fn barrier_grad<D: Scalar>(&self, i: usize, j: usize, qt: P2<D>) -> P2<D> {
+        self.barrier_grad_with(self.c_barrier.of(i, j), qt)
     }
 
     /// Certified lower bound on a collision pair's distance while V_m ≤ c (docs/maths.md §5):

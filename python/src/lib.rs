@@ -273,8 +273,14 @@ impl Scenario {
         };
         let ov = certify::into_dir::Overrides { budget, seed, time_limit, resume: false, ..Default::default() };
         let s = &self.s;
-        let report = interruptible(py, || certify::into_dir::into_dir(s, &spec, &ov, &dir, &|_, _, _| {}))?
-            .map_err(value_error)?;
+        let report = interruptible(py, || {
+            certify::into_dir::into_dir(
+                &certify::into_dir::Job { scenario: s, spec: &spec, overrides: &ov, out: &dir },
+                &|_, _, _| {},
+                &corral::figures::witness::draw_all,
+            )
+        })?
+        .map_err(value_error)?;
         let text = serde_json::to_string(&report).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
         from_json(py, &text)
     }

@@ -188,8 +188,8 @@ def test_the_example_script_and_its_notebook_run(tmp_path):
     assert (tmp_path / "nb" / "witness.png").exists()
 
 
-def test_the_readme_overhead_table_is_the_benchmarks():
-    """README's table of the binding's overhead: the benchmark's header and rows (scenario,
+def test_the_guide_overhead_table_is_the_benchmarks():
+    """docs/guide/python.md's table of the binding's overhead: the benchmark's header and rows (scenario,
     N, m), and ratios that are the quotient of their two columns; the timings themselves
     depend on the machine and its load and are not compared (benchmarks, not tests)."""
     import re
@@ -198,7 +198,7 @@ def test_the_readme_overhead_table_is_the_benchmarks():
     p = subprocess.run([sys.executable, os.path.join(ROOT, "python", "benches", "eval_overhead.py"), "400"], capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
     fresh = [[c.strip() for c in l.strip("|").split("|")] for l in p.stdout.strip().splitlines()]
-    text = open(os.path.join(ROOT, "README.md")).read()
+    text = open(os.path.join(ROOT, "docs", "guide", "python.md")).read()
     block = re.search(r"(?ms)^<!-- table python-overhead: .*?-->\n(.*?)^<!-- end table python-overhead -->", text).group(1)
     committed = [[c.strip() for c in l.strip("|").split("|")] for l in block.strip().splitlines()]
     assert fresh[0] == committed[0]

@@ -1,9 +1,18 @@
 //! A certification into an output directory, as `corral certify` and the Python binding run
 //! it: the overrides checked, every file staged and moved into place together
-//! ([`crate::io::staging`]), an interrupted run resumed.
+//! ([`crate::io::staging`]), an interrupted run resumed. The witness figures are drawn by
+//! the caller's [`Draw`] (`corral::figures::witness::draw_all`) into the staging
+//! directory, so that they land with the rest.
 
-use super::spec::{PropertySpec, MAX_BUDGET, MAX_TIME_LIMIT};
-use super::{Progress, Report, RunSettings};
+use super::campaign::checkpoint::{Checkpoint, CHECKPOINT_FILE};
+use super::campaign::records::{Runs, Shard};
+use super::context::{inputs_checksum, Plan, RunSettings};
+use super::progress::Progress;
+use super::report::report::Report;
+use super::report::witness::{Draw, WitnessPlot};
+use super::run::{certify_planned, CAMPAIGN_FILE};
+use super::shard::{certify_shard, files_of, read_shard, ShardFile, SHARD_FILE};
+use super::spec::{PropertySpec, MAX_BUDGET, MAX_COUNT, MAX_TIME_LIMIT};
 use crate::error::{CorralError, Result};
 use crate::model::Model;
 use crate::scenario::Scenario;
@@ -28,8 +37,8 @@ pub struct Overrides {
 pub fn apply(spec: &PropertySpec, ov: &Overrides) -> Result<PropertySpec> {
     let mut spec = spec.clone();
     if let Some(n) = ov.runs {
-        if n > super::spec::MAX_COUNT {
-            return Err(CorralError::invalid("--runs", n, format!("must be at most {}", super::spec::MAX_COUNT)));
+        if n > MAX_COUNT {
+            return Err(CorralError::invalid("--runs", n, format!("must be at most {}", MAX_COUNT)));
         }
         spec.campaign.runs = Some(n);
     }
@@ -47,6 +56,7 @@ fn settings(spec: &PropertySpec, ov: &Overrides, out: &Path) -> RunSettings {
 }
 
 fn check(ov: &Overrides) -> Result<()> {
+    super::campaign::checkpoint::checkpoint_every()?;
     if let Some(t) = ov.time_limit {
         check_time_limit(t)?;
     }
@@ -58,82 +68,112 @@ fn check(ov: &Overrides) -> Result<()> {
     Ok(())
 }
 
+/// A certification to run into a directory: the scenario, the property spec, what the
+/// command line sets over them, and the directory.
+#[derive(Debug)]
+pub struct Job<'a, M: Model> {
+    /// the scenario
+    pub scenario: &'a Scenario<M>,
+    /// the property spec
+    pub spec: &'a PropertySpec,
+    /// the command line's settings over the spec
+    pub overrides: &'a Overrides,
+    /// the output directory
+    pub out: &'a Path,
+}
+
+impl<M: Model> Clone for Job<'_, M> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<M: Model> Copy for Job<'_, M> {}
+
+/// What both kinds of run into a directory share before they start: the overrides checked
+/// and applied, the inputs' checksum, and where the campaign keeps its checkpoint.
+struct Start {
+    spec: PropertySpec,
+    inputs: String,
+    checkpoint: std::path::PathBuf,
+}
+
+impl Start {
+    fn new<M: Model>(s: &Scenario<M>, spec: &PropertySpec, ov: &Overrides, out: &Path) -> Result<Start> {
+        check(ov)?;
+        let spec = apply(spec, ov)?;
+        let inputs = inputs_checksum(s, &spec, &settings(&spec, ov, out))?;
+        Ok(Start { spec, inputs, checkpoint: out.join(CHECKPOINT_FILE) })
+    }
+    /// The runs a killed run's checkpoint kept, if `dir` has one.
+    fn checkpointed(&self, dir: &Path, shard: Shard) -> Result<Option<Runs>> {
+        Checkpoint::read(dir, &self.inputs, shard, self.spec.sampled_runs())
+    }
+    /// Draw the figures into the staging directory, commit it, then remove the checkpoint
+    /// the committed outputs stand in for.
+    fn finish<M: Model>(
+        &self,
+        stage: crate::io::staging::Staging,
+        plots: &[WitnessPlot<M>],
+        draw: Draw<M>,
+    ) -> Result<()> {
+        draw(stage.path(), plots)?;
+        stage.commit()?;
+        match std::fs::remove_file(&self.checkpoint) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(CorralError::io(&self.checkpoint, e)),
+            _ => Ok(()),
+        }
+    }
+}
+
 /// Certify `s` against `spec` into `out`: report.json, report.md, the witnesses and their
 /// figures and manifest.json land together or not at all; witnesses of an earlier run that
 /// this one does not find again are removed. With `resume`, the interrupted run in `out`
-/// is continued ([`super::certify_resumed`]).
-pub fn into_dir<M: Model>(
-    s: &Scenario<M>,
-    spec: &PropertySpec,
-    ov: &Overrides,
-    out: &Path,
-    progress: Progress,
-) -> Result<Report> {
-    check(ov)?;
-    let spec = &apply(spec, ov)?;
-    let settings = |out: &Path| settings(spec, ov, out);
-    let inputs = super::inputs_checksum(s, spec, &settings(out))?;
-    let checkpoint = out.join(super::campaign::CHECKPOINT_FILE);
+/// is continued ([`super::run::certify_planned`]).
+pub fn into_dir<M: Model>(job: &Job<M>, progress: Progress, draw: Draw<M>) -> Result<Report> {
+    let Job { scenario: s, spec, overrides: ov, out } = *job;
+    let start = Start::new(s, spec, ov, out)?;
+    let spec = &start.spec;
     // what an earlier run left: the report of an interrupted run (its finished claims, its
     // runs in campaign.json), or only the checkpoint of a killed one
     let (earlier, earlier_runs) = if !ov.resume {
         (None, None)
-    } else if out.join("report.json").is_file() || !checkpoint.is_file() {
+    } else if out.join("report.json").is_file() || !start.checkpoint.is_file() {
         let e = interrupted_report(out)?;
-        let path = out.join(super::CAMPAIGN_FILE);
+        let path = out.join(CAMPAIGN_FILE);
         let runs = if path.is_file() {
-            let r: super::campaign::Runs =
-                crate::io::from_json(&crate::io::read_text(&path)?, &path.display().to_string())?;
-            r.check(super::CAMPAIGN_FILE, spec.sampled_runs(), super::campaign::Shard::WHOLE)?;
+            let r: Runs = crate::io::from_json(&crate::io::read_text(&path)?, &path.display().to_string())?;
+            r.check(CAMPAIGN_FILE, spec.sampled_runs(), Shard::WHOLE)?;
             Some(r)
         } else {
-            super::campaign::Checkpoint::read(out, &inputs, super::campaign::Shard::WHOLE, spec.sampled_runs())?
+            start.checkpointed(out, Shard::WHOLE)?
         };
         (Some(e), runs)
     } else {
-        (None, super::campaign::Checkpoint::read(out, &inputs, super::campaign::Shard::WHOLE, spec.sampled_runs())?)
+        (None, start.checkpointed(out, Shard::WHOLE)?)
     };
     let stage = crate::io::staging::Staging::new(out, "certify", &["counterexamples"])?;
     if let Some(e) = &earlier {
         carry_finished(e, out, stage.path())?;
     }
-    let run = settings(stage.path());
-    let plan = super::Plan { shard: None, earlier_runs, checkpoint: Some(checkpoint.clone()) };
-    let done = super::certify_planned(s, spec, &run, progress, earlier.as_ref(), plan)?;
-    crate::figures::witness::draw_all(stage.path(), &done.plots)?;
-    stage.commit()?;
-    remove_checkpoint(&checkpoint)?;
+    let run = settings(spec, ov, stage.path());
+    let plan = Plan { shard: None, earlier_runs, checkpoint: Some(start.checkpoint.clone()) };
+    let done = certify_planned(s, spec, &run, progress, earlier.as_ref(), plan)?;
+    start.finish(stage, &done.plots, draw)?;
     Ok(done.report)
-}
-
-/// Remove a campaign's checkpoint once the outputs it stood in for are in place.
-fn remove_checkpoint(path: &Path) -> Result<()> {
-    match std::fs::remove_file(path) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(CorralError::io(path, e)),
-        _ => Ok(()),
-    }
 }
 
 /// Certify shard `shard` of `s` into `out` (shard.json, the witnesses of its claims and
 /// their figures, all-or-nothing); with `ov.resume`, the interrupted shard in `out` is
 /// continued.
-pub fn shard_into_dir<M: Model>(
-    s: &Scenario<M>,
-    spec: &PropertySpec,
-    ov: &Overrides,
-    shard: super::campaign::Shard,
-    out: &Path,
-    progress: Progress,
-) -> Result<super::shard::ShardFile> {
-    check(ov)?;
-    let spec = &apply(spec, ov)?;
-    let settings = |out: &Path| settings(spec, ov, out);
-    let inputs = super::inputs_checksum(s, spec, &settings(out))?;
-    let checkpoint = out.join(super::campaign::CHECKPOINT_FILE);
+pub fn shard_into_dir<M: Model>(job: &Job<M>, shard: Shard, progress: Progress, draw: Draw<M>) -> Result<ShardFile> {
+    let Job { scenario: s, spec, overrides: ov, out } = *job;
+    let start = Start::new(s, spec, ov, out)?;
+    let spec = &start.spec;
     let (earlier, earlier_runs) = if !ov.resume {
         (None, None)
-    } else if out.join(super::shard::SHARD_FILE).is_file() || !checkpoint.is_file() {
-        let e = super::shard::read_shard(out)?;
+    } else if out.join(SHARD_FILE).is_file() || !start.checkpoint.is_file() {
+        let e = read_shard(out)?;
         if !e.interrupted {
             return Err(CorralError::invalid(
                 "--resume: shard.json interrupted",
@@ -146,18 +186,18 @@ pub fn shard_into_dir<M: Model>(
                 r.check("--resume: shard.json runs", spec.sampled_runs(), shard)?;
                 Some(r)
             }
-            None => super::campaign::Checkpoint::read(out, &inputs, shard, spec.sampled_runs())?,
+            None => start.checkpointed(out, shard)?,
         };
         (Some(e), runs)
     } else {
-        (None, super::campaign::Checkpoint::read(out, &inputs, shard, spec.sampled_runs())?)
+        (None, start.checkpointed(out, shard)?)
     };
     let stage = crate::io::staging::Staging::new(out, "certify --shard", &["counterexamples"])?;
     if let Some(e) = &earlier {
         // the files of the claims it finished
         for c in &e.claims {
             let field = format!("--resume: shard.json {}.witness", c.name.name());
-            crate::io::staging::carry(&super::shard::files_of(c), out, stage.path(), &field, c.witness.as_deref())?;
+            crate::io::staging::carry(&files_of(c), out, stage.path(), &field, c.witness.as_deref())?;
         }
         if let Some((w, _)) = e.equilibria.as_ref().and_then(|q| q.witness.as_ref()) {
             let png = Path::new(w).with_extension("png").display().to_string();
@@ -170,12 +210,10 @@ pub fn shard_into_dir<M: Model>(
             )?;
         }
     }
-    let run = settings(stage.path());
-    let plan = super::Plan { shard: Some(shard), earlier_runs, checkpoint: Some(checkpoint.clone()) };
-    let (file, plots) = super::shard::certify_shard_planned(s, spec, &run, progress, shard, earlier.as_ref(), plan)?;
-    crate::figures::witness::draw_all(stage.path(), &plots)?;
-    stage.commit()?;
-    remove_checkpoint(&checkpoint)?;
+    let run = settings(spec, ov, stage.path());
+    let plan = Plan { shard: Some(shard), earlier_runs, checkpoint: Some(start.checkpoint.clone()) };
+    let (file, plots) = certify_shard(s, spec, &run, progress, shard, earlier.as_ref(), plan)?;
+    start.finish(stage, &plots, draw)?;
     Ok(file)
 }
 
@@ -219,7 +257,7 @@ fn interrupted_report(dir: &Path) -> Result<Report> {
 fn carry_finished(earlier: &Report, dir: &Path, stage: &Path) -> Result<()> {
     for c in earlier.properties.iter().filter(|c| !c.interrupted) {
         let field = format!("--resume: {}.witness", c.name.name());
-        crate::io::staging::carry(&super::shard::files_of(c), dir, stage, &field, c.witness.as_deref())?;
+        crate::io::staging::carry(&files_of(c), dir, stage, &field, c.witness.as_deref())?;
     }
     Ok(())
 }

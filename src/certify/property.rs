@@ -1,13 +1,9 @@
-//! The claims `corral certify` checks, registered once in the `properties!` list below.
-//! Each is a type implementing [`Claim`] in the file of its method: its search and its
-//! replay. To add a property, write that file and add one line to the list.
+//! The claims `corral certify` checks, by name: [`Property`] (Theorem 1's conclusions,
+//! then the steps of its proof, docs/maths.md §6), what kind of statement each is
+//! ([`Kind`]) and where it sits in the theorem ([`Group`]). A leaf: the claims'
+//! searches implement [`super::claim::Claim`] in their own files, and
+//! [`super::registry`] maps each name to its search and its replay.
 
-use super::report::{ClaimReport, Group};
-use super::witness::{Replay, Witness};
-use super::Context;
-use crate::error::Result;
-use crate::model::Model;
-use crate::scenario::Scenario;
 use serde::{Deserialize, Serialize};
 
 /// What kind of statement a claim is, which decides how it can be checked.
@@ -26,24 +22,25 @@ pub enum Kind {
     Asymptotic,
 }
 
-/// One claim: how it is searched and how a witness of it is re-checked.
-pub trait Claim {
-    /// What kind of statement it is.
-    const KIND: Kind;
-    /// Theorem 1's conclusion, or a step of its proof.
-    const GROUP: Group;
-    /// Search for a counterexample within the context's budget and limits.
-    fn search<M: Model>(ctx: &Context<M>) -> Result<ClaimReport>;
-    /// Re-check a witness of this claim against the scenario it embeds.
-    fn replay<M: Model>(s: &Scenario<M>, w: &Witness) -> Result<Replay>;
+/// Where a claim sits in Theorem 1: one of its conclusions, or a step of its proof. A
+/// failed step breaks the proof of the conclusions resting on it; it is not by itself a
+/// counterexample to them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Group {
+    /// what Theorem 1 concludes
+    #[default]
+    Conclusion,
+    /// a step of its proof
+    ProofStep,
 }
 
 macro_rules! properties {
-    ($($variant:ident = $name:literal => $claim:ty),* $(,)?) => {
+    ($($variant:ident = $name:literal, $kind:ident, $group:ident;)*) => {
         /// The claims, in report order (names as in report.json).
         #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
         pub enum Property {
-            $(#[doc = concat!("`", $name, "`: [`", stringify!($claim), "`]")] #[serde(rename = $name)] $variant),*
+            $(#[doc = concat!("`", $name, "`")] #[serde(rename = $name)] $variant),*
         }
 
         impl Property {
@@ -55,19 +52,11 @@ macro_rules! properties {
             }
             /// What kind of statement it is.
             pub fn kind(self) -> Kind {
-                match self { $(Property::$variant => <$claim as Claim>::KIND),* }
+                match self { $(Property::$variant => Kind::$kind),* }
             }
             /// Theorem 1's conclusion, or a step of its proof.
             pub fn group(self) -> Group {
-                match self { $(Property::$variant => <$claim as Claim>::GROUP),* }
-            }
-            /// Search the claim.
-            pub fn search<M: Model>(self, ctx: &Context<M>) -> Result<ClaimReport> {
-                match self { $(Property::$variant => <$claim as Claim>::search(ctx)),* }
-            }
-            /// Re-check a witness of the claim.
-            pub fn replay<M: Model>(self, s: &Scenario<M>, w: &Witness) -> Result<Replay> {
-                match self { $(Property::$variant => <$claim as Claim>::replay(s, w)),* }
+                match self { $(Property::$variant => Group::$group),* }
             }
         }
     };
@@ -75,18 +64,30 @@ macro_rules! properties {
 
 // Theorem 1's conclusions first, then the steps of its proof (docs/maths.md §6).
 properties! {
-    CollisionAvoidance = "collision_avoidance" => super::trajectory::CollisionAvoidance,
-    CollisionPairAvoidance = "collision_pair_avoidance" => super::trajectory::CollisionPairAvoidance,
-    Connectivity = "connectivity" => super::trajectory::Connectivity,
-    RegionConvergence = "region_convergence" => super::equilibrium::RegionConvergence,
-    BoundedEstimates = "bounded_estimates" => super::trajectory::BoundedEstimates,
-    PotentialProperties = "potential_properties" => super::potentials::PotentialProperties,
-    PairCancellation = "pair_cancellation" => super::pointwise::PairCancellation,
-    LyapunovIdentity = "lyapunov_identity" => super::pointwise::LyapunovIdentity,
-    LyapunovDecrease = "lyapunov_decrease" => super::pointwise::LyapunovDecrease,
-    Continuity = "continuity" => super::continuity::Continuity,
-    LyapunovAlongRuns = "lyapunov_along_runs" => super::trajectory::LyapunovAlongRuns,
+    CollisionAvoidance = "collision_avoidance", Trajectory, Conclusion;
+    CollisionPairAvoidance = "collision_pair_avoidance", Trajectory, Conclusion;
+    Connectivity = "connectivity", Trajectory, Conclusion;
+    RegionConvergence = "region_convergence", Asymptotic, Conclusion;
+    BoundedEstimates = "bounded_estimates", Asymptotic, Conclusion;
+    PotentialProperties = "potential_properties", Function, ProofStep;
+    PairCancellation = "pair_cancellation", Pointwise, ProofStep;
+    LyapunovIdentity = "lyapunov_identity", Pointwise, ProofStep;
+    LyapunovDecrease = "lyapunov_decrease", Pointwise, ProofStep;
+    Continuity = "continuity", Surface, ProofStep;
+    LyapunovAlongRuns = "lyapunov_along_runs", Trajectory, ProofStep;
 }
+
+/// The claims not decided by the campaign's runs, in the order shards take them
+/// (`certify --shard`): the equilibrium search of region_convergence, then the searches
+/// over states and functions.
+pub const PARTS: [Property; 6] = [
+    Property::RegionConvergence,
+    Property::PotentialProperties,
+    Property::PairCancellation,
+    Property::LyapunovIdentity,
+    Property::LyapunovDecrease,
+    Property::Continuity,
+];
 
 impl Property {
     /// The claim of a name.
@@ -110,6 +111,10 @@ impl Property {
     pub fn is_campaign_claim(self) -> bool {
         use Property::*;
         matches!(self, CollisionAvoidance | CollisionPairAvoidance | Connectivity | LyapunovAlongRuns)
+    }
+    /// Whether the claim's search reads the campaign's runs.
+    pub fn reads_runs(self) -> bool {
+        self.is_campaign_claim() || matches!(self, Property::BoundedEstimates | Property::RegionConvergence)
     }
     /// Every name, for messages.
     pub fn names() -> Vec<&'static str> {

@@ -12,13 +12,21 @@
 //! own seed stream. When no time limit cut a search, the merged report.json is byte for byte
 //! the unsharded one, for any N.
 
-use super::campaign::{self, Runs, Shard};
-use super::equilibrium::{self, EquilibriumPart};
-use super::report::ClaimReport;
-use super::spec::PropertySpec;
-use super::{Context, Plan, Progress, Property, Report, RunSettings, WitnessPlot};
+use super::campaign::records::{check_parts, Runs, Shard};
+use super::campaign::runs::finish;
+use crate::certify::claims::region::{region_report, search_equilibria, EquilibriumPart};
+use crate::certify::context::{inputs_checksum, Context, Plan, RunSettings};
+use crate::certify::progress::Progress;
+use crate::certify::property::{Property, PARTS};
+use crate::certify::registry;
+use crate::certify::report::report::Report;
+use crate::certify::report::verdict::ClaimReport;
+use crate::certify::report::witness::{options, Draw, WitnessPlot};
+use crate::certify::run::assemble;
+use crate::certify::spec::PropertySpec;
 use crate::error::{CorralError, Result};
 use crate::model::Model;
+use crate::models::BuiltinModel;
 use crate::scenario::{Overrides, Scenario};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -29,21 +37,6 @@ pub const SHARD_FILE: &str = "shard.json";
 
 /// The format tag of shard.json.
 pub const SHARD_FORMAT: &str = "corral-shard/1";
-
-/// The claims not decided by the campaign's runs, in the order shards take them.
-pub const PARTS: [Property; 6] = [
-    Property::RegionConvergence,
-    Property::PotentialProperties,
-    Property::PairCancellation,
-    Property::LyapunovIdentity,
-    Property::LyapunovDecrease,
-    Property::Continuity,
-];
-
-/// Whether claim `p`'s search reads the campaign's runs.
-pub fn reads_runs(p: Property) -> bool {
-    p.is_campaign_claim() || matches!(p, Property::BoundedEstimates | Property::RegionConvergence)
-}
 
 /// shard.json: one shard's part of a certification, with everything `corral merge` needs
 /// to check that the shards belong together and to rebuild the scenario.
@@ -56,7 +49,7 @@ pub struct ShardFile {
     pub corral_version: String,
     /// K/N
     pub shard: Shard,
-    /// the checksum of the inputs ([`super::Report::inputs`])
+    /// the checksum of the inputs ([`Report::inputs`])
     pub inputs: String,
     /// the scenario file's text (validated and serialised)
     pub scenario_source: String,
@@ -82,23 +75,9 @@ pub struct ShardFile {
 
 /// Certify shard `shard` of `s` into `run.out`: its runs and its claims, written as
 /// shard.json beside the witnesses the claims found; `earlier` (the shard.json of an
-/// interrupted run of the same shard) is continued.
+/// interrupted run of the same shard) is continued. The runs continue `plan.earlier_runs`
+/// (from `earlier`'s or a checkpoint's) and keep a checkpoint where `plan.checkpoint` says.
 pub fn certify_shard<M: Model>(
-    s: &Scenario<M>,
-    spec: &PropertySpec,
-    run: &RunSettings,
-    progress: Progress,
-    shard: Shard,
-    earlier: Option<&ShardFile>,
-) -> Result<(ShardFile, Vec<WitnessPlot<M>>)> {
-    let plan = Plan { shard: Some(shard), earlier_runs: earlier.and_then(|e| e.runs.clone()), checkpoint: None };
-    certify_shard_planned(s, spec, run, progress, shard, earlier, plan)
-}
-
-/// [`certify_shard`] under `plan` (its shard is `shard`): the runs continue
-/// `plan.earlier_runs` (from `earlier`'s or a checkpoint's) and keep a checkpoint where
-/// `plan.checkpoint` says.
-pub fn certify_shard_planned<M: Model>(
     s: &Scenario<M>,
     spec: &PropertySpec,
     run: &RunSettings,
@@ -108,7 +87,7 @@ pub fn certify_shard_planned<M: Model>(
     plan: Plan,
 ) -> Result<(ShardFile, Vec<WitnessPlot<M>>)> {
     crate::io::ensure_dir(&run.out)?;
-    let inputs = super::inputs_checksum(s, spec, run)?;
+    let inputs = inputs_checksum(s, spec, run)?;
     if let Some(e) = earlier {
         if e.inputs != inputs || e.shard != shard {
             return Err(CorralError::invalid(
@@ -122,7 +101,7 @@ pub fn certify_shard_planned<M: Model>(
     }
     let plan = Plan { shard: Some(shard), ..plan };
     let ctx = Context::new(s, spec, run, progress).planned(plan);
-    let runs = Property::ALL.iter().any(|&p| reads_runs(p) && !spec.skips(p)).then(|| ctx.campaign().clone());
+    let runs = Property::ALL.iter().any(|&p| p.reads_runs() && !spec.skips(p)).then(|| ctx.campaign().clone());
     let mut claims: Vec<ClaimReport> = Vec::new();
     let mut equilibria = None;
     for (j, &p) in PARTS.iter().enumerate() {
@@ -146,12 +125,12 @@ pub fn certify_shard_planned<M: Model>(
             break;
         }
         if p == Property::RegionConvergence {
-            let q = equilibrium::search_equilibria(&ctx)?;
+            let q = search_equilibria(&ctx)?;
             if !crate::interrupt::requested() {
                 equilibria = Some(q);
             }
         } else {
-            let c = p.search(&ctx)?;
+            let c = registry::search(p, &ctx)?;
             if !crate::interrupt::requested() {
                 claims.push(c);
             }
@@ -163,7 +142,7 @@ pub fn certify_shard_planned<M: Model>(
         shard,
         inputs,
         scenario_source: s.to_toml()?,
-        options: super::witness::options(s),
+        options: options(s),
         spec: spec.clone(),
         seed: run.seed,
         budget: run.budget,
@@ -197,7 +176,7 @@ pub fn read_shard(dir: &Path) -> Result<ShardFile> {
 
 /// The files of a claim's report (its witness with the witness's figure, its other
 /// figures), relative to the output directory.
-pub(crate) fn files_of(c: &ClaimReport) -> Vec<String> {
+pub fn files_of(c: &ClaimReport) -> Vec<String> {
     let mut files = c.figures.clone();
     if let Some(w) = &c.witness {
         files.push(w.clone());
@@ -209,17 +188,9 @@ pub(crate) fn files_of(c: &ClaimReport) -> Vec<String> {
 /// Check that `shards` are the N parts of one certification: one version, one set of
 /// inputs, every K of 1..=N once, nothing interrupted, every run in its own shard.
 pub fn check_shards(shards: &[(PathBuf, ShardFile)]) -> Result<()> {
-    let Some((dir0, first)) = shards.first() else {
-        return Err(CorralError::invalid("merge", "no shard directories", "needs the N directories of a sharded run"));
-    };
-    let n = first.shard.count;
-    if n == 0 || n > campaign::MAX_SHARDS {
-        return Err(CorralError::invalid(
-            format!("{}/shard.json shard", dir0.display()),
-            first.shard,
-            format!("N must be from 1 to {}", campaign::MAX_SHARDS),
-        ));
-    }
+    let parts: Vec<(&Path, Shard)> = shards.iter().map(|(d, f)| (d.as_path(), f.shard)).collect();
+    check_parts(SHARD_FILE, &parts)?;
+    let (dir0, first) = &shards[0];
     for (dir, f) in shards {
         let here = |field: &str| format!("{}/shard.json {field}", dir.display());
         let differs = |field: &str, was: String, now: String| {
@@ -245,15 +216,11 @@ pub fn check_shards(shards: &[(PathBuf, ShardFile)]) -> Result<()> {
             ("seed", first.seed.to_string(), f.seed.to_string()),
             ("budget", first.budget.to_string(), f.budget.to_string()),
             ("time_limit", first.time_limit.to_string(), f.time_limit.to_string()),
-            ("shard count", first.shard.count.to_string(), f.shard.count.to_string()),
             ("inputs", first.inputs.clone(), f.inputs.clone()),
         ] {
             if was != now {
                 return differs(field, was, now);
             }
-        }
-        if f.shard.index == 0 || f.shard.index > n {
-            return Err(CorralError::invalid(here("shard"), f.shard, format!("K must be from 1 to {n}")));
         }
         if f.interrupted {
             return Err(CorralError::invalid(
@@ -266,50 +233,14 @@ pub fn check_shards(shards: &[(PathBuf, ShardFile)]) -> Result<()> {
             r.check(&here("runs"), f.spec.sampled_runs(), f.shard)?;
         }
     }
-    for k in 1..=n {
-        let with: Vec<&PathBuf> = shards.iter().filter(|(_, f)| f.shard.index == k).map(|(d, _)| d).collect();
-        match with.len() {
-            1 => {}
-            0 => {
-                return Err(CorralError::invalid(
-                    "merge",
-                    format!("shard {k}/{n}"),
-                    format!("is missing: merge needs all {n} shards"),
-                ))
-            }
-            _ => {
-                return Err(CorralError::invalid(
-                    "merge",
-                    format!("shard {k}/{n}"),
-                    format!("is given twice ({} and {})", with[0].display(), with[1].display()),
-                ))
-            }
-        }
-    }
-    Ok(())
-}
-
-/// Refuse an output directory that is one of the shard directories (the merge's outputs
-/// would replace the shard's).
-pub fn refuse_out_among(out: &Path, dirs: &[PathBuf]) -> Result<()> {
-    let Ok(o) = out.canonicalize() else { return Ok(()) };
-    for d in dirs {
-        if d.canonicalize().is_ok_and(|c| c == o) {
-            return Err(CorralError::invalid(
-                "--out",
-                out.display(),
-                "is one of the shard directories: merge into a directory of its own",
-            ));
-        }
-    }
     Ok(())
 }
 
 /// Merge the shard directories `dirs` into `out`: report.json, report.md, campaign.json,
 /// the witnesses and figures, all-or-nothing. Only named models (a scenario file's
 /// `dynamics.model`) can be merged: the scenario is rebuilt from the shards' text.
-pub fn merge(dirs: &[PathBuf], out: &Path, progress: Progress) -> Result<Report> {
-    refuse_out_among(out, dirs)?;
+pub fn merge(dirs: &[PathBuf], out: &Path, progress: Progress, draw: Draw<BuiltinModel>) -> Result<Report> {
+    crate::io::staging::refuse_out_among(out, dirs)?;
     let mut shards = Vec::new();
     for d in dirs {
         shards.push((d.clone(), read_shard(d)?));
@@ -332,7 +263,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, progress: Progress) -> Result<Report>
         time_limit: first.time_limit,
         out: stage.path().to_path_buf(),
     };
-    let inputs = super::inputs_checksum(&s, &spec, &run)?;
+    let inputs = inputs_checksum(&s, &spec, &run)?;
     if inputs != first.inputs {
         return Err(CorralError::invalid(
             "shard.json inputs",
@@ -357,7 +288,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, progress: Progress) -> Result<Report>
         }
         runs.records.sort_by_key(|r| r.index);
         runs.undrawn.sort_unstable();
-        campaign::finish(&mut runs, &spec);
+        finish(&mut runs, &spec);
         ctx = ctx.with_runs(runs);
     }
     let owner = |p: Property| -> Option<&(PathBuf, ShardFile)> {
@@ -382,9 +313,9 @@ pub fn merge(dirs: &[PathBuf], out: &Path, progress: Progress) -> Result<Report>
                 let field = format!("{}/shard.json equilibria.witness", dir.display());
                 crate::io::staging::carry(&[w.clone(), png], dir, stage.path(), &field, Some(w))?;
             }
-            equilibrium::region_report(&ctx, part)
-        } else if reads_runs(p) {
-            p.search(&ctx)?
+            region_report(&ctx, part)
+        } else if p.reads_runs() {
+            registry::search(p, &ctx)?
         } else {
             let (dir, f) = owner(p).expect("every part has an owner");
             let c = f.claims.iter().find(|c| c.name == p).cloned().ok_or_else(|| {
@@ -400,8 +331,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path, progress: Progress) -> Result<Report>
         };
         props.push(c);
     }
-    let done = super::assemble(ctx, props, inputs)?;
-    crate::figures::witness::draw_all(stage.path(), &done.plots)?;
+    let done = assemble(ctx, props, inputs)?;
+    draw(stage.path(), &done.plots)?;
     stage.commit()?;
     Ok(done.report)
 }

@@ -28,40 +28,29 @@
 
 use super::structure::Structure;
 use super::tower::{
-    assemble_alpha, jvp, level1, phi_column_products, step1, theta_unit_products, z_of, Recursion, Tower,
+    assemble_alpha, first_level, jvp, level1, phi_column_products, theta_unit_products, z_of, Recursion, Tower,
 };
-use super::Law;
 use crate::model::Dynamics;
 use crate::point::Point;
-use crate::scalar::{v2, Scalar, MAX_LEVEL, P2};
+use crate::scalar::{v2, Scalar, P2};
 use crate::system::System;
 
-/// The exact controller (`controller = "exact"`).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Exact;
+law!(
+    /// The exact controller (`controller = "exact"`).
+    Exact = "exact",
+    "the stacked tuning-function design (proofs/exact-controller.md)",
+    Terms::ALL
+);
 
-impl Law for Exact {
-    const NAME: &'static str = "exact";
-    const ABOUT: &'static str = "the stacked tuning-function design (proofs/exact-controller.md)";
-    fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> Tower<D> {
-        Terms::ALL.tower(sys, st, pt, rho)
-    }
-}
-
-/// The exact controller with the products through α_1 taken as at the levels above, by
-/// one seeded evaluation per colour and parameter (`controller = "exact-seeded"`): the
-/// same law as [`Exact`] to rounding, without the closed forms of
-/// `tower::level1` (proofs/exact-controller.md §4.1); the reference they are checked and timed against.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct ExactSeeded;
-
-impl Law for ExactSeeded {
-    const NAME: &'static str = "exact-seeded";
-    const ABOUT: &'static str = "the exact controller without the closed-form level-2 products (a cross-check; slower)";
-    fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> Tower<D> {
-        Terms { level1_closed_form: false, ..Terms::ALL }.tower(sys, st, pt, rho)
-    }
-}
+law!(
+    /// The exact controller with the products through α_1 taken as at the levels above, by
+    /// one seeded evaluation per colour and parameter (`controller = "exact-seeded"`): the
+    /// same law as [`Exact`] to rounding, without the closed forms of `tower::level1`
+    /// (proofs/exact-controller.md §4.1); the reference they are checked and timed against.
+    ExactSeeded = "exact-seeded",
+    "the exact controller without the closed-form level-2 products (a cross-check; slower)",
+    Terms { level1_closed_form: false, ..Terms::ALL }
+);
 
 /// Which terms of the design are computed: all of them for the exact controller; the
 /// planted bugs of [`super::mutants`] leave one out.
@@ -100,12 +89,12 @@ impl Recursion for Terms {
     /// The backstepping tower up to level ρ (1 ≤ ρ ≤ m) at `pt`, over scalar `D`.
     ///
     /// # Panics
-    /// When `D::LEVEL + ρ − 1` exceeds the nesting levels compiled in ([`MAX_LEVEL`]); a
+    /// When `D::LEVEL + ρ − 1` exceeds the nesting levels compiled in
+    /// ([`crate::scalar::MAX_LEVEL`]); a
     /// scenario of order above [`crate::scalar::MAX_ORDER`] is refused before this is reached.
     fn tower<M: Dynamics, D: Scalar>(&self, sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> Tower<D> {
-        assert!(D::LEVEL + rho - 1 <= MAX_LEVEL, "order too high for the nesting levels compiled in");
-        if rho == 1 {
-            return step1(sys, st, pt);
+        if let Some(t) = first_level(sys, st, pt, rho) {
+            return t;
         }
         let l = sys.layout();
         let (n, p) = (l.n, l.p);
@@ -211,38 +200,19 @@ mod tests {
     use crate::scenario::{Overrides, Scenario};
 
     /// m = 3, p = 2: G_1(q) = [[1 + 0.3 sin q_x, 0.2 q_y], [−0.1, 1 + 0.2 cos q_y]],
-    /// Φ_1 = [(sin q_y, q_x q_y), 0], Φ_2 = [0, −q_2], Φ_3 = [−q_3, 0], G_2 = G_3 = I.
-    struct Bent;
-
-    impl Dynamics for Bent {
-        fn name(&self) -> &str {
-            "bent"
-        }
-        fn order(&self) -> usize {
-            3
-        }
-        fn n_params(&self) -> usize {
-            2
-        }
-        fn phi_vanishes(&self, _k: usize) -> bool {
-            false
-        }
-        fn phi<D: Scalar>(&self, k: usize, qb: &[P2<D>], cols: &mut [P2<D>]) {
-            cols[0] = v2::zero();
-            cols[1] = v2::zero();
-            match k {
-                1 => cols[0] = [qb[0][1].sin(), qb[0][0] * qb[0][1]],
-                2 => cols[1] = v2::scale(-D::one(), qb[1]),
-                _ => cols[0] = v2::scale(-D::one(), qb[2]),
-            }
-        }
-        fn gain<D: Scalar>(&self, k: usize, qb: &[P2<D>]) -> [[D; 2]; 2] {
-            if k > 1 {
-                return crate::model::identity();
-            }
-            let q = qb[0];
-            [[D::one() + q[0].sin() * D::c(0.3), q[1] * D::c(0.2)], [D::c(-0.1), D::one() + q[1].cos() * D::c(0.2)]]
-        }
+    /// Φ_1 = [(sin q_y, q_x q_y), 0], Φ_2 = [0, −q_2], Φ_3 = [−q_3, 0], G_2 = G_3 = I,
+    /// written as an expression model.
+    fn bent() -> crate::models::ExprModel {
+        let level = |gain: [[&str; 2]; 2], phi: [[&str; 2]; 2]| crate::models::RawLevel {
+            gain: gain.iter().map(|r| r.iter().map(|e| e.to_string()).collect()).collect(),
+            phi: phi.iter().map(|r| r.iter().map(|e| e.to_string()).collect()).collect(),
+        };
+        let levels = [
+            level([["1 + 0.3*sin(x1)", "0.2*y1"], ["-0.1", "1 + 0.2*cos(y1)"]], [["sin(y1)", "0"], ["x1*y1", "0"]]),
+            level([["1", "0"], ["0", "1"]], [["0", "-x2"], ["0", "-y2"]]),
+            level([["1", "0"], ["0", "1"]], [["-x3", "0"], ["-y3", "0"]]),
+        ];
+        crate::models::ExprModel::new(&levels, 2, false).unwrap()
     }
 
     fn vessel() -> Scenario {
@@ -311,7 +281,7 @@ mod tests {
 
         let sys = &s.system;
         let bent = System {
-            model: Bent,
+            model: bent(),
             n: sys.n,
             theta: vec![0.4; sys.n * 2],
             region: sys.region.clone(),

@@ -23,12 +23,31 @@
 //! then `$u = \alpha_m$` and `$\dot{\hat\Theta} = \Gamma\tau_m$` (14). The code never forms
 //! `$A_k$`, `$B_l$`, `$C_j$`: each product is one directional derivative of `$\alpha_{\rho-1}$`
 //! by a dual-number evaluation one level up ([`tower()`] and the [`exact`] module; the products
-//! through `$\alpha_1$` in closed form, proofs/exact-controller.md §4.1). tests/naive.rs forms
+//! through `$\alpha_1$` in closed form, proofs/exact-controller.md §4.1). tests/it/naive.rs forms
 //! them densely and agrees to `$10^{-12}$`.
 //!
 //! A control law is a [`Law`]: the backstepping tower it computes, over any scalar. The
 //! laws a scenario can name are registered once, in [`crate::laws`]; to add one, write a
 //! file here with a type that implements [`Law`] and add one line there.
+
+/// A control law whose tower is `$recursion`'s (a [`tower::Recursion`]): the unit struct, its
+/// name in a scenario file, its line for `--help`, and the [`Law`] flags it sets.
+macro_rules! law {
+    ($(#[$doc:meta])* $name:ident = $id:literal, $about:literal, $recursion:expr $(, $flag:ident)*) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, Default)]
+        pub struct $name;
+
+        impl $crate::controller::Law for $name {
+            const NAME: &'static str = $id;
+            const ABOUT: &'static str = $about;
+            $(const $flag: bool = true;)*
+            fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> Tower<D> {
+                $recursion.tower(sys, st, pt, rho)
+            }
+        }
+    };
+}
 
 pub mod exact;
 pub mod mutants;

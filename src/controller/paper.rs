@@ -24,25 +24,21 @@
 //! masks could interfere are never seeded together.
 
 use super::structure::Structure;
-use super::tower::{assemble_alpha, jvp, phi_column_products, step1, theta_unit_products, z_of, Recursion, Tower};
-use super::Law;
+use super::tower::{
+    assemble_alpha, first_level, jvp, phi_column_products, theta_unit_products, z_of, Recursion, Tower,
+};
 use crate::model::Dynamics;
 use crate::point::Point;
-use crate::scalar::{v2, Scalar, MAX_LEVEL, P2};
+use crate::scalar::{v2, Scalar, P2};
 use crate::system::System;
 
-/// The paper-literal controller (`controller = "paper"`).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct Paper;
-
-impl Law for Paper {
-    const NAME: &'static str = "paper";
-    const ABOUT: &'static str = "equations (10)-(16) as printed (proofs/paper-controller.md)";
-    const PRODUCTS_AT_EVERY_LEVEL: bool = true;
-    fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> Tower<D> {
-        Paper.tower(sys, st, pt, rho)
-    }
-}
+law!(
+    /// The paper-literal controller (`controller = "paper"`).
+    Paper = "paper",
+    "equations (10)-(16) as printed (proofs/paper-controller.md)",
+    Paper,
+    PRODUCTS_AT_EVERY_LEVEL
+);
 
 /// N[i] = {i} ∪ G_i contains a.
 fn in_closed_nbhd<M: Dynamics>(sys: &System<M>, i: usize, a: usize) -> bool {
@@ -55,9 +51,8 @@ impl Recursion for Paper {
     /// # Panics
     /// As the exact controller's, past the compiled nesting levels.
     fn tower<M: Dynamics, D: Scalar>(&self, sys: &System<M>, st: &Structure, pt: &Point<D>, rho: usize) -> Tower<D> {
-        assert!(D::LEVEL + rho - 1 <= MAX_LEVEL, "order too high for the nesting levels compiled in");
-        if rho == 1 {
-            return step1(sys, st, pt);
+        if let Some(t) = first_level(sys, st, pt, rho) {
+            return t;
         }
         let l = sys.layout();
         let n = l.n;

@@ -72,6 +72,23 @@ pub(crate) fn jvp<R: Recursion, M: Dynamics, D: Scalar>(
     Tower::<D>::split(law.tower::<M, D::Lift>(sys, st, &pt.seed(dir), rho)).1
 }
 
+/// The tower at level 1 (step 1) when `rho` is 1, else None; the recursions of every law
+/// start here.
+///
+/// # Panics
+/// When `D::LEVEL + ρ − 1` exceeds the nesting levels compiled in
+/// ([`crate::scalar::MAX_LEVEL`]): a scenario of order above [`crate::scalar::MAX_ORDER`]
+/// is refused before this is reached.
+pub(crate) fn first_level<M: Dynamics, D: Scalar>(
+    sys: &System<M>,
+    st: &Structure,
+    pt: &Point<D>,
+    rho: usize,
+) -> Option<Tower<D>> {
+    assert!(D::LEVEL + rho - 1 <= crate::scalar::MAX_LEVEL, "order too high for the nesting levels compiled in");
+    (rho == 1).then(|| step1(sys, st, pt))
+}
+
 /// Step 1 of the design: e_1 = g, α_1 = G_1⁻¹(−Φ_1 Θ̂ + 1⊗y_1 − K_1 g), τ_1 = Φ_1ᵀ g.
 pub(crate) fn step1<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>) -> Tower<D> {
     let (n, p) = (sys.n, sys.p());

@@ -2,8 +2,8 @@
 //! `<img>`): the region Ω(t) with its centre, the agents with their trails, the neighbour
 //! links, and a time bar, at 10 frames per simulated second, played in real time.
 
+use super::data::FigureData;
 use super::style::color;
-use super::FigureData;
 use crate::model::Dynamics;
 use std::fmt::Write;
 

@@ -3,36 +3,22 @@
 //! ([`witness`]); what they share is in `style`.
 
 pub mod animation;
+pub mod data;
 mod paper;
 mod style;
 pub mod sweep;
 mod verification;
 pub mod witness;
 
+pub use data::FigureData;
+
 use crate::error::{CorralError, Result};
 use crate::model::Dynamics;
-use crate::potential::Shape;
-use crate::sim::{Run, Summary};
-use crate::system::System;
 use paper::{fig1, fig2, fig3, plane_extent};
 use plotters::prelude::*;
 use std::path::Path;
 use style::{plane_size, register_font};
 use verification::{fig_distances, fig_estimates, fig_lyapunov};
-
-/// Everything the figures are drawn from.
-pub struct FigureData<'a, M: Dynamics> {
-    /// the system
-    pub sys: &'a System<M>,
-    /// the run of the scenario as given
-    pub run: &'a Run,
-    /// its summary
-    pub summary: &'a Summary,
-    /// the same scenario with the other potentials (for the V_m comparison)
-    pub other: &'a Run,
-    /// which potentials the main run used
-    pub shape: Shape,
-}
 
 macro_rules! render {
     ($dir:expr, $name:expr, $size:expr, $f:ident, $d:expr) => {{
@@ -41,8 +27,20 @@ macro_rules! render {
         let tmp_png = $dir.join(format!(".{}.tmp.png", $name));
         let tmp_svg = $dir.join(format!(".{}.tmp.svg", $name));
         let fail = |e: String| CorralError::output(format!("figure {}", $name), e);
-        $f(BitMapBackend::new(&tmp_png, $size).into_drawing_area(), $d).map_err(fail)?;
-        $f(SVGBackend::new(&tmp_svg, $size).into_drawing_area(), $d).map_err(fail)?;
+        // every figure on a white page, presented once drawn (the backend written out when
+        // its area is dropped, before the rename)
+        {
+            let area = BitMapBackend::new(&tmp_png, $size).into_drawing_area();
+            area.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
+            $f(area.clone(), $d).map_err(fail)?;
+            area.present().map_err(|e| fail(e.to_string()))?;
+        }
+        {
+            let area = SVGBackend::new(&tmp_svg, $size).into_drawing_area();
+            area.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
+            $f(area.clone(), $d).map_err(fail)?;
+            area.present().map_err(|e| fail(e.to_string()))?;
+        }
         std::fs::rename(&tmp_png, &png).map_err(|e| CorralError::io(&png, e))?;
         std::fs::rename(&tmp_svg, &svg).map_err(|e| CorralError::io(&svg, e))?;
     }};

@@ -1,8 +1,8 @@
 //! The paper's Figs. 1–3: the agents' paths, the region and the agents at several times,
 //! and the sums of the target and collision potentials.
 
+use super::data::FigureData;
 use super::style::*;
-use super::FigureData;
 use crate::model::Dynamics;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -28,7 +28,6 @@ pub(super) fn plane_extent<M: Dynamics>(d: &FigureData<M>) -> ((f64, f64), (f64,
 pub(super) fn fig1<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB, Shift>, d: &FigureData<M>) -> DResult {
     let l = d.sys.layout();
     let (xr, yr) = plane_extent(d);
-    root.fill(&WHITE).map_err(e2s)?;
     let mut ch = plane_chart(&root, "Trajectories of the agents and of the region centre", xr, yr, Scale::Figure)?;
 
     let centre: Vec<(f64, f64)> =
@@ -58,7 +57,7 @@ pub(super) fn fig1<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB, Shift>
     }
     legend(&mut ch, SeriesLabelPosition::LowerRight, 14)?;
     root.draw(&Text::new("○ start   ▲ end   grey circle: Ω at the final time", (70, 40), font(14))).map_err(e2s)?;
-    root.present().map_err(e2s)
+    Ok(())
 }
 
 /// A sequential palette (dark blue to yellow, after viridis) for `k` of `n` snapshots.
@@ -86,7 +85,6 @@ pub(super) fn inside_fact<M: Dynamics>(d: &FigureData<M>) -> String {
 pub(super) fn fig2<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB, Shift>, d: &FigureData<M>) -> DResult {
     let l = d.sys.layout();
     let (xr, yr) = plane_extent(d);
-    root.fill(&WHITE).map_err(e2s)?;
     let t_last = d.run.samples.last().map(|s| s.point.t).unwrap_or(0.0);
     let fractions = [0.0, 0.15, 0.3, 0.45, 0.6, 0.8, 1.0];
     let title = format!("Ω(t) and the agents at {} times; {}", fractions.len(), inside_fact(d));
@@ -121,13 +119,12 @@ pub(super) fn fig2<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB, Shift>
     legend(&mut ch, SeriesLabelPosition::LowerRight, 14)?;
     root.draw(&Text::new("circles: Ω at each time, × its centre; dots: the agents then", (70, 40), font(14)))
         .map_err(e2s)?;
-    root.present().map_err(e2s)
+    Ok(())
 }
 
 /// Fig. 3: Σ_i P_{i,0}(t) on a logarithmic axis with the time from which every agent is
 /// inside Ω, and the sum of collision potentials with what it does not cover.
 pub(super) fn fig3<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB, Shift>, d: &FigureData<M>) -> DResult {
-    root.fill(&WHITE).map_err(e2s)?;
     let parts = root.split_evenly((2, 1));
     let marks: Vec<Mark> = d
         .summary
@@ -135,7 +132,7 @@ pub(super) fn fig3<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB, Shift>
         .map(|t| Mark { t, label: format!("all inside Ω from {t:.2} s") })
         .into_iter()
         .collect();
-    panel_marked(
+    panel(
         &parts[0],
         "Sum of the agents' target potentials (logarithmic; 0 once all are inside)",
         &sub("Σ P_i0"),
@@ -149,6 +146,7 @@ pub(super) fn fig3<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB, Shift>
         &sub("Σ P_ij"),
         &[(format!("{} over j ∈ Hᵢ", sub("Σ_i Σ_j P_ij")), color(1), ts(d.run, |s| s.sum_collision), Look::Line)],
         false,
+        &[],
     )?;
     // what the collision potentials do not cover: the closest unprotected pair
     if let Some(a) = d.summary.pairs_within_danger.iter().find(|a| !a.protected) {
@@ -158,5 +156,5 @@ pub(super) fn fig3<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB, Shift>
         );
         parts[1].draw(&Text::new(text, (90, 42), font(14).color(&RED))).map_err(e2s)?;
     }
-    root.present().map_err(e2s)
+    Ok(())
 }

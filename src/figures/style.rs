@@ -42,6 +42,25 @@ pub(super) fn color(i: usize) -> RGBColor {
     C[i % C.len()]
 }
 
+/// Draw a PNG of `size` into `path` with `draw` on a white page: into a temporary file
+/// beside it, renamed into place once drawn (a failed figure never leaves a half-drawn one).
+pub(super) fn png(
+    path: &std::path::Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<BitMapBackend, Shift>) -> DResult,
+) -> crate::error::Result<()> {
+    register_font();
+    let tmp = path.with_extension("tmp.png");
+    let drawn = (|| -> DResult {
+        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
+        root.fill(&WHITE).map_err(e2s)?;
+        draw(&root)?;
+        root.present().map_err(e2s)
+    })();
+    drawn.map_err(|e| crate::error::CorralError::output(path.display().to_string(), e))?;
+    std::fs::rename(&tmp, path).map_err(|e| crate::error::CorralError::io(path, e))
+}
+
 pub(super) fn e2s<E: std::fmt::Display>(e: E) -> String {
     e.to_string()
 }
@@ -120,21 +139,9 @@ fn legend_room(n: usize) -> f64 {
     (0.06 + 0.075 * n as f64).min(0.5)
 }
 
-/// A time-series panel: linear or logarithmic y axis.
+/// A time-series panel (linear or logarithmic y axis) with vertical markers (none: `&[]`).
 #[allow(clippy::type_complexity)]
 pub(super) fn panel<DB: DrawingBackend>(
-    area: &DrawingArea<DB, Shift>,
-    title: &str,
-    y_desc: &str,
-    series: &[(String, RGBColor, Vec<(f64, f64)>, Look)],
-    log_y: bool,
-) -> DResult {
-    panel_marked(area, title, y_desc, series, log_y, &[])
-}
-
-/// [`panel`] with vertical markers.
-#[allow(clippy::type_complexity)]
-pub(super) fn panel_marked<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
     y_desc: &str,

@@ -2,7 +2,8 @@
 //! its value written in it (one row for a single vary).
 
 use super::style::*;
-use crate::error::{CorralError, Result};
+use crate::certify::campaign::sweep_files::Heatmap;
+use crate::error::Result;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
@@ -22,6 +23,14 @@ fn ramp(t: f64) -> RGBColor {
     let u = (t - a.0) / (b.0 - a.0);
     let c = |i: usize| (a.1[i] + u * (b.1[i] - a.1[i])).round() as u8;
     RGBColor(c(0), c(1), c(2))
+}
+
+/// Draw a sweep's heatmap into `path` (the [`DrawHeatmap`] that `corral sweep` and
+/// `corral merge` pass to certify).
+///
+/// [`DrawHeatmap`]: crate::certify::campaign::sweep_files::DrawHeatmap
+pub fn draw(path: &Path, map: &Heatmap) -> Result<()> {
+    heatmap(path, &map.title, (&map.x.0, &map.x.1), (&map.y.0, &map.y.1), &map.cells, map.fixed)
 }
 
 /// Draw `path`: `cells[i][j]` is the value at x = `xs[i]`, y = `ys[j]` (None: undefined,
@@ -46,12 +55,9 @@ pub fn heatmap(
         }
     });
     let (nx, ny) = (xs.len(), ys.len().max(1));
-    let tmp = path.with_extension("tmp.png");
     let h = (160 + 60 * ny).clamp(300, 1200) as u32;
-    let draw = || -> DResult {
-        let root = BitMapBackend::new(&tmp, (1000, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(e2s)?;
-        let mut chart = ChartBuilder::on(&root)
+    png(path, (1000, h), |root| {
+        let mut chart = ChartBuilder::on(root)
             .caption(title, font(18))
             .margin(15)
             .x_label_area_size(45)
@@ -100,8 +106,6 @@ pub fn heatmap(
                     .map_err(e2s)?;
             }
         }
-        root.present().map_err(e2s)
-    };
-    draw().map_err(|e| CorralError::output(path.display().to_string(), e))?;
-    std::fs::rename(&tmp, path).map_err(|e| CorralError::io(path, e))
+        Ok(())
+    })
 }

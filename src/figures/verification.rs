@@ -1,8 +1,8 @@
 //! The verification figures: V_m(t) for both potentials, the distances against r, R and the
 //! bounds from V_m(0), and the estimates θ̂(t) against θ.
 
+use super::data::FigureData;
 use super::style::*;
-use super::FigureData;
 use crate::model::Dynamics;
 use crate::potential::Shape;
 use plotters::coord::Shift;
@@ -13,7 +13,6 @@ pub(super) fn fig_lyapunov<DB: DrawingBackend, M: Dynamics>(
     root: DrawingArea<DB, Shift>,
     d: &FigureData<M>,
 ) -> DResult {
-    root.fill(&WHITE).map_err(e2s)?;
     let parts = root.split_evenly((1, 2));
     let (paper, smooth) = match d.shape {
         Shape::Paper => (d.run, d.other),
@@ -28,9 +27,9 @@ pub(super) fn fig_lyapunov<DB: DrawingBackend, M: Dynamics>(
         if !rises.is_empty() {
             series.push((format!("{} samples where Vₘ rose", rises.len()), color(1), rises, Look::Points));
         }
-        panel(area, &format!("Vₘ(t), {name}"), "Vₘ", &series, true)?;
+        panel(area, &format!("Vₘ(t), {name}"), "Vₘ", &series, true, &[])?;
     }
-    root.present().map_err(e2s)
+    Ok(())
 }
 
 /// Distances against r, R and the certified bounds.
@@ -38,7 +37,6 @@ pub(super) fn fig_distances<DB: DrawingBackend, M: Dynamics>(
     root: DrawingArea<DB, Shift>,
     d: &FigureData<M>,
 ) -> DResult {
-    root.fill(&WHITE).map_err(e2s)?;
     let parts = root.split_evenly((1, 2));
     let t: Vec<f64> = d.run.samples.iter().map(|s| s.point.t).collect();
     let flat = |v: f64| t.iter().map(|&x| (x, v)).collect::<Vec<_>>();
@@ -52,40 +50,36 @@ pub(super) fn fig_distances<DB: DrawingBackend, M: Dynamics>(
         crate::sim::summary::BoundsStatus::Certified => "certified bound from Vₘ(0):",
         crate::sim::summary::BoundsStatus::Observed => "bound from Vₘ(0), premise not established:",
     };
-    panel(
-        &parts[0],
-        "Smallest pair distance",
-        "distance (m)",
-        &[
+    // each panel: its distance against its range and its bound from V_m(0) (dashed)
+    let bounds = [
+        (
+            "Smallest pair distance",
+            "danger range r",
+            d.sys.pot.r,
+            format!("{status} {:.2e}", d.summary.certified_min_separation),
+            d.summary.certified_min_separation,
+        ),
+        (
+            "Largest neighbour distance",
+            "communication range R",
+            d.sys.pot.big_r,
+            format!("{status} {:.6}", d.summary.certified_max_neighbor_distance),
+            d.summary.certified_max_neighbor_distance,
+        ),
+    ];
+    let measured = [
+        vec![
             (closest, color(0), ts(d.run, |s| s.dist.min_pair), Look::Line),
             ("collision pairs".into(), color(2), ts(d.run, |s| s.dist.min_collision_pair), Look::Line),
-            (format!("danger range r = {}", d.sys.pot.r), color(1), flat(d.sys.pot.r), Look::Line),
-            (
-                format!("{status} {:.2e}", d.summary.certified_min_separation),
-                color(6),
-                flat(d.summary.certified_min_separation),
-                Look::Dashed,
-            ),
         ],
-        false,
-    )?;
-    panel(
-        &parts[1],
-        "Largest neighbour distance",
-        "distance (m)",
-        &[
-            ("neighbour pairs".into(), color(0), ts(d.run, |s| s.dist.max_neighbor), Look::Line),
-            (format!("communication range R = {}", d.sys.pot.big_r), color(1), flat(d.sys.pot.big_r), Look::Line),
-            (
-                format!("{status} {:.6}", d.summary.certified_max_neighbor_distance),
-                color(6),
-                flat(d.summary.certified_max_neighbor_distance),
-                Look::Dashed,
-            ),
-        ],
-        false,
-    )?;
-    root.present().map_err(e2s)
+        vec![("neighbour pairs".into(), color(0), ts(d.run, |s| s.dist.max_neighbor), Look::Line)],
+    ];
+    for (k, ((title, range, value, label, bound), mut series)) in bounds.into_iter().zip(measured).enumerate() {
+        series.push((format!("{range} = {value}"), color(1), flat(value), Look::Line));
+        series.push((label, color(6), flat(bound), Look::Dashed));
+        panel(&parts[k], title, "distance (m)", &series, false, &[])?;
+    }
+    Ok(())
 }
 
 /// θ̂(t) against θ.
@@ -93,7 +87,6 @@ pub(super) fn fig_estimates<DB: DrawingBackend, M: Dynamics>(
     root: DrawingArea<DB, Shift>,
     d: &FigureData<M>,
 ) -> DResult {
-    root.fill(&WHITE).map_err(e2s)?;
     let lay = d.sys.layout();
     let p = lay.p;
     let parts = root.split_evenly((1, p));
@@ -109,7 +102,7 @@ pub(super) fn fig_estimates<DB: DrawingBackend, M: Dynamics>(
         }
         let t: Vec<(f64, f64)> = d.run.samples.iter().map(|s| (s.point.t, d.sys.theta[l])).collect();
         series.push((format!("θ{} = {}", sub(&(l + 1).to_string()), d.sys.theta[l]), BLACK, t, Look::Dashed));
-        panel(&parts[l], &format!("Estimates of θ{}", sub(&(l + 1).to_string())), "estimate", &series, false)?;
+        panel(&parts[l], &format!("Estimates of θ{}", sub(&(l + 1).to_string())), "estimate", &series, false, &[])?;
     }
-    root.present().map_err(e2s)
+    Ok(())
 }

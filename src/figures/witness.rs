@@ -2,7 +2,7 @@
 //! agents and the region at the worst time; the pair in question in red.
 
 use super::style::*;
-use crate::certify::{View, WitnessPlot};
+use crate::certify::report::witness::{View, WitnessPlot};
 use crate::error::{CorralError, Result};
 use crate::model::Dynamics;
 use crate::model::Model;
@@ -30,7 +30,7 @@ pub fn draw_all<M: Model>(out: &Path, plots: &[WitnessPlot<M>]) -> Result<()> {
 pub fn decay_figure(
     path: &Path,
     distance: &[(f64, f64)],
-    fit: Option<&crate::certify::decay::DecayFit>,
+    fit: Option<&crate::certify::campaign::decay::DecayFit>,
     title: &str,
 ) -> Result<()> {
     register_font();
@@ -39,15 +39,7 @@ pub fn decay_figure(
         let pts: Vec<(f64, f64)> = distance.iter().filter(|p| p.0 >= f.window[0]).map(|p| (p.0, f.at(p.0))).collect();
         series.push((format!("fit: {:?}, R² = {:.4}", f.law, f.r2), RED, pts, Look::Dashed));
     }
-    let tmp = path.with_extension("tmp.png");
-    let draw = || -> DResult {
-        let root = BitMapBackend::new(&tmp, (1000, 600)).into_drawing_area();
-        root.fill(&WHITE).map_err(e2s)?;
-        panel(&root, title, "distance to Ω (m)", &series, true)?;
-        root.present().map_err(e2s)
-    };
-    draw().map_err(|e| CorralError::output(path.display().to_string(), e))?;
-    std::fs::rename(&tmp, path).map_err(|e| CorralError::io(path, e))
+    png(path, (1000, 600), |root| panel(root, title, "distance to Ω (m)", &series, true, &[]))
 }
 
 /// A histogram of a claim's margins over a campaign's runs: √n bins (from 5 to 60) over
@@ -63,11 +55,8 @@ pub fn histogram_figure(path: &Path, margins: &[f64], unit: &str, title: &str) -
         count[(((m - lo) / width) as usize).min(bins - 1)] += 1;
     }
     let top = count.iter().copied().max().unwrap_or(1).max(1) as f64 * 1.1;
-    let tmp = path.with_extension("tmp.png");
-    let draw = || -> DResult {
-        let root = BitMapBackend::new(&tmp, (1000, 600)).into_drawing_area();
-        root.fill(&WHITE).map_err(e2s)?;
-        let mut chart = ChartBuilder::on(&root)
+    png(path, (1000, 600), |root| {
+        let mut chart = ChartBuilder::on(root)
             .caption(title, font(20))
             .margin(15)
             .x_label_area_size(45)
@@ -90,10 +79,8 @@ pub fn histogram_figure(path: &Path, margins: &[f64], unit: &str, title: &str) -
             }))
             .map_err(e2s)?;
         chart.draw_series(DashedLineSeries::new([(0.0, 0.0), (0.0, top)], 6, 4, BLACK.stroke_width(2))).map_err(e2s)?;
-        root.present().map_err(e2s)
-    };
-    draw().map_err(|e| CorralError::output(path.display().to_string(), e))?;
-    std::fs::rename(&tmp, path).map_err(|e| CorralError::io(path, e))
+        Ok(())
+    })
 }
 
 /// A witness's figure: the agents at the witness state, neighbour links, the region and
@@ -154,11 +141,8 @@ fn witness_plot<M: Dynamics>(
     let xr = (xr.0, xr.1 + 0.3 * (xr.1 - xr.0));
     let yr = range(pos.iter().map(|p| p[1]).chain([c[1] - r0, c[1] + r0]).chain(ys), 0.08);
     let (xr, yr, size) = plane_frame(xr, yr, if paths.is_empty() { 800 } else { 1200 });
-    let tmp = path.with_extension("tmp.png");
-    let draw = || -> DResult {
-        let root = BitMapBackend::new(&tmp, size).into_drawing_area();
-        root.fill(&WHITE).map_err(e2s)?;
-        let mut ch = plane_chart(&root, title, xr, yr, Scale::Witness)?;
+    png(path, size, |root| {
+        let mut ch = plane_chart(root, title, xr, yr, Scale::Witness)?;
         let grey = RGBColor(160, 160, 160);
         if !centre.is_empty() {
             ch.draw_series(LineSeries::new(centre.iter().copied(), BLACK.mix(0.4).stroke_width(1)))
@@ -221,9 +205,6 @@ fn witness_plot<M: Dynamics>(
             let names: Vec<String> = group.iter().map(|j| (j + 1).to_string()).collect();
             ch.draw_series([Text::new(names.join(", "), (p[0] + 0.05, p[1] + 0.05), font(14))]).map_err(e2s)?;
         }
-        legend(&mut ch, SeriesLabelPosition::UpperRight, 12)?;
-        root.present().map_err(e2s)
-    };
-    draw().map_err(|e| CorralError::output(path.display().to_string(), e))?;
-    std::fs::rename(&tmp, path).map_err(|e| CorralError::io(path, e))
+        legend(&mut ch, SeriesLabelPosition::UpperRight, 12)
+    })
 }

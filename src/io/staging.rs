@@ -6,7 +6,7 @@
 //! directory is removed on drop); a directory never holds files of two runs without its
 //! manifest saying which are whose.
 
-use super::{ensure_dir, write_json};
+use super::files::{ensure_dir, write_json};
 use crate::error::{CorralError, Result};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -284,6 +284,22 @@ pub fn carry(files: &[String], from: &Path, to: &Path, field: &str, required: Op
             ensure_dir(parent)?;
         }
         std::fs::copy(&src, &dst).map_err(|e| CorralError::io(&dst, e))?;
+    }
+    Ok(())
+}
+
+/// Refuse an output directory that is one of the input directories `dirs` (a merge's
+/// outputs would replace a shard's).
+pub fn refuse_out_among(out: &Path, dirs: &[PathBuf]) -> Result<()> {
+    let Ok(o) = out.canonicalize() else { return Ok(()) };
+    for d in dirs {
+        if d.canonicalize().is_ok_and(|c| c == o) {
+            return Err(CorralError::invalid(
+                "--out",
+                out.display(),
+                "is one of the shard directories: merge into a directory of its own",
+            ));
+        }
     }
     Ok(())
 }

@@ -34,8 +34,8 @@ impl StateFile {
 
     /// Read a state file.
     pub fn load(path: &Path) -> Result<StateFile> {
-        let src = crate::io::read_text(path)?;
-        crate::io::from_json(&src, &path.display().to_string())
+        let src = crate::io::files::read_text(path)?;
+        crate::io::files::from_json(&src, &path.display().to_string())
     }
 
     /// Check shapes, finiteness and the domain of the potentials; build the point.
@@ -44,13 +44,7 @@ impl StateFile {
         if !self.t.is_finite() {
             return Err(CorralError::invalid("t", self.t, "must be a finite number"));
         }
-        if self.q.len() != n {
-            return Err(CorralError::invalid(
-                "q",
-                format!("{} agents", self.q.len()),
-                format!("the scenario has N = {n} agents"),
-            ));
-        }
+        agents("q", self.q.len(), n)?;
         let mut x = Vec::with_capacity(n * m);
         for (i, qi) in self.q.iter().enumerate() {
             if qi.len() != m {
@@ -71,13 +65,7 @@ impl StateFile {
                 x.push([v[0], v[1]]);
             }
         }
-        if self.theta_hat.len() != n {
-            return Err(CorralError::invalid(
-                "theta_hat",
-                format!("{} agents", self.theta_hat.len()),
-                format!("the scenario has N = {n} agents"),
-            ));
-        }
+        agents("theta_hat", self.theta_hat.len(), n)?;
         let mut th = Vec::with_capacity(n * p);
         for (i, v) in self.theta_hat.iter().enumerate() {
             if v.len() != p || v.iter().any(|c| !c.is_finite()) {
@@ -150,4 +138,13 @@ fn plant_defined<M: Dynamics>(sys: &System<M>, pt: &Point<f64>) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// Refuse a list of `got` agents where the scenario has `n`, naming `field`.
+fn agents(field: &str, got: usize, n: usize) -> Result<()> {
+    if got == n {
+        Ok(())
+    } else {
+        Err(CorralError::invalid(field, format!("{got} agents"), format!("the scenario has N = {n} agents")))
+    }
 }

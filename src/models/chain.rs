@@ -48,7 +48,7 @@ impl Dynamics for IntegratorChainLip {
     }
 }
 
-impl super::Builtin for IntegratorChainLip {
+impl super::builtin::Builtin for IntegratorChainLip {
     const NAME: &'static str = "integrator-chain-lip";
     fn with_order(m: usize) -> std::result::Result<Self, String> {
         Ok(IntegratorChainLip { m })

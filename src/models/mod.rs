@@ -2,9 +2,12 @@
 //! model names (the scenario reads `dynamics.model` through it). To add a model, write a
 //! file with a type that implements [`Dynamics`] and [`Builtin`], and add one line there.
 
+pub mod builtin;
 mod chain;
 pub mod expr;
 mod vessel;
+
+pub use builtin::Builtin;
 
 pub use chain::IntegratorChainLip;
 pub use expr::{ExprModel, RawLevel};
@@ -13,15 +16,6 @@ pub use vessel::Vessel;
 use crate::error::{CorralError, Result};
 use crate::model::Dynamics;
 use crate::scalar::{Scalar, P2};
-
-/// A model a scenario file can name.
-pub trait Builtin: Dynamics + Sized {
-    /// The name in `dynamics.model`.
-    const NAME: &'static str;
-    /// The model of order m, or the rule that m breaks (as the `rule` of a refusal of
-    /// `dynamics.order`).
-    fn with_order(m: usize) -> std::result::Result<Self, String>;
-}
 
 macro_rules! models {
     ($($variant:ident => $model:ty),* $(,)?) => {

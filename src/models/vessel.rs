@@ -61,7 +61,7 @@ impl Dynamics for Vessel {
     }
 }
 
-impl super::Builtin for Vessel {
+impl super::builtin::Builtin for Vessel {
     const NAME: &'static str = "vessel";
     fn with_order(m: usize) -> std::result::Result<Self, String> {
         if m == 3 {

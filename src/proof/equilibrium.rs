@@ -15,7 +15,7 @@
 
 use super::field::{IMatrix, Landscape};
 use super::interval::Interval;
-use crate::certify::equilibrium::Kind;
+use crate::field::Kind;
 use nalgebra::{DMatrix, SymmetricEigen};
 use serde::{Deserialize, Serialize};
 

@@ -357,7 +357,8 @@ mod tests {
 
     #[test]
     fn exp_and_ln_contain_high_precision_references() {
-        // (argument, the function's value to 30 significant digits)
+        // (argument, the function's value to 30 significant digits), per function with the
+        // width allowed
         let exps = [
             (1.0, "2.71828182845904523536028747135"),
             (-1.0, "0.367879441171442321595523770161"),
@@ -366,12 +367,6 @@ mod tests {
             (0.5, "1.64872127070012814684865078831"),
             (100.0, "2.68811714181613544841262555158e43"),
         ];
-        for (a, v) in exps {
-            let e = exp_point(a);
-            let r: f64 = v.parse().unwrap();
-            assert!(e.contains(r), "exp({a}) = {v} not in {e:?}");
-            assert!(e.hi - e.lo <= 1e-13 * r, "exp({a}) too wide: {e:?}");
-        }
         let lns = [
             (2.0, "0.693147180559945309417232121458"),
             (10.0, "2.30258509299404568401799145468"),
@@ -380,11 +375,17 @@ mod tests {
             (3.0, "1.09861228866810969139524523692"),
             (1.5, "0.405465108108164381978013115464"),
         ];
-        for (a, v) in lns {
-            let l = ln_point(a);
-            let r: f64 = v.parse().unwrap();
-            assert!(l.contains(r), "ln({a}) = {v} not in {l:?}");
-            assert!(l.hi - l.lo <= 64.0 * f64::EPSILON * r.abs().max(1.0), "ln({a}) too wide: {l:?}");
+        let exp_width = |r: f64| 1e-13 * r;
+        let ln_width = |r: f64| 64.0 * f64::EPSILON * r.abs().max(1.0);
+        type Case<'a> = (&'a str, fn(f64) -> Interval, &'a [(f64, &'a str)], &'a dyn Fn(f64) -> f64);
+        let cases: [Case; 2] = [("exp", exp_point, &exps, &exp_width), ("ln", ln_point, &lns, &ln_width)];
+        for (name, f, table, width) in cases {
+            for &(a, v) in table {
+                let e = f(a);
+                let r: f64 = v.parse().unwrap();
+                assert!(e.contains(r), "{name}({a}) = {v} not in {e:?}");
+                assert!(e.hi - e.lo <= width(r), "{name}({a}) too wide: {e:?}");
+            }
         }
         // ln 2 sits strictly inside [LN_2, next_up(LN_2)] (the decimal expansion of LN_2
         // is 0.69314718055994528622676…)

@@ -2,7 +2,7 @@
 //! passes becomes a [`Scenario`] with its [`System`].
 
 use super::schema::{AgentGain, GammaSpec, PairGain, ParamList, RawScenario};
-use super::{Options, Scenario};
+use super::validated::{Options, Scenario};
 use crate::controller::Controller;
 use crate::error::{CorralError, Result};
 use crate::gains::{PairGains, PerAgent};

@@ -4,6 +4,7 @@
 pub mod check;
 pub mod generate;
 pub mod schema;
+pub mod validated;
 
 pub use crate::sim::SimSettings;
 pub use schema::{
@@ -11,72 +12,12 @@ pub use schema::{
     RawScenario, RawSimulation,
 };
 
-use crate::controller::Controller;
+pub use validated::{Options, Overrides, Scenario};
+
 use crate::error::{CorralError, Result};
 use crate::model::Model;
-use crate::models::BuiltinModel;
 use crate::point::Point;
-use crate::potential::Shape;
-use crate::system::{CollisionPairs, System};
 use std::path::Path;
-
-/// Command-line overrides of `[options]`.
-#[derive(Debug, Clone, Default)]
-pub struct Overrides {
-    /// `--controller`
-    pub controller: Option<String>,
-    /// `--potentials`
-    pub potentials: Option<String>,
-    /// `--collision-pairs`
-    pub collision_pairs: Option<String>,
-}
-
-impl Overrides {
-    /// Apply to a schema's `[options]`.
-    fn apply(&self, raw: &mut RawScenario) {
-        if let Some(c) = &self.controller {
-            raw.options.controller = c.clone();
-        }
-        if let Some(c) = &self.potentials {
-            raw.options.potentials = c.clone();
-        }
-        if let Some(c) = &self.collision_pairs {
-            raw.options.collision_pairs = c.clone();
-        }
-    }
-}
-
-/// The options of a scenario, typed.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Options {
-    /// the control law
-    pub controller: Controller,
-    /// the potentials' shape
-    pub potentials: Shape,
-    /// which pairs carry collision potentials
-    pub collision_pairs: CollisionPairs,
-}
-
-/// A validated scenario. Its plant is a model a scenario file can name
-/// ([`BuiltinModel`], the default), or any [`Model`] of the library's user
-/// ([`Scenario::with_model`]): every check takes either.
-#[derive(Debug, Clone)]
-pub struct Scenario<M: Model = BuiltinModel> {
-    /// name
-    pub name: String,
-    /// the closed loop
-    pub system: System<M>,
-    /// the initial state at t = 0
-    pub initial: Point<f64>,
-    /// integration settings
-    pub sim: SimSettings,
-    /// the options in force (after overrides)
-    pub options: Options,
-    /// warnings (printed on stderr by the CLI)
-    pub warnings: Vec<String>,
-    /// the schema it was validated from, overrides applied
-    pub schema: RawScenario,
-}
 
 impl Scenario {
     /// Read and validate a scenario file.
@@ -128,10 +69,5 @@ impl<M: Model> Scenario<M> {
             (l.m > 1).then(|| (0..l.n).map(|i| (2..=l.m).map(|k| pt.x[l.q(i, k)].to_vec()).collect()).collect());
         raw.agents.theta_hat = Some(ParamList::PerAgent((0..l.n).map(|i| pt.th[l.theta_range(i)].to_vec()).collect()));
         check::validate_with(raw, self.system.model.clone())
-    }
-
-    /// The scenario as TOML text (its schema serialised): what a witness stores.
-    pub fn to_toml(&self) -> Result<String> {
-        self.schema.to_toml()
     }
 }

@@ -225,12 +225,12 @@ pub struct RawScenario {
 
 impl RawScenario {
     /// Parse scenario text (no validation beyond the format).
-    pub fn parse(src: &str) -> crate::Result<RawScenario> {
+    pub fn parse(src: &str) -> crate::error::Result<RawScenario> {
         crate::io::from_toml(src, "scenario")
     }
     /// The scenario as TOML text.
-    pub fn to_toml(&self) -> crate::Result<String> {
-        toml::to_string(self).map_err(|e| crate::CorralError::output("scenario", e.to_string()))
+    pub fn to_toml(&self) -> crate::error::Result<String> {
+        toml::to_string(self).map_err(|e| crate::error::CorralError::output("scenario", e.to_string()))
     }
 }
 

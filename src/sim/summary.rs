@@ -1,6 +1,6 @@
 //! summary.json of `corral simulate`: a run condensed into the fields of the file format.
 
-use super::{Run, Stop};
+use super::run::{Run, Stop};
 use crate::model::Dynamics;
 use crate::system::System;
 use serde::Serialize;
@@ -153,7 +153,7 @@ pub fn bounds_premise<M: Dynamics>(sys: &System<M>, run: &Run) -> Option<String>
     if worst.is_nan() || worst > 1e-8 {
         return Some(format!("the identity (17) fails along the run (residual {worst:.3e})"));
     }
-    if run.stop != super::Stop::ReachedEnd {
+    if run.stop != Stop::ReachedEnd {
         return Some("the run stopped before t_end".into());
     }
     None

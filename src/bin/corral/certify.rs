@@ -3,10 +3,11 @@
 
 use crate::args::ScenarioArgs;
 use crate::Outcome;
-use corral::certify::report::Group;
+use corral::certify::property::Group;
 use corral::certify::spec::PropertySpec;
 use corral::certify::{self, Status};
 use corral::error::{CorralError, Result};
+use corral::figures::witness::draw_all;
 use std::path::Path;
 
 pub fn run(
@@ -17,7 +18,7 @@ pub fn run(
     shard: Option<&str>,
     out: &Path,
 ) -> Result<Outcome> {
-    let shard = shard.map(certify::campaign::Shard::parse).transpose()?;
+    let shard = shard.map(certify::campaign::records::Shard::parse).transpose()?;
     let s = args.load()?;
     let spec = match properties {
         Some(p) => PropertySpec::load(p)?,
@@ -35,8 +36,9 @@ pub fn run(
         };
         pb.count(&format!("certify {name}"), done, total, unit);
     };
+    let job = certify::into_dir::Job { scenario: &s, spec: &spec, overrides: &ov, out };
     if let Some(shard) = shard {
-        let done = certify::into_dir::shard_into_dir(&s, &spec, &ov, shard, out, &progress);
+        let done = certify::into_dir::shard_into_dir(&job, shard, &progress, &draw_all);
         pb.finish();
         let done = done?;
         let runs = done.runs.as_ref().map_or(0, |r| r.records.len());
@@ -50,7 +52,7 @@ pub fn run(
         );
         return Ok(if done.interrupted { Outcome::Undecided } else { Outcome::Success });
     }
-    let report = certify::into_dir::into_dir(&s, &spec, &ov, out, &progress);
+    let report = certify::into_dir::into_dir(&job, &progress, &draw_all);
     pb.finish();
     print_report(&report?)
 }
@@ -58,14 +60,14 @@ pub fn run(
 /// `corral merge`: the shards' report, printed as certify prints its own (or a sweep's
 /// table, for sweep shards).
 pub fn merge(shards: &[std::path::PathBuf], out: &Path) -> Result<Outcome> {
-    if shards.first().is_some_and(|d| d.join(certify::sweep::SWEEP_SHARD_FILE).is_file()) {
-        let points = certify::sweep::merge(shards, out)?;
+    if shards.first().is_some_and(|d| d.join(certify::campaign::sweep_files::SWEEP_SHARD_FILE).is_file()) {
+        let points = certify::campaign::sweep_files::merge(shards, out, &corral::figures::sweep::draw)?;
         crate::say!("merged {} grid points into {}", points.len(), out.display());
         return Ok(Outcome::Success);
     }
     let pb = crate::progress::Progress::new();
     let progress = |name: &str, done: usize, total: usize| pb.count(&format!("merge {name}"), done, total, "runs");
-    let report = certify::shard::merge(shards, out, &progress);
+    let report = certify::shard::merge(shards, out, &progress, &corral::figures::witness::draw_all);
     pb.finish();
     print_report(&report?)
 }
@@ -131,8 +133,9 @@ pub struct SweepArgs<'a> {
 
 /// `corral sweep`.
 pub fn sweep(args: &ScenarioArgs, a: SweepArgs, out: &Path) -> Result<Outcome> {
-    use certify::sweep::{self, Statistic, SweepSettings, Vary};
-    let shard = a.shard.map(certify::campaign::Shard::parse).transpose()?;
+    use certify::campaign::sweep::{Statistic, Vary};
+    use certify::campaign::sweep_files::{self as sweep, SweepSettings};
+    let shard = a.shard.map(certify::campaign::records::Shard::parse).transpose()?;
     let varies = a.vary.iter().map(|v| Vary::parse(v)).collect::<Result<Vec<_>>>()?;
     let statistic = Statistic::parse(a.statistic)?;
     let claim = certify::Property::from_name(a.claim).ok_or_else(|| {
@@ -166,7 +169,8 @@ pub fn sweep(args: &ScenarioArgs, a: SweepArgs, out: &Path) -> Result<Outcome> {
     drop(s);
     let pb = crate::progress::Progress::new();
     let progress = |name: &str, done: usize, total: usize| pb.count(name, done, total, "points");
-    let points = sweep::into_dir(&text, &args.overrides(), &spec, &set, shard, out, &progress);
+    let points =
+        sweep::into_dir(&text, &args.overrides(), &spec, &set, shard, out, &progress, &corral::figures::sweep::draw);
     pb.finish();
     let points = points?;
     if corral::interrupt::requested() {
@@ -179,7 +183,7 @@ pub fn sweep(args: &ScenarioArgs, a: SweepArgs, out: &Path) -> Result<Outcome> {
     if shard.is_some() {
         crate::say!("{} grid points; wrote {}", points.len(), out.join(sweep::SWEEP_SHARD_FILE).display());
     } else {
-        crate::say!("{}", sweep::markdown(&set.varies, &points, &spec).trim_end());
+        crate::say!("{}", certify::campaign::sweep::markdown(&set.varies, &points, &spec).trim_end());
     }
     Ok(Outcome::Success)
 }

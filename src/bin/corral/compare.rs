@@ -29,13 +29,13 @@ pub fn run(
     if let Some(t) = time_limit {
         corral::certify::into_dir::check_time_limit(t)?;
     }
-    let limit = time_limit.unwrap_or(spec.time_limit);
+    let b = certify::Budget { seeds, budget, time_limit: time_limit.unwrap_or(spec.time_limit) };
     let rows =
         match property {
             "collision_avoidance" | "connectivity" | "region_convergence" => {
-                certify::compare_trajectory(&s, &spec, property, seeds, budget, limit)?
+                certify::compare_trajectory(&s, &spec, property, &b)?
             }
-            "lyapunov_identity" | "lyapunov_decrease" => certify::compare(&s, &spec, property, seeds, budget, limit)?,
+            "lyapunov_identity" | "lyapunov_decrease" => certify::compare(&s, &spec, property, &b)?,
             other => return Err(CorralError::invalid(
                 "--property",
                 format!("\"{other}\""),

@@ -3,7 +3,7 @@
 
 use crate::args::ScenarioArgs;
 use crate::Outcome;
-use corral::certify::residuals;
+use corral::certify::measure::residuals;
 use corral::error::{CorralError, Result};
 use corral::scenario::{RawScenario, Scenario};
 

@@ -10,7 +10,7 @@
 //! Variables are `x1, y1, …, xk, yk` (the coordinates of q_{i,1} … q_{i,k}); a table of
 //! level k may use those of levels 1..k only. Positions in errors count characters from 1.
 
-use super::{Expr, Func};
+use super::ast::{Expr, Func};
 
 /// The longest expression accepted (characters).
 pub const MAX_LEN: usize = 4096;

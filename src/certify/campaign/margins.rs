@@ -1,0 +1,276 @@
+//! What one simulated run measures for the trajectory claims: its robustness margins
+//! ([`Margins`], negative = the claim fails on it), how a close pair met ([`Encounter`]),
+//! and the initial conditions that keep the scenario's assumptions ([`draw_initial`]).
+
+use crate::certify::property::Property;
+use crate::certify::search::sampling::{self, SplitMix};
+use crate::certify::spec::PropertySpec;
+use crate::geometry;
+use crate::model::Dynamics;
+use crate::point::Point;
+use crate::sim::{self, SimSettings};
+use crate::system::System;
+use serde::{Deserialize, Serialize};
+
+/// Robustness margins of one run (negative = the claim fails on it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Margins {
+    /// min over time and all pairs of (distance − safety distance) (m)
+    #[serde(with = "crate::io::nonfinite")]
+    pub collision: f64,
+    /// the pair (0-based) and time of that minimum
+    pub collision_at: (usize, usize, f64),
+    /// min over time of the distance between collision pairs (m; ∞ if none came within r)
+    #[serde(with = "crate::io::nonfinite")]
+    pub min_collision_pair: f64,
+    /// min over time and collision pairs of (distance − safety distance) (m)
+    #[serde(with = "crate::io::nonfinite")]
+    pub collision_pair: f64,
+    /// the collision pair (0-based) and time of that minimum
+    pub collision_pair_at: (usize, usize, f64),
+    /// max over time of the largest neighbour distance (m)
+    #[serde(with = "crate::io::nonfinite")]
+    pub max_neighbor: f64,
+    /// min over time of (R − largest neighbour distance) (m)
+    #[serde(with = "crate::io::nonfinite")]
+    pub connectivity: f64,
+    /// the neighbour pair (0-based) and time of that minimum
+    pub connectivity_at: (usize, usize, f64),
+    /// r_0 − largest distance of an agent from q_0 at the final time (m)
+    #[serde(with = "crate::io::nonfinite")]
+    pub region: f64,
+    /// largest |θ̂_{i,l}| seen
+    #[serde(with = "crate::io::nonfinite")]
+    pub max_theta_hat: f64,
+    /// largest rise of V_m above its lowest value so far, relative to max(1, |V_m(0)|),
+    /// and when
+    #[serde(with = "crate::io::nonfinite::pair")]
+    pub v_rise: (f64, f64),
+    /// whether the run reached t_end
+    pub complete: bool,
+    /// whether the wall-clock limit cut the run (then region_convergence says nothing)
+    pub truncated: bool,
+}
+
+/// Simulate from `initial` and measure the margins; the simulated run beside them.
+pub fn simulate_margins<M: Dynamics>(
+    sys: &System<M>,
+    initial: &Point<f64>,
+    set: &SimSettings,
+    safety: f64,
+    deadline: Option<std::time::Instant>,
+) -> (Margins, sim::Run) {
+    let run = sim::simulate_until(sys, initial, set, deadline, |_| {});
+    let truncated = matches!(run.stop, sim::Stop::Deadline { .. });
+    let mut g = Margins {
+        collision: f64::INFINITY,
+        collision_at: (0, 0, 0.0),
+        min_collision_pair: f64::INFINITY,
+        collision_pair: f64::INFINITY,
+        collision_pair_at: (0, 0, 0.0),
+        max_neighbor: 0.0,
+        connectivity: f64::INFINITY,
+        connectivity_at: (0, 0, 0.0),
+        region: f64::NEG_INFINITY,
+        max_theta_hat: 0.0,
+        v_rise: (f64::NEG_INFINITY, 0.0),
+        complete: run.stop == sim::Stop::ReachedEnd,
+        truncated,
+    };
+    let mut low = f64::INFINITY;
+    for s in &run.samples {
+        let d = &s.dist;
+        if d.min_pair - safety < g.collision {
+            g.collision = d.min_pair - safety;
+            g.collision_at = (d.min_pair_agents.0, d.min_pair_agents.1, s.point.t);
+        }
+        g.min_collision_pair = g.min_collision_pair.min(d.min_collision_pair);
+        if d.min_collision_pair - safety < g.collision_pair {
+            g.collision_pair = d.min_collision_pair - safety;
+            g.collision_pair_at = (d.min_collision_pair_agents.0, d.min_collision_pair_agents.1, s.point.t);
+        }
+        // the rise above the lowest V_m so far: V_m non-increasing, hence V_m(t) ≤ V_m(0)
+        low = low.min(s.v);
+        let rise = (s.v - low) / run.samples[0].v.abs().max(1.0);
+        if rise > g.v_rise.0 || rise.is_nan() {
+            g.v_rise = (if rise.is_nan() { f64::INFINITY } else { rise }, s.point.t);
+        }
+        g.max_neighbor = g.max_neighbor.max(d.max_neighbor);
+        if sys.pot.big_r - d.max_neighbor < g.connectivity {
+            g.connectivity = sys.pot.big_r - d.max_neighbor;
+            g.connectivity_at = (d.max_neighbor_agents.0, d.max_neighbor_agents.1, s.point.t);
+        }
+        g.max_theta_hat = s.point.th.iter().fold(g.max_theta_hat, |a, b| a.max(b.abs()));
+    }
+    if let Some(last) = run.samples.last() {
+        let l = sys.layout();
+        let c = sys.region.centre(last.point.t);
+        let far = (0..sys.n).map(|i| geometry::dist(last.point.x[l.pos(i)], c)).fold(0.0, f64::max);
+        g.region = sys.pot.r0 - far;
+    }
+    if truncated {
+        g.region = f64::NAN;
+    } else if !g.complete {
+        // a run that stopped early (a barrier breach, a blow-up) did not end inside Ω
+        g.region = g.region.min(-0.0);
+    }
+    (g, run)
+}
+
+/// An initial condition satisfying the scenario's assumptions: the formation jittered
+/// with the same neighbour graph (neighbours closer than R − ε, others farther than
+/// R + ε, all pairs farther than ε) and moved up to `offset` from where it started;
+/// higher states and estimates as in the scenario.
+pub fn draw_initial<M: Dynamics>(
+    sys: &System<M>,
+    initial: &Point<f64>,
+    dom: &sampling::Domain,
+    rng: &mut SplitMix,
+) -> Option<Point<f64>> {
+    let m = sys.m();
+    let ang = rng.range(0.0, std::f64::consts::TAU);
+    let rad = dom.offset * rng.uniform().sqrt();
+    let mut x = initial.x.clone();
+    for i in 0..sys.n {
+        x[i * m][0] += rad * ang.cos();
+        x[i * m][1] += rad * ang.sin();
+    }
+    let keeps_graph = |x: &[[f64; 2]]| {
+        let pos: Vec<[f64; 2]> = x.iter().step_by(m).copied().collect();
+        geometry::keeps_graph(&pos, &sys.neighbors, sys.pot.big_r, dom.eps)
+    };
+    for i in 0..sys.n {
+        for _ in 0..16 {
+            let old = x[i * m];
+            x[i * m] = [old[0] + rng.range(-dom.jitter, dom.jitter), old[1] + rng.range(-dom.jitter, dom.jitter)];
+            if keeps_graph(&x) {
+                break;
+            }
+            x[i * m] = old;
+        }
+    }
+    keeps_graph(&x).then(|| Point { t: initial.t, x, th: initial.th.clone() })
+}
+
+impl Margins {
+    /// The pair (0-based) a collision claim's margin is attained by.
+    pub fn pair_of(&self, p: Property) -> Option<(usize, usize)> {
+        match p {
+            Property::CollisionAvoidance => Some((self.collision_at.0, self.collision_at.1)),
+            Property::CollisionPairAvoidance if self.collision_pair.is_finite() => {
+                Some((self.collision_pair_at.0, self.collision_pair_at.1))
+            }
+            Property::Connectivity => Some((self.connectivity_at.0, self.connectivity_at.1)),
+            _ => None,
+        }
+    }
+    /// When the claim's margin is attained (s).
+    pub fn time_of(&self, p: Property) -> Option<f64> {
+        match p {
+            Property::CollisionAvoidance => Some(self.collision_at.2),
+            Property::CollisionPairAvoidance => Some(self.collision_pair_at.2),
+            Property::Connectivity => Some(self.connectivity_at.2),
+            Property::LyapunovAlongRuns => Some(self.v_rise.1),
+            _ => None,
+        }
+    }
+}
+
+/// The margin a trajectory claim is judged by (negative = violated); for
+/// region_convergence, r_0 − the farthest agent's distance from q_0 at t_end.
+pub fn trajectory_margin(g: &Margins, p: Property, spec: &PropertySpec) -> f64 {
+    match p {
+        Property::CollisionAvoidance => g.collision,
+        Property::CollisionPairAvoidance => g.collision_pair,
+        Property::Connectivity => g.connectivity,
+        Property::LyapunovAlongRuns => spec.tolerances.v_rise - g.v_rise.0.max(0.0),
+        _ => g.region,
+    }
+}
+
+/// How the closest pair of a collision witness behaves: converging to one point (its
+/// distance falling on trend over the last fifth of the run and within 10× of its minimum
+/// at t_end) or passing close once.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Encounter {
+    /// the distance falls on trend over the last fifth of the run and ends within 10× of
+    /// its minimum
+    Converges {
+        /// the agents (1-based)
+        agents: [usize; 2],
+        /// their distance at t_end (m)
+        distance_at_end: f64,
+        /// d ln(distance) / dt over the last fifth of the run (1/s)
+        log_rate: f64,
+    },
+    /// the distance reaches its minimum and grows again
+    PassesClose {
+        /// the agents (1-based)
+        agents: [usize; 2],
+        /// the smallest distance (m)
+        closest: f64,
+        /// when (s)
+        at: f64,
+        /// their distance at t_end (m)
+        distance_at_end: f64,
+    },
+}
+
+impl Encounter {
+    /// The encounter of agents `pair` (0-based) along `run`.
+    pub fn of<M: Dynamics>(sys: &System<M>, run: &sim::Run, pair: (usize, usize)) -> Option<Encounter> {
+        let l = sys.layout();
+        let d: Vec<(f64, f64)> = run
+            .samples
+            .iter()
+            .map(|s| (s.point.t, geometry::dist(s.point.x[l.pos(pair.0)], s.point.x[l.pos(pair.1)])))
+            .collect();
+        let (&(t_end, d_end), &(at, closest)) = (d.last()?, d.iter().min_by(|a, b| a.1.total_cmp(&b.1))?);
+        let tail = &d[(4 * d.len() / 5).min(d.len().saturating_sub(2))..];
+        let (t0, d0) = tail[0];
+        let log_rate = if t_end > t0 && d0 > 0.0 && d_end > 0.0 { (d_end / d0).ln() / (t_end - t0) } else { 0.0 };
+        let agents = [pair.0 + 1, pair.1 + 1];
+        Some(if d_end <= 10.0 * closest && log_rate < 0.0 {
+            Encounter::Converges { agents, distance_at_end: d_end, log_rate }
+        } else {
+            Encounter::PassesClose { agents, closest, at, distance_at_end: d_end }
+        })
+    }
+    /// One sentence.
+    pub fn describe(&self) -> String {
+        match self {
+            Encounter::Converges { agents, distance_at_end, log_rate } => format!(
+                "agents {} and {} converge to one point: {distance_at_end:.3e} m apart at t_end and still closing (d ln d/dt = {log_rate:.3} /s over the last fifth of the run)",
+                agents[0], agents[1]
+            ),
+            Encounter::PassesClose { agents, closest, at, distance_at_end } => format!(
+                "agents {} and {} pass close once: {closest:.3e} m at t = {at:.2} s, {distance_at_end:.3e} m apart at t_end",
+                agents[0], agents[1]
+            ),
+        }
+    }
+}
+
+/// The threshold a trajectory claim's measured quantity is compared with, from the spec:
+/// the safety distance for the collision claims, the tolerance for V_m's rise, else 0.
+pub fn threshold<M: Dynamics>(sys: &System<M>, spec: &PropertySpec, p: Property) -> f64 {
+    match p {
+        Property::CollisionAvoidance | Property::CollisionPairAvoidance => spec.safety_fraction * sys.pot.r,
+        Property::LyapunovAlongRuns => spec.tolerances.v_rise,
+        _ => 0.0,
+    }
+}
+
+/// A stop's name, for notes.
+pub fn stop_name(stop: &crate::sim::Stop) -> String {
+    use crate::sim::Stop;
+    match stop {
+        Stop::ReachedEnd => "reached t_end".into(),
+        Stop::Event { t, .. } => format!("a barrier breach at t = {t:.3} s"),
+        Stop::Deadline { t } => format!("the time limit at t = {t:.3} s"),
+        Stop::NonFinite { t } => format!("non-finite at t = {t:.3} s"),
+        Stop::StepSizeCollapsed { t, .. } => format!("step size collapsed at t = {t:.3} s"),
+        Stop::StepLimit { t, .. } => format!("step limit at t = {t:.3} s"),
+    }
+}

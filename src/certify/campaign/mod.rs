@@ -1,0 +1,17 @@
+//! The campaign machinery of the trajectory claims: what one run measures ([`margins`]),
+//! a campaign's records and its shards ([`records`]), the runs themselves ([`runs`]) and
+//! their [`checkpoint`], statistics ([`stats`]), Wald's [`sequential`] test, outcome
+//! classes ([`outcomes`]), decay fits ([`decay`]), and gain sweeps ([`sweep`],
+//! [`sweep_files`]). A certification's shards and their merge, which split the claims as
+//! well as the runs, are [`super::shard`]'s.
+
+pub mod checkpoint;
+pub mod decay;
+pub mod margins;
+pub mod outcomes;
+pub mod records;
+pub mod runs;
+pub mod sequential;
+pub mod stats;
+pub mod sweep;
+pub mod sweep_files;

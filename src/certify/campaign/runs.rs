@@ -1,0 +1,255 @@
+//! The campaign of the trajectory claims: simulated runs from initial conditions drawn
+//! from the law the property spec declares (`[campaign]`), each run reduced to a
+//! [`Record`] as soon as it is simulated. A run's initial condition and its record depend
+//! only on the inputs, the seed and the run's index — never on timing or on the thread
+//! that ran it — so a campaign can be split into shards by index ([`Shard`]),
+//! interrupted and resumed, and its parts merged into the report the whole campaign
+//! writes.
+
+use super::checkpoint::{Checkpoint, CheckpointTo, CHECKPOINT_FILE};
+use super::margins::{draw_initial, simulate_margins, stop_name, trajectory_margin, Encounter};
+use super::records::{Record, RegionOutcome, Runs, Shard};
+use super::sequential::sequential;
+use crate::certify::progress::{elapsed_over, Progress};
+use crate::certify::property::Property;
+use crate::certify::search::sampling::{self, SplitMix};
+use crate::certify::spec::{Law, PropertySpec, DEFAULT_MAX_ATTEMPTS};
+use crate::error::CorralError;
+use crate::geometry;
+use crate::model::Model;
+use crate::point::Point;
+use crate::scenario::Scenario;
+use crate::sim;
+use rayon::prelude::*;
+
+use std::time::Instant;
+
+/// The campaign's formation shift and jitter (m): the campaign's own, else the domain's.
+fn spread(spec: &PropertySpec) -> sampling::Domain {
+    let mut d = spec.domain.clone();
+    d.offset = spec.campaign.offset.unwrap_or(d.offset);
+    d.jitter = spec.campaign.jitter.unwrap_or(d.jitter);
+    d
+}
+
+/// The initial condition of run `k` (0: the scenario's own), or None when its draw kept no
+/// admissible one.
+pub fn initial_of<M: Model>(s: &Scenario<M>, spec: &PropertySpec, seed: u64, k: usize) -> Option<Point<f64>> {
+    if k == 0 {
+        return Some(s.initial.clone());
+    }
+    let sys = &s.system;
+    let dom = spread(spec);
+    let mut rng = SplitMix::stream(seed ^ 0x7A7, k as u64);
+    match spec.campaign.law {
+        Law::PerAgent => draw_initial(sys, &s.initial, &dom, &mut rng),
+        Law::Rejection => {
+            let m = sys.m();
+            let pos = |x: &[[f64; 2]]| -> Vec<[f64; 2]> { x.iter().step_by(m).copied().collect() };
+            for _ in 0..spec.campaign.max_attempts.unwrap_or(DEFAULT_MAX_ATTEMPTS) {
+                let ang = rng.range(0.0, std::f64::consts::TAU);
+                let rad = dom.offset * rng.uniform().sqrt();
+                let mut x = s.initial.x.clone();
+                for i in 0..sys.n {
+                    let q = &mut x[i * m];
+                    q[0] += rad * ang.cos() + rng.range(-dom.jitter, dom.jitter);
+                    q[1] += rad * ang.sin() + rng.range(-dom.jitter, dom.jitter);
+                }
+                if geometry::keeps_graph(&pos(&x), &sys.neighbors, sys.pot.big_r, dom.eps) {
+                    return Some(Point { t: s.initial.t, x, th: s.initial.th.clone() });
+                }
+            }
+            None
+        }
+    }
+}
+
+/// The law of the initial conditions, in one sentence for the report.
+pub fn describe_law(spec: &PropertySpec) -> String {
+    let d = spread(spec);
+    let how = match spec.campaign.law {
+        Law::PerAgent => "the agents in turn: a move that breaks the graph is redrawn up to 16 times, then the agent keeps its place; a draw that still breaks the graph is dropped (\"per_agent\")".to_string(),
+        Law::Rejection => format!(
+            "the whole draw redrawn until it keeps the graph, up to {} times, so the law is the uniform one conditioned on the graph (\"rejection\")",
+            spec.campaign.max_attempts.unwrap_or(DEFAULT_MAX_ATTEMPTS)
+        ),
+    };
+    format!(
+        "the scenario's formation shifted by a point uniform in the disc of radius {} m, each position by a point uniform in [−{j}, {j}]² m; higher states and estimates the scenario's; \
+         kept: the scenario's neighbour graph with margin ε = {} m (neighbours closer than R − ε, other pairs farther than R + ε, every pair farther than ε); {how}",
+        d.offset,
+        d.eps,
+        j = d.jitter
+    )
+}
+
+/// Simulate run `k` from `initial` and reduce it to its record (and the run itself).
+pub fn simulate_record<M: Model>(
+    s: &Scenario<M>,
+    spec: &PropertySpec,
+    k: usize,
+    initial: &Point<f64>,
+    deadline: Option<Instant>,
+) -> (Record, sim::Run) {
+    let sys = &s.system;
+    let safety = spec.safety_fraction * sys.pot.r;
+    let (margins, run) = simulate_margins(sys, initial, &s.sim, safety, deadline);
+    let n = run.samples.len();
+    let big = |x: &[sim::Sample]| x.iter().flat_map(|x| x.point.th.iter()).fold(0.0f64, |a, b| a.max(b.abs()));
+    let estimates_growing = n >= 4 && big(&run.samples[3 * n / 4..]) > big(&run.samples[..3 * n / 4]);
+    let encounter_of = |p: Property| {
+        (trajectory_margin(&margins, p, spec) < 0.0)
+            .then(|| margins.pair_of(p).and_then(|pair| Encounter::of(sys, &run, pair)))
+            .flatten()
+    };
+    let region = if !margins.complete {
+        RegionOutcome::EndedEarly
+    } else if margins.region >= 0.0 {
+        RegionOutcome::Inside
+    } else {
+        // the configuration relative to q_0 over the last fifth of the run
+        let l = sys.layout();
+        let rel = |x: &sim::Sample| -> Vec<[f64; 2]> {
+            let c = sys.region.centre(x.point.t);
+            (0..sys.n).map(|i| [x.point.x[l.pos(i)][0] - c[0], x.point.x[l.pos(i)][1] - c[1]]).collect()
+        };
+        let (a, b) = (rel(&run.samples[4 * (n - 1) / 5]), rel(&run.samples[n - 1]));
+        let moved = a.iter().zip(&b).map(|(p, q)| geometry::dist(*p, *q)).fold(0.0, f64::max);
+        if moved <= 1e-6 * sys.pot.r0 {
+            RegionOutcome::OutsideAtRest
+        } else {
+            RegionOutcome::OutsideMoving
+        }
+    };
+    let mut entered = None;
+    if margins.complete {
+        for x in run.samples.iter().rev() {
+            if !x.all_inside {
+                break;
+            }
+            entered = Some(x.point.t);
+        }
+    }
+    let record = Record {
+        index: k,
+        entered,
+        v0: crate::lyapunov::lyapunov(sys, &sys.structure(&initial.x), initial),
+        stop: stop_name(&run.stop),
+        nonfinite_at: match run.stop {
+            sim::Stop::NonFinite { t } => Some(t),
+            _ => None,
+        },
+        estimates_growing,
+        encounter: encounter_of(Property::CollisionAvoidance),
+        pair_encounter: encounter_of(Property::CollisionPairAvoidance),
+        region,
+        margins,
+    };
+    (record, run)
+}
+
+/// Run the campaign's runs of `shard`, continuing `earlier` (the records of an interrupted
+/// run of the same inputs): the indices it holds are not simulated again. Runs go in chunks
+/// of a few per thread until every planned index is done, the campaign's time limit
+/// passes or a signal arrives; for the whole campaign, the sequential test (if any) stops
+/// it at the first index where it decides. With `checkpoint`, the finished runs are written
+/// there after a chunk, at most every `c.every` seconds ([`super::checkpoint::CHECKPOINT_EVERY`] unless the
+/// environment says otherwise) (a failed write is said
+/// on stderr and the campaign goes on: its outputs are written at the end as always).
+pub fn run<M: Model>(
+    s: &Scenario<M>,
+    spec: &PropertySpec,
+    seed: u64,
+    time_limit: f64,
+    shard: Shard,
+    earlier: Option<&Runs>,
+    progress: Progress,
+    checkpoint: Option<&CheckpointTo>,
+) -> Runs {
+    let mut saved = Instant::now();
+    let start = Instant::now();
+    let limit = spec.campaign_time_limit(time_limit);
+    let deadline = start + std::time::Duration::from_secs_f64(limit);
+    let n = spec.sampled_runs();
+    let planned: Vec<usize> = (0..=n).filter(|&k| shard.owns(k)).collect();
+    let mut records: Vec<Record> = Vec::new();
+    let mut undrawn: Vec<usize> = Vec::new();
+    if let Some(e) = earlier {
+        records
+            .extend(e.records.iter().filter(|r| shard.owns(r.index) && r.index <= n && !r.margins.truncated).cloned());
+        undrawn.extend(e.undrawn.iter().copied().filter(|&k| shard.owns(k) && k <= n));
+    }
+    let done = |k: usize, r: &[Record], u: &[usize]| r.iter().any(|x| x.index == k) || u.contains(&k);
+    let todo: Vec<usize> = planned.iter().copied().filter(|&k| !done(k, &records, &undrawn)).collect();
+    let chunk = 2 * rayon::current_num_threads().max(1);
+    let mut cut = false;
+    for part in todo.chunks(chunk) {
+        if (elapsed_over(&start, limit) && !records.is_empty()) || crate::interrupt::requested() {
+            cut = true;
+            break;
+        }
+        let got: Vec<(usize, Option<Record>)> = part
+            .par_iter()
+            .map(|&k| (k, initial_of(s, spec, seed, k).map(|p| simulate_record(s, spec, k, &p, Some(deadline)).0)))
+            .collect();
+        for (k, r) in got {
+            match r {
+                Some(r) => records.push(r),
+                None => undrawn.push(k),
+            }
+        }
+        records.sort_by_key(|r| r.index);
+        undrawn.sort_unstable();
+        progress("trajectories", records.len() + undrawn.len(), planned.len());
+        if let Some(c) = checkpoint {
+            if saved.elapsed().as_secs_f64() >= c.every {
+                saved = Instant::now();
+                let file = Checkpoint {
+                    format: "corral-checkpoint/1".into(),
+                    inputs: c.inputs.clone(),
+                    shard,
+                    runs: Runs {
+                        records: records.clone(),
+                        undrawn: undrawn.clone(),
+                        planned: planned.len(),
+                        cut: true,
+                        sequential: None,
+                    },
+                };
+                let written = serde_json::to_string(&file)
+                    .map_err(|e| CorralError::output(CHECKPOINT_FILE, e.to_string()))
+                    .and_then(|t| crate::io::write_atomic(&c.path, t.as_bytes()));
+                if let Err(e) = written {
+                    eprintln!("warning: the campaign's checkpoint was not written ({e}); the campaign goes on");
+                }
+            }
+        }
+        if shard.is_whole() {
+            if let Some(q) = &spec.campaign.sequential {
+                if sequential(q, spec, &records, &undrawn).stopped_at.is_some() {
+                    break;
+                }
+            }
+        }
+    }
+    let mut runs = Runs { records, undrawn, planned: planned.len(), cut, sequential: None };
+    if shard.is_whole() {
+        finish(&mut runs, spec);
+    }
+    runs
+}
+
+/// Complete a whole campaign's runs: apply the sequential test (dropping the runs past the
+/// index where it decided) — the same for a campaign run whole and for merged shards.
+pub fn finish(runs: &mut Runs, spec: &PropertySpec) {
+    if let Some(q) = &spec.campaign.sequential {
+        let out = sequential(q, spec, &runs.records, &runs.undrawn);
+        if let Some(t) = out.stopped_at {
+            runs.records.retain(|r| r.index <= t);
+            runs.undrawn.retain(|&k| k <= t);
+            // a campaign stopped by its test is complete, not cut
+            runs.cut = false;
+        }
+        runs.sequential = Some(out);
+    }
+}

@@ -1,0 +1,157 @@
+//! Statistics of a campaign of runs: the exact (Clopper–Pearson) confidence interval of a
+//! violation probability from k violations in n independent runs, and the order
+//! statistics of the runs' margins ([`Quantiles`]).
+//!
+//! The interval [lo, hi] at level 1 − a is the set of p for which neither tail of the
+//! binomial distribution Bin(n, p) at k is below a/2:
+//!
+//! ```text
+//! lo: P(X ≥ k | p = lo) = a/2   (lo = 0 for k = 0)
+//! hi: P(X ≤ k | p = hi) = a/2   (hi = 1 for k = n)
+//! ```
+//!
+//! Both tails are sums of binomial terms computed in log space (ln C(n, j) from a table of
+//! ln j!), monotone in p, and inverted by bisection to 1e-12.
+
+use serde::{Deserialize, Serialize};
+
+/// ln j! for j = 0..=n.
+fn ln_factorials(n: usize) -> Vec<f64> {
+    let mut t = Vec::with_capacity(n + 1);
+    t.push(0.0);
+    for j in 1..=n {
+        t.push(t[j - 1] + (j as f64).ln());
+    }
+    t
+}
+
+/// P(X ≥ k) for X ~ Bin(n, p).
+fn upper_tail(lf: &[f64], n: usize, k: usize, p: f64) -> f64 {
+    if k == 0 {
+        return 1.0;
+    }
+    if p <= 0.0 {
+        return 0.0;
+    }
+    if p >= 1.0 {
+        return 1.0;
+    }
+    let (lp, lq) = (p.ln(), (-p).ln_1p());
+    (k..=n).map(|j| (lf[n] - lf[j] - lf[n - j] + j as f64 * lp + (n - j) as f64 * lq).exp()).sum::<f64>().min(1.0)
+}
+
+/// The p in [0, 1] where the monotone `f` crosses `target` (f increasing in p).
+fn bisect(f: impl Fn(f64) -> f64, target: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if f(mid) < target {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo < 1e-13 {
+            break;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// The two-sided Clopper–Pearson interval at confidence `level` (e.g. 0.95) for k
+/// violations in n runs; `None` for n = 0 or k > n.
+pub fn clopper_pearson(k: usize, n: usize, level: f64) -> Option<[f64; 2]> {
+    if n == 0 || k > n || !(0.0 < level && level < 1.0) {
+        return None;
+    }
+    let half = 0.5 * (1.0 - level);
+    let lf = ln_factorials(n);
+    let lo = if k == 0 { 0.0 } else { bisect(|p| upper_tail(&lf, n, k, p), half) };
+    // P(X ≤ k) = 1 − P(X ≥ k + 1), decreasing in p: find where P(X ≥ k + 1) = 1 − a/2
+    let hi = if k == n { 1.0 } else { bisect(|p| upper_tail(&lf, n, k + 1, p), 1.0 - half) };
+    Some([lo, hi])
+}
+
+/// Order statistics of the margins (nearest rank: the q-quantile of n sorted values is the
+/// ⌈q·n⌉-th, so every number is a margin some run had).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Quantiles {
+    /// smallest
+    pub min: f64,
+    /// 1 %
+    pub p01: f64,
+    /// 5 %
+    pub p05: f64,
+    /// 25 %
+    pub p25: f64,
+    /// 50 %
+    pub median: f64,
+    /// 75 %
+    pub p75: f64,
+    /// 95 %
+    pub p95: f64,
+    /// 99 %
+    pub p99: f64,
+    /// largest
+    pub max: f64,
+}
+
+impl Quantiles {
+    /// The quantiles of `v` (finite values only); None when none is finite.
+    pub fn of(v: &[f64]) -> Option<Quantiles> {
+        let mut v: Vec<f64> = v.iter().copied().filter(|x| x.is_finite()).collect();
+        if v.is_empty() {
+            return None;
+        }
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        let q = |p: f64| v[((p * n as f64).ceil() as usize).clamp(1, n) - 1];
+        Some(Quantiles {
+            min: v[0],
+            p01: q(0.01),
+            p05: q(0.05),
+            p25: q(0.25),
+            median: q(0.5),
+            p75: q(0.75),
+            p95: q(0.95),
+            p99: q(0.99),
+            max: v[n - 1],
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn known_intervals() {
+        // binom.test(5, 10) in R: 0.1870860 0.8129140
+        let [lo, hi] = clopper_pearson(5, 10, 0.95).unwrap();
+        assert!((lo - 0.1870860).abs() < 1e-6 && (hi - 0.8129140).abs() < 1e-6, "{lo} {hi}");
+        // k = 0: the upper end has the closed form 1 − (a/2)^(1/n)
+        let [lo, hi] = clopper_pearson(0, 10, 0.95).unwrap();
+        assert_eq!(lo, 0.0);
+        assert!((hi - (1.0 - 0.025f64.powf(0.1))).abs() < 1e-9, "{hi}");
+        // k = n mirrors it
+        let [lo, hi] = clopper_pearson(10, 10, 0.95).unwrap();
+        assert!((lo - 0.025f64.powf(0.1)).abs() < 1e-9 && hi == 1.0);
+        // symmetry: [lo, hi](k) = [1 − hi, 1 − lo](n − k)
+        for (k, n) in [(1, 7), (31, 100), (3, 2000)] {
+            let a = clopper_pearson(k, n, 0.95).unwrap();
+            let b = clopper_pearson(n - k, n, 0.95).unwrap();
+            assert!((a[0] - (1.0 - b[1])).abs() < 1e-9 && (a[1] - (1.0 - b[0])).abs() < 1e-9, "{k}/{n}");
+            assert!(a[0] < k as f64 / n as f64 && (k as f64 / n as f64) < a[1]);
+        }
+        assert!(clopper_pearson(0, 0, 0.95).is_none() && clopper_pearson(3, 2, 0.95).is_none());
+    }
+
+    #[test]
+    fn the_tails_are_what_the_interval_says() {
+        // at the ends, the tails equal a/2 (the definition), for a large n too
+        let (k, n) = (620, 2000);
+        let [lo, hi] = clopper_pearson(k, n, 0.95).unwrap();
+        let lf = ln_factorials(n);
+        assert!((upper_tail(&lf, n, k, lo) - 0.025).abs() < 1e-9);
+        assert!(((1.0 - upper_tail(&lf, n, k + 1, hi)) - 0.025).abs() < 1e-9);
+    }
+}

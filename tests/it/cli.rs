@@ -1,0 +1,189 @@
+//! One consistent command line: every flag a command accepts it honours, JSON is indented
+//! unless `--compact`, tables have headers, `--help` points to the formats, and a pair
+//! closer than r is a warning naming it.
+
+use std::process::Command;
+
+/// (exit code, stdout, stderr)
+fn corral(args: &[&str]) -> (i32, String, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_corral")).args(args).output().unwrap();
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn the_template_is_a_valid_scenario_with_every_key() {
+    let (code, text, err) = corral(&["template"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(text.trim_end(), include_str!("../../scenarios/template.toml").trim_end());
+    let s = corral::scenario::Scenario::parse(&text, &Default::default()).unwrap();
+    assert_eq!(s.name, "my-swarm");
+    // every top-level table and every key of the schema is written out (or shown commented)
+    for key in [
+        "[dynamics]",
+        "model",
+        "order",
+        "theta",
+        "[region]",
+        "radius",
+        "poly",
+        "sin",
+        "[agents]",
+        "positions",
+        "higher_states",
+        "theta_hat",
+        "[ranges]",
+        "danger",
+        "communication",
+        "[gains]",
+        "target",
+        "collision",
+        "barrier",
+        "kappa",
+        "gamma",
+        "[options]",
+        "controller",
+        "potentials",
+        "collision_pairs",
+        "[simulation]",
+        "t_end",
+        "rtol",
+        "atol",
+        "output_dt",
+    ] {
+        assert!(text.contains(key), "{key}");
+    }
+    // the template never overwrites a file
+    let p = std::env::temp_dir().join(format!("corral-template-{}.toml", std::process::id()));
+    let _ = std::fs::remove_file(&p);
+    assert_eq!(corral(&["template", "--out", p.to_str().unwrap()]).0, 0);
+    let (code, _, err) = corral(&["template", "--out", p.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("never overwritten"), "{err}");
+    let _ = std::fs::remove_file(&p);
+}
+
+/// `generate lattice` writes a scenario that `simulate` reads; it never overwrites a file,
+/// and a size or spacing outside the rules is one line naming the flag, exit 2.
+#[test]
+fn generate_lattice_writes_a_scenario_that_runs() {
+    let dir = std::env::temp_dir().join(format!("corral-generate-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("lattice.toml");
+    let f = file.to_str().unwrap();
+    let (code, _, err) = corral(&["generate", "lattice", "--n", "9", "--out", f]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = corral(&["generate", "lattice", "--n", "9", "--out", f]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("never overwritten"), "{err}");
+    // stdout is the same text as the file
+    let (code, text, _) = corral(&["generate", "lattice", "--n", "9"]);
+    assert_eq!(code, 0);
+    assert_eq!(text.trim_end(), std::fs::read_to_string(&file).unwrap().trim_end());
+    let mut short = text.replace("t_end = 20.0", "t_end = 0.5");
+    short.push('\n');
+    std::fs::write(&file, short).unwrap();
+    let out = dir.join("run");
+    let (code, summary, err) = corral(&["simulate", "--scenario", f, "--out", out.to_str().unwrap(), "--compact"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&summary).unwrap();
+    assert_eq!(v["scenario"], "lattice-9");
+    assert_eq!(v["stop"]["kind"], "reached_end");
+    for (args, field) in [(["--n", "0"], "--n"), (["--n", "100001"], "--n"), (["--spacing", "1.0"], "--spacing")] {
+        let mut a = vec!["generate", "lattice"];
+        if field == "--spacing" {
+            a.extend(["--n", "4"]);
+        }
+        a.extend(args);
+        let (code, _, err) = corral(&a);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(field), "{err}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn residuals_honour_controller_and_potentials() {
+    let (code, text, err) = corral(&[
+        "residuals",
+        "--scenario",
+        "scenarios/paper.toml",
+        "--samples",
+        "3",
+        "--controller",
+        "paper",
+        "--potentials",
+        "smooth",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let rows: Vec<&str> = text.lines().skip(2).collect();
+    assert_eq!(rows.len(), 1, "{text}");
+    assert!(rows[0].contains("| paper | smooth |"), "{}", rows[0]);
+    let (_, all, _) = corral(&["residuals", "--scenario", "scenarios/paper.toml", "--samples", "3"]);
+    assert_eq!(all.lines().count(), 2 + 4, "{all}");
+}
+
+#[test]
+fn json_is_indented_unless_compact() {
+    let args = ["eval", "--scenario", "scenarios/paper.toml", "--state", "scenarios/states/paper-moving.json"];
+    let (code, pretty, err) = corral(&args);
+    assert_eq!(code, 0, "{err}");
+    assert!(pretty.lines().count() > 10);
+    let (_, compact, _) = corral(&[&args[..], &["--compact"]].concat());
+    assert_eq!(compact.trim_end().lines().count(), 1);
+    let a: serde_json::Value = serde_json::from_str(&pretty).unwrap();
+    let b: serde_json::Value = serde_json::from_str(&compact).unwrap();
+    assert_eq!(a, b);
+}
+
+#[test]
+fn every_help_points_to_the_formats() {
+    for cmd in ["simulate", "figures", "certify", "compare", "replay", "eval", "residuals", "template"] {
+        let (code, text, _) = corral(&[cmd, "--help"]);
+        assert_eq!(code, 0);
+        assert!(text.contains("docs/formats.md"), "{cmd}");
+    }
+    let (_, text, _) = corral(&["--help"]);
+    assert!(text.contains("docs/formats.md"));
+    assert!(std::path::Path::new("docs/formats.md").exists());
+}
+
+/// The paper scenario brings the non-neighbours 1 and 4 to 0.227 m < r = 0.5 m: a warning
+/// says so and that no collision potential protects them, and summary.json lists the pair;
+/// with collision_pairs = "sensed" every pair is protected.
+#[test]
+fn a_pair_closer_than_r_is_a_warning() {
+    let out = std::env::temp_dir().join(format!("corral-cli-close-{}", std::process::id()));
+    let o = out.to_str().unwrap();
+    let (code, text, err) = corral(&["simulate", "--scenario", "scenarios/paper.toml", "--out", o, "--compact"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("warning: agents 1 and 4 came within 0.227 m (r = 0.5 m)"), "{err}");
+    assert!(err.contains("not protected"), "{err}");
+    let summary: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let close = summary["pairs_within_danger"].as_array().unwrap();
+    assert_eq!(close[0]["agents"], serde_json::json!([1, 4]));
+    assert_eq!(close[0]["protected"], serde_json::json!(false));
+    let d = close[0]["min_distance"].as_f64().unwrap();
+    assert!((d - summary["min_pair_distance"].as_f64().unwrap()).abs() < 1e-15);
+    // sorted, all below r
+    let ds: Vec<f64> = close.iter().map(|c| c["min_distance"].as_f64().unwrap()).collect();
+    assert!(ds.windows(2).all(|w| w[0] <= w[1]) && ds.iter().all(|&d| d < 0.5), "{ds:?}");
+    let (_, text, _) = corral(&[
+        "simulate",
+        "--scenario",
+        "scenarios/paper.toml",
+        "--out",
+        o,
+        "--compact",
+        "--collision-pairs",
+        "sensed",
+    ]);
+    let summary: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert!(summary["pairs_within_danger"].as_array().unwrap().iter().all(|c| c["protected"] == true));
+    let _ = std::fs::remove_dir_all(&out);
+}
