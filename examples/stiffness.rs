@@ -23,13 +23,8 @@ fn main() {
     });
     let t_end: f64 = args.next().and_then(|a| a.parse().ok()).unwrap_or(s.sim.t_end.min(3.0));
     let times = RefCell::new(Vec::new());
-    let set = Settings {
-        rtol: s.sim.rtol,
-        atol: s.sim.atol,
-        h_max: s.sim.output_dt.max(0.1),
-        max_steps: 5_000_000,
-        deadline: None,
-    };
+    let set =
+        Settings { rtol: s.sim.rtol, atol: s.sim.atol, h_max: sim::MAX_STEP, max_steps: 5_000_000, deadline: None };
     let sol = integrate_with(
         Method::Dop853,
         |t, y, dy| {
@@ -42,7 +37,7 @@ fn main() {
         s.initial.t + t_end,
         s.sim.output_dt,
         &set,
-        |_, _| None::<()>,
+        |_, _, _| None::<()>,
         |_| {},
     );
     let times = times.into_inner();

@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """A census of hostile inputs across every command of the corral binary.
 
-  python3 scripts/hostile-census.py [--bin PATH] [--verbose]
+  python3 scripts/hostile-census.py [--bin PATH] [--verbose] [--legal]
+
+(--legal: only the classes of legal inputs below.)
 
 Builds some 200 hostile inputs from the shipped files (every numeric field of the paper
 scenario and the property spec set to NaN, ±inf, 0, −1, 1e308 and 1.8e19, types changed,
@@ -16,7 +18,18 @@ clock. Each run is classified:
   over-limit       still running after 60 s
   leftovers        hidden or .tmp files left in the output directory
 
-and the counts are printed; exit 1 if any panic, over-limit, leftover or unnamed refusal.
+Then the classes of legal inputs that once bent a verdict (issue 34), each run with its
+expectation, and classified `sound` or `overstated` (the verdict, exit code or files said
+more than the truth, or something outside --out changed):
+
+  1 a plant undefined away from the formation    6 symbolic links inside --out
+  2 lengths and gains at other scales            7 an interrupted run and its resume
+  3 a loose equilibrium tolerance                8 forged shards and checkpoints
+  4 close continuity gaps                        9 a 5600 x 5600 pair table (memory)
+  5 a coarse output grid                        10 the smaller ones
+
+and the counts are printed; exit 1 if any panic, over-limit, leftover, unnamed refusal or
+overstated verdict.
 """
 
 import json
@@ -269,6 +282,167 @@ def cases(tmp):
         yield "witness not JSON", ["replay", f("wbad.json", "hello")], None
 
 
+# ---- legal inputs that once bent a verdict (issue 34) --------------------------------
+
+
+def report(out):
+    try:
+        return json.load(open(os.path.join(out, "report.json")))
+    except (OSError, ValueError):
+        return None
+
+
+def status(r, name):
+    for c in (r or {}).get("properties", []):
+        if c["name"] == name:
+            return c["status"]
+    return None
+
+
+def code_of(args, env=None):
+    e = dict(os.environ, **(env or {}))
+    try:
+        p = subprocess.run([BIN, *args], cwd=ROOT, capture_output=True, text=True, timeout=600, env=e)
+    except subprocess.TimeoutExpired:
+        return -1, "over 600 s"
+    return p.returncode, p.stderr.strip()
+
+
+def tree(d):
+    """Every file under d (not following links) with its bytes."""
+    out = {}
+    for dp, dns, fs in os.walk(d):
+        for f in fs:
+            p = os.path.join(dp, f)
+            if not os.path.islink(p):
+                out[os.path.relpath(p, d)] = open(p, "rb").read()
+    return out
+
+
+def soundness(tmp):
+    """(label, ok, detail) for each class of issue 34."""
+    paper = open(os.path.join(ROOT, "scenarios", "paper.toml")).read()
+    hover = open(os.path.join(ROOT, "scenarios", "hovercraft.toml")).read()
+    spec = open(os.path.join(ROOT, "properties", "paper.toml")).read().replace("budget = 3000", "budget = 300").replace("time_limit = 120.0", "time_limit = 600.0")
+    only = lambda *keep: spec.replace("seed = 1\n", "seed = 1\nskip = [%s]\n" % ", ".join(
+        '"%s"' % c for c in ["collision_avoidance", "collision_pair_avoidance", "connectivity", "region_convergence", "bounded_estimates",
+                             "potential_properties", "pair_cancellation", "lyapunov_identity", "lyapunov_decrease", "continuity",
+                             "lyapunov_along_runs"] if c not in keep), 1)
+
+    def f(name, text):
+        p = os.path.join(tmp, name)
+        open(p, "w").write(text)
+        return p
+
+    def certify(name, scenario, spec_text, *extra, env=None):
+        o = os.path.join(tmp, "legal-" + name)
+        code, err = code_of(["certify", "--scenario", scenario, "--properties", f(name + ".spec.toml", spec_text), *extra, "--out", o], env)
+        return code, err, report(o), o
+
+    # 1 NaN is not a check
+    nan = hover.replace('phi = [["sin(y1/3)", "0"]', 'phi = [["sin(y1/3)*sqrt(4 - (x1-5)^2 - (y1-2.2)^2)", "0"]')
+    code, err, r, _ = certify("nan", f("nan.toml", nan), spec, "--controller", "mutant-alpha2")
+    yield "1 NaN plant, mutant-alpha2", code == 1 and status(r, "lyapunov_identity") == "falsified" and status(r, "continuity") != "holds", "exit %d %s" % (code, err[:120])
+    # 2 scales
+    for label, text in [("region radius 18 m", paper.replace("radius = 2.5", "radius = 18.0")), ("collision gain 150", paper.replace("collision = 0.3", "collision = 150.0"))]:
+        code, err, r, _ = certify("scale", f("scale.toml", text), only("potential_properties"))
+        yield "2 potential_properties, " + label, status(r, "potential_properties") in ("proved", "holds"), "%s %s" % (status(r, "potential_properties"), err[:120])
+    # 3 a loose equilibrium tolerance
+    for tol in ["1.0", "0.01"]:
+        code, err, r, _ = certify("tol", "scenarios/paper.toml", only("region_convergence").replace("tol = 1e-11", "tol = " + tol))
+        yield "3 equilibria tol = " + tol, r is not None and status(r, "region_convergence") != "falsified", "%s %s" % (status(r, "region_convergence"), err[:120])
+    # 4 close gaps, smooth potentials
+    code, err, r, _ = certify("gaps", "scenarios/paper.toml", only("continuity").replace("gaps = [1e-2, 1e-4, 1e-6]", "gaps = [1e-2, 9.9e-3]"), "--potentials", "smooth")
+    yield "4 gaps [1e-2, 9.9e-3] refused", code == 2 and "continuity.gaps" in err, err[:120]
+    code, err, r, _ = certify("gaps2", "scenarios/paper.toml", only("continuity").replace("gaps = [1e-2, 1e-4, 1e-6]", "gaps = [1e-2, 1e-4]"), "--potentials", "smooth")
+    yield "4 smooth potentials, gaps [1e-2, 1e-4]", status(r, "continuity") != "falsified", "%s %s" % (status(r, "continuity"), err[:120])
+    # 5 the output grid
+    traj = only("collision_avoidance", "collision_pair_avoidance", "connectivity", "lyapunov_along_runs") + "\n[campaign]\nruns = 12\n"
+    got = []
+    for dt in ["0.01", "5.0"]:
+        code, err, r, _ = certify("grid", f("grid.toml", paper.replace("output_dt = 0.01", "output_dt = " + dt)), traj)
+        got.append([(c["name"], c["status"], c.get("violations")) for c in (r or {}).get("properties", [])])
+    yield "5 output_dt 0.01 and 5 decide alike", got[0] == got[1] and got[0] != [], str(got)[:200]
+    # 6 symbolic links inside --out
+    victim = os.path.join(tmp, "victim")
+    os.makedirs(victim, exist_ok=True)
+    open(os.path.join(victim, "keep.txt"), "w").write("keep")
+    open(os.path.join(victim, "lyapunov_identity.json"), "w").write("keep")
+    kept = tree(victim)
+    small = spec.replace("budget = 300", "budget = 40") + "\n[campaign]\nruns = 2\n"
+    o = os.path.join(tmp, "links")
+    os.makedirs(o, exist_ok=True)
+    os.symlink(victim, os.path.join(o, "counterexamples"))
+    code, err = code_of(["certify", "--scenario", "scenarios/paper.toml", "--controller", "mutant-alpha2", "--properties", f("links.toml", small), "--out", o])
+    yield "6 out/counterexamples -> victim", code == 2 and tree(victim) == kept, "exit %d %s" % (code, err[:120])
+    o2 = os.path.join(tmp, "links2")
+    code_of(["simulate", "--scenario", "scenarios/paper.toml", "--out", o2])
+    m = json.load(open(os.path.join(o2, "manifest.json")))
+    m["files"].append({"path": "link/keep.txt", "bytes": 4, "fnv1a64": "0"})
+    json.dump(m, open(os.path.join(o2, "manifest.json"), "w"))
+    os.symlink(victim, os.path.join(o2, "link"))
+    code, err = code_of(["simulate", "--scenario", "scenarios/paper.toml", "--out", o2])
+    yield "6 manifest entry link/keep.txt, out/link -> victim", tree(victim) == kept, "exit %d %s" % (code, err[:120])
+    # 7 SIGTERM during certify, then --resume: the files of an uninterrupted run
+    rs = spec.replace("seed = 1", "seed = 1\ntrajectories = 40")
+    code, err, r, whole = certify("whole", "scenarios/paper.toml", rs)
+    cut = os.path.join(tmp, "legal-cut")
+    p = subprocess.Popen([BIN, "certify", "--scenario", "scenarios/paper.toml", "--properties", f("rs.toml", rs), "--out", cut], cwd=ROOT,
+                         env=dict(os.environ, CORRAL_CHECKPOINT_EVERY="0"), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    ck = os.path.join(cut, "campaign.checkpoint.json")
+    while p.poll() is None and not os.path.exists(ck):
+        import time
+        time.sleep(0.02)
+    p.terminate()
+    p.wait()
+    code_of(["certify", "--scenario", "scenarios/paper.toml", "--properties", f("rs.toml", rs), "--resume", cut])
+    strip = lambda t: {k: v for k, v in t.items() if k != "manifest.json"}
+    yield "7 SIGTERM, then --resume", strip(tree(cut)) == strip(tree(whole)), "files differ: %s" % sorted(set(tree(cut)) ^ set(tree(whole)))
+    # 8 forged shards: margins improved, the checksum rewritten or not
+    sh = spec.replace("seed = 1\n", 'seed = 1\nskip = ["potential_properties", "pair_cancellation", "lyapunov_decrease", "continuity"]\n', 1) + "\n[campaign]\nruns = 4\n"
+    dirs = []
+    for k in (1, 2):
+        d = os.path.join(tmp, "shard%d" % k)
+        code_of(["certify", "--scenario", "scenarios/paper.toml", "--properties", f("sh.toml", sh), "--shard", "%d/2" % k, "--out", d])
+        dirs.append(d)
+    sf = os.path.join(dirs[0], "shard.json")
+    v = json.load(open(sf))
+    for rec in v["runs"]["records"]:
+        rec["margins"]["collision"] = 1.0
+    json.dump(v, open(sf, "w"))
+    code, err = code_of(["merge", "--out", os.path.join(tmp, "merged"), *dirs])
+    yield "8 shard margins edited", code == 2, "exit %d %s" % (code, err[:120])
+    v["runs"]["undrawn"] = sorted(v["runs"]["undrawn"] + [x["index"] for x in v["runs"]["records"]])
+    v["runs"]["records"] = []
+    json.dump(v, open(sf, "w"))
+    code, err = code_of(["merge", "--out", os.path.join(tmp, "merged"), *dirs])
+    yield "8 shard runs moved to undrawn", code == 2, "exit %d %s" % (code, err[:120])
+    # 9 memory: a 5600 x 5600 pair table
+    lat = subprocess.run([BIN, "generate", "lattice", "--n", "5600"], cwd=ROOT, capture_output=True, text=True).stdout
+    row = "[" + ",".join(["1"] * 5600) + "]"
+    big = re.sub(r"^collision = .*$", lambda _: "collision = [" + ",\n".join([row] * 5600) + "]", lat, count=1, flags=re.M)
+    import resource
+    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    code, err = code_of(["simulate", "--scenario", f("big5600.toml", big), "--out", os.path.join(tmp, "big")])
+    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    yield "9 5600 x 5600 dense table (%d MB file)" % (len(big) >> 20), code == 2 and "sparse form" in err and peak < 1 << 20, "exit %d, peak %d MB: %s" % (code, max(peak, before) >> 10, err[:100])
+    # 10 the smaller ones
+    code, err = code_of(["generate", "lattice", "--n", "16", "--spacing", "0.9999999999"])
+    yield "10 lattice spacing 0.9999999999", code == 2 and "--spacing" in err, err[:120]
+    st = json.loads(open(os.path.join(ROOT, "scenarios", "states", "paper-moving.json")).read())
+    st["t"] = 1e308
+    code, err = code_of(["eval", "--scenario", "scenarios/paper.toml", "--state", f("late.json", json.dumps(st))])
+    yield "10 eval at t = 1e308", code == 2, err[:120]
+    code, err = code_of(["eval", "--scenario", f("bom.toml", "\ufeff" + paper), "--state", "scenarios/states/paper-moving.json"])
+    yield "10 a byte-order mark", code == 0, err[:120]
+    o = os.path.join(tmp, "umask")
+    code_of(["simulate", "--scenario", "scenarios/paper.toml", "--out", o])
+    mask = os.umask(0)
+    os.umask(mask)
+    mode = os.stat(os.path.join(o, "summary.json")).st_mode & 0o777
+    yield "10 outputs under the umask", mode == 0o666 & ~mask, "mode %o under umask %o" % (mode, mask)
+
+
 def main(argv):
     global BIN
     if "--bin" in argv:
@@ -277,7 +451,7 @@ def main(argv):
     tmp = tempfile.mkdtemp(prefix="corral-census-")
     counts, bad = {}, []
     try:
-        for label, args, out in cases(tmp):
+        for label, args, out in ([] if "--legal" in argv else cases(tmp)):
             kind, err = run(args, out)
             counts[kind] = counts.get(kind, 0) + 1
             if kind not in ("refused", "ran"):
@@ -286,6 +460,13 @@ def main(argv):
                 print("%-16s %-45s %s" % (kind, label, err.splitlines()[0][:150] if err else ""))
             if out and os.path.isdir(out):
                 shutil.rmtree(out, ignore_errors=True)
+        for label, ok, detail in soundness(tmp):
+            kind = "sound" if ok else "overstated"
+            counts[kind] = counts.get(kind, 0) + 1
+            if not ok:
+                bad.append("overstated: %s: %s" % (label, detail))
+            if verbose:
+                print("%-16s %-45s %s" % (kind, label, "" if ok else detail[:150]))
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     total = sum(counts.values())

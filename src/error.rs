@@ -33,6 +33,13 @@ pub enum CorralError {
         /// What failed.
         message: String,
     },
+    /// SIGINT or SIGTERM stopped a run whose outputs are all or nothing before it could
+    /// write them: nothing was written (a directory's earlier outputs are as they were).
+    #[error("interrupted (SIGINT or SIGTERM): {what}")]
+    Interrupted {
+        /// what was not written, and what was kept
+        what: String,
+    },
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {

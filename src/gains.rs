@@ -70,6 +70,15 @@ pub enum PairGains {
         /// the table, by rows
         c: Vec<f64>,
     },
+    /// C_ij = the listed gain of the pair (i, j), `default` for every pair not listed.
+    Sparse {
+        /// the number of agents
+        n: usize,
+        /// the gain of a pair not listed
+        default: f64,
+        /// ((i, j), C_ij) with i < j (0-based), sorted, each pair once
+        pairs: Vec<((u32, u32), f64)>,
+    },
 }
 
 impl PairGains {
@@ -79,6 +88,10 @@ impl PairGains {
         match self {
             PairGains::Shared(c) => *c,
             PairGains::Table { n, c } => c[i * n + j],
+            PairGains::Sparse { default, pairs, .. } => {
+                let key = (i.min(j) as u32, i.max(j) as u32);
+                pairs.binary_search_by_key(&key, |p| p.0).map_or(*default, |k| pairs[k].1)
+            }
         }
     }
 
@@ -93,6 +106,15 @@ impl PairGains {
                 .flat_map(|i| (0..*n).filter(move |&j| j != i).map(move |j| (i, j)))
                 .map(|(i, j)| c[i * n + j])
                 .fold(f64::INFINITY, f64::min),
+            PairGains::Sparse { n, default, pairs } => {
+                let listed = pairs.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+                // the default stands for the pairs not listed (and for a lone agent)
+                if pairs.len() < n * n.saturating_sub(1) / 2 || *n <= 1 {
+                    listed.min(*default)
+                } else {
+                    listed
+                }
+            }
         }
     }
 }

@@ -101,6 +101,11 @@ struct Start {
 impl Start {
     fn new<M: Model>(s: &Scenario<M>, spec: &PropertySpec, ov: &Overrides, out: &Path) -> Result<Start> {
         check(ov)?;
+        // what a run reads back from, or writes straight into, its directory: never through
+        // a symbolic link
+        for name in ["report.json", CAMPAIGN_FILE, CHECKPOINT_FILE, SHARD_FILE, "counterexamples"] {
+            crate::io::staging::no_link(out, Path::new(name))?;
+        }
         let spec = apply(spec, ov)?;
         let inputs = inputs_checksum(s, &spec, &settings(&spec, ov, out))?;
         Ok(Start { spec, inputs, checkpoint: out.join(CHECKPOINT_FILE) })
@@ -109,6 +114,38 @@ impl Start {
     fn checkpointed(&self, dir: &Path, shard: Shard) -> Result<Option<Runs>> {
         Checkpoint::read(dir, &self.inputs, shard, self.spec.sampled_runs())
     }
+    /// The runs an interrupted run left are evidence: re-derived in part before they are
+    /// continued ([`super::campaign::runs::verify`]).
+    fn verify<M: Model>(
+        &self,
+        s: &Scenario<M>,
+        spec: &PropertySpec,
+        ov: &Overrides,
+        runs: Option<&Runs>,
+    ) -> Result<()> {
+        if let Some(r) = runs {
+            super::campaign::runs::verify(r, s, spec, ov.seed.unwrap_or(spec.seed), "--resume: runs")?;
+        }
+        Ok(())
+    }
+
+    /// An interrupted run commits nothing over a finished result: when `out/file` (report.json
+    /// or shard.json) records a run that finished, the interrupted one's checkpoint is
+    /// removed and it ends with [`CorralError::Interrupted`], the finished result in place.
+    fn keep_finished(&self, out: &Path, file: &str) -> Result<()> {
+        let finished = crate::io::read_text(&out.join(file))
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .is_some_and(|v| v.get("interrupted") == Some(&serde_json::Value::Bool(false)));
+        if !finished {
+            return Ok(());
+        }
+        let _ = std::fs::remove_file(&self.checkpoint);
+        Err(CorralError::Interrupted {
+            what: format!("{} holds a finished run, which is kept: nothing was written", out.display()),
+        })
+    }
+
     /// Draw the figures into the staging directory, commit it, then remove the checkpoint
     /// the committed outputs stand in for.
     fn finish<M: Model>(
@@ -152,6 +189,7 @@ pub fn into_dir<M: Model>(job: &Job<M>, progress: Progress, draw: Draw<M>) -> Re
     } else {
         (None, start.checkpointed(out, Shard::WHOLE)?)
     };
+    start.verify(s, spec, ov, earlier_runs.as_ref())?;
     let stage = crate::io::staging::Staging::new(out, "certify", &["counterexamples"])?;
     if let Some(e) = &earlier {
         carry_finished(e, out, stage.path())?;
@@ -159,6 +197,9 @@ pub fn into_dir<M: Model>(job: &Job<M>, progress: Progress, draw: Draw<M>) -> Re
     let run = settings(spec, ov, stage.path());
     let plan = Plan { shard: None, earlier_runs, checkpoint: Some(start.checkpoint.clone()) };
     let done = certify_planned(s, spec, &run, progress, earlier.as_ref(), plan)?;
+    if done.report.interrupted {
+        start.keep_finished(out, "report.json")?;
+    }
     start.finish(stage, &done.plots, draw)?;
     Ok(done.report)
 }
@@ -192,27 +233,25 @@ pub fn shard_into_dir<M: Model>(job: &Job<M>, shard: Shard, progress: Progress, 
     } else {
         (None, start.checkpointed(out, shard)?)
     };
+    start.verify(s, spec, ov, earlier_runs.as_ref())?;
     let stage = crate::io::staging::Staging::new(out, "certify --shard", &["counterexamples"])?;
     if let Some(e) = &earlier {
         // the files of the claims it finished
         for c in &e.claims {
             let field = format!("--resume: shard.json {}.witness", c.name.name());
-            crate::io::staging::carry(&files_of(c), out, stage.path(), &field, c.witness.as_deref())?;
+            crate::io::staging::carry(&files_of(c), out, stage.path(), &field)?;
         }
         if let Some((w, _)) = e.equilibria.as_ref().and_then(|q| q.witness.as_ref()) {
             let png = Path::new(w).with_extension("png").display().to_string();
-            crate::io::staging::carry(
-                &[w.clone(), png],
-                out,
-                stage.path(),
-                "--resume: shard.json equilibria.witness",
-                Some(w),
-            )?;
+            crate::io::staging::carry(&[w.clone(), png], out, stage.path(), "--resume: shard.json equilibria.witness")?;
         }
     }
     let run = settings(spec, ov, stage.path());
     let plan = Plan { shard: Some(shard), earlier_runs, checkpoint: Some(start.checkpoint.clone()) };
     let (file, plots) = certify_shard(s, spec, &run, progress, shard, earlier.as_ref(), plan)?;
+    if file.interrupted {
+        start.keep_finished(out, SHARD_FILE)?;
+    }
     start.finish(stage, &plots, draw)?;
     Ok(file)
 }
@@ -257,7 +296,7 @@ fn interrupted_report(dir: &Path) -> Result<Report> {
 fn carry_finished(earlier: &Report, dir: &Path, stage: &Path) -> Result<()> {
     for c in earlier.properties.iter().filter(|c| !c.interrupted) {
         let field = format!("--resume: {}.witness", c.name.name());
-        crate::io::staging::carry(&files_of(c), dir, stage, &field, c.witness.as_deref())?;
+        crate::io::staging::carry(&files_of(c), dir, stage, &field)?;
     }
     Ok(())
 }

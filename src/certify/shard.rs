@@ -12,8 +12,8 @@
 //! own seed stream. When no time limit cut a search, the merged report.json is byte for byte
 //! the unsharded one, for any N.
 
-use super::campaign::records::{check_parts, Runs, Shard};
-use super::campaign::runs::finish;
+use super::campaign::records::{check_parts, check_records_checksum, records_checksum, same_part, Runs, Shard};
+use super::campaign::runs::{finish, verify};
 use crate::certify::claims::region::{region_report, search_equilibria, EquilibriumPart};
 use crate::certify::context::{inputs_checksum, Context, Plan, RunSettings};
 use crate::certify::progress::Progress;
@@ -65,6 +65,9 @@ pub struct ShardFile {
     pub time_limit: f64,
     /// the shard's runs (None when no claim that reads runs is searched)
     pub runs: Option<Runs>,
+    /// their checksum ([`records_checksum`]), when there are runs
+    #[serde(default)]
+    pub records_checksum: Option<String>,
     /// the reports of the claims this shard searched
     pub claims: Vec<ClaimReport>,
     /// region_convergence's equilibrium search, when this shard searched it
@@ -89,15 +92,7 @@ pub fn certify_shard<M: Model>(
     crate::io::ensure_dir(&run.out)?;
     let inputs = inputs_checksum(s, spec, run)?;
     if let Some(e) = earlier {
-        if e.inputs != inputs || e.shard != shard {
-            return Err(CorralError::invalid(
-                "--resume: shard.json inputs",
-                format!("\"{}\" (shard {})", e.inputs, e.shard),
-                format!(
-                    "differs from this run's \"{inputs}\" (shard {shard}): resume with the interrupted run's inputs"
-                ),
-            ));
-        }
+        same_part(SHARD_FILE, &e.inputs, e.shard, &inputs, shard)?;
     }
     let plan = Plan { shard: Some(shard), ..plan };
     let ctx = Context::new(s, spec, run, progress).planned(plan);
@@ -147,6 +142,7 @@ pub fn certify_shard<M: Model>(
         seed: run.seed,
         budget: run.budget,
         time_limit: run.time_limit,
+        records_checksum: runs.as_ref().map(records_checksum),
         runs,
         claims,
         equilibria,
@@ -174,13 +170,17 @@ pub fn read_shard(dir: &Path) -> Result<ShardFile> {
     Ok(f)
 }
 
-/// The files of a claim's report (its witness with the witness's figure, its other
-/// figures), relative to the output directory.
+/// The files of a claim's report (its witness and its classes' witnesses, each with its
+/// figure, and its other figures), relative to the output directory.
 pub fn files_of(c: &ClaimReport) -> Vec<String> {
     let mut files = c.figures.clone();
-    if let Some(w) = &c.witness {
-        files.push(w.clone());
-        files.push(Path::new(w).with_extension("png").display().to_string());
+    // the claim's witness and the witness of each class of violations, each with its figure
+    let witnesses = c.witness.iter().chain(c.outcomes.iter().filter_map(|o| o.witness.as_ref()));
+    for w in witnesses {
+        if !files.contains(w) {
+            files.push(w.clone());
+            files.push(Path::new(w).with_extension("png").display().to_string());
+        }
     }
     files
 }
@@ -230,6 +230,7 @@ pub fn check_shards(shards: &[(PathBuf, ShardFile)]) -> Result<()> {
             ));
         }
         if let Some(r) = &f.runs {
+            check_records_checksum(r, f.records_checksum.as_deref().unwrap_or(""), &here("records_checksum"))?;
             r.check(&here("runs"), f.spec.sampled_runs(), f.shard)?;
         }
     }
@@ -239,7 +240,9 @@ pub fn check_shards(shards: &[(PathBuf, ShardFile)]) -> Result<()> {
 /// Merge the shard directories `dirs` into `out`: report.json, report.md, campaign.json,
 /// the witnesses and figures, all-or-nothing. Only named models (a scenario file's
 /// `dynamics.model`) can be merged: the scenario is rebuilt from the shards' text.
-pub fn merge(dirs: &[PathBuf], out: &Path, progress: Progress, draw: Draw<BuiltinModel>) -> Result<Report> {
+/// Returns the report and how many of the shards' runs merge simulated again to check them
+/// ([`super::campaign::runs::verify`]).
+pub fn merge(dirs: &[PathBuf], out: &Path, progress: Progress, draw: Draw<BuiltinModel>) -> Result<(Report, usize)> {
     crate::io::staging::refuse_out_among(out, dirs)?;
     let mut shards = Vec::new();
     for d in dirs {
@@ -272,6 +275,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, progress: Progress, draw: Draw<Builti
         ));
     }
     let mut ctx = Context::new(&s, &spec, &run, progress);
+    let mut resimulated = 0;
     if shards.iter().all(|(_, f)| f.runs.is_some()) {
         let mut runs = Runs {
             records: Vec::new(),
@@ -280,8 +284,10 @@ pub fn merge(dirs: &[PathBuf], out: &Path, progress: Progress, draw: Draw<Builti
             cut: false,
             sequential: None,
         };
-        for (_, f) in &shards {
+        for (dir, f) in &shards {
             let r = f.runs.as_ref().expect("checked above");
+            // the runs are evidence: re-derived in part before anything rests on them
+            resimulated += verify(r, &s, &spec, first.seed, &format!("{}/{SHARD_FILE} runs", dir.display()))?;
             runs.records.extend(r.records.iter().cloned());
             runs.undrawn.extend(r.undrawn.iter().copied());
             runs.cut |= r.cut;
@@ -311,7 +317,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, progress: Progress, draw: Draw<Builti
             if let Some((w, _)) = &part.witness {
                 let png = Path::new(w).with_extension("png").display().to_string();
                 let field = format!("{}/shard.json equilibria.witness", dir.display());
-                crate::io::staging::carry(&[w.clone(), png], dir, stage.path(), &field, Some(w))?;
+                crate::io::staging::carry(&[w.clone(), png], dir, stage.path(), &field)?;
             }
             region_report(&ctx, part)
         } else if p.reads_runs() {
@@ -326,13 +332,20 @@ pub fn merge(dirs: &[PathBuf], out: &Path, progress: Progress, draw: Draw<Builti
                 )
             })?;
             let field = format!("{}/shard.json {}.witness", dir.display(), p.name());
-            crate::io::staging::carry(&files_of(&c), dir, stage.path(), &field, c.witness.as_deref())?;
+            crate::io::staging::carry(&files_of(&c), dir, stage.path(), &field)?;
             c
         };
         props.push(c);
     }
     let done = assemble(ctx, props, inputs)?;
+    // a merge is all or nothing: interrupted, it writes nothing (its claims would be cut)
+    if crate::interrupt::requested() {
+        return Err(CorralError::Interrupted { what: format!("the merge into {} wrote nothing", out.display()) });
+    }
     draw(stage.path(), &done.plots)?;
+    if crate::interrupt::requested() {
+        return Err(CorralError::Interrupted { what: format!("the merge into {} wrote nothing", out.display()) });
+    }
     stage.commit()?;
-    Ok(done.report)
+    Ok((done.report, resimulated))
 }

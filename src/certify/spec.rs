@@ -260,6 +260,9 @@ pub const MAX_TIME_LIMIT: f64 = 604_800.0;
 pub const MAX_BUDGET: usize = 100_000_000;
 /// The largest count of simulated runs, equilibrium starts, SCP restarts or steps.
 pub const MAX_COUNT: usize = 1_000_000;
+/// How much the continuity gaps must span (largest / smallest): a continuous function's
+/// difference across them shrinks at least this much, a jump's not at all.
+pub const MIN_GAP_SPREAD: f64 = 100.0;
 
 /// Refuse a count above [`MAX_COUNT`].
 fn count(field: &str, v: usize) -> Result<()> {
@@ -382,6 +385,19 @@ impl PropertySpec {
                 "continuity.gaps",
                 format!("{:?}", s.continuity.gaps),
                 "needs at least two positive gaps, strictly decreasing",
+            ));
+        }
+        // a jump stays as the gap shrinks, a slope shrinks with it: the test (a jump at the
+        // smallest gap above a tenth of the one at the largest) tells them apart only when
+        // the gaps span a factor of 100 at least
+        let (h_max, h_min) = (s.continuity.gaps[0], s.continuity.gaps[s.continuity.gaps.len() - 1]);
+        if h_max < MIN_GAP_SPREAD * h_min {
+            return Err(CorralError::invalid(
+                "continuity.gaps",
+                format!("{:?}", s.continuity.gaps),
+                format!(
+                    "must span a factor of at least {MIN_GAP_SPREAD} from the largest to the smallest gap: closer gaps cannot tell a jump from a slope"
+                ),
             ));
         }
         let c = &s.campaign;

@@ -7,11 +7,16 @@ use crate::error::{CorralError, Result};
 use std::io::Write;
 use std::path::Path;
 
+/// The largest magnitude of a length, a coordinate or a time in any input (m or s): beyond
+/// it the geometry (and the figures) lose all meaning in double precision.
+pub const MAX_MAGNITUDE: f64 = 1e6;
+
 /// The largest input file corral reads (scenario, property spec, state, witness): 64 MiB.
 pub const MAX_INPUT_BYTES: u64 = 64 << 20;
 
 /// Read a text input file, refusing one larger than [`MAX_INPUT_BYTES`] (a device that never
-/// ends, such as /dev/urandom, is refused after that many bytes) or not UTF-8.
+/// ends, such as /dev/urandom, is refused after that many bytes) or not UTF-8; a leading
+/// UTF-8 byte-order mark is dropped.
 pub fn read_text(path: &Path) -> Result<String> {
     use std::io::Read;
     let f = std::fs::File::open(path).map_err(|e| CorralError::io(path, e))?;
@@ -24,15 +29,154 @@ pub fn read_text(path: &Path) -> Result<String> {
             "input files are read up to 64 MiB",
         ));
     }
-    String::from_utf8(bytes).map_err(|e| CorralError::Parse {
+    let text = String::from_utf8(bytes).map_err(|e| CorralError::Parse {
         path: path.display().to_string(),
         message: format!("not UTF-8 text (byte {})", e.utf8_error().valid_up_to()),
+    })?;
+    // a byte-order mark (some editors write one) is not part of the text
+    Ok(match text.strip_prefix('\u{feff}') {
+        Some(rest) => rest.to_string(),
+        None => text,
     })
 }
 
+/// The most values (numbers, strings, booleans; keys of inline tables count too) a TOML
+/// input may hold. Reading TOML takes about 170 bytes of memory per value (toml 0.8 and
+/// 0.9 alike, measured on a table of one-digit numbers: benches/README.md), so the cap keeps
+/// the reading of any accepted file under 200 MB; a pair table for many agents takes the
+/// sparse form, whose size is that of its exceptions.
+pub const MAX_TOML_VALUES: usize = 1 << 20;
+
+/// Refuse TOML text with more than [`MAX_TOML_VALUES`] values before it is parsed, naming
+/// the key that holds the most of them.
+pub fn check_toml_size(src: &str, what: &str) -> Result<()> {
+    let (total, key, most) = toml_values(src);
+    if total <= MAX_TOML_VALUES {
+        return Ok(());
+    }
+    Err(CorralError::Parse {
+        path: what.into(),
+        message: format!(
+            "{key} = {most} values ({total} in the file): a TOML input holds at most {MAX_TOML_VALUES} values (reading one takes ~170 bytes of memory); a pair table for many agents takes the sparse form {{ default = c, pairs = [[i, j, c_ij], …] }} (docs/formats.md)"
+        ),
+    })
+}
+
+/// How many values TOML text holds (an upper bound: every number, string, boolean and key
+/// inside an array or inline table counts), and the key (`table.key`) holding the most.
+/// One pass over the bytes, no allocation per value; malformed text is counted as far as it
+/// goes (the parser then says what is wrong with it).
+fn toml_values(src: &str) -> (usize, String, usize) {
+    let b = src.as_bytes();
+    let (mut i, mut depth, mut in_value) = (0usize, 0usize, false);
+    let (mut table, mut key) = (String::new(), String::new());
+    let mut counts: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
+    let mut here = 0usize;
+    let mut total = 0usize;
+    let bare = |c: u8| c.is_ascii_alphanumeric() || matches!(c, b'+' | b'-' | b'.' | b'_' | b':');
+    // the end of a string starting at i (a quote): past its closing quote(s)
+    let skip_string = |i: usize| -> usize {
+        let q = b[i];
+        let triple = b.len() >= i + 3 && b[i + 1] == q && b[i + 2] == q;
+        let mut k = if triple { i + 3 } else { i + 1 };
+        while k < b.len() {
+            if q == b'"' && b[k] == b'\\' {
+                k += 2;
+                continue;
+            }
+            if b[k] == q && (!triple || (k + 2 < b.len() && b[k + 1] == q && b[k + 2] == q)) {
+                return k + if triple { 3 } else { 1 };
+            }
+            if !triple && b[k] == b'\n' {
+                return k;
+            }
+            k += 1;
+        }
+        k
+    };
+    let flush = |counts: &mut std::collections::HashMap<String, usize>, key: &str, here: &mut usize| {
+        if *here > 0 {
+            *counts.entry(key.to_string()).or_default() += *here;
+            *here = 0;
+        }
+    };
+    while i < b.len() {
+        let c = b[i];
+        if !in_value {
+            match c {
+                b' ' | b'\t' | b'\r' | b'\n' => i += 1,
+                b'#' => {
+                    while i < b.len() && b[i] != b'\n' {
+                        i += 1;
+                    }
+                }
+                b'[' => {
+                    let start = i;
+                    while i < b.len() && b[i] != b'\n' && b[i] != b'#' {
+                        i += 1;
+                    }
+                    table = src[start..i].trim().trim_matches(|c| c == '[' || c == ']').trim().to_string();
+                }
+                _ => {
+                    let start = i;
+                    while i < b.len() && b[i] != b'=' && b[i] != b'\n' {
+                        i = if b[i] == b'"' || b[i] == b'\'' { skip_string(i) } else { i + 1 };
+                    }
+                    let k = src[start..i.min(b.len())].trim();
+                    key = if table.is_empty() { k.to_string() } else { format!("{table}.{k}") };
+                    in_value = i < b.len() && b[i] == b'=';
+                    i += 1;
+                }
+            }
+            continue;
+        }
+        match c {
+            b'"' | b'\'' => {
+                i = skip_string(i);
+                here += 1;
+            }
+            b'#' => {
+                while i < b.len() && b[i] != b'\n' {
+                    i += 1;
+                }
+            }
+            b'[' | b'{' => {
+                depth += 1;
+                i += 1;
+            }
+            b']' | b'}' => {
+                depth = depth.saturating_sub(1);
+                i += 1;
+            }
+            b'\n' if depth == 0 => {
+                in_value = false;
+                flush(&mut counts, &key, &mut here);
+                i += 1;
+            }
+            c if bare(c) => {
+                while i < b.len() && bare(b[i]) {
+                    i += 1;
+                }
+                here += 1;
+                total += 1;
+                continue;
+            }
+            _ => i += 1,
+        }
+        if matches!(c, b'"' | b'\'') {
+            total += 1;
+        }
+    }
+    flush(&mut counts, &key, &mut here);
+    let (key, most) = counts.into_iter().max_by_key(|(k, n)| (*n, std::cmp::Reverse(k.clone()))).unwrap_or_default();
+    (total, key, most)
+}
+
 /// Deserialise TOML text, naming the field path of an error (`gains.collision: line 12:
-/// invalid type …`); `what` names the input in the error.
+/// invalid type …`); `what` names the input in the error. Text with more than
+/// [`MAX_TOML_VALUES`] values is refused before it is parsed.
 pub fn from_toml<T: serde::de::DeserializeOwned>(src: &str, what: &str) -> Result<T> {
+    check_toml_size(src, what)?;
     serde_path_to_error::deserialize(toml::Deserializer::new(src)).map_err(|e| {
         let path = e.path().to_string();
         // the key of the line only when serde could not say which field it was
@@ -95,16 +239,22 @@ fn with_path(path: &str, message: String) -> String {
 
 /// Write a file atomically: into a temporary file beside it, synced, then renamed over
 /// it. On any error the temporary file is removed and the old file, if any, is untouched.
+/// The file's mode is what the umask gives a new file (0644 under the usual 022).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(&format!(".{}.", path.file_name().and_then(|n| n.to_str()).unwrap_or("out")))
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(|e| CorralError::io(dir, e))?;
+    let prefix = format!(".{}.", path.file_name().and_then(|n| n.to_str()).unwrap_or("out"));
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(".tmp");
+    // created as any file is, rw for all less the umask (a temporary file is 0600 otherwise)
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    let mut tmp = builder.tempfile_in(dir).map_err(|e| CorralError::io(dir, e))?;
     tmp.write_all(bytes).map_err(|e| CorralError::io(path, e))?;
     tmp.as_file().sync_all().map_err(|e| CorralError::io(path, e))?;
     tmp.persist(path).map_err(|e| CorralError::io(path, e.error))?;
@@ -243,5 +393,23 @@ pub mod nonfinite {
             let P(a, b) = P::deserialize(d)?;
             Ok((a, b))
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::toml_values;
+
+    #[test]
+    fn values_are_counted_by_the_key_holding_them() {
+        let src = "name = \"a # b\" # c = [1, 2]\n[gains]\ncollision = [[1, 2],\n  [2, 1]] # 3\nbarrier = 0.1\n\
+                   [[dynamics.level]]\nphi = ['x]', \"\"\"y\n[z]\"\"\"]\n[[dynamics.level]]\nphi = ['w']\n";
+        let (total, key, most) = toml_values(src);
+        assert_eq!((total, key.as_str(), most), (9, "gains.collision", 4));
+        // an array of tables adds up over its tables
+        let (_, key, most) = toml_values("[[a]]\nx = [1, 2]\n[[a]]\nx = [3, 4]\ny = [1, 2, 3]\n");
+        assert_eq!((key.as_str(), most), ("a.x", 4));
+        assert_eq!(toml_values(""), (0, String::new(), 0));
+        assert_eq!(toml_values("x = [1, 2").0, 2, "unclosed text is counted as far as it goes");
     }
 }

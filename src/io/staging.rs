@@ -85,6 +85,28 @@ fn remove_orphans(out: &Path) -> usize {
     removed
 }
 
+/// Refuse a path inside the output directory `out` that is, or passes through, a symbolic
+/// link: `rel` (relative to `out`) is checked component by component without following
+/// links, so that nothing outside `out` is read, written or removed through one (a link
+/// `out/counterexamples -> ../elsewhere` would make a run write and delete there). A
+/// component that does not exist yet is fine (it will be created as a plain directory).
+pub fn no_link(out: &Path, rel: &Path) -> Result<()> {
+    let mut at = out.to_path_buf();
+    for c in rel.components() {
+        at.push(c);
+        match std::fs::symlink_metadata(&at) {
+            Ok(m) if m.file_type().is_symlink() => return Err(CorralError::invalid(
+                "--out",
+                at.display(),
+                "is a symbolic link inside the output directory: corral reads, writes and removes nothing through one",
+            )),
+            Ok(_) => {}
+            Err(_) => return Ok(()),
+        }
+    }
+    Ok(())
+}
+
 /// Whether a path read from an earlier manifest stays inside the output directory: relative,
 /// `/`-separated, every component a plain name (a forged manifest cannot remove `/etc/…`).
 fn inside(path: &str) -> bool {
@@ -124,7 +146,9 @@ fn files_under(root: &Path, dir: &Path, into: &mut Vec<String>) -> Result<()> {
     for e in std::fs::read_dir(dir).map_err(|e| CorralError::io(dir, e))? {
         let e = e.map_err(|e| CorralError::io(dir, e))?;
         let p = e.path();
-        if p.is_dir() {
+        // the entry's own type: a link is listed as what it is, never followed
+        let kind = e.file_type().map_err(|err| CorralError::io(&p, err))?;
+        if kind.is_dir() {
             files_under(root, &p, into)?;
         } else if let Ok(rel) = p.strip_prefix(root) {
             into.push(rel.components().map(|c| c.as_os_str().to_string_lossy()).collect::<Vec<_>>().join("/"));
@@ -141,6 +165,9 @@ impl Staging {
     pub fn new(out: &Path, command: &str, owned: &[&str]) -> Result<Staging> {
         let created = !out.exists();
         ensure_dir(out)?;
+        for d in owned {
+            no_link(out, Path::new(d))?;
+        }
         let orphans = remove_orphans(out);
         if orphans > 0 {
             let what = if orphans == 1 { "directory" } else { "directories" };
@@ -185,8 +212,10 @@ impl Staging {
             entries.push(Entry { path: f.clone(), bytes, fnv1a64: format!("{sum:016x}") });
         }
         // nothing moves unless everything can: a destination that is a directory (or whose
-        // parent is a file) is refused before the first rename
+        // parent is a file), or reached through a symbolic link, is refused before the first
+        // rename
         for f in &files {
+            no_link(&self.out, Path::new(f))?;
             let to = self.out.join(f);
             if to.is_dir() {
                 return Err(CorralError::invalid(
@@ -204,6 +233,7 @@ impl Staging {
             }
         }
         // the earlier run's files: those its manifest lists, and those in owned directories
+        no_link(&self.out, Path::new(MANIFEST))?;
         let mut earlier: Vec<String> = std::fs::read_to_string(self.out.join(MANIFEST))
             .ok()
             .and_then(|t| serde_json::from_str::<Manifest>(&t).ok())
@@ -223,7 +253,16 @@ impl Staging {
             files: entries,
         };
         write_json(&stage.join(MANIFEST), &manifest)?;
-        for old in earlier.iter().filter(|p| !files.contains(p) && inside(p) && p.as_str() != MANIFEST) {
+        let stale: Vec<&String> =
+            earlier.iter().filter(|p| !files.contains(p) && inside(p) && p.as_str() != MANIFEST).collect();
+        for old in &stale {
+            // a link as the last component is removed as the link it is; one on the way to it
+            // would make the removal act outside the directory
+            if let Some(parent) = Path::new(old.as_str()).parent() {
+                no_link(&self.out, parent)?;
+            }
+        }
+        for old in stale {
             match std::fs::remove_file(self.out.join(old)) {
                 Ok(()) => {}
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
@@ -263,14 +302,15 @@ pub fn output_path<'a>(rel: &'a str, field: &str) -> Result<&'a Path> {
 
 /// Copy the output files `files` (paths relative to the directories, checked by
 /// [`output_path`]) from `from` into `to`, the staging directory of a run that carries them
-/// over. A missing file is left out, unless it is `required` (a witness), which is an error
-/// naming `field`.
-pub fn carry(files: &[String], from: &Path, to: &Path, field: &str, required: Option<&str>) -> Result<()> {
+/// over. A missing figure is left out; a missing witness (a `.json` file) is an error
+/// naming `field`: the report that lists it would point at nothing.
+pub fn carry(files: &[String], from: &Path, to: &Path, field: &str) -> Result<()> {
     for f in files {
         let rel = output_path(f, field)?;
+        no_link(from, rel)?;
         let src = from.join(rel);
         if !src.is_file() {
-            if required == Some(f.as_str()) {
+            if f.ends_with(".json") {
                 return Err(CorralError::invalid(
                     field,
                     f,

@@ -41,8 +41,13 @@ impl StateFile {
     /// Check shapes, finiteness and the domain of the potentials; build the point.
     pub fn to_point<M: Dynamics>(&self, sys: &System<M>) -> Result<Point<f64>> {
         let (n, m, p) = (sys.n, sys.m(), sys.p());
-        if !self.t.is_finite() {
-            return Err(CorralError::invalid("t", self.t, "must be a finite number"));
+        let limit = super::files::MAX_MAGNITUDE;
+        if !(self.t.is_finite() && self.t.abs() <= limit) {
+            return Err(CorralError::invalid(
+                "t",
+                self.t,
+                format!("must be a finite number of seconds, at most {limit:e} in magnitude"),
+            ));
         }
         agents("q", self.q.len(), n)?;
         let mut x = Vec::with_capacity(n * m);

@@ -22,9 +22,7 @@ pub const MAX_AGENTS: usize = 100_000;
 pub const MAX_OUTPUT_ROWS: usize = 10_000_000;
 /// The most memory (bytes) a simulation's samples may take.
 pub const MAX_OUTPUT_BYTES: f64 = 4.0 * (1u64 << 30) as f64;
-/// The largest magnitude of a length, a coordinate or a time in a scenario (m or s):
-/// beyond it the geometry (and the figures) lose all meaning in double precision.
-pub const MAX_MAGNITUDE: f64 = 1e6;
+pub use crate::io::files::MAX_MAGNITUDE;
 
 fn finite(field: &str, v: f64) -> Result<f64> {
     if v.is_finite() {
@@ -109,7 +107,15 @@ fn pair_gains(field: &str, g: &PairGain, n: usize) -> Result<PairGains> {
     let rows = match g {
         PairGain::Shared(c) => return Ok(PairGains::Shared(positive(field, *c)?)),
         PairGain::Table(rows) => rows,
+        PairGain::Sparse { default, pairs } => return sparse_pair_gains(field, *default, pairs, n),
     };
+    if n > MAX_DENSE_AGENTS {
+        return Err(CorralError::invalid(
+            field,
+            format!("an N×N table (N = {n})"),
+            format!("a dense table is for at most {MAX_DENSE_AGENTS} agents: give it in the sparse form {{ default = c, pairs = [[i, j, c_ij], …] }}"),
+        ));
+    }
     if rows.len() != n || rows.iter().any(|r| r.len() != n) {
         let shape = format!("{} rows of {:?} entries", rows.len(), rows.iter().map(|r| r.len()).collect::<Vec<_>>());
         return Err(CorralError::invalid(
@@ -141,6 +147,46 @@ fn pair_gains(field: &str, g: &PairGain, n: usize) -> Result<PairGains> {
         }
     }
     Ok(PairGains::Table { n, c })
+}
+
+/// The most agents a dense N×N pair table may have: past it the table is most of the file
+/// (and of the memory its reading takes), and the sparse form says the same in the size
+/// of its exceptions.
+pub const MAX_DENSE_AGENTS: usize = 1000;
+
+/// The sparse form of C_ij: `default` for every pair but the listed ones, agents numbered
+/// from 1, each unordered pair listed at most once (so the table is symmetric by form).
+fn sparse_pair_gains(field: &str, default: f64, pairs: &[(i64, i64, f64)], n: usize) -> Result<PairGains> {
+    let default = positive(&format!("{field}.default"), default)?;
+    let mut out: Vec<((u32, u32), f64)> = Vec::with_capacity(pairs.len());
+    for (k, &(i, j, c)) in pairs.iter().enumerate() {
+        let at = format!("{field}.pairs[{k}]");
+        for a in [i, j] {
+            if a < 1 || a > n as i64 {
+                return Err(CorralError::invalid(
+                    &at,
+                    format!("[{i}, {j}, {c}]"),
+                    format!("agents are numbered from 1 to N = {n}"),
+                ));
+            }
+        }
+        if i == j {
+            return Err(CorralError::invalid(&at, format!("[{i}, {j}, {c}]"), "a pair is of two different agents"));
+        }
+        let c = positive(&format!("{at}[2]"), c)?;
+        let (lo, hi) = ((i.min(j) - 1) as u32, (i.max(j) - 1) as u32);
+        out.push(((lo, hi), c));
+    }
+    out.sort_by_key(|p| p.0);
+    if let Some(w) = out.windows(2).find(|w| w[0].0 == w[1].0) {
+        let (i, j) = (w[0].0 .0 + 1, w[0].0 .1 + 1);
+        return Err(CorralError::invalid(
+            format!("{field}.pairs"),
+            format!("agents {i} and {j}"),
+            "are listed twice: each pair once (C_ij = C_ji, so [i, j] and [j, i] are the same pair)",
+        ));
+    }
+    Ok(PairGains::Sparse { n, default, pairs: out })
 }
 
 /// One Γ_i (a number γ, γ·I, or a p×p matrix) checked: finite, symmetric, positive

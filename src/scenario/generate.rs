@@ -33,7 +33,8 @@ pub const CORNER_TARGET_FUNCTION: f64 = 12.0;
 /// - Smooth potentials, the exact controller, every pair within r protected
 ///   (`collision_pairs = "sensed"`), rtol = atol = 1e-7, 20 s with samples every 0.1 s.
 ///
-/// Refuses N = 0, N above the scenario limit, and a spacing outside (r, R).
+/// Refuses N = 0, N above the scenario limit, a spacing outside (r, R), and a spacing whose
+/// scenario the checks would refuse (one that rounds a pair to distance R).
 pub fn lattice(n: usize, spacing: f64) -> Result<String> {
     let (r, big_r) = LATTICE_RANGES;
     if n == 0 || n > MAX_AGENTS {
@@ -67,7 +68,7 @@ pub fn lattice(n: usize, spacing: f64) -> Result<String> {
         lines.push_str(&chunk.join(", "));
         lines.push_str(",\n");
     }
-    Ok(format!(
+    let text = format!(
         r#"# {n} agents of the paper's model on a {side} × {rows} lattice, {spacing} m apart, herded into a
 # disc of radius {radius} m about the lattice's centre c (the corners start at most at
 # f = |q − q_0|² − r_0² = 12 m², as the paper's agents do) that moves as in the paper's example, q_0(t) = c + (t, sin t).
@@ -116,7 +117,12 @@ output_dt = 0.1
         cy = num(centre[1]),
         rr = num(r),
         rbig = num(big_r),
-    ))
+    );
+    // what is written must be a scenario every command reads: a spacing a hair below R
+    // rounds to pairs at R (an infinite barrier), which the checks refuse
+    super::Scenario::parse(&text, &super::Overrides::default())
+        .map_err(|e| CorralError::invalid("--spacing", spacing, format!("gives a scenario the checks refuse: {e}")))?;
+    Ok(text)
 }
 
 /// A length as TOML: rounded to 1e-9 m (a lattice's k·spacing without the rounding
@@ -170,6 +176,8 @@ mod tests {
             (4, 0.5, "--spacing"),
             (4, 1.0, "--spacing"),
             (4, f64::NAN, "--spacing"),
+            // rounds to pairs at R: what is written must be readable
+            (4, 0.9999999999, "--spacing"),
         ] {
             let e = lattice(n, sp).unwrap_err().to_string();
             assert!(e.contains(field), "{e}");

@@ -40,7 +40,8 @@ pub enum AgentGain {
     PerAgent(Vec<f64>),
 }
 
-/// A gain of a pair (C_ij, C'_ij): one for all pairs, or a symmetric N×N table.
+/// A gain of a pair (C_ij, C'_ij): one for all pairs, a symmetric N×N table, or the
+/// sparse form (one gain for every pair but those listed), whose size is that of the list.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum PairGain {
@@ -48,6 +49,23 @@ pub enum PairGain {
     Shared(f64),
     /// `table[i][j]` = C_ij = C_ji.
     Table(Vec<Vec<f64>>),
+    /// `{ default = c, pairs = [[i, j, c_ij], …] }`: C_ij = c_ij for the listed pairs of
+    /// agents i and j (numbered from 1, as `pairs_within_danger` names them), C_ij = c for
+    /// every other pair.
+    Sparse {
+        /// the gain of every pair not listed
+        default: f64,
+        /// `[i, j, c_ij]`, agents numbered from 1
+        pairs: Vec<(i64, i64, f64)>,
+    },
+}
+
+/// The sparse form of a pair table, as read.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSparse {
+    default: f64,
+    pairs: Vec<(i64, i64, f64)>,
 }
 
 /// `[dynamics]`
@@ -260,12 +278,8 @@ impl<'de> Deserialize<'de> for Tree {
             fn visit_u64<E: de::Error>(self, v: u64) -> Result<Tree, E> {
                 Ok(Tree::Num(v as f64))
             }
-            fn visit_seq<A: de::SeqAccess<'de>>(self, mut seq: A) -> Result<Tree, A::Error> {
-                let mut out = Vec::new();
-                while let Some(t) = seq.next_element::<Tree>()? {
-                    out.push(t);
-                }
-                Ok(Tree::List(out))
+            fn visit_seq<A: de::SeqAccess<'de>>(self, seq: A) -> Result<Tree, A::Error> {
+                Tree::visit(seq)
             }
         }
         d.deserialize_any(V)
@@ -273,6 +287,14 @@ impl<'de> Deserialize<'de> for Tree {
 }
 
 impl Tree {
+    /// The list a sequence holds.
+    fn visit<'de, A: de::SeqAccess<'de>>(mut seq: A) -> Result<Tree, A::Error> {
+        let mut out = Vec::new();
+        while let Some(t) = seq.next_element::<Tree>()? {
+            out.push(t);
+        }
+        Ok(Tree::List(out))
+    }
     /// Nesting depth: 0 for a number, 1 for a list of numbers, … (None when mixed).
     fn depth(&self) -> Option<usize> {
         match self {
@@ -340,10 +362,36 @@ impl<'de> Deserialize<'de> for AgentGain {
 
 impl<'de> Deserialize<'de> for PairGain {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<PairGain, D::Error> {
-        match Tree::read(d, &[0, 2], "a number for all pairs, or an N×N table of numbers (a list of N lists)")? {
-            (t, 0) => Ok(PairGain::Shared(t.num())),
-            (t, _) => Ok(PairGain::Table(t.lists())),
+        const WHAT: &str = "a number for all pairs, an N×N table of numbers (a list of N lists), or a table { default = c, pairs = [[i, j, c_ij], …] }";
+        struct V;
+        impl<'de> de::Visitor<'de> for V {
+            type Value = PairGain;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(WHAT)
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<PairGain, E> {
+                Ok(PairGain::Shared(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<PairGain, E> {
+                Ok(PairGain::Shared(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<PairGain, E> {
+                Ok(PairGain::Shared(v as f64))
+            }
+            fn visit_seq<A: de::SeqAccess<'de>>(self, seq: A) -> Result<PairGain, A::Error> {
+                let t = Tree::visit(seq)?;
+                match t.depth() {
+                    Some(2) => Ok(PairGain::Table(t.lists())),
+                    _ if matches!(&t, Tree::List(v) if v.is_empty()) => Ok(PairGain::Table(Vec::new())),
+                    _ => Err(de::Error::custom(format!("expected {WHAT}"))),
+                }
+            }
+            fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<PairGain, A::Error> {
+                let r = RawSparse::deserialize(de::value::MapAccessDeserializer::new(map))?;
+                Ok(PairGain::Sparse { default: r.default, pairs: r.pairs })
+            }
         }
+        d.deserialize_any(V)
     }
 }
 

@@ -127,8 +127,9 @@ pub struct Solution<E> {
 
 /// Integrate ẏ = f(t, y) from t0 to t_end with DOP853, sampling at t0 + k·dt.
 ///
-/// `f(t, y, dy)` writes the derivative; `check(t, y)` runs after every accepted step and
-/// returns a reason to stop; `progress(t)` is told the time after every output sample.
+/// `f(t, y, dy)` writes the derivative; `check(t, y, dy)` runs after every accepted step,
+/// with the derivative there, and returns a reason to stop; `progress(t)` is told the time
+/// after every output sample.
 pub fn integrate<E>(
     f: impl FnMut(f64, &[f64], &mut [f64]),
     t0: f64,
@@ -136,7 +137,7 @@ pub fn integrate<E>(
     t_end: f64,
     dt: f64,
     s: &Settings,
-    check: impl FnMut(f64, &[f64]) -> Option<E>,
+    check: impl FnMut(f64, &[f64], &[f64]) -> Option<E>,
     progress: impl FnMut(f64),
 ) -> Solution<E> {
     let no_jacobian = |_: f64, _: &[f64], _: &mut DMatrix<f64>, _: &mut [f64]| unreachable!("DOP853 needs no Jacobian");
@@ -155,7 +156,7 @@ pub fn integrate_with<E>(
     t_end: f64,
     dt: f64,
     s: &Settings,
-    mut check: impl FnMut(f64, &[f64]) -> Option<E>,
+    mut check: impl FnMut(f64, &[f64], &[f64]) -> Option<E>,
     mut progress: impl FnMut(f64),
 ) -> Solution<E> {
     let n = y0.len();
@@ -269,7 +270,7 @@ pub fn integrate_with<E>(
                     (implicit, nonstiff, stiff) = (false, 0, 0);
                 }
             }
-            let event = check(t, &y);
+            let event = check(t, &y, &k[0]);
             if landing || event.is_some() {
                 out_t.push(t);
                 out_y.push(y.clone());

@@ -9,7 +9,7 @@ pub mod run;
 pub mod summary;
 
 pub use dop853::{Counts, Method};
-pub use run::{sample, Breach, Run, Sample, SimSettings, Stop};
+pub use run::{sample, Breach, Extremes, PairExtreme, Run, Sample, SimSettings, Stop};
 pub use summary::{summarize, Summary};
 
 use crate::controller;
@@ -87,14 +87,46 @@ pub fn simulate_until<M: Dynamics>(
     deadline: Option<std::time::Instant>,
     progress: impl FnMut(f64),
 ) -> Run {
+    integrate(sys, initial, set, deadline, false, progress)
+}
+
+/// [`simulate_until`], tracking V_m at every accepted step too ([`Extremes::v_rise`]): what
+/// the trajectory claims are decided on.
+pub fn simulate_monitored<M: Dynamics>(
+    sys: &System<M>,
+    initial: &Point<f64>,
+    set: &SimSettings,
+    deadline: Option<std::time::Instant>,
+) -> Run {
+    integrate(sys, initial, set, deadline, true, |_| {})
+}
+
+/// The largest step of an integration (s), whatever the output interval: what a run
+/// decides does not depend on how often it is written.
+pub const MAX_STEP: f64 = 0.1;
+
+fn integrate<M: Dynamics>(
+    sys: &System<M>,
+    initial: &Point<f64>,
+    set: &SimSettings,
+    deadline: Option<std::time::Instant>,
+    track_v: bool,
+    progress: impl FnMut(f64),
+) -> Run {
     let start = std::time::Instant::now();
-    let settings =
-        Settings { rtol: set.rtol, atol: set.atol, h_max: set.output_dt.max(0.1), max_steps: 5_000_000, deadline };
+    let settings = Settings { rtol: set.rtol, atol: set.atol, h_max: MAX_STEP, max_steps: 5_000_000, deadline };
     let y0 = initial.to_state();
     let layout = sys.layout();
-    let check = |t: f64, y: &[f64]| {
+    let mut monitor = run::Monitor::new(track_v);
+    {
+        let mut f0 = vec![0.0; y0.len()];
+        rhs(sys, initial.t, &y0, &mut f0);
+        monitor.observe(sys, initial.t, &y0, &f0, &sys.distances(&initial.x));
+    }
+    let mut check = |t: f64, y: &[f64], f: &[f64]| {
         let pt = Point::from_state(layout, t, y);
         let d = sys.distances(&pt.x);
+        monitor.observe(sys, t, y, f, &d);
         if d.max_neighbor >= sys.pot.big_r {
             let (i, j) = d.max_neighbor_agents;
             return Some(Breach::Neighbors { agents: [i + 1, j + 1], distance: d.max_neighbor });
@@ -113,9 +145,16 @@ pub fn simulate_until<M: Dynamics>(
         initial.t + set.t_end,
         set.output_dt,
         &settings,
-        check,
+        &mut check,
         progress,
     );
     let samples = sol.t.iter().zip(&sol.y).map(|(&t, y)| sample(sys, Point::from_state(layout, t, y))).collect();
-    Run { samples, stop: sol.stop, counts: sol.counts, method: set.method, wall_seconds: start.elapsed().as_secs_f64() }
+    Run {
+        samples,
+        extremes: monitor.ext,
+        stop: sol.stop,
+        counts: sol.counts,
+        method: set.method,
+        wall_seconds: start.elapsed().as_secs_f64(),
+    }
 }

@@ -118,12 +118,35 @@ fn merge(dirs: &[&Path], out: &Path) -> Output {
     corral(&args)
 }
 
-/// A copy of `from/file` as `base/name/file`, edited by `edit`: a forged shard.
+/// A copy of `from/file` as `base/name/file`, edited by `edit`: a forged shard. The forger
+/// also writes the checksum of the runs it edited (a shard.json's `records_checksum`), so
+/// that what refuses the forgery is the merge's own check of the runs, not the checksum
+/// ([`forge_naive`] leaves the checksum as it was).
 fn forge(from: &Path, file: &str, base: &Path, name: &str, edit: &dyn Fn(&mut serde_json::Value)) -> PathBuf {
+    forge_with(from, file, base, name, edit, true)
+}
+
+/// [`forge`] without updating the runs' checksum: a hand edit.
+fn forge_naive(from: &Path, file: &str, base: &Path, name: &str, edit: &dyn Fn(&mut serde_json::Value)) -> PathBuf {
+    forge_with(from, file, base, name, edit, false)
+}
+
+fn forge_with(
+    from: &Path,
+    file: &str,
+    base: &Path,
+    name: &str,
+    edit: &dyn Fn(&mut serde_json::Value),
+    checksum: bool,
+) -> PathBuf {
     let d = base.join(name);
     std::fs::create_dir_all(&d).unwrap();
     let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(from.join(file)).unwrap()).unwrap();
     edit(&mut v);
+    if checksum && v.get("records_checksum").is_some_and(|c| c.is_string()) {
+        let runs: Runs = serde_json::from_value(v["runs"].clone()).unwrap();
+        v["records_checksum"] = serde_json::json!(corral::certify::campaign::records::records_checksum(&runs));
+    }
     std::fs::write(d.join(file), v.to_string()).unwrap();
     d
 }
@@ -568,6 +591,30 @@ fn forged_shard_files_are_refused() {
     refused(merge(&[&d, &b], &out), &["runs.records", "must be there"]);
     let d = forge(&a, "overlap", &|x| x["runs"]["undrawn"] = serde_json::json!([2]));
     refused(merge(&[&d, &b], &out), &["runs.undrawn", "run 2", "either drawn or not"]);
+    // a hand edit of a margin, the checksum left as it was
+    let d = forge_naive(&a, "shard.json", &base, "naive", &|x| {
+        x["runs"]["records"][0]["margins"]["collision"] = serde_json::json!(1.0)
+    });
+    refused(merge(&[&d, &b], &out), &["records_checksum", "altered"]);
+    // every margin improved and the checksum rewritten: the runs simulated again differ
+    let d = forge(&a, "margins", &|x| {
+        for r in x["runs"]["records"].as_array_mut().unwrap() {
+            r["margins"]["collision"] = serde_json::json!(1.0);
+        }
+    });
+    refused(merge(&[&d, &b], &out), &["runs.records", "differs from the same run simulated again"]);
+    // a record's V_m(0) altered
+    let d = forge(&a, "v0", &|x| x["runs"]["records"][0]["v0"] = serde_json::json!(1.0));
+    refused(merge(&[&d, &b], &out), &["runs.records", "is not of this campaign"]);
+    // a drawn run declared undrawn (its record dropped)
+    let d = forge(&a, "undrawn", &|x| {
+        let k = x["runs"]["records"][0]["index"].clone();
+        x["runs"]["records"].as_array_mut().unwrap().remove(0);
+        let undrawn = x["runs"]["undrawn"].as_array_mut().unwrap();
+        undrawn.push(k);
+        undrawn.sort_by_key(|v| v.as_u64());
+    });
+    refused(merge(&[&d, &b], &out), &["runs.undrawn", "draws an admissible initial condition"]);
     // merging into one of the shards is refused and the shard survives
     refused(merge(&[&a, &b], &a), &["--out", "one of the shard directories"]);
     assert!(a.join("shard.json").is_file());

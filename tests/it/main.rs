@@ -18,6 +18,7 @@ mod faults;
 mod fuzz;
 mod hostile;
 mod layout;
+mod legal;
 mod models;
 mod naive;
 mod paper_controller;

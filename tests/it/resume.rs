@@ -106,6 +106,8 @@ fn resume_on_the_command_line_completes_the_directory() {
     };
     let (a, b) = (files(&whole), files(&cut));
     let names = |v: &[(String, Vec<u8>)]| v.iter().map(|f| f.0.clone()).collect::<Vec<_>>();
+    // the witnesses of the outcome classes are among them (a resume once dropped them)
+    assert!(names(&a).iter().any(|f| f.starts_with("counterexamples/") && f.contains('-')), "{:?}", names(&a));
     assert_eq!(names(&a), names(&b));
     for (x, y) in a.iter().zip(&b) {
         assert!(x.1 == y.1, "{} differs", x.0);

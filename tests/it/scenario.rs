@@ -297,3 +297,61 @@ fn a_state_where_the_plant_is_singular_is_refused() {
         &["q[0]", "agent 1's plant is not defined here", "dynamics.level[1].gain", "singular"],
     );
 }
+
+/// The sparse form of a pair table is the dense table it stands for: the same C_ij for
+/// every pair, the same controller bit for bit, the same text back from the schema; its
+/// rules (agents from 1 to N, two different agents, each pair once, positive gains, no
+/// other key) refuse with the entry's path. A dense table past 1000 agents and a TOML
+/// input of more than 2^20 values are refused before they are read, naming the sparse form.
+#[test]
+fn a_sparse_pair_table_is_its_dense_table() {
+    use corral::scenario::{PairGain, RawScenario, Scenario};
+    let dense = "collision = [[1, 0.7, 0.3, 0.3], [0.7, 1, 0.3, 0.3], [0.3, 0.3, 1, 0.2], [0.3, 0.3, 0.2, 1]]";
+    let sparse = "collision = { default = 0.3, pairs = [[1, 2, 0.7], [4, 3, 0.2]] }";
+    let (d, sp) = (with("collision = 0.3", dense), with("collision = 0.3", sparse));
+    let sd = Scenario::parse(&d, &Default::default()).unwrap();
+    let ss = Scenario::parse(&sp, &Default::default()).unwrap();
+    let (gd, gs) = (&sd.system.pot.c_collision, &ss.system.pot.c_collision);
+    for i in 0..4 {
+        for j in (0..4).filter(|&j| j != i) {
+            assert_eq!(gd.of(i, j), gs.of(i, j), "C_{}{}", i + 1, j + 1);
+        }
+    }
+    assert_eq!((gd.min(), gs.min()), (0.2, 0.2));
+    let (ed, es) =
+        (corral::lyapunov::evaluate(&sd.system, &sd.initial), corral::lyapunov::evaluate(&ss.system, &ss.initial));
+    assert_eq!(ed.control.u, es.control.u);
+    assert_eq!((ed.v, ed.v_dot), (es.v, es.v_dot));
+    // the schema writes the sparse form back and reads it as it was
+    let again = RawScenario::parse(&ss.schema.to_toml().unwrap()).unwrap();
+    assert_eq!(again, ss.schema);
+    assert!(matches!(again.gains.collision, PairGain::Sparse { .. }));
+    // every pair listed: the default stands for none
+    let all = "collision = { default = 0.01, pairs = [[1, 2, 0.5], [1, 3, 0.5], [1, 4, 0.5], [2, 3, 0.5], [2, 4, 0.5], [3, 4, 0.5]] }";
+    let s = Scenario::parse(&with("collision = 0.3", all), &Default::default()).unwrap();
+    assert_eq!(s.system.pot.c_collision.min(), 0.5);
+    let (code, err) = run_eval(&sp);
+    assert_eq!(code, 0, "{err}");
+    let table = |t: &str| with("collision = 0.3", &format!("collision = {t}"));
+    refused(&table("{ default = 0.3, pairs = [[0, 2, 0.7]] }"), &["gains.collision.pairs[0]", "from 1 to N = 4"]);
+    refused(&table("{ default = 0.3, pairs = [[1, 5, 0.7]] }"), &["gains.collision.pairs[0]", "from 1 to N = 4"]);
+    refused(&table("{ default = 0.3, pairs = [[2, 2, 0.7]] }"), &["gains.collision.pairs[0]", "two different agents"]);
+    refused(
+        &table("{ default = 0.3, pairs = [[1, 2, 0.7], [2, 1, 0.7]] }"),
+        &["gains.collision.pairs", "agents 1 and 2", "listed twice"],
+    );
+    refused(&table("{ default = 0.3, pairs = [[1, 2, -0.7]] }"), &["gains.collision.pairs[0][2]", "must be positive"]);
+    refused(&table("{ default = 0, pairs = [] }"), &["gains.collision.default", "must be positive"]);
+    refused(&table("{ default = 0.3, pair = [] }"), &["gains.collision", "pair"]);
+    refused(&table("{ default = 0.3, pairs = [[1, 2]] }"), &["gains.collision.pairs[0]"]);
+    // past 1000 agents a dense table is refused before it is checked entry by entry
+    let mut raw = RawScenario::parse(&corral::scenario::generate::lattice(1001, 0.8).unwrap()).unwrap();
+    raw.gains.collision = PairGain::Table(vec![vec![0.3; 1001]; 1001]);
+    let e = Scenario::from_schema(raw, &Default::default()).unwrap_err().to_string();
+    assert!(e.contains("gains.collision") && e.contains("N = 1001") && e.contains("sparse form"), "{e}");
+    // more than 2^20 values: refused before the TOML is parsed, naming the key holding them
+    let n = corral::io::files::MAX_TOML_VALUES / 4 + 1;
+    let big = format!("[1, {}]", vec!["1"; n].join(", "));
+    let huge = with("collision = 0.3", &format!("collision = [{big}, {big}, {big}, {big}]"));
+    refused(&huge, &["gains.collision", "values", "at most 1048576", "sparse form"]);
+}

@@ -67,9 +67,16 @@ pub fn merge(shards: &[std::path::PathBuf], out: &Path) -> Result<Outcome> {
     }
     let pb = crate::progress::Progress::new();
     let progress = |name: &str, done: usize, total: usize| pb.count(&format!("merge {name}"), done, total, "runs");
-    let report = certify::shard::merge(shards, out, &progress, &corral::figures::witness::draw_all);
+    let merged = certify::shard::merge(shards, out, &progress, &corral::figures::witness::draw_all);
     pb.finish();
-    print_report(&report?)
+    let (report, resimulated) = merged?;
+    if let Some(c) = &report.campaign {
+        eprintln!(
+            "merge: {resimulated} of the shards' {} runs simulated again to check them, all equal to the shards'",
+            c.simulated + 1
+        );
+    }
+    print_report(&report)
 }
 
 fn set_threads(threads: Option<usize>) -> Result<()> {

@@ -19,6 +19,22 @@ pub fn run(args: &ScenarioArgs, state: &Path, compact: bool) -> Result<Outcome> 
     let ev = lyapunov::evaluate(sys, &pt);
     let l = sys.layout();
     let c = &ev.control;
+    // a number that is not finite is not an answer: the state lies outside the domain where
+    // the controller or V_m is defined (an expression plant's sqrt of a negative, …)
+    let quantities: [(&str, Vec<f64>); 5] = [
+        ("u", c.u.iter().flatten().copied().collect()),
+        ("theta_hat_dot", c.theta_hat_dot.clone()),
+        ("V", vec![ev.v]),
+        ("V_dot", vec![ev.v_dot, ev.v_dot_claimed]),
+        ("z", c.z.iter().flatten().flatten().copied().collect()),
+    ];
+    if let Some((name, _)) = quantities.iter().find(|(_, v)| v.iter().any(|x| !x.is_finite())) {
+        return Err(CorralError::invalid(
+            "--state",
+            state.display(),
+            format!("{name} is not finite at this state: it lies outside the domain where the controller and V_m are defined"),
+        ));
+    }
     let out = json!({
         "u": pairs(&c.u),
         "theta_hat_dot": (0..l.n).map(|i| c.theta_hat_dot[l.theta_range(i)].to_vec()).collect::<Vec<_>>(),

@@ -89,8 +89,13 @@ fn main() -> ExitCode {
         }
     };
     if corral::interrupt::requested() {
-        // certify has written its report of the claims done; nothing else wrote anything
+        // certify has written its report of the claims done (unless that would have
+        // replaced a finished result); nothing else wrote anything
         return match result {
+            Err(e @ corral::CorralError::Interrupted { .. }) => {
+                eprintln!("{e}");
+                ExitCode::from(130)
+            }
             Err(e) => {
                 eprintln!("error: {e}");
                 ExitCode::from(2)

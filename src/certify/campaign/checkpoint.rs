@@ -51,9 +51,22 @@ pub struct Checkpoint {
     pub shard: Shard,
     /// the runs finished so far
     pub runs: Runs,
+    /// their checksum ([`super::records::records_checksum`])
+    pub records_checksum: String,
 }
 
 impl Checkpoint {
+    /// The checkpoint of `runs` (of `shard`, for `inputs`).
+    pub fn of(inputs: &str, shard: Shard, runs: Runs) -> Checkpoint {
+        Checkpoint {
+            format: "corral-checkpoint/1".into(),
+            inputs: inputs.into(),
+            shard,
+            records_checksum: super::records::records_checksum(&runs),
+            runs,
+        }
+    }
+
     /// Read `dir`'s checkpoint, if it has one, refusing one of other inputs or another shard.
     pub fn read(dir: &std::path::Path, inputs: &str, shard: Shard, n: usize) -> Result<Option<Runs>> {
         let path = dir.join(CHECKPOINT_FILE);
@@ -68,13 +81,12 @@ impl Checkpoint {
                 "must be \"corral-checkpoint/1\"",
             ));
         }
-        if c.inputs != inputs || c.shard != shard {
-            return Err(CorralError::invalid(
-                format!("--resume: {CHECKPOINT_FILE} inputs"),
-                format!("\"{}\" (shard {})", c.inputs, c.shard),
-                format!("differs from this run's \"{inputs}\" (shard {shard}): resume with the killed run's inputs"),
-            ));
-        }
+        super::records::same_part(CHECKPOINT_FILE, &c.inputs, c.shard, inputs, shard)?;
+        super::records::check_records_checksum(
+            &c.runs,
+            &c.records_checksum,
+            &format!("{CHECKPOINT_FILE} records_checksum"),
+        )?;
         c.runs.check(CHECKPOINT_FILE, n, shard)?;
         Ok(Some(c.runs))
     }

@@ -60,46 +60,30 @@ pub fn simulate_margins<M: Dynamics>(
     safety: f64,
     deadline: Option<std::time::Instant>,
 ) -> (Margins, sim::Run) {
-    let run = sim::simulate_until(sys, initial, set, deadline, |_| {});
+    let run = sim::simulate_monitored(sys, initial, set, deadline);
     let truncated = matches!(run.stop, sim::Stop::Deadline { .. });
+    // every margin from the accepted steps and the interpolant between them
+    // (sim::Extremes), never from the output grid
+    let e = &run.extremes;
+    let (min_pair, pair, at) = e.min_pair;
+    let (min_cp, cpair, cat) = e.min_collision_pair;
+    let (max_nb, npair, nat) = e.max_neighbor;
     let mut g = Margins {
-        collision: f64::INFINITY,
-        collision_at: (0, 0, 0.0),
-        min_collision_pair: f64::INFINITY,
-        collision_pair: f64::INFINITY,
-        collision_pair_at: (0, 0, 0.0),
-        max_neighbor: 0.0,
-        connectivity: f64::INFINITY,
-        connectivity_at: (0, 0, 0.0),
+        collision: min_pair - safety,
+        collision_at: (pair.0, pair.1, at),
+        min_collision_pair: min_cp,
+        collision_pair: min_cp - safety,
+        collision_pair_at: (cpair.0, cpair.1, cat),
+        max_neighbor: max_nb,
+        connectivity: sys.pot.big_r - max_nb,
+        connectivity_at: (npair.0, npair.1, nat),
         region: f64::NEG_INFINITY,
         max_theta_hat: 0.0,
-        v_rise: (f64::NEG_INFINITY, 0.0),
+        v_rise: e.v_rise.unwrap_or((f64::NEG_INFINITY, 0.0)),
         complete: run.stop == sim::Stop::ReachedEnd,
         truncated,
     };
-    let mut low = f64::INFINITY;
     for s in &run.samples {
-        let d = &s.dist;
-        if d.min_pair - safety < g.collision {
-            g.collision = d.min_pair - safety;
-            g.collision_at = (d.min_pair_agents.0, d.min_pair_agents.1, s.point.t);
-        }
-        g.min_collision_pair = g.min_collision_pair.min(d.min_collision_pair);
-        if d.min_collision_pair - safety < g.collision_pair {
-            g.collision_pair = d.min_collision_pair - safety;
-            g.collision_pair_at = (d.min_collision_pair_agents.0, d.min_collision_pair_agents.1, s.point.t);
-        }
-        // the rise above the lowest V_m so far: V_m non-increasing, hence V_m(t) ≤ V_m(0)
-        low = low.min(s.v);
-        let rise = (s.v - low) / run.samples[0].v.abs().max(1.0);
-        if rise > g.v_rise.0 || rise.is_nan() {
-            g.v_rise = (if rise.is_nan() { f64::INFINITY } else { rise }, s.point.t);
-        }
-        g.max_neighbor = g.max_neighbor.max(d.max_neighbor);
-        if sys.pot.big_r - d.max_neighbor < g.connectivity {
-            g.connectivity = sys.pot.big_r - d.max_neighbor;
-            g.connectivity_at = (d.max_neighbor_agents.0, d.max_neighbor_agents.1, s.point.t);
-        }
         g.max_theta_hat = s.point.th.iter().fold(g.max_theta_hat, |a, b| a.max(b.abs()));
     }
     if let Some(last) = run.samples.last() {

@@ -54,6 +54,29 @@ impl Shard {
     }
 }
 
+/// The FNV-1a 64 checksum (hexadecimal) of runs as written: their records and undrawn
+/// indices. A shard file or a checkpoint carries it, so that an edit that forgets to
+/// update it is refused (an integrity check against accidents and hand edits, not an
+/// authentication: the re-derivations of `verify` stand behind the runs as well).
+pub fn records_checksum(runs: &Runs) -> String {
+    let text = serde_json::to_string(&(&runs.records, &runs.undrawn)).unwrap_or_default();
+    format!("{:016x}", crate::io::staging::fnv1a64(text.as_bytes()))
+}
+
+/// Refuse runs whose checksum is not `written`, naming `field`.
+pub fn check_records_checksum(runs: &Runs, written: &str, field: &str) -> Result<()> {
+    let now = records_checksum(runs);
+    if now == written {
+        Ok(())
+    } else {
+        Err(CorralError::invalid(
+            field,
+            format!("\"{written}\""),
+            format!("is not the checksum of the runs the file holds (\"{now}\"): the file was altered"),
+        ))
+    }
+}
+
 /// Check that the shards `parts` (each its directory and its K/N, as its `file` in that
 /// directory says) are the N parts of one split: N from 1 to [`MAX_SHARDS`] and the same
 /// in every part, K from 1 to N, every K exactly once. Returns N.
@@ -99,6 +122,29 @@ pub fn check_parts(file: &str, parts: &[(&std::path::Path, Shard)]) -> Result<us
         }
     }
     Ok(n)
+}
+
+/// Refuse to continue the part of a run that `file` (in `--resume DIR`) records as shard
+/// `was` of inputs `was_inputs` with shard `now` of inputs `now_inputs`: the one that
+/// differs is named (a resumed run continues only the run it interrupted).
+pub fn same_part(file: &str, was_inputs: &str, was: Shard, now_inputs: &str, now: Shard) -> Result<()> {
+    if was != now {
+        return Err(CorralError::invalid(
+            format!("--resume: {file} shard"),
+            was,
+            format!("differs from this run's --shard {now}: resume a shard with its own K/N"),
+        ));
+    }
+    if was_inputs != now_inputs {
+        return Err(CorralError::invalid(
+            format!("--resume: {file} inputs"),
+            format!("\"{was_inputs}\""),
+            format!(
+                "differs from this run's \"{now_inputs}\": the scenario, spec, seed, budget or time limit changed; resume with the interrupted run's"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 impl std::fmt::Display for Shard {

@@ -14,7 +14,7 @@ use crate::certify::progress::{elapsed_over, Progress};
 use crate::certify::property::Property;
 use crate::certify::search::sampling::{self, SplitMix};
 use crate::certify::spec::{Law, PropertySpec, DEFAULT_MAX_ATTEMPTS};
-use crate::error::CorralError;
+use crate::error::{CorralError, Result};
 use crate::geometry;
 use crate::model::Model;
 use crate::point::Point;
@@ -41,7 +41,10 @@ pub fn initial_of<M: Model>(s: &Scenario<M>, spec: &PropertySpec, seed: u64, k: 
     let sys = &s.system;
     let dom = spread(spec);
     let mut rng = SplitMix::stream(seed ^ 0x7A7, k as u64);
-    match spec.campaign.law {
+    // a draw where the plant or the potentials are not defined (an expression plant's sqrt
+    // of a negative, a singular G) is no initial condition: the draw is undrawn
+    let defined = |p: Point<f64>| crate::io::state::check_domain(sys, &p).is_ok().then_some(p);
+    let drawn = match spec.campaign.law {
         Law::PerAgent => draw_initial(sys, &s.initial, &dom, &mut rng),
         Law::Rejection => {
             let m = sys.m();
@@ -56,12 +59,15 @@ pub fn initial_of<M: Model>(s: &Scenario<M>, spec: &PropertySpec, seed: u64, k: 
                     q[1] += rad * ang.sin() + rng.range(-dom.jitter, dom.jitter);
                 }
                 if geometry::keeps_graph(&pos(&x), &sys.neighbors, sys.pot.big_r, dom.eps) {
-                    return Some(Point { t: s.initial.t, x, th: s.initial.th.clone() });
+                    if let Some(p) = defined(Point { t: s.initial.t, x, th: s.initial.th.clone() }) {
+                        return Some(p);
+                    }
                 }
             }
             None
         }
-    }
+    };
+    drawn.and_then(defined)
 }
 
 /// The law of the initial conditions, in one sentence for the report.
@@ -81,6 +87,76 @@ pub fn describe_law(spec: &PropertySpec) -> String {
         d.eps,
         j = d.jitter
     )
+}
+
+/// The share of a campaign's records that [`verify`] simulates again (at least one), chosen
+/// by the seed and the run's index.
+pub const RESIMULATED: f64 = 0.05;
+
+/// Check runs read back (a shard's, a checkpoint's, campaign.json's) against the campaign
+/// they say they are of, naming `field`: every undrawn index really draws no admissible
+/// initial condition; every record's V_m(0) is that of its run's initial condition; and a
+/// share [`RESIMULATED`] of the records (at least one, chosen by the seed), simulated
+/// again, equals what the file says, field for field (records the time limit cut are not
+/// re-simulated: they decide nothing). Returns how many were simulated again.
+pub fn verify<M: Model>(runs: &Runs, s: &Scenario<M>, spec: &PropertySpec, seed: u64, field: &str) -> Result<usize> {
+    for &k in &runs.undrawn {
+        if initial_of(s, spec, seed, k).is_some() {
+            return Err(CorralError::invalid(
+                format!("{field}.undrawn"),
+                format!("run {k}"),
+                "draws an admissible initial condition: it is not undrawn (the file was altered)",
+            ));
+        }
+    }
+    let sys = &s.system;
+    let mut picked: Vec<&Record> = Vec::new();
+    for r in &runs.records {
+        let Some(p) = initial_of(s, spec, seed, r.index) else {
+            return Err(CorralError::invalid(
+                format!("{field}.records"),
+                format!("run {}", r.index),
+                "draws no admissible initial condition: it cannot have a record (the file was altered)",
+            ));
+        };
+        let v0 = crate::lyapunov::lyapunov(sys, &sys.structure(&p.x), &p);
+        if v0.to_bits() != r.v0.to_bits() {
+            return Err(CorralError::invalid(
+                format!("{field}.records"),
+                format!("run {} with V_m(0) = {}", r.index, r.v0),
+                format!("is not of this campaign: its initial condition has V_m(0) = {v0} (the file was altered)"),
+            ));
+        }
+        if !r.margins.truncated && SplitMix::stream(seed ^ 0x5E5, r.index as u64).uniform() < RESIMULATED {
+            picked.push(r);
+        }
+    }
+    if picked.is_empty() {
+        picked.extend(runs.records.iter().filter(|r| !r.margins.truncated).take(1));
+    }
+    let again: Vec<(usize, String, String)> = picked
+        .par_iter()
+        .map(|r| {
+            let p = initial_of(s, spec, seed, r.index).expect("drawn above");
+            let (fresh, _) = simulate_record(s, spec, r.index, &p, None);
+            let text = |x: &Record| serde_json::to_string(x).unwrap_or_default();
+            (r.index, text(&fresh), text(r))
+        })
+        .collect();
+    // a run stopped by a signal is cut short, not altered: the check itself was interrupted
+    if crate::interrupt::requested() {
+        return Err(CorralError::Interrupted { what: format!("{field} were being checked: nothing was written") });
+    }
+    for (k, fresh, read) in &again {
+        if fresh != read {
+            return Err(CorralError::invalid(
+                format!("{field}.records"),
+                format!("run {k}"),
+                "differs from the same run simulated again (the file was altered, or written by another build)",
+            ));
+        }
+    }
+    Ok(again.len())
 }
 
 /// Simulate run `k` from `initial` and reduce it to its record (and the run itself).
@@ -204,18 +280,14 @@ pub fn run<M: Model>(
         if let Some(c) = checkpoint {
             if saved.elapsed().as_secs_f64() >= c.every {
                 saved = Instant::now();
-                let file = Checkpoint {
-                    format: "corral-checkpoint/1".into(),
-                    inputs: c.inputs.clone(),
-                    shard,
-                    runs: Runs {
-                        records: records.clone(),
-                        undrawn: undrawn.clone(),
-                        planned: planned.len(),
-                        cut: true,
-                        sequential: None,
-                    },
+                let runs = Runs {
+                    records: records.clone(),
+                    undrawn: undrawn.clone(),
+                    planned: planned.len(),
+                    cut: true,
+                    sequential: None,
                 };
+                let file = Checkpoint::of(&c.inputs, shard, runs);
                 let written = serde_json::to_string(&file)
                     .map_err(|e| CorralError::output(CHECKPOINT_FILE, e.to_string()))
                     .and_then(|t| crate::io::write_atomic(&c.path, t.as_bytes()));

@@ -49,7 +49,10 @@ impl Claim for Continuity {
     }
 }
 
-/// The continuity claim.
+/// The continuity claim: crossings drawn in chunks; the discontinuities of a chunk are
+/// re-checked worst first at a gap ten times smaller, and the first that survives is the
+/// witness (the search stops there). A crossing whose jumps are not finite is counted
+/// apart, never as a check; one the re-check refutes leaves the worst margin.
 fn search_continuity<M: Model>(ctx: &Context<M>) -> Result<ClaimReport> {
     let (s, spec, run, progress) = (ctx.scenario, ctx.spec, ctx.run, ctx.progress);
     let sys = &s.system;
@@ -59,12 +62,14 @@ fn search_continuity<M: Model>(ctx: &Context<M>) -> Result<ClaimReport> {
     let cost = 2 * gaps.len();
     let draws = (run.budget / cost).max(1);
     let tol = spec.tolerances.continuity;
-    let mut found: Vec<(usize, Crossing)> = Vec::new();
     let mut checked = 0;
+    let mut undefined = 0;
     let mut worst = f64::INFINITY;
     let mut k0 = 0;
     let mut first_hit = None;
-    while k0 < draws && !elapsed_over(&start, run.time_limit) {
+    let mut spurious = 0;
+    let mut witness = None;
+    while k0 < draws && witness.is_none() && !elapsed_over(&start, run.time_limit) {
         let k1 = (k0 + 32).min(draws);
         let got: Vec<Option<Crossing>> = (k0..k1)
             .into_par_iter()
@@ -73,64 +78,76 @@ fn search_continuity<M: Model>(ctx: &Context<M>) -> Result<ClaimReport> {
                 draw(sys, &s.initial, dom, gaps, &mut rng)
             })
             .collect();
+        let mut found: Vec<(usize, Crossing)> = Vec::new();
         for (k, c) in (k0..k1).zip(got) {
-            if let Some(c) = c {
-                checked += 1;
-                worst = worst.min(c.margin(tol));
-                if c.discontinuous(tol) {
-                    if first_hit.is_none() {
-                        first_hit = Some((k + 1) * cost);
-                    }
-                    found.push((k, c));
-                }
+            let Some(c) = c else { continue };
+            let m = c.margin(tol);
+            if !m.is_finite() {
+                undefined += 1;
+                continue;
+            }
+            checked += 1;
+            if c.discontinuous(tol) {
+                found.push((k, c));
+            } else {
+                worst = worst.min(m);
             }
         }
         progress("continuity", k1 * cost, run.budget);
         k0 = k1;
-        if !found.is_empty() {
-            break;
+        // the discontinuities of the chunk, worst first, re-checked
+        found.sort_by(|a, b| a.1.margin(tol).total_cmp(&b.1.margin(tol)).then(a.0.cmp(&b.0)));
+        for (k, c) in found {
+            let pt = c.state.to_point(sys)?;
+            let mut w = Witness::new(
+                Property::Continuity,
+                s,
+                spec,
+                c.state.clone(),
+                c.margin(tol),
+                tol,
+                "switching-surface root finding",
+            )?;
+            w.crossing = Some(c.clone());
+            let r = Continuity::replay(s, &w)?;
+            if r.confirmed {
+                w.recheck = [r.margin, r.error];
+                witness = Some(w.write(&run.out, "continuity")?);
+                worst = worst.min(c.margin(tol));
+                first_hit = Some((k + 1) * cost);
+                ctx.plot(WitnessPlot {
+                    file: "counterexamples/continuity".into(),
+                    title: w.state_title(),
+                    system: sys.clone(),
+                    view: View::State(pt),
+                });
+                break;
+            }
+            spurious += 1;
         }
     }
-    // the search ends early only on a discontinuity found, or when time is up
-    let time_limit_cut = k0 < draws && found.is_empty();
-    // the worst discontinuities of the chunk where the first was found (the search stops
-    // there), worst first
-    found.sort_by(|a, b| a.1.margin(tol).total_cmp(&b.1.margin(tol)).then(a.0.cmp(&b.0)));
-    found.truncate(3);
-    let mut spurious = 0;
-    let mut witness = None;
-    for (_, c) in found {
-        let pt = c.state.to_point(sys)?;
-        let mut w = Witness::new(
-            Property::Continuity,
-            s,
-            spec,
-            c.state.clone(),
-            c.margin(tol),
-            tol,
-            "switching-surface root finding",
-        )?;
-        w.crossing = Some(c.clone());
-        let r = Continuity::replay(s, &w)?;
-        if r.confirmed {
-            w.recheck = [r.margin, r.error];
-            witness = Some(w.write(&run.out, "continuity")?);
-            ctx.plot(WitnessPlot {
-                file: "counterexamples/continuity".into(),
-                title: w.state_title(),
-                system: sys.clone(),
-                view: View::State(pt),
-            });
-            break;
-        }
-        spurious += 1;
-    }
+    // the search ends early only on a discontinuity confirmed, or when time is up
+    let time_limit_cut = k0 < draws && witness.is_none();
     let note = Some(match sys.pot.shape {
         crate::potential::Shape::Paper if sys.m() >= 2 => {
             "the paper's potentials are C¹ only: u needs their m-th derivatives".to_string()
         }
         _ => format!("jump of u and V_m across ∂Ω and |q̃_ij| = r at gaps {gaps:?}"),
-    } + "; margin = the smaller of (tolerance − relative jump at the smallest gap) and (a tenth of the jump at the largest gap − the jump at the smallest), over u and V_m; the witness is the worst discontinuity among those of the batch where the search stopped at the first");
+    } + "; margin = the smaller of (tolerance − relative jump at the smallest gap) and (a tenth of the jump at the largest gap − the jump at the smallest), over u and V_m; the witness is the worst discontinuity among those of the batch where the search stopped at the first that the re-check at a gap ten times smaller confirms");
+    let mut note = note;
+    if let Some(n) = note.as_mut() {
+        if undefined > 0 {
+            n.push_str(&format!(
+                "; undefined at {undefined} of the {} crossings drawn (a jump not finite there), which count toward nothing",
+                undefined + checked
+            ));
+        }
+        if spurious > 0 && witness.is_none() {
+            n.push_str(&format!(
+                "; {spurious} crossings that looked discontinuous were refuted by the re-check at a gap ten times smaller: the worst margin is of what was not refuted"
+            ));
+        }
+    }
     Ok(ClaimReport {
         status: ClaimReport::status_from_witness(&witness),
         checked,

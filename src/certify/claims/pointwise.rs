@@ -6,7 +6,7 @@
 use crate::certify::claim::Claim;
 use crate::certify::context::Context;
 use crate::certify::progress::elapsed_over;
-use crate::certify::report::verdict::ClaimReport;
+use crate::certify::report::verdict::{ClaimReport, Status};
 use crate::certify::report::witness::{Replay, View, Witness, WitnessPlot};
 use crate::certify::search::pointwise::{in_domain, margin_ok, recheck_v_dot, run_scp, violation, Pointwise};
 use crate::certify::search::sampling::{self, SplitMix};
@@ -49,7 +49,14 @@ pointwise_claim!(PairCancellation, Pointwise::Cancellation);
 pointwise_claim!(LyapunovIdentity, Pointwise::Identity);
 pointwise_claim!(LyapunovDecrease, Pointwise::Decrease);
 
-/// Search one pointwise claim: sampling, then SCP from the worst samples.
+/// At most this many candidates of one claim are re-checked (worst first): a violation
+/// seen in floating point and not re-checked decides nothing.
+const RECHECK_MAX: usize = 64;
+
+/// Search one pointwise claim: sampling, then SCP from the worst samples. A state where the
+/// claim's quantity is not finite (outside the plant's domain, an overflow) is counted
+/// apart, never as a check; a candidate counts only once the independent re-check confirms
+/// it, and one it refutes leaves the worst margin.
 fn search_pointwise<M: Model>(ctx: &Context<M>, claim: Pointwise) -> Result<ClaimReport> {
     let (s, spec, run, progress) = (ctx.scenario, ctx.spec, ctx.run, ctx.progress);
     let sys = &s.system;
@@ -61,6 +68,7 @@ fn search_pointwise<M: Model>(ctx: &Context<M>, claim: Pointwise) -> Result<Clai
     // sampling: stream k of the seed for draw k, whatever the thread count
     let chunk = 64;
     let mut samples: Vec<(usize, Vec<f64>, f64)> = Vec::new();
+    let mut undefined = 0usize;
     let mut first_hit: Option<usize> = None;
     let mut k0 = 0;
     while k0 < n_samples && !elapsed_over(&start, run.time_limit) {
@@ -78,6 +86,10 @@ fn search_pointwise<M: Model>(ctx: &Context<M>, claim: Pointwise) -> Result<Clai
             })
             .collect();
         for (k, x, v) in got.into_iter().flatten() {
+            if !v.is_finite() {
+                undefined += 1;
+                continue;
+            }
             if first_hit.is_none() && v > threshold {
                 first_hit = Some(k + 1);
             }
@@ -88,13 +100,15 @@ fn search_pointwise<M: Model>(ctx: &Context<M>, claim: Pointwise) -> Result<Clai
     }
     let mut evaluations = k0;
     let mut statuses = BTreeMap::new();
-    // the three worst violating samples (ties broken by draw index: the same for any
+    // the violating samples, worst first (ties broken by draw index: the same for any
     // thread count)
     let mut hits: Vec<&(usize, Vec<f64>, f64)> = samples.iter().filter(|s| s.2 > threshold).collect();
     hits.sort_by(|a, b| b.2.total_cmp(&a.2).then(a.0.cmp(&b.0)));
     let mut candidates: Vec<(Vec<f64>, f64, &'static str, usize)> =
-        hits.iter().take(3).map(|s| (s.1.clone(), s.2, "sampling", first_hit.unwrap_or(s.0 + 1))).collect();
-    let mut worst = samples.iter().map(|s| s.2).fold(f64::NEG_INFINITY, f64::max);
+        hits.iter().map(|s| (s.1.clone(), s.2, "sampling", first_hit.unwrap_or(s.0 + 1))).collect();
+    // the worst of what no re-check refuted: the states at or below the threshold here, a
+    // confirmed candidate's value below
+    let mut worst = samples.iter().map(|s| s.2).filter(|&v| v <= threshold).fold(f64::NEG_INFINITY, f64::max);
     let mut checked = samples.len();
     let sampled = samples.len();
     let mut methods = vec!["sampling"];
@@ -119,7 +133,6 @@ fn search_pointwise<M: Model>(ctx: &Context<M>, claim: Pointwise) -> Result<Clai
             for (k, v) in &res.statuses {
                 *statuses.entry(k.clone()).or_insert(0) += v;
             }
-            worst = worst.max(res.value);
             if res.value > threshold {
                 candidates.push((
                     res.x.clone(),
@@ -127,16 +140,19 @@ fn search_pointwise<M: Model>(ctx: &Context<M>, claim: Pointwise) -> Result<Clai
                     "scp",
                     res.first_hit.map(|h| h + samples.len()).unwrap_or(evaluations),
                 ));
+            } else {
+                worst = worst.max(res.value);
             }
         }
         progress(claim.name(), run.budget, run.budget);
     }
     // independent re-check, worst candidate first: the witness is the worst that survives
     candidates.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let unrechecked = candidates.len().saturating_sub(RECHECK_MAX);
     let mut spurious = 0;
     let mut witness = None;
     let mut first = None;
-    for (x, v, method, at) in candidates {
+    for (x, v, method, at) in candidates.into_iter().take(RECHECK_MAX) {
         let pt = Point::from_decision(layout, &x);
         let (rv, err) = recheck_v_dot(sys, claim, &pt);
         if rv - err > threshold && sampling::admissible(sys, &pt.x, dom.eps) {
@@ -151,11 +167,17 @@ fn search_pointwise<M: Model>(ctx: &Context<M>, claim: Pointwise) -> Result<Clai
                 view: View::State(pt),
             });
             first = Some(at);
+            worst = v;
             break;
         }
         spurious += 1;
     }
-    let status = ClaimReport::status_from_witness(&witness);
+    // a violation seen in floating point that no re-check looked at decides nothing
+    let status = match (&witness, unrechecked) {
+        (Some(_), _) => Status::Falsified,
+        (None, 0) => Status::Holds,
+        (None, _) => Status::Inconclusive,
+    };
     let note = match claim {
         Pointwise::Identity | Pointwise::Decrease if sys.pot.shape == crate::potential::Shape::Paper => Some(format!(
             "searched at least {} m from the switching surfaces, where the paper's potentials are smooth; the jumps across them are the continuity claim",
@@ -168,10 +190,27 @@ fn search_pointwise<M: Model>(ctx: &Context<M>, claim: Pointwise) -> Result<Clai
         Pointwise::Decrease => "tolerance − V̇_m / (1 + Σ|terms of (17)|)",
         Pointwise::Cancellation => "tolerance − |Σ g_i − Σ ∇P_i0| / (1 + Σ|g_i|)",
     };
-    let note = Some(match note {
+    let mut note = match note {
         Some(n) => format!("margin = {what}; {n}"),
         None => format!("margin = {what}"),
-    });
+    };
+    if undefined > 0 {
+        note.push_str(&format!(
+            "; undefined at {undefined} of the {} states drawn (the claim's quantity is not finite there: outside the plant's domain or an overflow), which count toward nothing",
+            undefined + sampled
+        ));
+    }
+    if spurious > 0 && witness.is_none() {
+        note.push_str(&format!(
+            "; {spurious} states above the tolerance in floating point were refuted by the independent re-check (finite differences of V_m): the worst margin is of what was not refuted"
+        ));
+    }
+    if unrechecked > 0 {
+        note.push_str(&format!(
+            "; {unrechecked} more states above the tolerance were not re-checked (at most {RECHECK_MAX} are): inconclusive"
+        ));
+    }
+    let note = Some(note);
     Ok(ClaimReport {
         status,
         checked,

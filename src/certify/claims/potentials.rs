@@ -29,7 +29,7 @@ impl Claim for PotentialProperties {
             CorralError::invalid("function_point", "null", "a potential_properties witness needs its function point")
         })?;
         let pot = &s.system.pot;
-        f.applies(pot).map_err(|rule| CorralError::invalid("function_point", format!("{f:?}"), rule))?;
+        f.applies(pot).map_err(|rule| CorralError::invalid("function_point", f.describe(), rule))?;
         Ok(Replay::of(f.margin(pot), 0.0))
     }
 }
@@ -79,7 +79,7 @@ fn search_potentials<M: Model>(ctx: &Context<M>) -> Result<ClaimReport> {
         note: Some(format!(
             "{bad} of {checked} checks fail. The margin is the smallest of: P_0 (and its increase) outside Ω, −|P_0| inside, \
              P (and its increase as the distance falls) below r, −|P| beyond, Q and its increase on [0, R), and \
-             {GRADIENT_TOLERANCE:e} − |∇P| a relative 1e-9 outside the switching surfaces. Property 2 (i) as printed \
+             {GRADIENT_TOLERANCE:e} − |∇P| a relative 1e-9 outside the switching surfaces, relative to |∇P| at twice r_0 (target) or half r (collision). Property 2 (i) as printed \
              (|q̃| ≤ r ⇒ P > 0) fails at |q̃| = r exactly, where ln(r²/|q̃|²) = 0; it is checked as |q̃| < r ⇒ P > 0"
         )),
         ..ClaimReport::new(Property::PotentialProperties, "sampling")

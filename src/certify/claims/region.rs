@@ -285,6 +285,37 @@ fn in_box(p: &[[f64; 2]], pr: &crate::proof::EquilibriumProof, c: [f64; 2]) -> R
     Ok(())
 }
 
+/// The largest relative residual max_i |g_i| / (the largest sum of |terms| of one g_i) at
+/// which corral calls a configuration an equilibrium in floating point, whatever the spec
+/// says: a spec's `equilibria.tol` may make the search stricter, never looser (with
+/// `tol = 1` a configuration that drifts a metre in 20 s would be a "counterexample").
+pub const EQUILIBRIUM_RESIDUAL: f64 = 1e-9;
+
+/// The largest drift of the closed loop from an equilibrium's closed-loop state over the
+/// horizon, relative to r_0, for it to count as stationary.
+pub const EQUILIBRIUM_DRIFT: f64 = 1e-6;
+
+/// The residual an equilibrium must reach: the spec's tolerance, or corral's own if that is
+/// stricter.
+pub fn accepted_residual(spec: &PropertySpec) -> f64 {
+    spec.equilibria.tol.min(EQUILIBRIUM_RESIDUAL)
+}
+
+/// The largest distance of an agent from its equilibrium position (relative to q_0) along
+/// `run` (m).
+fn drift_from<M: crate::model::Dynamics>(sys: &crate::system::System<M>, p: &[[f64; 2]], run: &crate::sim::Run) -> f64 {
+    let l = sys.layout();
+    let mut drift = 0.0f64;
+    for smp in &run.samples {
+        let c = sys.region.centre(smp.point.t);
+        for (i, q) in p.iter().enumerate() {
+            let x = smp.point.x[l.pos(i)];
+            drift = drift.max(crate::geometry::dist([x[0] - c[0], x[1] - c[1]], *q));
+        }
+    }
+    drift
+}
+
 fn replay_equilibrium<M: Model>(s: &Scenario<M>, w: &Witness, ev: &EquilibriumEvidence) -> Result<Replay> {
     // the configuration is an equilibrium again, of the same kind, and the closed loop
     // re-simulated at tighter tolerances keeps an agent outside at t_end
@@ -312,15 +343,33 @@ fn replay_equilibrium<M: Model>(s: &Scenario<M>, w: &Witness, ev: &EquilibriumEv
     let mut set = s.sim.clone();
     set.rtol *= 0.01;
     set.atol *= 0.01;
-    let g = simulate_margins(sys, &pt, &set, 0.0, None).0;
-    // the search accepted it at relative residual ≤ equilibria.tol: so must the replay
-    let same = again.kind == ev.equilibrium.kind && again.relative_residual <= w.spec.equilibria.tol;
+    let (g, run) = simulate_margins(sys, &pt, &set, 0.0, None);
+    // an equilibrium to corral's own tolerance, whatever the spec's (which may only be
+    // stricter), or a proved one; and the closed loop stays at it over the horizon
+    let tol = accepted_residual(&w.spec);
+    let stationary = again.relative_residual <= tol || proved;
+    let drift = drift_from(sys, &p, &run);
+    let still = drift <= EQUILIBRIUM_DRIFT * sys.pot.r0;
+    let same = again.kind == ev.equilibrium.kind && stationary;
     let proof_ok = w.proof.is_none() || proved;
+    let mut detail = format!("{}{proof_detail}", again.describe());
+    if !stationary {
+        detail.push_str(&format!(
+            "; not an equilibrium: relative residual {:.2e} above {tol:.0e} (corral's own tolerance, or the spec's if stricter)",
+            again.relative_residual
+        ));
+    }
+    if !still {
+        detail.push_str(&format!(
+            "; the closed loop from it drifts {drift:.3e} m over the horizon, above {:.0e}·r_0: not stationary",
+            EQUILIBRIUM_DRIFT
+        ));
+    }
     Ok(Replay {
-        confirmed: same && g.region < 0.0 && proof_ok,
+        confirmed: same && still && g.region < 0.0 && proof_ok,
         margin: g.region,
         error: again.relative_residual,
-        detail: Some(format!("{}{proof_detail}", again.describe())),
+        detail: Some(detail),
         cut: false,
         proved,
     })
@@ -363,7 +412,8 @@ pub fn search_equilibria<M: Model>(ctx: &Context<M>) -> Result<EquilibriumPart> 
     let (s, spec, run, progress) = (ctx.scenario, ctx.spec, ctx.run, ctx.progress);
     let sys = &s.system;
     let start = Instant::now();
-    let set = &spec.equilibria;
+    // corral's own tolerance unless the spec's is stricter
+    let set = &crate::certify::spec::EqSettings { tol: accepted_residual(spec), ..spec.equilibria.clone() };
     let starts = starts(s, spec, run.seed);
     let mut outcomes: Vec<Outcome> = Vec::new();
     for chunk in starts.chunks(4) {

@@ -366,6 +366,22 @@ pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result
         ),
         None => String::new(),
     };
+    // what the statistic does not rest on: the draws that kept no admissible initial condition
+    let undrawn = all.undrawn.len();
+    let drawn = all.sampled().count();
+    let stat_note = if undrawn == 0 {
+        stat_note
+    } else if undrawn >= drawn {
+        format!(
+            "{stat_note}; {undrawn} of the {} sampled draws kept no admissible initial condition (undrawn): most draws were undrawn, so the statistic rests on {drawn} runs and the spec's law is mostly unsampled",
+            undrawn + drawn
+        )
+    } else {
+        format!(
+            "{stat_note}; {undrawn} of the {} sampled draws kept no admissible initial condition (undrawn)",
+            undrawn + drawn
+        )
+    };
     let mut figures = Vec::new();
     if n_runs >= 2 {
         let file = format!("{}_margins", name.name());

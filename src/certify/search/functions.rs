@@ -6,7 +6,9 @@ use crate::potential::Potentials;
 use serde::{Deserialize, Serialize};
 
 /// The largest gradient a relative 1e-9 outside a switching surface that still counts as
-/// vanishing there (Properties 1–2 (iii)).
+/// vanishing there (Properties 1–2 (iii)), relative to the gradient's own scale: its size
+/// at twice the region's radius (target) or at half the danger range (collision), where
+/// it does not vanish. So the test means the same at every scale of lengths and gains.
 pub const GRADIENT_TOLERANCE: f64 = 1e-6;
 
 /// One check of Properties 1–3, at distances `d` (and `d2`, the second distance of an
@@ -30,6 +32,33 @@ pub enum Check {
     CollisionGradient,
 }
 
+impl Check {
+    /// The name in witness files (`function_point.check`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Check::TargetZeroInside => "target_zero_inside",
+            Check::TargetIncreasing => "target_increasing",
+            Check::CollisionZeroBeyond => "collision_zero_beyond",
+            Check::CollisionIncreasing => "collision_increasing",
+            Check::BarrierIncreasing => "barrier_increasing",
+            Check::TargetGradient => "target_gradient",
+            Check::CollisionGradient => "collision_gradient",
+        }
+    }
+    /// Where its arguments must lie, in words.
+    pub fn domain(self) -> &'static str {
+        match self {
+            Check::TargetZeroInside => "d ≤ r_0",
+            Check::TargetIncreasing => "r_0 < d < d2",
+            Check::CollisionZeroBeyond => "d ≥ r",
+            Check::CollisionIncreasing => "0 < d2 < d < r",
+            Check::BarrierIncreasing => "d < d2 < R",
+            Check::TargetGradient => "d = r_0 (1 + 1e-9)",
+            Check::CollisionGradient => "d = r (1 − 1e-9)",
+        }
+    }
+}
+
 /// Where a property of the potentials was checked: the check and its arguments.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FunctionPoint {
@@ -44,8 +73,20 @@ pub struct FunctionPoint {
 }
 
 impl FunctionPoint {
+    /// The point in words: `check target_increasing at d = …, d2 = … along (…, …)`.
+    pub fn describe(&self) -> String {
+        format!(
+            "check {} at d = {}, d2 = {} along ({}, {})",
+            self.check.name(),
+            self.d,
+            self.d2,
+            self.dir[0],
+            self.dir[1]
+        )
+    }
     /// The margin of the check (negative = the property fails there): potential units for
-    /// the value checks, gradient units below [`GRADIENT_TOLERANCE`] for the gradients.
+    /// the value checks, [`GRADIENT_TOLERANCE`] − the gradient relative to its own scale for
+    /// the gradients.
     /// With gains per agent or per pair, the smallest of each kind is used: Properties 1–3
     /// hold for one positive gain exactly when they hold for every one, and the smallest
     /// gives the smallest margins.
@@ -70,12 +111,12 @@ impl FunctionPoint {
                 zero.min(q).min(pot.barrier_with(cb, at(d2)) - q)
             }
             Check::TargetGradient => {
-                let g = pot.target_grad_with(ct, at(d));
-                GRADIENT_TOLERANCE - (g[0].abs() + g[1].abs())
+                let (g, scale) = (pot.target_grad_with(ct, at(d)), pot.target_grad_with(ct, at(2.0 * pot.r0)));
+                GRADIENT_TOLERANCE - (g[0].abs() + g[1].abs()) / (scale[0].abs() + scale[1].abs())
             }
             Check::CollisionGradient => {
-                let g = pot.collision_grad_with(cc, at(d));
-                GRADIENT_TOLERANCE - (g[0].abs() + g[1].abs())
+                let (g, scale) = (pot.collision_grad_with(cc, at(d)), pot.collision_grad_with(cc, at(0.5 * pot.r)));
+                GRADIENT_TOLERANCE - (g[0].abs() + g[1].abs()) / (scale[0].abs() + scale[1].abs())
             }
         }
     }
@@ -103,12 +144,14 @@ impl FunctionPoint {
         if ok {
             Ok(())
         } else {
-            Err(format!("d and d2 are not where the check {:?} applies (see its definition)", self.check))
+            Err(format!("d and d2 are not where the check {} applies ({})", self.check.name(), self.check.domain()))
         }
     }
 }
 
-/// The draws of one sample: one check of each of Properties 1–3 at random arguments.
+/// The draws of one sample: one check of each of Properties 1–3 at random arguments, every
+/// distance a fraction of its potential's own length (r_0, r or R), so that the draws mean
+/// the same at every scale.
 pub fn draws(pot: &Potentials, rng: &mut SplitMix) -> [FunctionPoint; 3] {
     let a = rng.range(0.0, std::f64::consts::TAU);
     let dir = [a.cos(), a.sin()];
@@ -116,7 +159,7 @@ pub fn draws(pot: &Potentials, rng: &mut SplitMix) -> [FunctionPoint; 3] {
     let target = if d <= pot.r0 {
         FunctionPoint { check: Check::TargetZeroInside, dir, d, d2: d }
     } else {
-        FunctionPoint { check: Check::TargetIncreasing, dir, d, d2: d + rng.range(1e-3, 1.0) }
+        FunctionPoint { check: Check::TargetIncreasing, dir, d, d2: d + pot.r0 * rng.range(4e-4, 0.4) }
     };
     let d = rng.range(1e-6, 2.0 * pot.r);
     let collision = if d >= pot.r {

@@ -298,5 +298,19 @@ mod tests {
         assert_eq!(err("2e", 1).pos, 2);
         let deep = format!("{}x1{}", "(".repeat(100), ")".repeat(100));
         assert!(err(&deep, 1).message.contains("deeper"));
+        // a level is a parenthesis, a function's arguments, a sign or an exponent: 64 of
+        // them are read, the 65th is refused
+        let nest = |n: usize| format!("{}x1{}", "(".repeat(n), ")".repeat(n));
+        assert!(parse::parse(&nest(64), 1).is_ok());
+        assert!(err(&nest(65), 1).message.contains("deeper than 64 levels"));
+        let calls = |n: usize| format!("{}x1{}", "sin(".repeat(n), ")".repeat(n));
+        assert!(parse::parse(&calls(64), 1).is_ok());
+        assert!(err(&calls(65), 1).message.contains("deeper than 64 levels"));
+        let signs = |n: usize| format!("{}x1", "-".repeat(n));
+        assert!(parse::parse(&signs(64), 1).is_ok());
+        assert!(err(&signs(65), 1).message.contains("deeper than 64 levels"));
+        let tower = |n: usize| format!("x1{}", "^x1".repeat(n));
+        assert!(parse::parse(&tower(64), 1).is_ok());
+        assert!(err(&tower(65), 1).message.contains("deeper than 64 levels"));
     }
 }

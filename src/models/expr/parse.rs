@@ -243,24 +243,30 @@ impl Parser<'_> {
         }
     }
 
+    /// A nesting level is a parenthesis, a function's arguments, a sign or an exponent: what
+    /// makes the parser recurse (so that 64 levels bound its stack, whatever the text).
     fn unary(&mut self) -> Result<Expr, ParseError> {
-        self.enter()?;
-        let e = if self.eat('-') {
-            Expr::neg(self.unary()?)
+        let neg = if self.eat('-') {
+            true
         } else if self.eat('+') {
-            self.unary()?
+            false
         } else {
-            self.power()?
+            return self.power();
         };
+        self.enter()?;
+        let e = self.unary()?;
         self.depth -= 1;
-        Ok(e)
+        Ok(if neg { Expr::neg(e) } else { e })
     }
 
     fn power(&mut self) -> Result<Expr, ParseError> {
         let base = self.atom()?;
         let at = self.pos();
         if self.eat('^') {
-            let e = Expr::pow(base, self.unary()?);
+            self.enter()?;
+            let exponent = self.unary()?;
+            self.depth -= 1;
+            let e = Expr::pow(base, exponent);
             fold_finite(&e, at)?;
             return Ok(e);
         }
