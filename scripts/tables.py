@@ -91,6 +91,8 @@ RESIDUAL_COMMANDS = [["--scenario", "scenarios/paper.toml", "--order", str(m), "
     ["--scenario", "scenarios/vessel.toml", "--samples", "300"],
     ["--scenario", "scenarios/vessel.toml", "--samples", "300", "--collision-pairs", "sensed"],
     ["--scenario", "scenarios/paper.toml", "--samples", "300", "--collision-pairs", "sensed", "--jitter", "0.6"],
+    ["--scenario", "scenarios/hovercraft.toml", "--samples", "300"],
+    ["--scenario", "scenarios/hovercraft.toml", "--samples", "300", "--collision-pairs", "sensed"],
 ]
 FAST_RESIDUALS = [2, 5]
 

@@ -56,7 +56,7 @@ impl Shape {
             }
         }
     }
-    /// φ⁻¹(x) for x ≥ 0 (φ is increasing on [0, ∞)); used by the certified bounds (§5).
+    /// φ⁻¹(x) for x ≥ 0 (φ is increasing on [0, ∞)); used by the bounds from V_m(0) (§5).
     pub fn phi_inv(&self, x: f64) -> f64 {
         if x <= 0.0 {
             return 0.0;
@@ -227,16 +227,16 @@ impl Potentials {
         self.barrier_grad_with(self.c_barrier.of(i, j), qt)
     }
 
-    /// Certified lower bound on a collision pair's distance while V_m ≤ c (docs/maths.md §5):
+    /// The lower bound on a collision pair's distance while V_m ≤ c (docs/maths.md §5):
     /// r · exp(−½ φ⁻¹(c / C_ij)), with the smallest C_ij (the bound falls as C_ij does, so
     /// it holds for every pair).
-    pub fn certified_min_separation(&self, c: f64) -> f64 {
+    pub fn min_separation_bound(&self, c: f64) -> f64 {
         self.r * (-0.5 * self.shape.phi_inv(c / self.c_collision.min())).exp()
     }
 
-    /// Certified upper bound on a neighbour pair's distance while V_m ≤ c (docs/maths.md §5):
+    /// The upper bound on a neighbour pair's distance while V_m ≤ c (docs/maths.md §5):
     /// R · √(1 − exp(−c / C'_ij)), with the smallest C'_ij (the bound rises as C'_ij falls).
-    pub fn certified_max_neighbor_distance(&self, c: f64) -> f64 {
+    pub fn max_neighbor_distance_bound(&self, c: f64) -> f64 {
         self.big_r * (1.0 - (-c / self.c_barrier.min()).exp()).sqrt()
     }
 }

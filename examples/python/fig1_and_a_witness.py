@@ -12,11 +12,16 @@ import json
 import os
 import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
+
+try:  # the figures need matplotlib; the rest (simulate, certify, replay) does not
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+except ImportError:
+    plt = None
+    print("matplotlib is not installed (pip install matplotlib): the figures are skipped, the rest runs", file=sys.stderr)
 
 import corral
 
@@ -32,22 +37,23 @@ q = run["q"]  # (T, N, m, 2): q[t, i, 0] is agent i's position
 print("simulated %d agents of order %d to t = %.1f s: %s" % (s.n, s.order, run["t"][-1], run["summary"]["stop"]["kind"]))
 print("every agent inside the region from t = %s s" % run["summary"]["all_inside_time"])
 
-fig, ax = plt.subplots(figsize=(11, 4))
-for i in range(s.n):
-    ax.plot(q[:, i, 0, 0], q[:, i, 0, 1], lw=2, label="agent %d" % (i + 1))
-    ax.plot(q[0, i, 0, 0], q[0, i, 0, 1], "o", mfc="none", color=ax.lines[-1].get_color())
-    ax.plot(q[-1, i, 0, 0], q[-1, i, 0, 1], "^", color=ax.lines[-1].get_color())
-# the region centre q0(t) = (t, sin t) of scenarios/paper.toml
-t = run["t"]
-ax.plot(t, np.sin(t), "k--", lw=2, label="region centre $q_0(t)$")
-ax.add_patch(plt.Circle((t[-1], np.sin(t[-1])), 2.5, fill=False, color="grey"))
-ax.set_aspect("equal")
-ax.set_xlabel("x (m)")
-ax.set_ylabel("y (m)")
-ax.set_title("Trajectories of the agents and of the region centre")
-ax.legend(loc="lower right", fontsize=8)
-fig.tight_layout()
-fig.savefig(os.path.join(OUT, "fig1.png"), dpi=100)
+if plt is not None:
+    fig, ax = plt.subplots(figsize=(11, 4))
+    for i in range(s.n):
+        ax.plot(q[:, i, 0, 0], q[:, i, 0, 1], lw=2, label="agent %d" % (i + 1))
+        ax.plot(q[0, i, 0, 0], q[0, i, 0, 1], "o", mfc="none", color=ax.lines[-1].get_color())
+        ax.plot(q[-1, i, 0, 0], q[-1, i, 0, 1], "^", color=ax.lines[-1].get_color())
+    # the region centre q0(t) = (t, sin t) of scenarios/paper.toml
+    t = run["t"]
+    ax.plot(t, np.sin(t), "k--", lw=2, label="region centre $q_0(t)$")
+    ax.add_patch(plt.Circle((t[-1], np.sin(t[-1])), 2.5, fill=False, color="grey"))
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title("Trajectories of the agents and of the region centre")
+    ax.legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(OUT, "fig1.png"), dpi=100)
 
 # --- certify: what holds, what is falsified ----------------------------------------------
 rep = s.certify(budget=300, out=os.path.join(OUT, "certify"))
@@ -70,14 +76,17 @@ enc = w["encounter"]
 i, j = enc["agents"][0] - 1, enc["agents"][1] - 1
 gap = np.linalg.norm(run_w["q"][:, i, 0] - run_w["q"][:, j, 0], axis=1)
 k = int(np.argmin(gap))
-fig, ax = plt.subplots(figsize=(11, 4))
-for a in range(witness.n):
-    ax.plot(run_w["q"][:, a, 0, 0], run_w["q"][:, a, 0, 1], lw=1, alpha=0.7)
-    ax.plot(*run_w["q"][k, a, 0], "o", ms=8, color=ax.lines[-1].get_color(), label="agent %d" % (a + 1))
-ax.plot(*zip(run_w["q"][k, i, 0], run_w["q"][k, j, 0]), "r-", lw=3, label="agents %d and %d" % (i + 1, j + 1))
-ax.set_aspect("equal")
-ax.set_title("collision witness: agents %d, %d at %.1e m (t = %.1f s)" % (i + 1, j + 1, gap[k], run_w["t"][k]))
-ax.legend(fontsize=8)
-fig.tight_layout()
-fig.savefig(os.path.join(OUT, "witness.png"), dpi=100)
-print("wrote %s and %s" % (os.path.join(OUT, "fig1.png"), os.path.join(OUT, "witness.png")))
+if plt is not None:
+    fig, ax = plt.subplots(figsize=(11, 4))
+    for a in range(witness.n):
+        ax.plot(run_w["q"][:, a, 0, 0], run_w["q"][:, a, 0, 1], lw=1, alpha=0.7)
+        ax.plot(*run_w["q"][k, a, 0], "o", ms=8, color=ax.lines[-1].get_color(), label="agent %d" % (a + 1))
+    ax.plot(*zip(run_w["q"][k, i, 0], run_w["q"][k, j, 0]), "r-", lw=3, label="agents %d and %d" % (i + 1, j + 1))
+    ax.set_aspect("equal")
+    ax.set_title("collision witness: agents %d, %d at %.1e m (t = %.1f s)" % (i + 1, j + 1, gap[k], run_w["t"][k]))
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(OUT, "witness.png"), dpi=100)
+    print("wrote %s and %s" % (os.path.join(OUT, "fig1.png"), os.path.join(OUT, "witness.png")))
+else:
+    print("closest approach: agents %d, %d at %.1e m (t = %.1f s); no figures without matplotlib" % (i + 1, j + 1, gap[k], run_w["t"][k]))

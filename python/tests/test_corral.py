@@ -188,6 +188,20 @@ def test_the_example_script_and_its_notebook_run(tmp_path):
     assert (tmp_path / "nb" / "witness.png").exists()
 
 
+def test_the_example_script_runs_without_matplotlib(tmp_path):
+    """Without matplotlib the example says so on stderr, skips the figures and still
+    simulates, certifies and replays (matplotlib is made unimportable in its process)."""
+    import sys
+
+    script = os.path.join(ROOT, "examples", "python", "fig1_and_a_witness.py")
+    out = str(tmp_path / "bare")
+    run = "import runpy, sys; sys.modules['matplotlib'] = None; sys.argv = [%r, %r]; runpy.run_path(%r, run_name='__main__')" % (script, out, script)
+    p = subprocess.run([sys.executable, "-c", run], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert "matplotlib is not installed" in p.stderr and "confirmed = True" in p.stdout, p.stdout + p.stderr
+    assert not os.path.exists(os.path.join(out, "fig1.png"))
+
+
 def test_the_guide_overhead_table_is_the_benchmarks():
     """docs/guide/python.md's table of the binding's overhead: the benchmark's header and rows (scenario,
     N, m), and ratios that are the quotient of their two columns; the timings themselves

@@ -42,7 +42,7 @@ pub use context::{inputs_checksum, Context, Plan, RunSettings};
 pub use measure::compare::{compare, compare_trajectory, Budget, CompareRow};
 pub use progress::Progress;
 pub use property::{Group, Kind, Property};
-pub use report::report::{Certified, Report};
+pub use report::report::{Bounds, Report};
 pub use report::verdict::{ClaimReport, DrawBound, Status};
 pub use report::witness::{EquilibriumEvidence, Replay, View, Witness, WitnessPlot};
 pub use run::{certify, certify_planned, replay, replay_with, Certification, CAMPAIGN_FILE};

@@ -8,7 +8,7 @@ use super::progress::Progress;
 use super::property::Property;
 use super::registry;
 use super::report::markdown;
-use super::report::report::{proof_status, Certified, Report};
+use super::report::report::{proof_status, Bounds, Report};
 use super::report::verdict::ClaimReport;
 use super::report::witness::{Replay, Witness, WitnessPlot};
 use super::spec::PropertySpec;
@@ -85,6 +85,8 @@ pub fn certify_planned<M: Model>(
     plan: Plan,
 ) -> Result<Certification<M>> {
     crate::io::ensure_dir(&run.out)?;
+    // the settings actually used, in the spec every witness embeds
+    let spec = &spec.with_settings(run.seed, run.budget, run.time_limit);
     let inputs = inputs_checksum(s, spec, run)?;
     if let Some(e) = earlier {
         check_resume(s, e, run, &inputs)?;
@@ -120,8 +122,8 @@ pub fn certify_planned<M: Model>(
 pub(crate) fn assemble<M: Model>(ctx: Context<M>, props: Vec<ClaimReport>, inputs: String) -> Result<Certification<M>> {
     let (s, spec, run) = (ctx.scenario, ctx.spec, ctx.run);
     let sys = &s.system;
-    // the bounds of docs/maths.md §5 at the initial state; certified only when this
-    // certification established their premise
+    // the bounds of docs/maths.md §5 at the initial state; conditional only when every
+    // check of their premise held (sampled, not proved)
     let failed: Vec<String> =
         [Property::LyapunovIdentity, Property::LyapunovDecrease, Property::Continuity, Property::LyapunovAlongRuns]
             .iter()
@@ -135,20 +137,31 @@ pub(crate) fn assemble<M: Model>(ctx: Context<M>, props: Vec<ClaimReport>, input
     } else {
         (!failed.is_empty()).then(|| failed.join(", "))
     };
+    // what the premise was checked on: each premise claim's verdict and its count of checks
+    let premise =
+        [Property::LyapunovIdentity, Property::LyapunovDecrease, Property::Continuity, Property::LyapunovAlongRuns]
+            .iter()
+            .map(|&p| match props.iter().find(|c| c.name == p) {
+                Some(c) => format!("{p} {} on {} checks", c.status, c.checked),
+                None => format!("{p} not searched"),
+            })
+            .collect::<Vec<_>>()
+            .join("; ");
     let v0 = crate::lyapunov::lyapunov(sys, &sys.structure(&s.initial.x), &s.initial);
-    let certified = Certified {
+    let bounds = Bounds {
         v0,
-        min_collision_pair_distance: sys.pot.certified_min_separation(v0),
-        max_neighbor_distance: sys.pot.certified_max_neighbor_distance(v0),
+        min_collision_pair_distance: sys.pot.min_separation_bound(v0),
+        max_neighbor_distance: sys.pot.max_neighbor_distance_bound(v0),
         note: format!(
             "from V_m(t) ≤ V_m(0); the separation bound covers collision pairs ({}), the distance bound neighbour pairs; other pairs get no bound",
             s.options.collision_pairs.name()
         ),
         status: if premise_failed.is_none() {
-            crate::sim::summary::BoundsStatus::Certified
+            crate::sim::summary::BoundsStatus::Conditional
         } else {
             crate::sim::summary::BoundsStatus::Observed
         },
+        premise,
         premise_failed,
     };
     let report = Report {
@@ -161,7 +174,7 @@ pub(crate) fn assemble<M: Model>(ctx: Context<M>, props: Vec<ClaimReport>, input
         time_limit: run.time_limit,
         corral_version: env!("CARGO_PKG_VERSION").into(),
         nonsmooth_model: sys.model.nonsmooth(),
-        certified,
+        bounds,
         time_limit_cut: props.iter().any(|p| p.time_limit_cut),
         interrupted: props.iter().any(|c| c.interrupted),
         inputs,

@@ -90,6 +90,8 @@ pub fn certify_shard<M: Model>(
     plan: Plan,
 ) -> Result<(ShardFile, Vec<WitnessPlot<M>>)> {
     crate::io::ensure_dir(&run.out)?;
+    // the settings actually used, in the spec every witness embeds
+    let spec = &spec.with_settings(run.seed, run.budget, run.time_limit);
     let inputs = inputs_checksum(s, spec, run)?;
     if let Some(e) = earlier {
         same_part(SHARD_FILE, &e.inputs, e.shard, &inputs, shard)?;
@@ -209,18 +211,21 @@ pub fn check_shards(shards: &[(PathBuf, ShardFile)]) -> Result<()> {
         if f.scenario_source != first.scenario_source || f.options != first.options {
             return differs("scenario_source", "scenario".into(), "another scenario or options".into());
         }
-        if f.spec != first.spec {
-            return differs("spec", "property spec".into(), "another property spec".into());
-        }
+        // the settings first: the spec embeds them too, and a different seed is the reason to name
         for (field, was, now) in [
             ("seed", first.seed.to_string(), f.seed.to_string()),
             ("budget", first.budget.to_string(), f.budget.to_string()),
             ("time_limit", first.time_limit.to_string(), f.time_limit.to_string()),
-            ("inputs", first.inputs.clone(), f.inputs.clone()),
         ] {
             if was != now {
                 return differs(field, was, now);
             }
+        }
+        if f.spec != first.spec {
+            return differs("spec", "property spec".into(), "another property spec".into());
+        }
+        if f.inputs != first.inputs {
+            return differs("inputs", first.inputs.clone(), f.inputs.clone());
         }
         if f.interrupted {
             return Err(CorralError::invalid(

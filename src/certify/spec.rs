@@ -285,6 +285,13 @@ fn pos(field: &str, v: f64) -> Result<()> {
 }
 
 impl PropertySpec {
+    /// The spec with the seed, budget and time limit a run actually uses (its command-line
+    /// overrides applied): what reports and witnesses embed, so that a replay reads the
+    /// settings that found the witness.
+    pub fn with_settings(&self, seed: u64, budget: usize, time_limit: f64) -> PropertySpec {
+        PropertySpec { seed, budget, time_limit, ..self.clone() }
+    }
+
     /// Read and validate a spec file.
     pub fn load(path: &Path) -> Result<PropertySpec> {
         let src = crate::io::read_text(path)?;

@@ -32,7 +32,7 @@ pub(super) fn fig_lyapunov<DB: DrawingBackend, M: Dynamics>(
     Ok(())
 }
 
-/// Distances against r, R and the certified bounds.
+/// Distances against r, R and the bounds from V_m(0).
 pub(super) fn fig_distances<DB: DrawingBackend, M: Dynamics>(
     root: DrawingArea<DB, Shift>,
     d: &FigureData<M>,
@@ -47,7 +47,8 @@ pub(super) fn fig_distances<DB: DrawingBackend, M: Dynamics>(
         None => "all pairs".into(),
     };
     let status = match d.summary.bounds_status {
-        crate::sim::summary::BoundsStatus::Certified => "certified bound from Vₘ(0):",
+        crate::sim::summary::BoundsStatus::Proved => "proved bound from Vₘ(0):",
+        crate::sim::summary::BoundsStatus::Conditional => "bound from Vₘ(0), premise sampled:",
         crate::sim::summary::BoundsStatus::Observed => "bound from Vₘ(0), premise not established:",
     };
     // each panel: its distance against its range and its bound from V_m(0) (dashed)
@@ -56,15 +57,15 @@ pub(super) fn fig_distances<DB: DrawingBackend, M: Dynamics>(
             "Smallest pair distance",
             "danger range r",
             d.sys.pot.r,
-            format!("{status} {:.2e}", d.summary.certified_min_separation),
-            d.summary.certified_min_separation,
+            format!("{status} {:.2e}", d.summary.min_separation_bound),
+            d.summary.min_separation_bound,
         ),
         (
             "Largest neighbour distance",
             "communication range R",
             d.sys.pot.big_r,
-            format!("{status} {:.6}", d.summary.certified_max_neighbor_distance),
-            d.summary.certified_max_neighbor_distance,
+            format!("{status} {:.6}", d.summary.max_neighbor_distance_bound),
+            d.summary.max_neighbor_distance_bound,
         ),
     ];
     let measured = [

@@ -45,6 +45,34 @@ pub struct Held {
     pub symmetry: Symmetry,
 }
 
+/// The norm W's radius is measured in.
+pub const BASIN_NORM: &str = "min over rotations R_φ about q_0 of ‖R_φ p − c‖₂, p and c (the proof's centre) the 2N stacked positions relative to q_0";
+
+/// A proved basin: every state with positions in W (radius `radius` about the minimum's
+/// orbit, in [`BASIN_NORM`]) whose V_m exceeds U(q*) by less than `energy` keeps its
+/// positions in W for as long as V_m does not increase.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Basin {
+    /// ρ_W (m)
+    pub radius: f64,
+    /// a proved lower bound on min over ∂W of U − U(q*)
+    pub energy: f64,
+    /// the norm of `radius`
+    pub norm: String,
+    /// λ₀: a proved lower bound on δᵀH(ζ)δ / |δ|² over δ ⊥ ξ and ζ in the box c ± ρ
+    pub min_eigenvalue: f64,
+    /// the largest weight w_t of L: how much one term's Hessian changes over W (proved bound)
+    pub hessian_change: f64,
+    /// a proved upper bound on |g(c)|₂
+    pub gradient_norm: f64,
+    /// agents outside Ω on the whole of W (0-based), with a proved lower bound on their
+    /// distance outside (m)
+    pub outside: Vec<(usize, f64)>,
+    /// κ: the weight the cross deviations of each term's Hessian were charged with (the
+    /// proof is re-checked with it)
+    pub kappa: f64,
+}
+
 /// What an equilibrium proof shows, with the numbers a replay recomputes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EquilibriumProof {
@@ -62,8 +90,11 @@ pub struct EquilibriumProof {
     pub zero_within: f64,
     /// the classification proved
     pub kind: Kind,
-    /// enclosures of the reduced Hessian's eigenvalues (Gershgorin intervals of QᵀH(X)Q,
-    /// ascending by lower end): every Hessian over the box has one eigenvalue in each
+    /// Gershgorin intervals of QᵀH(X)Q (Q the midpoint Hessian's floating-point
+    /// eigenvectors), ascending by lower end: every eigenvalue of QᵀHQ, for every Hessian H
+    /// over the box, lies in their union (one in each only where the discs are disjoint);
+    /// Q is orthogonal only in floating point, so they bound H's eigenvalues up to the
+    /// factor ‖Q‖₂² (the basin proof divides by a proved bound on it)
     pub eigenvalues: Vec<[f64; 2]>,
     /// the largest width of an entry of the Hessian enclosure over the box
     pub hessian_width: f64,
@@ -71,9 +102,16 @@ pub struct EquilibriumProof {
     pub outside: Vec<(usize, [f64; 2])>,
     /// the dimension of the reduced system
     pub dimension: usize,
+    /// the proved basin of a strict local minimum (proofs/interval-arithmetic.md §4), when
+    /// one was looked for and proved
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub basin: Option<Basin>,
+    /// why no basin was proved, when one was looked for
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub basin_unproved: Option<String>,
 }
 
-fn ibox(center: &[[f64; 2]], radius: f64, held: &[Held]) -> Vec<[Interval; 2]> {
+pub(super) fn ibox(center: &[[f64; 2]], radius: f64, held: &[Held]) -> Vec<[Interval; 2]> {
     center
         .iter()
         .enumerate()
@@ -181,7 +219,7 @@ fn mat_vec(y: &DMatrix<f64>, v: &[Interval]) -> Vec<Interval> {
 }
 
 /// A·B for a point matrix A and an interval matrix B (square, n × n).
-fn point_times(a: &DMatrix<f64>, b: &IMatrix) -> IMatrix {
+pub(super) fn point_times(a: &DMatrix<f64>, b: &IMatrix) -> IMatrix {
     let n = b.n;
     let mut out = IMatrix::zeros(n);
     for i in 0..n {
@@ -199,7 +237,7 @@ fn point_times(a: &DMatrix<f64>, b: &IMatrix) -> IMatrix {
 }
 
 /// B·A for an interval matrix B and a point matrix A.
-fn times_point(b: &IMatrix, a: &DMatrix<f64>) -> IMatrix {
+pub(super) fn times_point(b: &IMatrix, a: &DMatrix<f64>) -> IMatrix {
     let n = b.n;
     let mut out = IMatrix::zeros(n);
     for i in 0..n {
@@ -371,6 +409,8 @@ pub fn verify(land: &Landscape, center: &[[f64; 2]], radius: f64, held: &[Held])
         hessian_width: j.max_width(),
         outside,
         dimension: dim,
+        basin: None,
+        basin_unproved: None,
     })
 }
 
@@ -389,5 +429,45 @@ pub fn prove(land: &Landscape, p: &[[f64; 2]]) -> Result<EquilibriumProof, Strin
         }
         radius *= 10.0;
     }
-    Err(last)
+    Err(match near_null(land, p, &held) {
+        Some(why) => format!("{last}; {why}"),
+        None => last,
+    })
+}
+
+/// Why a Krawczyk test cannot apply, when it is so: the floating-point Hessian reduced to
+/// the slice's free coordinates has an eigenvalue within 1e-6 of its largest in magnitude —
+/// a direction along which the equilibrium is not isolated to working precision (a hinge of
+/// equilibria, or agents inside Ω held only by pair forces) that the slice does not hold.
+/// Such an equilibrium lies on a manifold of equilibria; proving it would need a Morse–Bott
+/// argument (the tangent directions proved to be equilibria, the transverse Hessian proved
+/// definite), which corral does not make. Names the eigenvalue and the agents carrying
+/// the direction.
+pub fn near_null(land: &Landscape, p: &[[f64; 2]], held: &[Held]) -> Option<String> {
+    let h = land.hessian(&ibox(p, 0.0, held)).ok()?;
+    let free: Vec<usize> = (0..2 * land.n).filter(|&k| !held.iter().any(|x| 2 * x.agent + x.axis == k)).collect();
+    let eig = nalgebra::SymmetricEigen::new(h.select(&free).mid());
+    let top = eig.eigenvalues.iter().fold(0.0_f64, |a, v| a.max(v.abs()));
+    let (k, low) = eig.eigenvalues.iter().copied().enumerate().min_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))?;
+    if !(top > 0.0 && low.abs() <= 1e-6 * top) {
+        return None;
+    }
+    let v = eig.eigenvectors.column(k);
+    let mut share = vec![0.0_f64; land.n];
+    for (r, &c) in free.iter().enumerate() {
+        share[c / 2] += v[r] * v[r];
+    }
+    let mut agents: Vec<usize> = (0..land.n).collect();
+    agents.sort_by(|&a, &b| share[b].total_cmp(&share[a]));
+    let carried: Vec<String> = agents
+        .iter()
+        .take_while(|&&a| share[a] >= 0.05)
+        .take(6)
+        .map(|&a| format!("{} ({:.0} %)", a + 1, 100.0 * share[a]))
+        .collect();
+    Some(format!(
+        "the reduced Hessian has a near-null direction (eigenvalue {low:.3e}, {:.1e} of the largest), carried by agent(s) {}: the equilibrium is not isolated on the slice (a manifold of equilibria, or a direction flatter than working precision), so a Krawczyk test, which needs an isolated zero, cannot apply; a Morse–Bott proof (the tangent directions proved to be equilibria, the transverse Hessian proved definite) is not implemented",
+        low.abs() / top,
+        carried.join(", ")
+    ))
 }

@@ -35,7 +35,7 @@ impl IMatrix {
         self.a[i * self.n + j]
     }
     #[inline]
-    fn add_to(&mut self, i: usize, j: usize, v: Interval) {
+    pub(super) fn add_to(&mut self, i: usize, j: usize, v: Interval) {
         let k = i * self.n + j;
         self.a[k] = self.a[k] + v;
     }
@@ -197,6 +197,25 @@ impl<'a> Landscape<'a> {
         let c = Interval::point(pot.c_barrier.of(i, j));
         let b = Interval::ONE / (big - d2);
         Ok(term(q, c * b * 2.0, c * b * 2.0, c * b.sqr() * 4.0))
+    }
+
+    /// The Hessian (in its own 2-vector argument) of one term of U over the box `arg` of
+    /// that argument: p_i for agent i's target term (`j = None`), q̃_ij = p_i − p_j for the
+    /// pair (i, j)'s collision (`barrier = false`) or barrier term. `None` where the term
+    /// vanishes on the whole box.
+    pub fn term_hessian(
+        &self,
+        i: usize,
+        j: Option<usize>,
+        barrier: bool,
+        arg: [Interval; 2],
+    ) -> Result<Option<[[Interval; 2]; 2]>, Obstacle> {
+        let t = match (j, barrier) {
+            (None, _) => self.target(i, arg)?,
+            (Some(j), false) => self.collision(i, j, arg)?,
+            (Some(j), true) => Some(self.barrier(i, j, arg)?),
+        };
+        Ok(t.map(|t| t.hess))
     }
 
     /// Every term of U over the box `p` (positions relative to q_0), with the agents it acts on.

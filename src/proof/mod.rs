@@ -4,11 +4,13 @@
 //! and their type, [`potentials`] proves Properties 1–3 of the potentials over their
 //! whole domains.
 
+pub mod basin;
 pub mod equilibrium;
 pub mod field;
 pub mod interval;
 pub mod potentials;
 
+pub use basin::{prove_basin, verify_basin, Basin};
 pub use equilibrium::{prove, verify, EquilibriumProof, Held, Symmetry};
 pub use field::{IMatrix, Landscape, Obstacle};
 pub use interval::Interval;

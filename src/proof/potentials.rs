@@ -72,6 +72,31 @@ pub fn psi(shape: Shape, s: Interval) -> (Interval, u32) {
 
 const BUDGET: usize = 1 << 16;
 
+/// Refuse gains at which the floating-point potentials — the ones the controller and every
+/// run use — underflow where the real ones are positive: each potential and its slope at
+/// the switching variable's value 1 (target: d² = r_0² + 1; collision: d = r e^{−1/2};
+/// barrier: d = R/2) must be a normal positive f64. A proof about the real numbers says
+/// nothing about code that computes 0 there.
+fn underflow(pot: &Potentials, ct: f64, cc: f64, cb: f64) -> Result<(), String> {
+    let d0 = (pot.r0 * pot.r0 + 1.0).sqrt();
+    let dc = pot.r * (-0.5f64).exp();
+    let db = 0.5 * pot.big_r;
+    let g = |v: [f64; 2]| (v[0] * v[0] + v[1] * v[1]).sqrt();
+    let checks = [
+        ("target", "C_i", ct, d0, pot.target_with(ct, [d0, 0.0]), g(pot.target_grad_with(ct, [d0, 0.0]))),
+        ("collision", "C_ij", cc, dc, pot.collision_with(cc, [dc, 0.0]), g(pot.collision_grad_with(cc, [dc, 0.0]))),
+        ("barrier", "C'_ij", cb, db, pot.barrier_with(cb, [db, 0.0]), g(pot.barrier_grad_with(cb, [db, 0.0]))),
+    ];
+    for (what, gain, c, d, v, slope) in checks {
+        if !(v.is_normal() && v > 0.0 && slope.is_normal() && slope > 0.0) {
+            return Err(format!(
+                "the floating-point {what} potential underflows with {gain} = {c:e}: at distance {d:.6} it evaluates to {v:e} (slope {slope:e}) where the real one is positive, so the code corral runs does not have the property the proof would show"
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Prove Properties 1–3 of the scenario's potentials (the smallest gain of each kind:
 /// the properties hold for one positive gain exactly when for every one).
 pub fn prove_potentials(pot: &Potentials) -> Result<PotentialProof, String> {
@@ -79,6 +104,7 @@ pub fn prove_potentials(pot: &Potentials) -> Result<PotentialProof, String> {
     if !(ct > 0.0 && cc > 0.0 && cb > 0.0) {
         return Err("a gain is not positive".into());
     }
+    underflow(pot, ct, cc, cb)?;
     let shape = pot.shape;
     let mut obligations = Vec::new();
     let r0 = Interval::point(pot.r0);
@@ -149,4 +175,30 @@ pub fn prove_potentials(pot: &Potentials) -> Result<PotentialProof, String> {
             pot.r0, pot.r, pot.big_r
         ),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn psi_is_phi_prime_over_s_to_the_k_by_automatic_differentiation() {
+        use num_dual::Dual64;
+        for shape in [Shape::Paper, Shape::Smooth { m: 2 }, Shape::Smooth { m: 3 }, Shape::Smooth { m: 5 }] {
+            for k in 0..=400 {
+                let s = 1e-3 * 1.05f64.powi(k);
+                // φ' by AD of src/potential.rs's φ
+                let d = shape.phi(Dual64::from(s).derivative()).eps;
+                let (p, order) = psi(shape, Interval::point(s));
+                let want = Interval::point(s).powi(order) * p;
+                let slack = 1e-13 * d.abs();
+                assert!(
+                    want.lo - slack <= d && d <= want.hi + slack,
+                    "{shape:?} at s = {s}: AD {d} against s^k ψ {want:?}"
+                );
+                // and src/potential.rs's closed form φ' agrees
+                assert!((shape.dphi(s) - d).abs() <= 1e-13 * d.abs(), "{shape:?} at s = {s}");
+            }
+        }
+    }
 }

@@ -45,17 +45,21 @@ pub struct Summary {
     pub max_V_increase: f64,
     /// the time at which that rise ends (null if none)
     pub max_V_increase_time: Option<f64>,
-    /// certified lower bound on collision-pair distances from V_m ≤ V0 (docs/maths.md §5)
-    pub certified_min_separation: f64,
-    /// certified upper bound on neighbour distances from V_m ≤ V0
-    pub certified_max_neighbor_distance: f64,
-    /// did every sample respect the certified bounds
-    pub certified_bounds_respected: bool,
-    /// "certified" when the bounds' premise is established on this run — the exact
-    /// controller, smooth enough potentials (the smooth shape, or m = 1), the identity (17)
-    /// at every sample to 1e-8 and V_m never rising between samples by more than 1e-6·V0 —
-    /// else "observed": the bounds are then only numbers the run happened to respect
+    /// lower bound on collision-pair distances while V_m ≤ V0 (docs/maths.md §5)
+    pub min_separation_bound: f64,
+    /// upper bound on neighbour distances while V_m ≤ V0
+    pub max_neighbor_distance_bound: f64,
+    /// did every sample respect the bounds
+    pub bounds_respected: bool,
+    /// "conditional" when the bounds' premise V_m(t) ≤ V_m(0) was checked on this run's
+    /// samples and held — the exact controller, smooth enough potentials (the smooth shape,
+    /// or m = 1), the identity (17) at every sample to 1e-8 and V_m never rising between
+    /// samples by more than 1e-6·V0: sampled, not proved between samples — else "observed":
+    /// the bounds are then only numbers the run happened to respect. ("proved" is kept for a
+    /// premise proved on the whole horizon, which a simulation never gives.)
     pub bounds_status: BoundsStatus,
+    /// what the premise V_m(t) ≤ V_m(0) was checked on
+    pub bounds_premise: String,
     /// the premise that failed, when the bounds are only observed
     pub bounds_premise_failed: Option<String>,
     /// accepted integrator steps
@@ -121,13 +125,17 @@ pub fn close_approaches<M: Dynamics>(sys: &System<M>, run: &Run) -> Vec<CloseApp
     v
 }
 
-/// Whether the bounds of docs/maths.md §5 are certified on a run.
+/// How far the bounds of docs/maths.md §5 are established: three words, never more than was shown.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum BoundsStatus {
-    /// the premise V_m(t) ≤ V_m(0) is established on the run
-    Certified,
-    /// the premise failed: the bounds are observed, not certified
+    /// the premise V_m(t) ≤ V_m(0) proved on the whole horizon (a validated enclosure of
+    /// the run; no command of corral produces it yet)
+    Proved,
+    /// the premise checked on samples and held there: the bounds hold if V_m does not rise
+    /// between the samples either
+    Conditional,
+    /// the premise failed or was not checked: the bounds are numbers the run respected
     Observed,
 }
 
@@ -184,8 +192,8 @@ pub fn summarize<M: Dynamics>(name: &str, sys: &System<M>, run: &Run) -> Summary
     let min_cp = run.samples.iter().map(|x| x.dist.min_collision_pair).fold(f64::INFINITY, f64::min);
     let max_nb = run.samples.iter().map(|x| x.dist.max_neighbor).fold(0.0, f64::max);
     let premise = bounds_premise(sys, run);
-    let sep = sys.pot.certified_min_separation(v0);
-    let nbd = sys.pot.certified_max_neighbor_distance(v0);
+    let sep = sys.pot.min_separation_bound(v0);
+    let nbd = sys.pot.max_neighbor_distance_bound(v0);
     Summary {
         scenario: name.into(),
         controller: sys.controller.name().into(),
@@ -204,10 +212,14 @@ pub fn summarize<M: Dynamics>(name: &str, sys: &System<M>, run: &Run) -> Summary
         V0: v0,
         max_V_increase: max_inc,
         max_V_increase_time: max_inc_t,
-        certified_min_separation: sep,
-        certified_max_neighbor_distance: nbd,
-        certified_bounds_respected: min_cp >= sep && max_nb <= nbd,
-        bounds_status: if premise.is_none() { BoundsStatus::Certified } else { BoundsStatus::Observed },
+        min_separation_bound: sep,
+        max_neighbor_distance_bound: nbd,
+        bounds_respected: min_cp >= sep && max_nb <= nbd,
+        bounds_status: if premise.is_none() { BoundsStatus::Conditional } else { BoundsStatus::Observed },
+        bounds_premise: format!(
+            "V_m and the identity (17) at the run's {} samples (a rise between samples by more than 1e-6·max(1, V0), or (17) off by more than 1e-8, fails it); not proved between samples",
+            run.samples.len()
+        ),
         bounds_premise_failed: premise,
         steps: run.counts.steps,
         rejected_steps: run.counts.rejected,

@@ -331,6 +331,77 @@ fn the_sequential_test_stops_where_the_likelihood_ratio_decides() {
     }
 }
 
+/// Why no interval follows a sequential stop, by simulation of the stopping rule itself:
+/// Wald's test on Bernoulli(p) draws (the rule `the_sequential_test_stops_where_the_
+/// likelihood_ratio_decides` ties to corral's), then the fixed-n 95 % Clopper–Pearson
+/// interval on the stopped sample. Its coverage falls clearly below 95 % (the review
+/// measured 0.916 at p = 0.146 with the test at 0.05/0.15), while the test's own decisions
+/// keep Wald's error bounds α/(1 − β) and β/(1 − α), which is what the report states.
+/// 20 000 replications from a fixed seed: the Monte Carlo standard error is 0.0016.
+#[test]
+fn after_a_sequential_stop_the_fixed_n_interval_under_covers_and_the_test_keeps_its_error_rates() {
+    let wald = |p: f64, p0: f64, p1: f64, a: f64, b: f64, rng: &mut corral::certify::sampling::SplitMix| {
+        let (lo, hi) = ((b / (1.0 - a)).ln(), ((1.0 - b) / a).ln());
+        let (mut llr, mut n, mut k) = (0.0, 0usize, 0usize);
+        while llr > lo && llr < hi && n < 100_000 {
+            n += 1;
+            if rng.range(0.0, 1.0) < p {
+                k += 1;
+                llr += (p1 / p0).ln();
+            } else {
+                llr += ((1.0 - p1) / (1.0 - p0)).ln();
+            }
+        }
+        (n, k, llr >= hi)
+    };
+    let reps = 20_000;
+    for (p, p0, p1) in [(0.146, 0.05, 0.15), (0.436, 0.3, 0.5)] {
+        let mut rng = corral::certify::sampling::SplitMix(2026);
+        let covered = (0..reps)
+            .filter(|_| {
+                let (n, k, _) = wald(p, p0, p1, 0.05, 0.05, &mut rng);
+                let [lo, hi] = stats::clopper_pearson(k, n, 0.95).unwrap();
+                lo <= p && p <= hi
+            })
+            .count() as f64
+            / reps as f64;
+        assert!(covered < 0.94, "p = {p}: coverage {covered} (a fixed-n interval would cover at least 0.95)");
+    }
+    // the decisions: H1 at p = p0 and H0 at p = p1 no more often than Wald's bounds
+    let (p0, p1, a, b) = (0.05, 0.15, 0.05, 0.05);
+    let mut rng = corral::certify::sampling::SplitMix(7);
+    let wrong_h1 = (0..reps).filter(|_| wald(p0, p0, p1, a, b, &mut rng).2).count() as f64 / reps as f64;
+    let wrong_h0 = (0..reps).filter(|_| !wald(p1, p0, p1, a, b, &mut rng).2).count() as f64 / reps as f64;
+    let se = 3.0 * (0.06f64 * 0.94 / reps as f64).sqrt();
+    assert!(wrong_h1 <= a / (1.0 - b) + se && wrong_h0 <= b / (1.0 - a) + se, "{wrong_h1} {wrong_h0}");
+}
+
+/// A campaign a sequential test stopped gives no confidence interval and no upper bound,
+/// and report.md says what the probabilities are about: the law, the runs, the stop.
+#[test]
+fn a_sequentially_stopped_campaign_reports_the_decision_without_an_interval() {
+    let sc = common::paper();
+    let seq = "[campaign.sequential]\nclaim = \"collision_avoidance\"\np0 = 0.1\np1 = 0.4\nalpha = 0.05\nbeta = 0.05\n";
+    let mut sp = PropertySpec::parse(&spec_text(40, seq)).unwrap();
+    sp.skip =
+        Property::ALL.iter().filter(|p| **p != Property::CollisionAvoidance).map(|p| p.name().to_string()).collect();
+    let out = std::env::temp_dir().join(format!("corral-seq-report-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let c = common::certify(&sc, &sp, 1, 200, &out);
+    let ca = c.report.properties.iter().find(|p| p.name == Property::CollisionAvoidance).unwrap();
+    let q = c.report.campaign.as_ref().unwrap().sequential.as_ref().unwrap();
+    assert!(q.stopped_at.is_some(), "{q:?}");
+    assert_eq!((ca.interval, ca.upper95), (None, None), "{:?}", ca.note);
+    let note = ca.note.as_deref().unwrap();
+    assert!(note.contains("no confidence interval") && note.contains("stopped the campaign"), "{note}");
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        md.contains("sampled runs") && md.contains("Wald's sequential test") && md.contains("initial conditions drawn"),
+        "{md}"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}
+
 /// The rejection law keeps the graph in every draw it makes, and a run's initial condition
 /// depends on its index alone; the per-agent law is the one the trajectory claims always
 /// used.

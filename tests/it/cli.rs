@@ -56,6 +56,26 @@ fn the_template_is_a_valid_scenario_with_every_key() {
     ] {
         assert!(text.contains(key), "{key}");
     }
+    // derived from the schema: every key the template's scenario serialises to — with the
+    // optional keys given non-default values so that they serialise too — is written out
+    // or shown commented as `key =` in the template
+    let mut raw = corral::scenario::schema::RawScenario::parse(&text).unwrap();
+    raw.dynamics.accept_nonsmooth = true;
+    raw.simulation.method = "auto".into();
+    let tree: serde_json::Value = serde_json::to_value(&raw).unwrap();
+    for (table, body) in tree.as_object().unwrap() {
+        let Some(body) = body.as_object() else { continue };
+        for key in body.keys() {
+            assert!(
+                text.contains(&format!("{key} =")) || text.contains(&format!("# {key} =")),
+                "the template does not show [{table}] {key}"
+            );
+        }
+    }
+    // derived from the registry: every controller name, quoted
+    for name in corral::laws::Controller::names() {
+        assert!(text.contains(&format!("\"{name}\"")), "the template does not list controller {name}");
+    }
     // the template never overwrites a file
     let p = std::env::temp_dir().join(format!("corral-template-{}.toml", std::process::id()));
     let _ = std::fs::remove_file(&p);
@@ -186,4 +206,42 @@ fn a_pair_closer_than_r_is_a_warning() {
     let summary: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert!(summary["pairs_within_danger"].as_array().unwrap().iter().all(|c| c["protected"] == true));
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// docs/formats.md agrees with the binary by derivation: every command `corral --help`
+/// lists has a row in the exit-code table (§8), and every shipped scenario is named in §1.
+#[test]
+fn the_formats_name_every_command_and_every_shipped_scenario() {
+    let (code, help, _) = corral(&["--help"]);
+    assert_eq!(code, 0);
+    let formats = std::fs::read_to_string("docs/formats.md").unwrap();
+    let exits = &formats[formats.find("## 8. Exit codes").expect("§8")..];
+    let rows: Vec<&str> =
+        exits.lines().skip(1).take_while(|l| !l.starts_with("## ")).filter(|l| l.starts_with("| `")).collect();
+    let commands: Vec<&str> = help
+        .lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|c| *c != "help")
+        .collect();
+    assert!(commands.len() >= 10, "{commands:?}");
+    for c in &commands {
+        let tick = format!("`{c}`");
+        assert!(
+            rows.iter().any(|r| r.split('|').nth(1).is_some_and(|cell| cell.contains(&tick))),
+            "no exit-code row for {c}"
+        );
+    }
+    let section = &formats[..formats.find("\n## 2.").expect("§2")];
+    for e in std::fs::read_dir("scenarios").unwrap() {
+        let name = e.unwrap().file_name().into_string().unwrap();
+        if name.ends_with(".toml") {
+            assert!(
+                section.contains(&format!("`scenarios/{name}`")),
+                "docs/formats.md §1 does not name scenarios/{name}"
+            );
+        }
+    }
 }

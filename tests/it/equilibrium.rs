@@ -326,15 +326,25 @@ fn region_convergence_outside_at_t_end_is_inconclusive_with_a_decay_fit() {
     let note = c.note.as_deref().unwrap();
     // some run is outside at t_end (a negative margin) and the law fitted to its approach
     assert!(c.worst.unwrap() < 0.0, "{note}");
-    assert!(note.contains("R² = ") && note.contains("predicts"), "{note}");
+    assert!(note.contains("R² = "), "{note}");
+    // an entry time only as an extrapolation past t_end from a good fit; else what the fit
+    // shows, without a time
+    assert!(
+        note.contains("extrapolated (not simulated)")
+            || note.contains("no prediction")
+            || note.contains("converging to"),
+        "{note}"
+    );
+    assert!(!note.contains("predicts entry"), "{note}");
     assert_eq!(c.figures, vec!["region_convergence_decay.png".to_string()]);
     assert!(out.join("region_convergence_decay.png").exists());
     // the fit on that run, recomputed here from a fresh simulation of the scenario's own run
     let run0 = corral::sim::simulate(&s.system, &s.initial, &s.sim, |_| {});
     let d = corral::certify::claims::region::distance_to_region(&s.system, &run0);
     if d.last().unwrap().1 > 0.0 {
-        let f = corral::certify::claims::region::fit_tail(&d).unwrap();
+        let f = corral::certify::claims::region::fit_tail(&d, s.sim.atol).unwrap();
         assert!(f.r2 > 0.9 && f.rate > 0.0, "{f:?}");
+        assert!(f.entry.is_none_or(|t| t > s.sim.t_end && f.r2 >= 0.99), "{f:?}");
     }
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -2,9 +2,14 @@
 //! design of docs/maths.md §3 with dense Jacobians formed explicitly, and checked against
 //! corral's tower (`corral::controller::control`) on sampled states of both models.
 //!
-//! Nothing is shared with the tower beyond the model (Φ_k, G_k), the potentials' gradient
-//! g and the region's centre: every quantity of the design is a dense matrix or vector
-//! over the stacked variables
+//! What it shares with corral: the model (Φ_k, G_k, through `Dynamics`), the region's
+//! centre y_0 and its derivatives, the interaction structure (which pairs are collision
+//! pairs and which are G's edges, `Interactions`), the scenario's gains and ranges, and the
+//! dual numbers (`Scalar`, num-dual). It has its own U — φ, the switches and the
+//! logarithms of (5), (7), (8) typed here ([`naive_u`]) — and its own gradient g, taken by
+//! one dual seed per coordinate of its own U ([`naive_gradient`]), not corral's
+//! `field::gradient`. Every quantity of the design is a dense matrix or vector over the
+//! stacked variables
 //!
 //!     v = (X_1, …, X_m, Θ̂, y_0, …, y_m)      (2Nm + Np + 2(m+1) coordinates),
 //!
@@ -22,6 +27,93 @@ use corral::scalar::Scalar;
 use corral::system::{Interactions, System};
 
 type P2<D> = [D; 2];
+
+/// φ of docs/maths.md (6): s² for the paper's shape, s^{m+1}/(1 + s)^{m−1} for the smooth one.
+fn naive_phi<D: Scalar>(shape: corral::potential::Shape, s: D) -> D {
+    match shape {
+        corral::potential::Shape::Paper => s * s,
+        corral::potential::Shape::Smooth { m } => s.powi(m as i32 + 1) / (s + D::one()).powi(m as i32 - 1),
+    }
+}
+
+/// U = Σ_i P_{i,0} + Σ_{i≠j collision pairs} P_{i,j} + Σ_{i≠j in G} Q_{i,j} at positions
+/// `pos`, typed from (5), (7), (8): P_{i,0} = (C_i/2) φ(|q_i − y_0|² − r_0²) outside Ω and 0
+/// inside; P_{i,j} = (C_ij/2) φ(ln(r²/|q̃_ij|²)) closer than r and 0 beyond; Q_{i,j} =
+/// (C'_ij/2) ln(R²/(R² − |q̃_ij|²)). Each unordered pair of `inter` stands for both orders.
+fn naive_u<M: Dynamics, D: Scalar>(sys: &System<M>, inter: &Interactions, pos: &[P2<D>], y0: P2<D>) -> D {
+    let pot = &sys.pot;
+    let sq = |a: P2<D>, b: P2<D>| (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]);
+    let mut u = D::zero();
+    for (i, &q) in pos.iter().enumerate() {
+        let f = sq(q, y0) - D::c(pot.r0 * pot.r0);
+        if f.re() > 0.0 {
+            u += naive_phi(pot.shape, f) * D::c(0.5 * pot.c_target.of(i)[0]);
+        }
+    }
+    for &(i, j) in &inter.collision {
+        let d2 = sq(pos[i], pos[j]);
+        if d2.re() < pot.r * pot.r {
+            let s = (D::c(pot.r * pot.r) / d2).ln();
+            u += naive_phi(pot.shape, s) * D::c(pot.c_collision.of(i, j));
+        }
+    }
+    for &(i, j) in &inter.barrier {
+        let big = D::c(pot.big_r * pot.big_r);
+        u += (big / (big - sq(pos[i], pos[j]))).ln() * D::c(pot.c_barrier.of(i, j));
+    }
+    u
+}
+
+/// g = ∇U over the stacked positions (2N numbers), one dual seed per coordinate of
+/// [`naive_u`].
+fn naive_gradient<M: Dynamics, D: Scalar>(sys: &System<M>, inter: &Interactions, pos: &[P2<D>], y0: P2<D>) -> Vec<D> {
+    let y0 = [D::seed(y0[0], D::zero()), D::seed(y0[1], D::zero())];
+    (0..2 * pos.len())
+        .map(|k| {
+            let lifted: Vec<P2<D::Lift>> = pos
+                .iter()
+                .enumerate()
+                .map(|(i, q)| {
+                    let e = |c: usize| if k == 2 * i + c { D::one() } else { D::zero() };
+                    [D::seed(q[0], e(0)), D::seed(q[1], e(1))]
+                })
+                .collect();
+            D::split(naive_u(sys, inter, &lifted, y0)).1
+        })
+        .collect()
+}
+
+#[test]
+fn the_naive_gradient_is_corral_s_gradient() {
+    for (s, label) in [(common::paper(), "paper"), (common::shipped("paper", None, Some("smooth"), None), "smooth")] {
+        let sys = &s.system;
+        let x = &s.initial.x;
+        let inter = sys.interactions(x);
+        let m = sys.m();
+        for shift in [0.0, 0.37, -1.1] {
+            let pos: Vec<P2<f64>> = (0..sys.n).map(|i| [x[i * m][0] + shift, x[i * m][1] - 0.5 * shift]).collect();
+            let mut full = x.clone();
+            for i in 0..sys.n {
+                full[i * m] = pos[i];
+            }
+            let y0 = sys.region.centre(0.0);
+            let mine = naive_gradient(sys, &inter, &pos, y0);
+            let theirs: Vec<f64> = corral::field::gradient(sys, &inter, &full, y0).into_iter().flatten().collect();
+            let scale = theirs.iter().fold(1.0f64, |a, v| a.max(v.abs()));
+            for (k, (a, b)) in mine.iter().zip(&theirs).enumerate() {
+                assert!((a - b).abs() <= 1e-12 * scale, "{label} shift {shift}: g[{k}] {a} against {b}");
+            }
+        }
+    }
+}
+
+/// The largest relative difference allowed between the naive design and the tower: both
+/// evaluate the same formulas in floating point, but with their own φ (s^{m+1}/(1+s)^{m−1}
+/// here, s²(s/(1+s))^{m−1} in src/potential.rs) and their own order of operations, and the
+/// tower's nested derivatives amplify those roundings (1.96e-12 measured on the generated
+/// vessel with the smooth potentials): ten times rounding of 1e-12, five orders below the
+/// smallest planted error `the_comparison_sees_a_dropped_term` must see (above 1e-6).
+const AGREE: f64 = 1e-11;
 
 /// Where each block of v starts.
 #[derive(Clone, Copy)]
@@ -161,7 +253,8 @@ impl<M: Dynamics> Naive<'_, M> {
                     x[l.q(i, k)] = [v[self.b.x(k) + 2 * i], v[self.b.x(k) + 2 * i + 1]];
                 }
             }
-            let g: Vec<D> = corral::field::gradient(sys, self.inter, &x, y(0)).into_iter().flatten().collect();
+            let pos: Vec<P2<D>> = (0..n).map(|i| x[l.q(i, 1)]).collect();
+            let g: Vec<D> = naive_gradient(sys, self.inter, &pos, y(0));
             let phi = self.phi(v, 1);
             let phi_th = mat_vec(&phi, &v[self.b.theta()..self.b.theta() + n * p]);
             let mut alpha = Vec::with_capacity(2 * n);
@@ -314,7 +407,7 @@ fn the_naive_controller_agrees_with_the_tower_on_integrator_chains() {
                 "sensed",
             );
             let r = agrees(&s, 12);
-            assert!(r <= 1e-12, "m = {m}, {potentials}: {r:e}");
+            assert!(r <= AGREE, "m = {m}, {potentials}: {r:e}");
         }
     }
 }
@@ -327,7 +420,7 @@ fn the_naive_controller_agrees_with_the_tower_on_the_vessel() {
     for potentials in ["smooth", "paper"] {
         let s = common::generated("vessel", 3, &positions, potentials, "sensed");
         let r = agrees(&s, 8);
-        assert!(r <= 1e-12, "generated vessel, {potentials}: {r:e}");
+        assert!(r <= AGREE, "generated vessel, {potentials}: {r:e}");
     }
     for potentials in ["smooth", "paper"] {
         let s = common::with_controller(&common::vessel(), "exact");
@@ -335,7 +428,7 @@ fn the_naive_controller_agrees_with_the_tower_on_the_vessel() {
             .with_options(&corral::scenario::Overrides { potentials: Some(potentials.into()), ..Default::default() })
             .unwrap();
         let r = agrees(&s, 8);
-        assert!(r <= 1e-12, "vessel, {potentials}: {r:e}");
+        assert!(r <= AGREE, "vessel, {potentials}: {r:e}");
     }
 }
 

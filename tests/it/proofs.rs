@@ -254,7 +254,7 @@ fn certify_proves_the_48_agent_ring_and_replay_proves_it_again() {
     let pr = rec.equilibrium.as_ref().unwrap();
     assert_eq!(pr.kind, Kind::LocalMinimum);
     assert_eq!((pr.dimension, pr.outside.len()), (95, 48));
-    assert!(rec.statement.contains("open set"), "{}", rec.statement);
+    assert!(rec.statement.contains("proved basin") && pr.basin.is_some(), "{}", rec.statement);
     let pp = claim(&c.report, Property::PotentialProperties);
     assert_eq!(pp.status, Status::Proved);
     // the witness carries the proof; replay proves it again
@@ -299,6 +299,17 @@ fn properties_1_to_3_are_proved_for_both_families() {
         pot.shape = corral::potential::Shape::Smooth { m };
         potentials::prove_potentials(&pot).unwrap_or_else(|e| panic!("m = {m}: {e}"));
     }
+    // gains at which the floating-point potentials underflow are refused, naming the gain
+    let text = std::fs::read_to_string("scenarios/paper.toml").unwrap().replace("target = 0.05", "target = 1e-310");
+    let tiny =
+        Scenario::parse(&text, &corral::scenario::Overrides::default()).expect("a positive, finite gain is legal");
+    let e = potentials::prove_potentials(&tiny.system.pot).unwrap_err();
+    assert!(e.contains("underflows") && e.contains("C_i = 1e-310"), "{e}");
+    let out = tmp("potentials-underflow");
+    let c = common::certify(&tiny, &spec_only(&[Property::PotentialProperties]), 1, 200, &out);
+    let pp = claim(&c.report, Property::PotentialProperties);
+    assert!(pp.status != Status::Proved && !pp.proved, "{:?} {:?}", pp.status, pp.note);
+    let _ = std::fs::remove_dir_all(&out);
     // branch and bound fails where the function is not positive, naming the box
     let e = potentials::positive_on(&|x: Interval| x - Interval::point(0.5), 0.0, 1.0, 1000).unwrap_err();
     assert!(e.contains("not positive"), "{e}");
@@ -364,4 +375,104 @@ fn the_folded_four_cycle_lies_on_a_hinge_of_minima_and_cannot_be_proved_strict()
     let (kind, discs) = proof::equilibrium::inertia(&hx.select(&free));
     assert_eq!(kind, None, "{discs:?}");
     assert!(discs.iter().any(|e| e[0] <= 0.0 && 0.0 <= e[1]), "{discs:?}");
+    // and the proof says precisely why it does not apply: the hinge, a near-null direction
+    let held: Vec<proof::Held> = [(1, 0), (1, 1), (2, 1)]
+        .iter()
+        .map(|&(agent, axis)| proof::Held {
+            agent,
+            axis,
+            value: folded(1.2)[agent][axis],
+            symmetry: proof::Symmetry::Rotation,
+        })
+        .collect();
+    let why = proof::equilibrium::near_null(&land, &folded(1.2), &held).expect("the hinge is a near-null direction");
+    assert!(why.contains("near-null direction") && why.contains("Morse–Bott"), "{why}");
+    // a strict minimum has none: the smooth ring
+    let s = common::shipped("ring", None, Some("smooth"), None);
+    let p = ring_equilibrium(&s);
+    let sys = equilibrium::system_for(&s.system, &p);
+    let land = proof::landscape(&sys);
+    let pr = proof::prove(&land, &p).unwrap();
+    assert_eq!(proof::equilibrium::near_null(&land, &p, &pr.held), None);
+}
+
+/// U at positions `p` relative to q_0 (the higher states zero), in floating point.
+fn u_at<M: corral::model::Dynamics>(sys: &corral::system::System<M>, p: &[[f64; 2]]) -> f64 {
+    let m = sys.m();
+    let mut x = vec![[0.0, 0.0]; sys.n * m];
+    for (i, q) in p.iter().enumerate() {
+        x[i * m] = *q;
+    }
+    corral::field::potential(sys, &sys.interactions(&x), &x, [0.0, 0.0]).total()
+}
+
+/// The proved basin of the smooth rings (proofs/interval-arithmetic.md §4): certify states
+/// it in report.json and in words, replay proves it again from its radius alone, a forged
+/// one does not replay, and 20 runs started inside it (positions within the radius of the
+/// equilibrium, z = 0, Θ̂ = Θ, U below U(q*) + ½E) keep every agent outside Ω at every
+/// sample.
+#[test]
+fn runs_started_in_the_proved_basin_never_enter_the_region() {
+    for (name, pot) in [("ring", Some("smooth")), ("ring48", None)] {
+        let s = common::shipped(name, None, pot, None);
+        let out = tmp(&format!("{name}-basin"));
+        let c = common::certify(&s, &spec_only(&[Property::RegionConvergence]), 1, 3000, &out);
+        let rc = claim(&c.report, Property::RegionConvergence);
+        let rec = rc.proof.as_ref().unwrap_or_else(|| panic!("{name}: {:?}", rc.note));
+        let pr = rec.equilibrium.as_ref().unwrap();
+        let b = pr.basin.as_ref().unwrap_or_else(|| panic!("{name}: {:?}", pr.basin_unproved));
+        // proved well beyond the Krawczyk box, with every agent outside on all of W
+        assert!(b.radius > 1e3 * pr.radius && b.energy > 0.0, "{name}: {b:?}");
+        assert_eq!(b.outside.len(), s.system.n, "{name}");
+        assert!(
+            rec.statement.contains("proved basin") && rec.statement.contains(&format!("{:.3e} m", b.radius)),
+            "{}",
+            rec.statement
+        );
+        let w = witness(&out, rc);
+        let r = certify::replay(&w).unwrap();
+        assert!(r.confirmed && r.proved, "{name}: {r:?}");
+        // a basin forged larger, or with more energy than proved, does not replay
+        let mut big = w.clone();
+        big.proof.as_mut().unwrap().basin.as_mut().unwrap().radius *= 100.0;
+        assert!(!certify::replay(&big).unwrap().proved, "{name}: a radius 100× the proved one replayed");
+        let mut rich = w.clone();
+        rich.proof.as_mut().unwrap().basin.as_mut().unwrap().energy *= 2.0;
+        assert!(!certify::replay(&rich).unwrap().proved, "{name}: twice the proved energy replayed");
+        // runs from inside the basin
+        let sys = equilibrium::system_for(&s.system, &pr.center);
+        let u_star = u_at(&sys, &pr.center);
+        let mut rng = corral::certify::sampling::SplitMix(11);
+        let r0 = sys.pot.r0;
+        for k in 0..20 {
+            let dir: Vec<[f64; 2]> = (0..sys.n).map(|_| [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)]).collect();
+            let norm = dir.iter().map(|d| d[0] * d[0] + d[1] * d[1]).sum::<f64>().sqrt();
+            let mut scale = 0.9 * b.radius / norm;
+            let moved = |sc: f64| -> Vec<[f64; 2]> {
+                pr.center.iter().zip(&dir).map(|(c, d)| [c[0] + sc * d[0], c[1] + sc * d[1]]).collect()
+            };
+            while u_at(&sys, &moved(scale)) - u_star >= 0.5 * b.energy {
+                scale *= 0.5;
+            }
+            let p0 = moved(scale);
+            let pt = equilibrium::closed_loop_state(&sys, &p0, 0.0);
+            let run = corral::sim::simulate(&sys, &pt, &s.sim, |_| {});
+            assert!(run.samples.last().unwrap().point.t >= s.sim.t_end - 1e-9, "{name} start {k}: {:?}", run.stop);
+            for smp in &run.samples {
+                let c = sys.region.centre(smp.point.t);
+                for i in 0..sys.n {
+                    let q = smp.point.x[sys.layout().pos(i)];
+                    let d = ((q[0] - c[0]).powi(2) + (q[1] - c[1]).powi(2)).sqrt();
+                    assert!(
+                        d > r0,
+                        "{name} start {k} (|δ| = {:.2e} m): agent {} inside Ω at t = {}",
+                        scale * norm,
+                        i + 1,
+                        smp.point.t
+                    );
+                }
+            }
+        }
+        let _ = std::fs::remove_dir_all(&out);
+    }
 }

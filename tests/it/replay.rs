@@ -307,3 +307,47 @@ fn forged_and_tampered_witnesses_are_refused_or_not_confirmed() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `replay --time-limit` gives a re-simulation the time its embedded spec did not: a
+/// collision witness whose spec allows a microsecond is undecided (exit 3), the same file
+/// with `--time-limit 600` is confirmed (exit 0), and a limit that is no time is refused
+/// naming the flag (exit 2).
+#[test]
+fn replay_takes_a_time_limit_of_its_own() {
+    let out = tmp("replay-time-limit");
+    let mut sp = spec_only(&[Property::CollisionAvoidance]);
+    sp.equilibria.starts = 2;
+    let s = shipped("paper", None, Some("paper"), None);
+    let r = common::certify(&s, &sp, 3, 100, &out).report;
+    let w = out.join(claim(&r, Property::CollisionAvoidance).witness.as_ref().expect("a collision witness"));
+    let mut v: Value = serde_json::from_str(&std::fs::read_to_string(&w).unwrap()).unwrap();
+    // the witness embeds the settings the run used (the spec's own were other), as replay reads them
+    assert_ne!((sp.budget, sp.time_limit), (100, 600.0));
+    assert_eq!(
+        (v["spec"]["seed"].as_u64(), v["spec"]["budget"].as_u64(), v["spec"]["time_limit"].as_f64()),
+        (Some(3), Some(100), Some(600.0))
+    );
+    v["spec"]["time_limit"] = json!(1e-6);
+    let short = out.join("short.json");
+    std::fs::write(&short, serde_json::to_string(&v).unwrap()).unwrap();
+    let replay = |extra: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_corral"))
+            .arg("replay")
+            .arg(&short)
+            .args(extra)
+            .output()
+            .unwrap();
+        (o.status.code(), String::from_utf8_lossy(&o.stdout).to_string() + &String::from_utf8_lossy(&o.stderr))
+    };
+    let (code, text) = replay(&[]);
+    assert_eq!(code, Some(3), "{text}");
+    assert!(text.contains("UNDECIDED") && text.contains("--time-limit"), "{text}");
+    let (code, text) = replay(&["--time-limit", "600"]);
+    assert_eq!(code, Some(0), "{text}");
+    for bad in ["0", "-1", "nan", "1e9"] {
+        let (code, text) = replay(&[&format!("--time-limit={bad}")]);
+        assert_eq!(code, Some(2), "{bad}: {text}");
+        assert!(text.contains("--time-limit"), "{bad}: {text}");
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -179,7 +179,7 @@ fn paper_scenario_reaches_region() {
 }
 
 /// With smooth potentials V_m does not increase (to integration accuracy), collision
-/// pairs stay above the certified bound and neighbour pairs below theirs.
+/// pairs stay above the bound from V_m(0) and neighbour pairs below theirs.
 #[test]
 fn paper_scenario_smooth_potentials_decrease_v() {
     let s = common::shipped("paper", None, Some("smooth"), None);
@@ -188,9 +188,9 @@ fn paper_scenario_smooth_potentials_decrease_v() {
     assert_eq!(sm.stop, Stop::ReachedEnd);
     // rtol = atol = 1e-9 on states of size ~10: a rise above 1e-6·V0 is not rounding
     assert!(sm.max_V_increase <= 1e-6 * sm.V0, "V rose by {}", sm.max_V_increase);
-    assert!(sm.min_collision_pair_distance >= sm.certified_min_separation);
-    assert!(sm.max_neighbor_distance <= sm.certified_max_neighbor_distance);
-    assert!(sm.certified_bounds_respected);
+    assert!(sm.min_collision_pair_distance >= sm.min_separation_bound);
+    assert!(sm.max_neighbor_distance <= sm.max_neighbor_distance_bound);
+    assert!(sm.bounds_respected);
 }
 
 /// With the paper's potentials (C¹ only, order 3) V_m jumps: the run shows it.

@@ -262,11 +262,16 @@ pub enum Command {
     },
     /// Re-check one counterexample from its witness file alone, recomputing every number
     /// that decides it from the scenario and spec it embeds: exit 0 confirmed, 1 not
-    /// confirmed, 3 undecided (a re-simulation cut by the spec's time_limit or a signal),
-    /// 2 refused (malformed, or inconsistent with its own spec).
+    /// confirmed, 3 undecided (a re-simulation cut by the time limit or a signal), 2
+    /// refused (malformed, or inconsistent with its own spec).
     Replay {
         /// Witness file (JSON) written by certify.
         witness: PathBuf,
+        /// Wall-clock seconds for the re-simulation (default: the embedded spec's
+        /// time_limit). More time can only decide more: it never changes what a confirmed
+        /// or refuted witness says.
+        #[arg(long = "time-limit")]
+        time_limit: Option<f64>,
     },
     /// Print u, θ̂̇, V, V̇ (by differentiating V_m) and V̇ claimed by (17) at one state, as JSON.
     Eval {

@@ -94,7 +94,7 @@ fn set_threads(threads: Option<usize>) -> Result<()> {
 
 fn print_report(report: &certify::Report) -> Result<Outcome> {
     crate::say!(
-        "{:<25} {:<11} {:<18} {:>8}  {:>11}  witness",
+        "{:<25} {:<11} {:<24} {:>8}  {:>11}  witness",
         "property",
         "group",
         "status",
@@ -103,13 +103,13 @@ fn print_report(report: &certify::Report) -> Result<Outcome> {
     );
     for p in &report.properties {
         crate::say!(
-            "{:<25} {:<11} {:<18} {:>8}  {:>11}  {}",
+            "{:<25} {:<11} {:<24} {:>8}  {:>11}  {}",
             p.name.name(),
             match p.group {
                 Group::Conclusion => "conclusion",
                 Group::ProofStep => "proof step",
             },
-            p.verdict(),
+            p.verdict_words(),
             p.checked,
             p.worst.map(|w| format!("{w:.3e}")).unwrap_or("–".into()),
             p.witness.as_deref().unwrap_or("–")

@@ -83,7 +83,7 @@ fn main() -> ExitCode {
         Command::Compare { scenario, properties, property, seeds, budget, time_limit } => {
             compare::run(scenario, properties.as_deref(), property, *seeds, *budget, *time_limit)
         }
-        Command::Replay { witness } => replay::run(witness),
+        Command::Replay { witness, time_limit } => replay::run(witness, *time_limit),
         Command::Residuals { scenario, samples, seed, order, jitter } => {
             residuals::run(scenario, *samples, *seed, *order, *jitter)
         }

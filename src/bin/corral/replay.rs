@@ -5,9 +5,16 @@ use corral::certify::{self, Witness};
 use corral::error::Result;
 use std::path::Path;
 
-pub fn run(path: &Path) -> Result<Outcome> {
+pub fn run(path: &Path, time_limit: Option<f64>) -> Result<Outcome> {
+    if let Some(t) = time_limit {
+        certify::into_dir::check_time_limit(t)?;
+    }
     let src = corral::io::read_text(path)?;
-    let w: Witness = corral::io::from_json(&src, &format!("witness {}", path.display()))?;
+    let mut w: Witness = corral::io::from_json(&src, &format!("witness {}", path.display()))?;
+    // the limit bounds only how long the re-simulation may run, never what it decides
+    if let Some(t) = time_limit {
+        w.spec.time_limit = t;
+    }
     let r = certify::replay(&w)?;
     crate::say!(
         "{}: {} (margin {:.6e} ± {:.1e}, negative = violated; threshold {:.1e}){}",
@@ -17,7 +24,7 @@ pub fn run(path: &Path) -> Result<Outcome> {
         } else if r.confirmed {
             "confirmed"
         } else if r.cut {
-            "UNDECIDED (the re-simulation reached the spec's time_limit first)"
+            "UNDECIDED (the re-simulation reached the time limit first: give it more with --time-limit)"
         } else {
             "NOT confirmed"
         },

@@ -8,6 +8,13 @@
 //! and amplitude are the weighted linear least-squares solution, weights 1/d² (floored at
 //! a thousandth of the largest |d|): relative errors, so that the last, small part of the
 //! approach counts as much as the first; the law with the better weighted R² is reported.
+//!
+//! What a fit may say ([`DecayFit::judged`]) is an extrapolation, and only when the fit is
+//! good: weighted R² ≥ [`GOOD_FIT_R2`] (the law explains that share of the distance's
+//! weighted variance over the window). A limit within [`DecayFit::boundary_tolerance`] of 0
+//! is "converging to ∂Ω" — the fit cannot tell entry from a slow approach of the boundary —
+//! a positive one "converging to a point outside Ω", and an entry time is given only for a
+//! negative limit beyond that tolerance and only when it lies after t_end.
 
 use serde::{Deserialize, Serialize};
 
@@ -36,14 +43,74 @@ pub struct DecayFit {
     pub r2: f64,
     /// the window fitted: t_0 and t_end (s)
     pub window: [f64; 2],
-    /// the time the law crosses d = 0 (entry into Ω), if it does
+    /// the time the law crosses d = 0 (entry into Ω), when [`DecayFit::judged`] predicts
+    /// one: a good fit, a limit inside Ω beyond the tolerance, after t_end (an extrapolation)
     pub entry: Option<f64>,
+    /// what the fit says, once judged
+    #[serde(default)]
+    pub trend: Trend,
+    /// the tolerance within which the limit counted as 0 when judged (m)
+    #[serde(default)]
+    pub tolerance: f64,
+}
+
+/// The smallest weighted R² at which a fit predicts anything.
+pub const GOOD_FIT_R2: f64 = 0.99;
+
+/// What a judged fit says about the approach.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Trend {
+    /// not judged yet, or R² below [`GOOD_FIT_R2`]: no prediction
+    #[default]
+    PoorFit,
+    /// the limit within the tolerance of 0: converging to ∂Ω, entry not predicted
+    ToBoundary,
+    /// the limit outside Ω beyond the tolerance: converging to a point outside
+    ToOutside,
+    /// the limit inside Ω beyond the tolerance and the crossing after t_end: entry predicted
+    /// (an extrapolation)
+    Entry,
+    /// the limit inside Ω but the law crosses zero before t_end, where the run was outside:
+    /// the law does not describe the run
+    Inconsistent,
 }
 
 impl DecayFit {
     /// The law's distance at time t.
     pub fn at(&self, t: f64) -> f64 {
         self.limit + self.amplitude * basis(self.law, self.rate, self.window[0], t)
+    }
+
+    /// The tolerance within which a limit counts as 0: the integrator's absolute
+    /// tolerance `atol`, or 1 % of the amplitude the law decays by, whichever is larger (the
+    /// fit cannot place the limit closer than that).
+    pub fn boundary_tolerance(&self, atol: f64) -> f64 {
+        atol.max(0.01 * self.amplitude.abs())
+    }
+
+    /// The fit with its [`Trend`] and, only for a predicted entry, its entry time.
+    pub fn judged(mut self, atol: f64) -> DecayFit {
+        let tol = self.boundary_tolerance(atol);
+        let crossing = self.entry;
+        self.entry = None;
+        self.tolerance = tol;
+        self.trend = if self.r2.is_nan() || self.r2 < GOOD_FIT_R2 {
+            Trend::PoorFit
+        } else if self.limit.abs() <= tol {
+            Trend::ToBoundary
+        } else if self.limit > 0.0 {
+            Trend::ToOutside
+        } else {
+            match crossing {
+                Some(t) if t > self.window[1] => {
+                    self.entry = Some(t);
+                    Trend::Entry
+                }
+                _ => Trend::Inconsistent,
+            }
+        };
+        self
     }
 
     /// One sentence for a report's note.
@@ -58,9 +125,12 @@ impl DecayFit {
                 self.limit, self.amplitude, self.window[0], self.rate
             ),
         };
-        let entry = match self.entry {
-            Some(t) => format!("it predicts entry into Ω at t ≈ {t:.1} s"),
-            None => "it predicts no entry (the limit is not inside Ω)".to_string(),
+        let entry = match (self.trend, self.entry) {
+            (Trend::Entry, Some(t)) => format!("extrapolated (not simulated): it would enter Ω at t ≈ {t:.1} s, after t_end"),
+            (Trend::PoorFit, _) => format!("R² below {GOOD_FIT_R2} (the share of the distance's weighted variance the law must explain): no prediction"),
+            (Trend::ToBoundary, _) => format!("converging to ∂Ω: the limit is within {:.1e} m of 0 (the integrator's atol or 1 % of the amplitude), so the fit cannot tell entry from a slow approach of the boundary", self.tolerance),
+            (Trend::ToOutside, _) => "converging to a point outside Ω (an extrapolation): the limit lies outside beyond the tolerance".to_string(),
+            (Trend::Inconsistent, _) | (Trend::Entry, None) => "the law would cross ∂Ω before t_end, where the run was outside: it does not describe the run, no prediction".to_string(),
         };
         format!("fitted over t ∈ [{:.1}, {:.1}] s: {law}, R² = {:.4}; {entry}", self.window[0], self.window[1], self.r2)
     }
@@ -139,7 +209,17 @@ pub fn fit(ts: &[f64], ds: &[f64]) -> Option<DecayFit> {
             Law::Power => t0 * (amplitude / -limit).powf(1.0 / rate),
         });
         let r2 = if sst > 0.0 { 1.0 - e / sst } else { 1.0 };
-        let cand = DecayFit { law, rate, limit, amplitude, r2, window: [t0, t1], entry };
+        let cand = DecayFit {
+            law,
+            rate,
+            limit,
+            amplitude,
+            r2,
+            window: [t0, t1],
+            entry,
+            trend: Trend::PoorFit,
+            tolerance: 0.0,
+        };
         if best.as_ref().is_none_or(|b| cand.r2 > b.r2) {
             best = Some(cand);
         }
@@ -155,6 +235,32 @@ mod tests {
         let ts: Vec<f64> = (0..n).map(|k| t0 + (t1 - t0) * k as f64 / (n - 1) as f64).collect();
         let ds = ts.iter().map(|&t| f(t)).collect();
         (ts, ds)
+    }
+
+    #[test]
+    fn a_judged_fit_predicts_only_what_a_good_fit_after_t_end_shows() {
+        // a good fit with a limit inside beyond the tolerance, crossing after t_end: entry
+        let (ts, ds) = samples(|t| -1e-3 + 0.05 * (-0.3 * (t - 10.0)).exp(), 10.0, 20.0, 201);
+        let f = fit(&ts, &ds).unwrap().judged(1e-9);
+        assert_eq!(f.trend, Trend::Entry);
+        assert!(f.entry.unwrap() > 20.0 && f.describe().contains("extrapolated"), "{}", f.describe());
+        // a limit within atol of 0 is ∂Ω, not inside: no entry time
+        let (ts, ds) = samples(|t| -1e-12 + 4e-3 * (-0.56 * (t - 14.0)).exp(), 14.0, 20.0, 121);
+        let f = fit(&ts, &ds).unwrap().judged(1e-10);
+        assert_eq!((f.trend, f.entry), (Trend::ToBoundary, None), "{f:?}");
+        assert!(f.describe().contains("converging to ∂Ω"));
+        // a limit outside: converging to a point outside
+        let (ts, ds) = samples(|t| 0.3 + 0.1 * (-0.5 * (t - 10.0)).exp(), 10.0, 20.0, 101);
+        assert_eq!(fit(&ts, &ds).unwrap().judged(1e-9).trend, Trend::ToOutside);
+        // a poor fit (noise about a constant) predicts nothing, whatever its limit
+        let (ts, ds) = samples(|t| 0.345 + 0.05 * (7.3 * t).sin(), 10.0, 20.0, 101);
+        let f = fit(&ts, &ds).unwrap().judged(1e-9);
+        assert!(f.r2 < GOOD_FIT_R2 && f.trend == Trend::PoorFit && f.entry.is_none(), "{f:?}");
+        assert!(f.describe().contains("no prediction"));
+        // a crossing before t_end while the run is outside is inconsistent, not an entry
+        let mut g = fit(&ts, &ds).unwrap();
+        (g.r2, g.limit, g.amplitude, g.entry) = (0.999, -0.1, 1.0, Some(15.0));
+        assert_eq!(g.judged(1e-9).trend, Trend::Inconsistent);
     }
 
     #[test]

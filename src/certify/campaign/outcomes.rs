@@ -58,7 +58,7 @@ pub fn class_of(r: &Record, p: Property, spec: &PropertySpec) -> (&'static str, 
             RegionOutcome::OutsideMoving => ("outside_moving", "an agent outside Ω at t_end, the configuration still moving", false),
             RegionOutcome::OutsideAtRest => (
                 "outside_at_rest",
-                "an agent outside Ω at t_end, no agent moving more than 1e-6·r_0 relative to q_0 over the last fifth of the run (stuck near an equilibrium)",
+                "an agent outside Ω at t_end, no agent moving more than 1e-6·r_0 relative to q_0 over the last fifth of the run (at rest: near an equilibrium, or approaching ∂Ω too slowly to tell)",
                 false,
             ),
             RegionOutcome::EndedEarly => ("ended_early", "the run ended before t_end", false),

@@ -163,8 +163,8 @@ pub enum RegionOutcome {
     /// last fifth of the run
     OutsideMoving,
     /// an agent outside at t_end, the configuration relative to q_0 at rest over the last
-    /// fifth of the run (no agent moved more than 1e-6·r_0 relative to q_0): stuck near an
-    /// equilibrium
+    /// fifth of the run (no agent moved more than 1e-6·r_0 relative to q_0): near an
+    /// equilibrium, or approaching ∂Ω too slowly to tell
     OutsideAtRest,
     /// the run ended before t_end (a breach, a blow-up, a collapsed step, the time limit)
     EndedEarly,
@@ -175,7 +175,7 @@ pub enum RegionOutcome {
 pub struct Record {
     /// the run's index (0: the scenario's own initial state)
     pub index: usize,
-    /// V_m at its initial state: the c of its certified bounds (docs/maths.md §5)
+    /// V_m at its initial state: the c of its bounds (docs/maths.md §5)
     #[serde(with = "crate::io::nonfinite")]
     pub v0: f64,
     /// its margins

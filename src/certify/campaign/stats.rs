@@ -11,7 +11,9 @@
 //! ```
 //!
 //! Both tails are sums of binomial terms computed in log space (ln C(n, j) from a table of
-//! ln j!), monotone in p, and inverted by bisection to 1e-12.
+//! ln j!), monotone in p, and inverted by bisection to 1e-13; each end is the bracket's
+//! outward end (lo the bracket's lower end, hi its upper end), so the interval contains
+//! the exact one up to the tails' floating-point evaluation.
 
 use serde::{Deserialize, Serialize};
 
@@ -40,8 +42,9 @@ fn upper_tail(lf: &[f64], n: usize, k: usize, p: f64) -> f64 {
     (k..=n).map(|j| (lf[n] - lf[j] - lf[n - j] + j as f64 * lp + (n - j) as f64 * lq).exp()).sum::<f64>().min(1.0)
 }
 
-/// The p in [0, 1] where the monotone `f` crosses `target` (f increasing in p).
-fn bisect(f: impl Fn(f64) -> f64, target: f64) -> f64 {
+/// A bracket [lo, hi] ⊂ [0, 1] of the p where the monotone `f` crosses `target` (f
+/// increasing in p): f(lo) < target ≤ f(hi), hi − lo < 1e-13.
+fn bisect(f: impl Fn(f64) -> f64, target: f64) -> [f64; 2] {
     let (mut lo, mut hi) = (0.0f64, 1.0f64);
     for _ in 0..200 {
         let mid = 0.5 * (lo + hi);
@@ -54,7 +57,7 @@ fn bisect(f: impl Fn(f64) -> f64, target: f64) -> f64 {
             break;
         }
     }
-    0.5 * (lo + hi)
+    [lo, hi]
 }
 
 /// The two-sided Clopper–Pearson interval at confidence `level` (e.g. 0.95) for k
@@ -65,9 +68,9 @@ pub fn clopper_pearson(k: usize, n: usize, level: f64) -> Option<[f64; 2]> {
     }
     let half = 0.5 * (1.0 - level);
     let lf = ln_factorials(n);
-    let lo = if k == 0 { 0.0 } else { bisect(|p| upper_tail(&lf, n, k, p), half) };
+    let lo = if k == 0 { 0.0 } else { bisect(|p| upper_tail(&lf, n, k, p), half)[0] };
     // P(X ≤ k) = 1 − P(X ≥ k + 1), decreasing in p: find where P(X ≥ k + 1) = 1 − a/2
-    let hi = if k == n { 1.0 } else { bisect(|p| upper_tail(&lf, n, k + 1, p), 1.0 - half) };
+    let hi = if k == n { 1.0 } else { bisect(|p| upper_tail(&lf, n, k + 1, p), 1.0 - half)[1] };
     Some([lo, hi])
 }
 
@@ -122,6 +125,17 @@ impl Quantiles {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_ends_are_the_outward_ends_of_their_brackets() {
+        // lo: P(X ≥ k | lo) ≤ a/2 (lo not above the exact end); hi: P(X ≤ k | hi) ≤ a/2
+        for (k, n) in [(1, 7), (5, 10), (31, 100), (3, 2000), (1999, 2000)] {
+            let [lo, hi] = clopper_pearson(k, n, 0.95).unwrap();
+            let lf = ln_factorials(n);
+            assert!(upper_tail(&lf, n, k, lo) <= 0.025, "{k}/{n}: lo {lo}");
+            assert!(1.0 - upper_tail(&lf, n, k + 1, hi) <= 0.025 + 1e-15, "{k}/{n}: hi {hi}");
+        }
+    }
 
     #[test]
     fn known_intervals() {

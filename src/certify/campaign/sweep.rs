@@ -38,8 +38,8 @@ impl Vary {
         let (path, range) =
             text.split_once('=').ok_or_else(|| bad("must be PATH=LO..HI:K, e.g. gains.collision=0.1..1.0:10"))?;
         let path = path.trim();
-        if path.is_empty() || path.split('.').any(|p| p.is_empty()) {
-            return Err(bad("PATH must be a dotted path of a number in the scenario file, e.g. gains.collision"));
+        if path.is_empty() || path.split('.').any(|p| segment(p).is_none()) {
+            return Err(bad(REACH));
         }
         let (span, k) = range.split_once(':').ok_or_else(|| bad("the range must be LO..HI:K (K values)"))?;
         let (lo, hi) = span.split_once("..").ok_or_else(|| bad("the range must be LO..HI:K"))?;
@@ -70,6 +70,39 @@ impl Vary {
     }
 }
 
+/// What `--vary` reaches, for its messages.
+const REACH: &str = "PATH must name a number of the scenario file: a key of a table (ranges.danger, gains.target) or an entry of an array or table by 0-based indices (gains.kappa[2], gains.kappa[1][3], gains.collision[0][3], which sets [3][0] too and keeps the table symmetric)";
+
+/// One dotted segment of a path: a key and its 0-based indices (`kappa[1][3]`).
+fn segment(p: &str) -> Option<(&str, Vec<usize>)> {
+    let (key, mut rest) = match p.find('[') {
+        Some(k) => (&p[..k], &p[k..]),
+        None => (p, ""),
+    };
+    if key.is_empty() || !key.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'_' || b == b'-') {
+        return None;
+    }
+    let mut idx = Vec::new();
+    while !rest.is_empty() {
+        let close = rest.find(']')?;
+        let digits = rest.strip_prefix('[')?.get(..close - 1)?;
+        if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) || digits.len() > 9 {
+            return None;
+        }
+        idx.push(digits.parse().ok()?);
+        rest = &rest[close + 1..];
+    }
+    Some((key, idx))
+}
+
+/// The number at `idx` inside `v` (arrays by index), if there is one.
+fn entry<'a>(mut v: &'a mut toml::Value, idx: &[usize]) -> Option<&'a mut toml::Value> {
+    for &i in idx {
+        v = v.as_array_mut()?.get_mut(i)?;
+    }
+    matches!(v, toml::Value::Float(_) | toml::Value::Integer(_)).then_some(v)
+}
+
 /// The grid's points: every combination of the varies' values, the first vary slowest.
 pub fn grid(varies: &[Vary]) -> Vec<Vec<f64>> {
     let mut pts = vec![Vec::new()];
@@ -85,24 +118,32 @@ pub fn set_values(text: &str, varies: &[Vary], values: &[f64]) -> Result<String>
     let mut doc: toml::Table = toml::from_str(text)
         .map_err(|e| CorralError::Parse { path: "scenario".into(), message: e.message().into() })?;
     for (v, &x) in varies.iter().zip(values) {
-        let mut at: &mut toml::Table = &mut doc;
-        let parts: Vec<&str> = v.path.split('.').collect();
         let missing = || {
             CorralError::invalid(
                 "--vary",
                 v.path.clone(),
-                "the scenario file has no number at this path (a key of a table, e.g. gains.collision or ranges.danger)",
+                format!("the scenario file has no number at this path; {REACH}"),
             )
         };
-        for p in &parts[..parts.len() - 1] {
-            at = at.get_mut(*p).and_then(|t| t.as_table_mut()).ok_or_else(missing)?;
-        }
-        let last = parts[parts.len() - 1];
-        match at.get(last) {
-            Some(toml::Value::Float(_)) | Some(toml::Value::Integer(_)) => {
-                at.insert(last.to_string(), toml::Value::Float(x));
+        let parts: Vec<(&str, Vec<usize>)> =
+            v.path.split('.').map(segment).collect::<Option<_>>().ok_or_else(missing)?;
+        let (last, inner) = parts.split_last().ok_or_else(missing)?;
+        let mut at: &mut toml::Table = &mut doc;
+        for (key, idx) in inner {
+            let mut node = at.get_mut(*key).ok_or_else(missing)?;
+            for &i in idx {
+                node = node.as_array_mut().and_then(|a| a.get_mut(i)).ok_or_else(missing)?;
             }
-            _ => return Err(missing()),
+            at = node.as_table_mut().ok_or_else(missing)?;
+        }
+        let (key, idx) = last;
+        let node = at.get_mut(*key).ok_or_else(missing)?;
+        // a pair table's entry [i][j] moves with [j][i]: the table stays symmetric
+        let pair_table = inner.len() == 1 && inner[0].0 == "gains" && (*key == "collision" || *key == "barrier");
+        let mirror = (pair_table && idx.len() == 2 && idx[0] != idx[1]).then(|| vec![idx[1], idx[0]]);
+        *entry(node, idx).ok_or_else(missing)? = toml::Value::Float(x);
+        if let Some(m) = mirror {
+            *entry(node, &m).ok_or_else(missing)? = toml::Value::Float(x);
         }
     }
     toml::to_string(&doc).map_err(|e| CorralError::invalid("--vary", "the scenario", e.to_string()))
@@ -361,4 +402,40 @@ pub fn markdown(varies: &[Vary], points: &[PointStat], spec: &PropertySpec) -> S
         s.push_str(&format!("| {} |\n", row.join(" | ")));
     }
     s
+}
+
+#[cfg(test)]
+mod vary_tests {
+    use super::*;
+
+    const TEXT: &str = "name = \"x\"\n[gains]\ntarget = 0.05\nkappa = [[0.5, 4.0, 4.0], [0.5, 4.0, 4.0]]\ncollision = [[0.3, 0.3, 0.3], [0.3, 0.3, 0.4], [0.3, 0.4, 0.3]]\nbarrier = { default = 0.01, pairs = [[1, 2, 0.02]] }\n";
+
+    fn set(path: &str, x: f64) -> Result<toml::Table> {
+        let v = Vary::parse(&format!("{path}={x}..{x}:1"))?;
+        Ok(toml::from_str(&set_values(TEXT, &[v], &[x])?).unwrap())
+    }
+
+    #[test]
+    fn vary_reaches_array_and_table_entries_and_keeps_pair_tables_symmetric() {
+        let g = |t: &toml::Table| t["gains"].as_table().unwrap().clone();
+        let t = set("gains.kappa[1][2]", 7.0).unwrap();
+        assert_eq!(g(&t)["kappa"][1][2].as_float(), Some(7.0));
+        assert_eq!(g(&t)["kappa"][0][2].as_float(), Some(4.0));
+        let t = set("gains.collision[0][2]", 0.9).unwrap();
+        assert_eq!((g(&t)["collision"][0][2].as_float(), g(&t)["collision"][2][0].as_float()), (Some(0.9), Some(0.9)));
+        assert_eq!(g(&t)["collision"][1][2].as_float(), Some(0.4));
+        let t = set("gains.barrier.default", 0.03).unwrap();
+        assert_eq!(g(&t)["barrier"]["default"].as_float(), Some(0.03));
+        let t = set("gains.barrier.pairs[0][2]", 0.05).unwrap();
+        assert_eq!(g(&t)["barrier"]["pairs"][0][2].as_float(), Some(0.05));
+        // what it does not reach is refused, saying what it reaches
+        for bad in ["gains.kappa[5][0]", "gains.kappa[0]", "gains.kappa", "gains.collision[0][9]", "gains.nothing"] {
+            let e = set(bad, 1.0).unwrap_err().to_string();
+            assert!(e.contains("no number at this path") && e.contains("gains.kappa[1][3]"), "{bad}: {e}");
+        }
+        for bad in ["gains.kappa[x]", "gains.kappa[1", "gains.[1]", "gains.kappa[]"] {
+            let e = Vary::parse(&format!("{bad}=1..2:2")).unwrap_err().to_string();
+            assert!(e.contains("0-based indices"), "{bad}: {e}");
+        }
+    }
 }

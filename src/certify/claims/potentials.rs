@@ -93,7 +93,7 @@ fn search_potentials<M: Model>(ctx: &Context<M>) -> Result<ClaimReport> {
             Ok(pp) => {
                 let boxes: usize = pp.obligations.iter().map(|o| o.boxes).sum();
                 let line = format!(
-                    "Proved over {}: {} inequalities by interval branch and bound ({boxes} boxes) — {}; the ends and tails argued: {}",
+                    "Proved over {}. Machine-proved (interval branch and bound, {boxes} boxes): {} inequalities — {}. Argued in writing from the closed forms, not machine-checked: {}",
                     pp.over,
                     pp.obligations.len(),
                     pp.obligations.iter().map(|o| format!("{} on [{}, {}]", o.statement, o.range[0], o.range[1])).collect::<Vec<_>>().join("; "),

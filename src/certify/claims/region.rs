@@ -73,7 +73,7 @@ pub fn distance_to_region<M: crate::model::Dynamics>(
 
 /// The decay law fitted to the last approach of a distance series: from the largest
 /// distance of its second half (where the last rise, if any, peaks) to the end.
-pub fn fit_tail(distance: &[(f64, f64)]) -> Option<DecayFit> {
+pub fn fit_tail(distance: &[(f64, f64)], atol: f64) -> Option<DecayFit> {
     let (t0, t1) = (distance.first()?.0, distance.last()?.0);
     let half = distance.iter().position(|p| p.0 >= t0 + 0.5 * (t1 - t0))?;
     let peak = (half..distance.len()).max_by(|&a, &b| distance[a].1.total_cmp(&distance[b].1).then(b.cmp(&a)))?;
@@ -81,7 +81,7 @@ pub fn fit_tail(distance: &[(f64, f64)]) -> Option<DecayFit> {
     let tail: Vec<&(f64, f64)> = distance[from..].iter().collect();
     let ts: Vec<f64> = tail.iter().map(|p| p.0).collect();
     let ds: Vec<f64> = tail.iter().map(|p| p.1).collect();
-    decay::fit(&ts, &ds)
+    decay::fit(&ts, &ds).map(|f| f.judged(atol))
 }
 
 /// region_convergence's report: what the campaign's runs say, then the equilibrium
@@ -112,13 +112,20 @@ fn runs_report<M: Model>(ctx: &Context<M>) -> ClaimReport {
         .collect();
     let truncated = runs.iter().filter(|r| r.margins.truncated).count();
     let worst = complete.iter().map(|&k| runs[k].margins.region).fold(f64::INFINITY, f64::min);
+    // a farthest distance within the integrator's tolerance of r_0 is on ∂Ω, not inside
+    let on_boundary = complete.iter().filter(|&&k| (0.0..=s.sim.atol).contains(&runs[k].margins.region)).count();
     let mut lines = vec![format!(
         "an asymptotic claim: a run outside Ω at t_end may still enter, one inside may still leave; only an invariant set outside Ω (an equilibrium below) falsifies it. \
-         Of {} runs, {} reached t_end: {} inside Ω there, {} outside; margin = r_0 − the farthest agent's distance from q_0 at t_end (m)",
+         Of {} runs, {} reached t_end: {} inside Ω there, {} outside{}; margin = r_0 − the farthest agent's distance from q_0 at t_end (m)",
         runs.len(),
         complete.len(),
-        complete.len() - outside.len(),
-        outside.len()
+        complete.len() - outside.len() - on_boundary,
+        outside.len(),
+        if on_boundary > 0 {
+            format!(", {on_boundary} on ∂Ω (the farthest agent within the integrator's atol = {:.0e} m of it: not counted inside)", s.sim.atol)
+        } else {
+            String::new()
+        }
     )];
     if !stopped.is_empty() {
         lines.push(format!("stopped before t_end: {}", stopped.join(", ")));
@@ -133,7 +140,7 @@ fn runs_report<M: Model>(ctx: &Context<M>) -> ClaimReport {
         let run =
             initial_of(s, spec, ctx.run.seed, index).map(|p| crate::sim::simulate_until(sys, &p, &s.sim, None, |_| {}));
         let distance = run.as_ref().map(|r| distance_to_region(sys, r)).unwrap_or_default();
-        let fit = fit_tail(&distance);
+        let fit = fit_tail(&distance, s.sim.atol);
         let who = if index == 0 { "the scenario's own run".to_string() } else { format!("run {} (sampled)", k + 1) };
         lines.push(format!(
             "farthest outside at t_end: {who}, {:.3e} m; {}",
@@ -218,25 +225,66 @@ impl EquilibriumPart {
 /// What a proved equilibrium shows about region_convergence: with the exact controller the
 /// equilibrium's closed-loop state is a trajectory that keeps the agents outside for ever
 /// (proofs/region-convergence.md §1), so the claim is falsified by a proved
-/// counterexample; with the smooth potentials and a proved strict local minimum, from an
-/// open set of initial conditions (§3, proofs/interval-arithmetic.md §4). With another
+/// counterexample; with the smooth potentials and a proved strict local minimum, from every
+/// initial state of the proved basin when one is proved (§3, proofs/interval-arithmetic.md
+/// §4), and only expected from an open set otherwise. With another
 /// controller the proof shows the equilibrium of U only.
 pub fn proof_record<M: crate::model::Dynamics>(
     sys: &crate::system::System<M>,
     pr: &crate::proof::EquilibriumProof,
 ) -> ProofRecord {
     let exact = exact_controller(sys);
-    let smooth = matches!(sys.pot.shape, crate::potential::Shape::Smooth { m } if m >= 2);
-    let conclusion = match (&pr.kind, exact, smooth) {
+    let at_rest = "with the exact controller, the closed-loop state at the equilibrium (z = 0, Θ̂ = Θ) is a trajectory on which these agents stay outside Ω for ever: region convergence fails from that initial condition";
+    let conclusion = match (&pr.kind, exact, &pr.basin) {
         (_, false, _) => format!("with the {} controller this proves the equilibrium of U, not a trajectory of the closed loop", sys.controller.name()),
-        (Kind::LocalMinimum, true, true) => "with the exact controller and the smooth potentials, V_m does not increase and U has a strict local minimum modulo the symmetries there: region convergence fails from an open set of initial conditions around the equilibrium's closed-loop state".to_string(),
-        (_, true, _) => "with the exact controller, the closed-loop state at the equilibrium (z = 0, Θ̂ = Θ) is a trajectory on which these agents stay outside Ω for ever: region convergence fails from that initial condition".to_string(),
+        (Kind::LocalMinimum, true, Some(b)) => format!(
+            "{at_rest}; and from every initial state whose positions lie within {:.3e} m of the equilibrium's orbit under the rotation about q_0 ({}), whose graph is the scenario's G and whose V_m exceeds U(q*) by less than {:.3e} (at the equilibrium's own positions: Σ|z|²/2 + θ̃ᵀΓ⁻¹θ̃/2 < {:.3e}), {} stay outside Ω for ever (the proved basin; machine-proved: U − U(q*) > {:.3e} on W's boundary and those agents outside Ω by at least {:.3e} m on W; by the written argument of proofs/region-convergence.md §3: V_m does not increase under the exact controller and the smooth potentials (17), so the positions never leave W)",
+            b.radius,
+            crate::proof::basin::BASIN_NORM,
+            b.energy,
+            b.energy,
+            agents_list(&b.outside, pr.center.len()),
+            b.energy,
+            b.outside.iter().map(|o| o.1).fold(f64::INFINITY, f64::min)
+        ),
+        (Kind::LocalMinimum, true, None) => format!(
+            "{at_rest}; a strict local minimum is expected to attract an open set of initial conditions, but no basin is proved ({})",
+            pr.basin_unproved.as_deref().unwrap_or("not looked for: the potentials are not the smooth ones, under which V_m does not increase")
+        ),
+        (_, true, _) => at_rest.to_string(),
     };
     ProofRecord {
         statement: format!("{}; {conclusion}", pr.statement),
         equilibrium: Some(pr.clone()),
         potentials: None,
     }
+}
+
+/// Look for a proved basin of a proved strict local minimum (proofs/interval-arithmetic.md
+/// §4) when its conclusion holds: the exact controller and the smooth potentials (V_m does
+/// not increase).
+fn look_for_basin<M: crate::model::Dynamics>(
+    sys: &crate::system::System<M>,
+    land: &crate::proof::field::Landscape,
+    pr: &mut crate::proof::EquilibriumProof,
+) {
+    let smooth = matches!(sys.pot.shape, crate::potential::Shape::Smooth { m } if m >= 2);
+    if pr.kind != Kind::LocalMinimum || !exact_controller(sys) || !smooth {
+        return;
+    }
+    match crate::proof::prove_basin(land, &pr.center, pr.radius, &pr.held) {
+        Ok(b) => pr.basin = Some(b),
+        Err(e) => pr.basin_unproved = Some(e),
+    }
+}
+
+/// The agents named, 1-based.
+fn agents_list(outside: &[(usize, f64)], n: usize) -> String {
+    if outside.len() == n {
+        return format!("all {n} agents");
+    }
+    let names = outside.iter().map(|o| (o.0 + 1).to_string()).collect::<Vec<_>>().join(", ");
+    format!("agent(s) {names}")
 }
 
 /// Whether the closed loop runs the exact controller (either evaluation of it), under
@@ -330,10 +378,34 @@ fn replay_equilibrium<M: Model>(s: &Scenario<M>, w: &Witness, ev: &EquilibriumEv
         None => (false, String::new()),
         Some(pr) => {
             in_box(&p, pr, c)?;
-            match crate::proof::verify(&crate::proof::landscape(sys), &pr.center, pr.radius, &pr.held) {
-                Ok(again) if again.kind == pr.kind => {
-                    (true, format!("; proved again in interval arithmetic: {}", again.statement))
-                }
+            let land = crate::proof::landscape(sys);
+            match crate::proof::verify(&land, &pr.center, pr.radius, &pr.held) {
+                Ok(again) if again.kind == pr.kind => match &pr.basin {
+                    None => (true, format!("; proved again in interval arithmetic: {}", again.statement)),
+                    // a basin shows something only where V_m does not increase
+                    Some(_) if !(exact_controller(sys) && matches!(sys.pot.shape, crate::potential::Shape::Smooth { m } if m >= 2)) => (
+                        false,
+                        "; the witness carries a basin, which needs the exact controller and the smooth potentials (V_m non-increasing); this scenario has neither or only one".to_string(),
+                    ),
+                    // a basin is re-proved at the witness's radius and weight: every number recomputed
+                    Some(b) => match crate::proof::verify_basin(&land, &pr.center, pr.radius, &pr.held, b.radius, b.kappa) {
+                        Ok(nb) if b.energy.is_nan() || b.energy > nb.energy || b.outside != nb.outside => (
+                            false,
+                            format!(
+                                "; the witness's basin claims more than is proved again (energy {:e} against {:e}, outside agents {:?} against {:?})",
+                                b.energy, nb.energy, b.outside, nb.outside
+                            ),
+                        ),
+                        Ok(nb) => (
+                            true,
+                            format!(
+                                "; proved again in interval arithmetic: {}; the basin of radius {:.3e} m proved again (U − U(q*) > {:.3e} on its boundary)",
+                                again.statement, nb.radius, nb.energy
+                            ),
+                        ),
+                        Err(e) => (false, format!("; the basin of radius {:e} m does not check again: {e}", b.radius)),
+                    },
+                },
                 Ok(again) => (false, format!("; the proof gives {:?}, the witness says {:?}", again.kind, pr.kind)),
                 Err(e) => (false, format!("; the proof does not check again: {e}")),
             }
@@ -477,12 +549,14 @@ pub fn search_equilibria<M: Model>(ctx: &Context<M>) -> Result<EquilibriumPart> 
         let mut w = Witness::new(Property::RegionConvergence, &s_eq, spec, state, margin, 0.0, "equilibrium search")?;
         w.equilibrium = Some(EquilibriumEvidence { equilibrium: eq.clone(), stationarity: st });
         // the proof in interval arithmetic (proofs/interval-arithmetic.md)
-        let proved = crate::proof::prove(&crate::proof::landscape(&sys_eq), &eq.positions);
+        let land = crate::proof::landscape(&sys_eq);
+        let proved = crate::proof::prove(&land, &eq.positions);
         let record = match proved {
-            Ok(pr) => {
+            Ok(mut pr) => {
+                look_for_basin(sys, &land, &mut pr);
                 let record = proof_record(sys, &pr);
                 lines.push(format!(
-                    "proved in interval arithmetic: {}; the reduced Hessian's eigenvalues enclosed in {} (Gershgorin intervals after a congruence; widest entry of its enclosure {:.1e}), Krawczyk contraction {:.3}, the zero within {:.1e} m of the box's centre",
+                    "proved in interval arithmetic: {}; the reduced Hessian's Gershgorin intervals {} (the discs of QᵀHQ, Q the floating-point eigenvectors: every eigenvalue of QᵀHQ lies in their union, and the congruence keeps H's inertia; widest entry of its enclosure {:.1e}), Krawczyk contraction {:.3}, the zero within {:.1e} m of the box's centre",
                     record.statement,
                     enclosures(&pr.eigenvalues),
                     pr.hessian_width,

@@ -163,7 +163,7 @@ pub(crate) fn replay_run<M: Model>(
 /// The report of one trajectory claim over the campaign's runs: the worst margin, the
 /// worst run whose violation replays as the witness, a witness for every other class of
 /// violation, the statistics over the sampled runs and what the runs say about the
-/// certified bounds.
+/// bounds from V_m(0).
 pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result<ClaimReport> {
     let (s, spec, run) = (ctx.scenario, ctx.spec, ctx.run);
     let sys = &s.system;
@@ -295,26 +295,22 @@ pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result
                     "not neighbours; a collision pair whenever closer than r (\"sensed\")"
                 }
             };
-            let held = results
-                .iter()
-                .filter(|r| r.margins.min_collision_pair >= sys.pot.certified_min_separation(r.v0))
-                .count();
+            let held =
+                results.iter().filter(|r| r.margins.min_collision_pair >= sys.pot.min_separation_bound(r.v0)).count();
             let how = encounter.as_ref().map(|e| format!("; the witness run: {}", e.describe())).unwrap_or_default();
             format!(
-                "; closest: agents {} and {} at t = {t:.2} s ({kind}){how}; the certified separation of docs/maths.md §5 (c = V_m(0) of each run) held on {held} of {} runs",
+                "; closest: agents {} and {} at t = {t:.2} s ({kind}){how}; the separation bound of docs/maths.md §5 (c = V_m(0) of each run; conditional on V_m(t) ≤ V_m(0), which lyapunov_along_runs samples) was respected on {held} of {} runs",
                 i + 1,
                 j + 1,
                 results.len()
             )
         }
         Property::Connectivity => {
-            let held = results
-                .iter()
-                .filter(|r| r.margins.max_neighbor <= sys.pot.certified_max_neighbor_distance(r.v0))
-                .count();
+            let held =
+                results.iter().filter(|r| r.margins.max_neighbor <= sys.pot.max_neighbor_distance_bound(r.v0)).count();
             let far = results.iter().map(|r| r.margins.max_neighbor).fold(0.0, f64::max);
             format!(
-                "; neighbour pairs came no farther apart than {far:.6} m; the certified distance bound of docs/maths.md §5 (c = V_m(0) of each run) held on {held} of {} runs",
+                "; neighbour pairs came no farther apart than {far:.6} m; the distance bound of docs/maths.md §5 (c = V_m(0) of each run; conditional on V_m(t) ≤ V_m(0), which lyapunov_along_runs samples) was respected on {held} of {} runs",
                 results.len()
             )
         }
@@ -325,7 +321,11 @@ pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result
                 .max_by(|a, b| a.1.margins.v_rise.0.total_cmp(&b.1.margins.v_rise.0))
                 .map(|(k, r)| (k, r.margins.v_rise))
                 .unwrap_or((0, (0.0, 0.0)));
-            format!("; the largest rise, {:.3e} relative, at t = {:.2} s of run {}", r.0.max(0.0), r.1, k + 1)
+            if r.0 > 0.0 {
+                format!("; the largest rise, {:.3e} relative, at t = {:.2} s of run {}", r.0, r.1, k + 1)
+            } else {
+                format!("; V_m never rose above its running minimum on any of the {} runs", results.len())
+            }
         }
     };
     let first = bad.iter().min().map(|k| k + 1);
@@ -358,13 +358,26 @@ pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result
     let deciding = all.deciding(name, spec);
     let n_runs = deciding.len();
     let k_bad = deciding.iter().filter(|m| **m < 0.0).count();
-    let interval = clopper_pearson(k_bad, n_runs, 0.95);
-    let stat_note = match interval {
-        Some([lo, hi]) => format!(
-            "; {k_bad} of {n_runs} sampled runs violate it: violation probability {:.3} [{lo:.3}, {hi:.3}] (95 % Clopper–Pearson) over the spec's initial conditions",
+    // after a sequential stop the number of runs depends on the outcomes: a fixed-n
+    // interval would under-cover, so the test's decision and error rates are given instead
+    let stopped = all.sequential.as_ref().filter(|q| q.stopped_at.is_some());
+    let interval = if stopped.is_some() { None } else { clopper_pearson(k_bad, n_runs, 0.95) };
+    let stat_note = match (interval, stopped) {
+        (_, Some(q)) => format!(
+            "; {k_bad} of {n_runs} sampled runs violate it; Wald's sequential test on {} (H0: p ≤ {}, H1: p ≥ {}, error rates α = {}, β = {}: by Wald's bounds at most α/(1 − β) and β/(1 − α)) stopped the campaign at run {} and decided {}: no confidence interval is given, since the number of runs depends on the outcomes (a fixed-n Clopper–Pearson interval on the stopped sample under-covers)",
+            q.test.claim,
+            q.test.p0,
+            q.test.p1,
+            q.test.alpha,
+            q.test.beta,
+            q.stopped_at.unwrap_or(0),
+            q.decision
+        ),
+        (Some([lo, hi]), None) => format!(
+            "; {k_bad} of {n_runs} sampled runs violate it: violation probability {:.3} [{lo:.3}, {hi:.3}] (95 % Clopper–Pearson, a fixed number of runs) over the spec's initial conditions",
             k_bad as f64 / n_runs as f64
         ),
-        None => String::new(),
+        (None, None) => String::new(),
     };
     // what the statistic does not rest on: the draws that kept no admissible initial condition
     let undrawn = all.undrawn.len();
@@ -393,6 +406,7 @@ pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result
             view: View::Histogram { margins: deciding.clone(), unit: margin_unit(name).into() },
         });
     }
+    let has_witness = witness.is_some();
     Ok(ClaimReport {
         status,
         checked: results.len(),
@@ -401,7 +415,7 @@ pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result
         runs: Some(n_runs),
         violations: Some(k_bad),
         interval,
-        upper95: (k_bad == 0 && n_runs > 0).then(|| 1.0 - 0.05f64.powf(1.0 / n_runs as f64)),
+        upper95: (k_bad == 0 && n_runs > 0 && stopped.is_none()).then(|| 1.0 - 0.05f64.powf(1.0 / n_runs as f64)),
         margin_quantiles: Quantiles::of(&deciding),
         outcomes,
         figures,
@@ -410,7 +424,8 @@ pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result
         first_counterexample_at: first,
         spurious,
         note: Some(format!(
-            "margin = {what}{extra}{stat_note}; the witness is the worst violating run that replays; {} of {} runs cut by the time limit (margins over the part simulated){unreplayed_note}",
+            "margin = {what}{extra}{stat_note}{}; {} of {} runs cut by the time limit (margins over the part simulated){unreplayed_note}",
+            if has_witness { "; the witness is the worst violating run that replays" } else { "" },
             results.iter().filter(|r| r.margins.truncated).count(),
             results.len(),
         )),

@@ -22,7 +22,7 @@ fn table(s: &mut String, r: &Report, group: Group) {
         s.push_str(&format!(
             "| {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
             p.name,
-            p.verdict(),
+            p.verdict_words(),
             p.checked,
             fmt_opt(p.worst),
             fmt_opt(p.threshold),
@@ -32,6 +32,32 @@ fn table(s: &mut String, r: &Report, group: Group) {
             p.witness.as_deref().map(|w| format!("[{w}]({w})")).unwrap_or_else(|| "–".into())
         ));
     }
+}
+
+/// What every probability of the trajectory claims is about: the law of the initial
+/// conditions, the number of runs, and the sequential test if it stopped the campaign.
+fn campaign_words(c: &crate::certify::campaign::outcomes::CampaignReport) -> String {
+    let mut s = format!(
+        "\nThe trajectory claims' probabilities are over {} sampled runs ({} asked for, {} undrawn: no admissible initial condition kept) besides the scenario's own initial state, with initial conditions drawn as follows: {}.",
+        c.simulated, c.runs, c.undrawn, c.distribution
+    );
+    if c.cut {
+        s.push_str(" The time limit or a signal stopped the campaign before every run.");
+    }
+    if let Some(q) = &c.sequential {
+        s.push_str(&match q.stopped_at {
+            Some(at) => format!(
+                " Wald's sequential test on {} (H0: p ≤ {}, H1: p ≥ {}, error rates α = {}, β = {}: by Wald's bounds at most α/(1 − β) and β/(1 − α)) stopped the campaign at run {at}, after {} deciding runs with {} violations, and decided {}; no confidence interval is given after the stop.",
+                q.test.claim, q.test.p0, q.test.p1, q.test.alpha, q.test.beta, q.runs, q.violations, q.decision
+            ),
+            None => format!(
+                " Wald's sequential test on {} did not decide ({} deciding runs, {} violations): the campaign ran its fixed number of runs.",
+                q.test.claim, q.runs, q.violations
+            ),
+        });
+    }
+    s.push('\n');
+    s
 }
 
 /// report.md: the verdicts on Theorem 1's conclusions and on the steps of its proof, what
@@ -50,6 +76,9 @@ pub fn markdown(r: &Report) -> String {
         s.push('\n');
     }
     table(&mut s, r, Group::Conclusion);
+    if let Some(c) = &r.campaign {
+        s.push_str(&campaign_words(c));
+    }
     s.push_str("\n## Steps of its proof\n\n");
     table(&mut s, r, Group::ProofStep);
     s.push_str("\n## What the steps mean for the proof\n\n");
@@ -83,13 +112,13 @@ pub fn markdown(r: &Report) -> String {
     });
     s.push_str(&format!(
         "\n## Bounds from V_m(0) (docs/maths.md §5)\n\nV_m(0) = {:.6e}: collision pairs stay farther than {:.3e} m and neighbour pairs closer than {:.6} m while V_m does not increase ({}). These bounds are {}.\n",
-        r.certified.v0,
-        r.certified.min_collision_pair_distance,
-        r.certified.max_neighbor_distance,
-        r.certified.note,
-        match &r.certified.premise_failed {
-            None => "certified as far as this certification searched: the exact controller, and the identity (17), V̇_m ≤ 0, continuity and V_m(t) ≤ V_m(0) along the runs held on everything searched".to_string(),
-            Some(why) => format!("observed, not certified: {why}"),
+        r.bounds.v0,
+        r.bounds.min_collision_pair_distance,
+        r.bounds.max_neighbor_distance,
+        r.bounds.note,
+        match &r.bounds.premise_failed {
+            None => format!("conditional: their premise V_m(t) ≤ V_m(0) was sampled, not proved ({})", r.bounds.premise),
+            Some(why) => format!("observed: their premise is not established ({why})"),
         }
     ));
     s.push_str("\n## Notes per claim\n\n");
@@ -102,7 +131,13 @@ pub fn markdown(r: &Report) -> String {
                 p.clarabel_statuses.iter().map(|(k, v)| format!("{k} × {v}")).collect::<Vec<_>>().join(", ")
             )
         };
-        s.push_str(&format!("- **{}** ({}): {}{}\n", p.name, p.verdict(), p.note.as_deref().unwrap_or(""), statuses));
+        s.push_str(&format!(
+            "- **{}** ({}): {}{}\n",
+            p.name,
+            p.verdict_words(),
+            p.note.as_deref().unwrap_or(""),
+            statuses
+        ));
         if let Some(w) = &p.witness {
             let png = w.replace(".json", ".png");
             s.push_str(&format!("\n  ![{}]({png})\n\n", p.name));

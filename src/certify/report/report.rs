@@ -1,6 +1,6 @@
 //! report.json: the whole report of a certification ([`Report`]), what the proof steps'
 //! verdicts mean for Theorem 1's conclusions ([`ProofStatus`]) and the bounds from V_m(0)
-//! ([`Certified`]).
+//! ([`Bounds`]).
 
 use super::verdict::{ClaimReport, Status};
 use crate::certify::campaign::outcomes::CampaignReport;
@@ -46,8 +46,10 @@ pub struct Report {
     /// these the identity (17) and the smooth claims need not hold
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub nonsmooth_model: Vec<String>,
-    /// V_m at the scenario's initial state and the certified bounds it gives (docs/maths.md §5)
-    pub certified: Certified,
+    /// V_m at the scenario's initial state and the bounds it gives (docs/maths.md §5), with
+    /// how far their premise is established
+    #[serde(alias = "certified")]
+    pub bounds: Bounds,
     /// whether the wall-clock limit cut any claim's search: when false, the same seed gives
     /// the same report for any thread count
     #[serde(default)]
@@ -107,9 +109,9 @@ pub fn proof_status(props: &[ClaimReport], pairs: crate::system::CollisionPairs)
     }
 }
 
-/// The certified bounds of docs/maths.md §5 at the scenario's initial state.
+/// The bounds of docs/maths.md §5 at the scenario's initial state.
 #[derive(Debug, Clone, Serialize, Deserialize)]
-pub struct Certified {
+pub struct Bounds {
     /// c = V_m(0)
     pub v0: f64,
     /// lower bound on collision-pair distances while V_m ≤ c
@@ -118,11 +120,15 @@ pub struct Certified {
     pub max_neighbor_distance: f64,
     /// which pairs the bounds cover
     pub note: String,
-    /// "certified" when this certification established their premise (the exact
-    /// controller, and the identity, the decrease, continuity and V_m along runs all searched
-    /// and holding), else "observed"
+    /// "conditional" when every check this certification made of their premise held (the
+    /// exact controller, and the identity, the decrease, continuity and V_m along runs all
+    /// searched and holding: sampled, not proved), else "observed"; "proved" is kept for a
+    /// premise proved on the whole horizon, which no certification gives yet
     #[serde(default = "observed")]
     pub status: crate::sim::summary::BoundsStatus,
+    /// what the premise V_m(t) ≤ V_m(0) was checked on
+    #[serde(default)]
+    pub premise: String,
     /// the premise that failed or was not established
     #[serde(default)]
     pub premise_failed: Option<String>,

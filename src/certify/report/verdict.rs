@@ -160,6 +160,19 @@ impl ClaimReport {
             self.status.name().into()
         }
     }
+    /// The verdict in words for report.md and stdout: a trajectory claim that holds on
+    /// finitely many sampled runs is "not falsified in n runs (p ≤ x at 95 %)" — x the
+    /// one-sided bound for 0 violations of n, absent after a sequential stop — rather than a
+    /// bare `holds` (report.json keeps `holds` with its evidence).
+    pub fn verdict_words(&self) -> String {
+        match (self.status, self.runs, self.name.kind()) {
+            (Status::Holds, Some(n), crate::certify::property::Kind::Trajectory) if n > 0 => match self.upper95 {
+                Some(x) => format!("not falsified in {n} runs (p ≤ {x:.2e} at 95 %)"),
+                None => format!("not falsified in {n} runs (no bound after the sequential stop)"),
+            },
+            _ => self.verdict(),
+        }
+    }
     /// An empty report on `name` searched by `method`: holds, nothing checked yet; the
     /// searches fill in the rest (`ClaimReport { checked, .., ..ClaimReport::new(..) }`).
     pub fn new(name: Property, method: impl Into<String>) -> Self {

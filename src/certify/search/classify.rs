@@ -6,8 +6,9 @@
 //! potential is radial, the pair potentials depend on distances), so H has that zero mode
 //! at every equilibrium; an agent inside Ω bound to a single partner can swing around it,
 //! another exact zero mode. All other eigenvalues positive: a local minimum (modulo those
-//! symmetries), which attracts an open set of initial conditions. A negative eigenvalue: a
-//! saddle.
+//! symmetries), expected to attract an open set of initial conditions; a negative
+//! eigenvalue: a saddle, expected to attract only a thin set. In floating point these are
+//! expectations: only a proved basin (src/proof/basin.rs) makes the first a fact.
 
 use crate::geometry::dist;
 use crate::graph;
@@ -60,7 +61,8 @@ pub struct Equilibrium {
 }
 
 impl Equilibrium {
-    /// Whether it is a counterexample on an open set of initial conditions.
+    /// Whether it is expected to be a counterexample on an open set of initial conditions
+    /// (a local minimum in floating point; proved only with a basin).
     pub fn attracts_open_set(&self) -> bool {
         self.kind == Kind::LocalMinimum
     }
@@ -68,11 +70,11 @@ impl Equilibrium {
     pub fn describe(&self) -> String {
         let kind = match &self.kind {
             Kind::LocalMinimum => {
-                "a local minimum of U (modulo the named symmetries): it attracts an open set of initial conditions"
+                "a local minimum of U (modulo the named symmetries) in floating point: expected, not proved here, to attract an open set of initial conditions"
                     .to_string()
             }
             Kind::Saddle { index } => format!(
-                "a saddle of U with {index} negative eigenvalue(s): it attracts only a thin set of initial conditions"
+                "a saddle of U with {index} negative eigenvalue(s) in floating point: expected, not proved, to attract only a thin set of initial conditions"
             ),
             Kind::Degenerate { unexplained } => {
                 format!("degenerate: no negative eigenvalue but {unexplained} zero mode(s) no symmetry explains")
