@@ -38,6 +38,7 @@ pub mod laws;
 pub mod lyapunov;
 pub mod model;
 pub mod models;
+pub mod numfmt;
 pub mod point;
 pub mod potential;
 pub mod proof;

@@ -3,7 +3,7 @@
     import corral
     s = corral.Scenario.from_file("scenarios/paper.toml")
     e = s.eval(t=0.0, q=q, theta_hat=th)      # q: (N, m, 2), th: (N, p)
-    run = s.simulate()                         # t, q, theta_hat, V, summary
+    run = s.simulate()                         # t, q, theta_hat, V, u (T, N, 2), summary
     rep = s.certify(budget=200)                # the report.json dict
     ok, info = corral.replay("out/counterexamples/collision_avoidance.json")
 

@@ -234,12 +234,14 @@ impl Scenario {
         let q: Vec<f64> = run.samples.iter().flat_map(|x| x.point.x.iter().flat_map(|p| [p[0], p[1]])).collect();
         let th: Vec<f64> = run.samples.iter().flat_map(|x| x.point.th.iter().copied()).collect();
         let v: Vec<f64> = run.samples.iter().map(|x| x.v).collect();
+        let u: Vec<f64> = corral::sim::inputs(&s.system, &run).iter().flatten().flat_map(|p| [p[0], p[1]]).collect();
         let summary = corral::sim::summarize(&s.name, &s.system, &run);
         let d = PyDict::new(py);
         d.set_item("t", array(py, t, &[t_len])?)?;
         d.set_item("q", array(py, q, &[t_len, l.n, l.m, 2])?)?;
         d.set_item("theta_hat", array(py, th, &[t_len, l.n, l.p])?)?;
         d.set_item("V", array(py, v, &[t_len])?)?;
+        d.set_item("u", array(py, u, &[t_len, l.n, 2])?)?;
         let text = serde_json::to_string(&summary).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
         d.set_item("summary", from_json(py, &text)?)?;
         Ok(d)

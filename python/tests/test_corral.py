@@ -80,6 +80,16 @@ def test_simulate_equals_trajectory_csv(tmp_path):
             th = np.array([float(r["theta_hat%d_%d" % (i + 1, l + 1)]) for r in rows])
             np.testing.assert_array_equal(run["theta_hat"][:, i, l], th)
     np.testing.assert_array_equal(run["V"], np.array([float(r["V"]) for r in rows]))
+    # the control the plant received, per output time and agent, as trajectory.csv's u columns
+    assert run["u"].shape == (T, N, 2)
+    for i in range(N):
+        for a, axis in enumerate("xy"):
+            np.testing.assert_array_equal(run["u"][:, i, a], np.array([float(r["u%d_%s" % (i + 1, axis)]) for r in rows]))
+    effort = summary["control_effort"]
+    norms = np.linalg.norm(run["u"], axis=2)
+    np.testing.assert_allclose(effort["max_norm"], norms.max(), rtol=1e-14)
+    assert effort["max_agent"] == int(np.unravel_index(norms.argmax(), norms.shape)[1]) + 1
+    np.testing.assert_allclose(effort["integral_squared"], np.trapezoid(norms ** 2, run["t"], axis=0) if hasattr(np, "trapezoid") else np.trapz(norms ** 2, run["t"], axis=0), rtol=1e-12)
     summary.pop("wall_seconds")
     mine = dict(run["summary"])
     mine.pop("wall_seconds")

@@ -202,6 +202,17 @@ pub struct Sequential {
     pub beta: f64,
 }
 
+impl Sequential {
+    /// The test in words, for every note and report that names it: "Wald's sequential test
+    /// on CLAIM (H0: p ≤ p0, H1: p ≥ p1, error rates α, β: …)".
+    pub fn describe(&self) -> String {
+        format!(
+            "Wald's sequential test on {} (H0: p ≤ {}, H1: p ≥ {}, error rates α = {}, β = {}: by Wald's bounds at most α/(1 − β) and β/(1 − α))",
+            self.claim, self.p0, self.p1, self.alpha, self.beta
+        )
+    }
+}
+
 fn default_error_rate() -> f64 {
     0.05
 }

@@ -24,7 +24,7 @@ pub fn svg<M: Dynamics>(d: &FigureData<M>) -> String {
             &run.samples[i]
         })
         .collect();
-    let (xr, yr) = super::paper::plane_extent(d);
+    let (xr, yr) = super::paper::plane_extent(d, None);
     let (w, h) = (xr.1 - xr.0, yr.1 - yr.0);
     let px = 1000.0;
     let scale = px / w;

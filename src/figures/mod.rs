@@ -14,11 +14,11 @@ pub use data::FigureData;
 
 use crate::error::{CorralError, Result};
 use crate::model::Dynamics;
-use paper::{fig1, fig2, fig3, plane_extent};
+use paper::{fig1, fig2, fig3, plane_layout};
 use plotters::prelude::*;
 use std::path::Path;
-use style::{plane_size, register_font};
-use verification::{fig_distances, fig_estimates, fig_lyapunov};
+use style::register_font;
+use verification::{fig_control, fig_distances, fig_estimates, fig_lyapunov};
 
 macro_rules! render {
     ($dir:expr, $name:expr, $size:expr, $f:ident, $d:expr) => {{
@@ -47,13 +47,14 @@ macro_rules! render {
 }
 
 /// The names of the figures written, without extension.
-pub const FIGURES: [&str; 6] = [
+pub const FIGURES: [&str; 7] = [
     "fig1_trajectories",
     "fig2_region_snapshots",
     "fig3_potentials",
     "fig4_lyapunov",
     "fig5_distances",
     "fig6_estimates",
+    "fig7_control",
 ];
 
 /// The animation of the run that `write_all` writes beside the figures.
@@ -62,14 +63,13 @@ pub const ANIMATION: &str = "animation.svg";
 /// Write every figure as PNG and SVG into `dir`, and the animation.
 pub fn write_all<M: Dynamics>(dir: &Path, d: &FigureData<M>) -> Result<()> {
     register_font();
-    let (xr, yr) = plane_extent(d);
-    let plane = plane_size(xr, yr, 1200);
-    render!(dir, FIGURES[0], plane, fig1, d);
-    render!(dir, FIGURES[1], plane, fig2, d);
+    render!(dir, FIGURES[0], plane_layout(d, false).2, fig1, d);
+    render!(dir, FIGURES[1], plane_layout(d, true).2, fig2, d);
     render!(dir, FIGURES[2], (900, 700), fig3, d);
     render!(dir, FIGURES[3], (1200, 450), fig_lyapunov, d);
     render!(dir, FIGURES[4], (1200, 450), fig_distances, d);
     render!(dir, FIGURES[5], (1200, 420), fig_estimates, d);
+    render!(dir, FIGURES[6], (1200, 450), fig_control, d);
     crate::io::write_atomic(&dir.join(ANIMATION), animation::svg(d).as_bytes())?;
     Ok(())
 }

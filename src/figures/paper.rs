@@ -7,35 +7,73 @@ use crate::model::Dynamics;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-/// The extent of all positions and region circles, padded, with equal axis scales.
-pub(super) fn plane_extent<M: Dynamics>(d: &FigureData<M>) -> ((f64, f64), (f64, f64)) {
+/// The extent of every position along the run, the region centre's path and the region's
+/// circle at each time of `circles` (None: at every sample), padded.
+pub(super) fn plane_extent<M: Dynamics>(d: &FigureData<M>, circles: Option<&[f64]>) -> ((f64, f64), (f64, f64)) {
     let l = d.sys.layout();
     let r0 = d.sys.pot.r0;
-    let xs = d.run.samples.iter().flat_map(|s| {
-        let c = d.sys.region.centre(s.point.t);
-        (0..d.sys.n).map(move |i| s.point.x[l.pos(i)][0]).chain([c[0] - r0, c[0] + r0])
-    });
-    let ys = d.run.samples.iter().flat_map(|s| {
-        let c = d.sys.region.centre(s.point.t);
-        (0..d.sys.n).map(move |i| s.point.x[l.pos(i)][1]).chain([c[1] - r0, c[1] + r0])
-    });
-    let (x, y) = (range(xs, 0.03), range(ys, 0.06));
-    // room below the data for the legend (lower right), so that it covers nothing
-    (x, (y.0 - 0.35 * (y.1 - y.0), y.1))
+    let all: Vec<f64> = d.run.samples.iter().map(|s| s.point.t).collect();
+    let rings: Vec<[f64; 2]> = circles.unwrap_or(&all).iter().map(|&t| d.sys.region.centre(t)).collect();
+    let pts = || {
+        d.run.samples.iter().flat_map(|s| {
+            let c = d.sys.region.centre(s.point.t);
+            (0..d.sys.n).map(move |i| s.point.x[l.pos(i)]).chain([c])
+        })
+    };
+    let xs = pts().map(|p| p[0]).chain(rings.iter().flat_map(|c| [c[0] - r0, c[0] + r0]));
+    let ys = pts().map(|p| p[1]).chain(rings.iter().flat_map(|c| [c[1] - r0, c[1] + r0]));
+    (range(xs, 0.03), range(ys, 0.06))
+}
+
+/// The legend column of Figs. 1–2 (px), at the right of the plane.
+pub(super) const PLANE_LEGEND: u32 = 250;
+
+/// The times of Fig. 2's snapshots: fractions of the run's span, at samples.
+fn snapshot_times<M: Dynamics>(d: &FigureData<M>) -> Vec<f64> {
+    let t_last = d.run.samples.last().map(|s| s.point.t).unwrap_or(0.0);
+    [0.0, 0.15, 0.3, 0.45, 0.6, 0.8, 1.0]
+        .iter()
+        .filter_map(|f| {
+            let t = f * t_last;
+            d.run.samples.iter().map(|s| s.point.t).min_by(|a, b| (a - t).abs().total_cmp(&(b - t).abs()))
+        })
+        .collect()
+}
+
+/// The size and the equal-aspect ranges of Fig. 1 (`snapshots` false: Ω drawn at the final
+/// time) or Fig. 2 (Ω at each snapshot).
+pub(super) fn plane_layout<M: Dynamics>(d: &FigureData<M>, snapshots: bool) -> ((f64, f64), (f64, f64), (u32, u32)) {
+    let times =
+        if snapshots { snapshot_times(d) } else { d.run.samples.last().map(|s| s.point.t).into_iter().collect() };
+    let (x, y) = plane_extent(d, Some(&times));
+    plane_frame(x, y, 1200 + PLANE_LEGEND, PLANE_LEGEND)
+}
+
+/// The agents' legend entries: one per agent up to the palette's eight colours, else one
+/// for all (the colours repeat).
+fn agent_entries(n: usize, key: impl Fn(RGBColor) -> Key) -> Vec<Entry> {
+    if n <= 8 {
+        (0..n).map(|i| Entry { label: format!("agent {}", i + 1), key: key(color(i)) }).collect()
+    } else {
+        vec![Entry { label: format!("agents 1–{n} (8 colours, repeating)"), key: key(color(0)) }]
+    }
 }
 
 /// Fig. 1: paths of all agents and of the region centre, start and end marked.
 pub(super) fn fig1<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB, Shift>, d: &FigureData<M>) -> DResult {
     let l = d.sys.layout();
-    let (xr, yr) = plane_extent(d);
-    let mut ch = plane_chart(&root, "Trajectories of the agents and of the region centre", xr, yr, Scale::Figure)?;
+    let (xr, yr, _) = plane_layout(d, false);
+    let mut entries = vec![Entry { label: "region centre q₀(t)".into(), key: Key::Dashed(BLACK) }];
+    entries.extend(agent_entries(d.sys.n, |c| Key::Line(c, 2)));
+    entries.push(Entry { label: "start".into(), key: Key::Ring(BLACK) });
+    entries.push(Entry { label: "end".into(), key: Key::Triangle(BLACK) });
+    entries.push(Entry { label: "Ω at the final time".into(), key: Key::Line(RGBColor(128, 128, 128), 1) });
+    let area = with_legend_beside(&root, &entries, 15, PLANE_LEGEND, 60)?;
+    let mut ch = plane_chart(&area, "Trajectories of the agents and of the region centre", xr, yr, Scale::Figure)?;
 
     let centre: Vec<(f64, f64)> =
         d.run.samples.iter().map(|s| d.sys.region.centre(s.point.t)).map(|c| (c[0], c[1])).collect();
-    ch.draw_series(DashedLineSeries::new(centre.clone(), 8, 5, BLACK.stroke_width(2)))
-        .map_err(e2s)?
-        .label("region centre q₀(t)")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], BLACK.stroke_width(2)));
+    ch.draw_series(DashedLineSeries::new(centre.clone(), 8, 5, BLACK.stroke_width(2))).map_err(e2s)?;
     if !centre.is_empty() {
         let last_t = d.run.samples.last().map(|s| s.point.t).unwrap_or(0.0);
         let c = d.sys.region.centre(last_t);
@@ -45,18 +83,12 @@ pub(super) fn fig1<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB, Shift>
         let col = color(i);
         let path: Vec<(f64, f64)> =
             d.run.samples.iter().map(|s| (s.point.x[l.pos(i)][0], s.point.x[l.pos(i)][1])).collect();
-        ch.draw_series(LineSeries::new(path.clone(), col.stroke_width(2)))
-            .map_err(e2s)?
-            .label(format!("agent {}", i + 1))
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], col.stroke_width(2)));
+        ch.draw_series(LineSeries::new(path.clone(), col.stroke_width(2))).map_err(e2s)?;
         if let (Some(&a), Some(&b)) = (path.first(), path.last()) {
             ch.draw_series([Circle::new(a, 6, col.stroke_width(2))]).map_err(e2s)?;
-            ch.draw_series([Rectangle::new([(b.0, b.1), (b.0, b.1)], col.filled())]).map_err(e2s)?;
             ch.draw_series([TriangleMarker::new(b, 7, col.filled())]).map_err(e2s)?;
         }
     }
-    legend(&mut ch, SeriesLabelPosition::LowerRight, 14)?;
-    root.draw(&Text::new("○ start   ▲ end   grey circle: Ω at the final time", (70, 40), font(14))).map_err(e2s)?;
     Ok(())
 }
 
@@ -84,31 +116,28 @@ pub(super) fn inside_fact<M: Dynamics>(d: &FigureData<M>) -> String {
 /// path dashed, each snapshot's centre marked.
 pub(super) fn fig2<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB, Shift>, d: &FigureData<M>) -> DResult {
     let l = d.sys.layout();
-    let (xr, yr) = plane_extent(d);
-    let t_last = d.run.samples.last().map(|s| s.point.t).unwrap_or(0.0);
-    let fractions = [0.0, 0.15, 0.3, 0.45, 0.6, 0.8, 1.0];
-    let title = format!("Ω(t) and the agents at {} times; {}", fractions.len(), inside_fact(d));
-    let mut ch = plane_chart(&root, &title, xr, yr, Scale::Figure)?;
+    let (xr, yr, _) = plane_layout(d, true);
+    let snaps: Vec<&crate::sim::Sample> =
+        snapshot_times(d).into_iter().filter_map(|t| d.run.samples.iter().find(|s| s.point.t == t)).collect();
+    let grey = RGBColor(150, 150, 150);
+    let mut entries = vec![Entry { label: "centre path q₀(t)".into(), key: Key::Dashed(grey) }];
+    for (k, s) in snaps.iter().enumerate() {
+        entries.push(Entry {
+            label: format!("Ω at t = {:.1} s", s.point.t),
+            key: Key::Line(time_color(k, snaps.len()), 2),
+        });
+    }
+    entries.push(Entry { label: "agents at that time".into(), key: Key::Dot(time_color(0, snaps.len())) });
+    let area = with_legend_beside(&root, &entries, 15, PLANE_LEGEND, 60)?;
+    let title = format!("Ω(t) and the agents at {} times; {}", snaps.len(), inside_fact(d));
+    let mut ch = plane_chart(&area, &title, xr, yr, Scale::Figure)?;
     let centre: Vec<(f64, f64)> =
         d.run.samples.iter().map(|s| d.sys.region.centre(s.point.t)).map(|c| (c[0], c[1])).collect();
-    ch.draw_series(DashedLineSeries::new(centre, 6, 5, RGBColor(150, 150, 150).stroke_width(1)))
-        .map_err(e2s)?
-        .label("centre path q₀(t)")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], RGBColor(150, 150, 150)));
-    for (k, f) in fractions.iter().enumerate() {
-        let t = f * t_last;
-        let s = d
-            .run
-            .samples
-            .iter()
-            .min_by(|a, b| (a.point.t - t).abs().total_cmp(&(b.point.t - t).abs()))
-            .expect("samples");
-        let col = time_color(k, fractions.len());
+    ch.draw_series(DashedLineSeries::new(centre, 6, 5, grey.stroke_width(1))).map_err(e2s)?;
+    for (k, s) in snaps.iter().enumerate() {
+        let col = time_color(k, snaps.len());
         let c = d.sys.region.centre(s.point.t);
-        ch.draw_series(LineSeries::new(circle_pts(c, d.sys.pot.r0), col.stroke_width(2)))
-            .map_err(e2s)?
-            .label(format!("t = {:.1} s", s.point.t))
-            .legend(move |(x, y)| Circle::new((x + 10, y), 5, col.filled()));
+        ch.draw_series(LineSeries::new(circle_pts(c, d.sys.pot.r0), col.stroke_width(2))).map_err(e2s)?;
         ch.draw_series([Cross::new((c[0], c[1]), 6, col.stroke_width(2))]).map_err(e2s)?;
         for i in 0..d.sys.n {
             let q = s.point.x[l.pos(i)];
@@ -116,9 +145,6 @@ pub(super) fn fig2<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB, Shift>
                 .map_err(e2s)?;
         }
     }
-    legend(&mut ch, SeriesLabelPosition::LowerRight, 14)?;
-    root.draw(&Text::new("circles: Ω at each time, × its centre; dots: the agents then", (70, 40), font(14)))
-        .map_err(e2s)?;
     Ok(())
 }
 
@@ -136,25 +162,75 @@ pub(super) fn fig3<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB, Shift>
         &parts[0],
         "Sum of the agents' target potentials (logarithmic; 0 once all are inside)",
         &sub("Σ P_i0"),
-        &[(sub("Σ_i P_i0"), color(0), ts(d.run, |s| s.sum_target), Look::Line)],
+        &[("sum over the agents of the target potential".into(), color(0), ts(d.run, |s| s.sum_target), Look::Line)],
         true,
         &marks,
     )?;
-    panel(
-        &parts[1],
-        "Sum of the collision potentials",
-        &sub("Σ P_ij"),
-        &[(format!("{} over j ∈ Hᵢ", sub("Σ_i Σ_j P_ij")), color(1), ts(d.run, |s| s.sum_collision), Look::Line)],
-        false,
-        &[],
-    )?;
-    // what the collision potentials do not cover: the closest unprotected pair
+    let mut series = vec![(
+        "sum over the collision pairs (j in H_i) of the collision potential".to_string(),
+        color(1),
+        ts(d.run, |s| s.sum_collision),
+        Look::Line,
+    )];
+    // what the collision potentials do not cover: the closest unprotected pair, in the legend
     if let Some(a) = d.summary.pairs_within_danger.iter().find(|a| !a.protected) {
         let text = format!(
-            "no collision potential acts on agents {} and {}: they come to {:.3} m < r = {} m (Fig. 5)",
-            a.agents[0], a.agents[1], a.min_distance, d.sys.pot.r
+            "no collision potential acts on agents {} and {}: they come to {} m < r = {} m (Fig. 5)",
+            a.agents[0],
+            a.agents[1],
+            crate::numfmt::sig(a.min_distance, 3),
+            d.sys.pot.r
         );
-        parts[1].draw(&Text::new(text, (90, 42), font(14).color(&RED))).map_err(e2s)?;
+        series.push((text, RED, Vec::new(), Look::Line));
     }
+    panel(&parts[1], "Sum of the collision potentials", &sub("Σ P_ij"), &series, false, &[])?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scenario::{Overrides, Scenario};
+
+    /// The paper's scenario over its first `t_end` seconds, drawn from.
+    fn with_data(t_end: f64, f: impl FnOnce(&FigureData<crate::models::BuiltinModel>)) {
+        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/paper.toml")).unwrap();
+        let mut s = Scenario::parse(&text, &Overrides::default()).unwrap();
+        s.sim.t_end = t_end;
+        let run = crate::sim::simulate(&s.system, &s.initial, &s.sim, |_| {});
+        let summary = crate::sim::summarize(&s.name, &s.system, &run);
+        f(&FigureData { sys: &s.system, run: &run, summary: &summary, other: &run, shape: s.system.pot.shape });
+    }
+
+    #[test]
+    fn the_plane_spans_the_drawn_data_with_a_margin_and_nothing_more() {
+        with_data(4.0, |d| {
+            let l = d.sys.layout();
+            let t_last = d.run.samples.last().unwrap().point.t;
+            let c = d.sys.region.centre(t_last);
+            let r0 = d.sys.pot.r0;
+            // what Fig. 1 draws: every path, the centre's path, Ω at the final time
+            let ys: Vec<f64> = d
+                .run
+                .samples
+                .iter()
+                .flat_map(|s| {
+                    (0..d.sys.n).map(move |i| s.point.x[l.pos(i)][1]).chain([d.sys.region.centre(s.point.t)[1]])
+                })
+                .chain([c[1] - r0, c[1] + r0])
+                .collect();
+            let (lo, hi) = (
+                ys.iter().copied().fold(f64::INFINITY, f64::min),
+                ys.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            );
+            let (x, y, size) = plane_layout(d, false);
+            let (x0, y0) = plane_extent(d, Some(&[t_last]));
+            // the y range is the data's with its 6 % margin, unless widened for equal aspect
+            assert!((y0.0 - (lo - 0.06 * (hi - lo))).abs() < 1e-9 && (y0.1 - (hi + 0.06 * (hi - lo))).abs() < 1e-9);
+            assert!(y.0 <= y0.0 + 1e-12 && y.1 >= y0.1 - 1e-12 && x.0 <= x0.0 + 1e-12 && x.1 >= x0.1 - 1e-12);
+            // equal aspect: a metre is as long across as up, to a pixel
+            let (pw, ph) = (size.0 as f64 - 90.0 - PLANE_LEGEND as f64, size.1 as f64 - 110.0);
+            assert!(((x.1 - x.0) / pw - (y.1 - y.0) / ph).abs() * pw.max(ph) < 1.0 + 1e-9, "{x:?} {y:?} {size:?}");
+        });
+    }
 }

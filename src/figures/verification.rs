@@ -18,17 +18,17 @@ pub(super) fn fig_lyapunov<DB: DrawingBackend, M: Dynamics>(
         Shape::Paper => (d.run, d.other),
         Shape::Smooth { .. } => (d.other, d.run),
     };
-    for (area, run, name) in
-        [(&parts[0], paper, "paper potentials φ = s²"), (&parts[1], smooth, "smooth potentials φₘ")]
-    {
+    let mut panels = Vec::new();
+    for (run, name) in [(paper, "paper potentials φ = s²"), (smooth, "smooth potentials φₘ")] {
         let rises: Vec<(f64, f64)> =
             run.samples.windows(2).filter(|w| w[1].v > w[0].v).map(|w| (w[1].point.t, w[1].v)).collect();
         let mut series = vec![("Vₘ(t)".to_string(), color(0), ts(run, |s| s.v), Look::Line)];
         if !rises.is_empty() {
             series.push((format!("{} samples where Vₘ rose", rises.len()), color(1), rises, Look::Points));
         }
-        panel(area, &format!("Vₘ(t), {name}"), "Vₘ", &series, true, &[])?;
+        panels.push((format!("Vₘ(t), {name}"), "Vₘ".into(), series, true));
     }
+    panel_row(&parts, &panels)?;
     Ok(())
 }
 
@@ -46,40 +46,68 @@ pub(super) fn fig_distances<DB: DrawingBackend, M: Dynamics>(
         Some(a) => format!("all pairs (closest unprotected: {}–{})", a.agents[0], a.agents[1]),
         None => "all pairs".into(),
     };
+    // what the second curve is, in words: drawn over r where a neighbour pair sits at r
+    let collision_label = match d.sys.collision_pairs {
+        crate::system::CollisionPairs::Neighbors => "closest neighbour pair (a collision pair when closer than r)",
+        crate::system::CollisionPairs::Sensed => "closest collision pair (every pair closer than r: the curve above)",
+    }
+    .to_string();
     let status = match d.summary.bounds_status {
         crate::sim::summary::BoundsStatus::Proved => "proved bound from Vₘ(0):",
         crate::sim::summary::BoundsStatus::Conditional => "bound from Vₘ(0), premise sampled:",
         crate::sim::summary::BoundsStatus::Observed => "bound from Vₘ(0), premise not established:",
     };
-    // each panel: its distance against its range and its bound from V_m(0) (dashed)
-    let bounds = [
-        (
-            "Smallest pair distance",
-            "danger range r",
-            d.sys.pot.r,
-            format!("{status} {:.2e}", d.summary.min_separation_bound),
-            d.summary.min_separation_bound,
-        ),
-        (
-            "Largest neighbour distance",
-            "communication range R",
-            d.sys.pot.big_r,
-            format!("{status} {:.6}", d.summary.max_neighbor_distance_bound),
-            d.summary.max_neighbor_distance_bound,
-        ),
+    // a bound within 0.1 % of its range reads as the range minus the gap
+    let near = |b: f64, range: f64, name: &str| {
+        if b == range {
+            format!("{name} itself (drawn on its line)")
+        } else if b.is_finite() && range > 0.0 && (range - b).abs() < 1e-3 * range {
+            format!("{name} − {} m", crate::numfmt::sig(range - b, 2))
+        } else {
+            format!("{} m", crate::numfmt::sig(b, 3))
+        }
+    };
+    let (r, big_r) = (d.sys.pot.r, d.sys.pot.big_r);
+    // each panel: its range and its bound from V_m(0) (dashed over the range, so that a
+    // bound equal to it still shows), then the measured distances on top
+    let references = [
+        vec![
+            (format!("danger range r = {r} m"), color(1), flat(r), Look::Line),
+            (
+                format!("{status} {}", near(d.summary.min_separation_bound, r, "r")),
+                color(6),
+                flat(d.summary.min_separation_bound),
+                Look::Dashed,
+            ),
+        ],
+        vec![
+            (format!("communication range R = {big_r} m"), color(1), flat(big_r), Look::Line),
+            (
+                format!("{status} {}", near(d.summary.max_neighbor_distance_bound, big_r, "R")),
+                color(6),
+                flat(d.summary.max_neighbor_distance_bound),
+                Look::Dashed,
+            ),
+        ],
     ];
     let measured = [
         vec![
             (closest, color(0), ts(d.run, |s| s.dist.min_pair), Look::Line),
-            ("collision pairs".into(), color(2), ts(d.run, |s| s.dist.min_collision_pair), Look::Line),
+            (collision_label, color(2), ts(d.run, |s| s.dist.min_collision_pair), Look::Line),
         ],
         vec![("neighbour pairs".into(), color(0), ts(d.run, |s| s.dist.max_neighbor), Look::Line)],
     ];
-    for (k, ((title, range, value, label, bound), mut series)) in bounds.into_iter().zip(measured).enumerate() {
-        series.push((format!("{range} = {value}"), color(1), flat(value), Look::Line));
-        series.push((label, color(6), flat(bound), Look::Dashed));
-        panel(&parts[k], title, "distance (m)", &series, false, &[])?;
-    }
+    let titles = ["Smallest pair distance", "Largest neighbour distance"];
+    let panels: Vec<(String, String, PanelSeries, bool)> = references
+        .into_iter()
+        .zip(measured)
+        .zip(titles)
+        .map(|((mut series, measured), title)| {
+            series.extend(measured);
+            (title.to_string(), "distance (m)".to_string(), series, false)
+        })
+        .collect();
+    panel_row(&parts, &panels)?;
     Ok(())
 }
 
@@ -91,19 +119,50 @@ pub(super) fn fig_estimates<DB: DrawingBackend, M: Dynamics>(
     let lay = d.sys.layout();
     let p = lay.p;
     let parts = root.split_evenly((1, p));
+    let mut panels = Vec::new();
     for l in 0..p {
-        let mut series = Vec::new();
-        for i in 0..d.sys.n {
-            series.push((
-                format!("θ̂{}", sub(&format!("{},{}", i + 1, l + 1))),
-                color(i),
-                ts(d.run, |s| s.point.th[lay.theta(i, l)]),
-                Look::Line,
-            ));
-        }
         let t: Vec<(f64, f64)> = d.run.samples.iter().map(|s| (s.point.t, d.sys.theta[l])).collect();
-        series.push((format!("θ{} = {}", sub(&(l + 1).to_string()), d.sys.theta[l]), BLACK, t, Look::Dashed));
-        panel(&parts[l], &format!("Estimates of θ{}", sub(&(l + 1).to_string())), "estimate", &series, false, &[])?;
+        let mut series =
+            vec![(format!("true value θ{} = {}", sub(&(l + 1).to_string()), d.sys.theta[l]), BLACK, t, Look::Dashed)];
+        for i in 0..d.sys.n {
+            // one legend entry per agent up to the palette's eight colours, else one for all
+            let label = match (d.sys.n <= 8, i) {
+                (true, _) => format!("agent {}", i + 1),
+                (false, 0) => format!("agents 1–{} (8 colours, repeating)", d.sys.n),
+                (false, _) => String::new(),
+            };
+            series.push((label, color(i), ts(d.run, |s| s.point.th[lay.theta(i, l)]), Look::Line));
+        }
+        panels.push((
+            format!("Estimates of θ{} by each agent", sub(&(l + 1).to_string())),
+            "estimate".into(),
+            series,
+            false,
+        ));
     }
+    panel_row(&parts, &panels)?;
     Ok(())
+}
+
+/// Fig. 7: the control input's norm |u_i(t)| per agent, on a logarithmic axis, with the
+/// largest marked.
+pub(super) fn fig_control<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB, Shift>, d: &FigureData<M>) -> DResult {
+    let u = crate::sim::inputs(d.sys, d.run);
+    let norm = |v: [f64; 2]| (v[0] * v[0] + v[1] * v[1]).sqrt();
+    let mut series = Vec::new();
+    for i in 0..d.sys.n {
+        let label = match (d.sys.n <= 8, i) {
+            (true, _) => format!("agent {}", i + 1),
+            (false, 0) => format!("agents 1–{} (8 colours, repeating)", d.sys.n),
+            (false, _) => String::new(),
+        };
+        let pts = d.run.samples.iter().zip(&u).map(|(s, x)| (s.point.t, norm(x[i]))).collect();
+        series.push((label, color(i), pts, Look::Line));
+    }
+    let e = &d.summary.control_effort;
+    let marks = [Mark {
+        t: e.max_time,
+        label: format!("max |u| = {} (agent {})", crate::numfmt::sig(e.max_norm, 3), e.max_agent),
+    }];
+    panel(&root, "Control input |uᵢ(t)| per agent (at the output times)", "|u|", &series, true, &marks)
 }

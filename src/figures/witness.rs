@@ -134,67 +134,74 @@ fn witness_plot<M: Dynamics>(
     let pos = pt.positions(sys.layout());
     let c = sys.region.centre(pt.t);
     let r0 = sys.pot.r0;
+    let grey = RGBColor(160, 160, 160);
+    // the legend, in a column at the right: it covers no agent, path or circle, and the
+    // axes span the data only
+    let mut entries = Vec::new();
+    if !centre.is_empty() {
+        entries.push(Entry { label: "centre path q₀(t)".into(), key: Key::Line(RGBColor(100, 100, 100), 1) });
+    }
+    if !paths.is_empty() {
+        entries.push(Entry { label: "agents' paths".into(), key: Key::Line(color(0), 1) });
+    }
+    entries.push(Entry { label: format!("Ω at t = {:.2} s", pt.t), key: Key::Line(BLACK, 1) });
+    if sys.neighbors.iter().any(|g| !g.is_empty()) {
+        entries.push(Entry { label: "neighbour link".into(), key: Key::Line(grey, 1) });
+    }
+    entries.push(Entry { label: format!("danger disc r = {} m", sys.pot.r), key: Key::Ring(color(0)) });
+    let dist = mark.map(|(a, b)| crate::geometry::dist(pos[a], pos[b]));
+    if let (Some((a, b)), Some(dist)) = (mark, dist) {
+        entries.push(Entry {
+            label: format!("closest pair {}–{}: {} m", a + 1, b + 1, crate::numfmt::sig(dist, 3)),
+            key: Key::Line(RED, 3),
+        });
+    }
+    entries.push(Entry { label: "agent (number beside it)".into(), key: Key::Dot(color(0)) });
+    let legend_w = legend_width(&entries, 13);
     let xs = paths.iter().flatten().chain(centre).map(|p| p.0);
     let ys = paths.iter().flatten().chain(centre).map(|p| p.1);
-    let xr = range(pos.iter().map(|p| p[0]).chain([c[0] - r0, c[0] + r0]).chain(xs), 0.08);
-    // room at the right for the legend, so that it covers no agent, path or circle
-    let xr = (xr.0, xr.1 + 0.3 * (xr.1 - xr.0));
-    let yr = range(pos.iter().map(|p| p[1]).chain([c[1] - r0, c[1] + r0]).chain(ys), 0.08);
-    let (xr, yr, size) = plane_frame(xr, yr, if paths.is_empty() { 800 } else { 1200 });
+    let xr = range(pos.iter().map(|p| p[0]).chain([c[0] - r0, c[0] + r0]).chain(xs), 0.05);
+    let yr = range(pos.iter().map(|p| p[1]).chain([c[1] - r0, c[1] + r0]).chain(ys), 0.05);
+    let width = if paths.is_empty() { 800 } else { 1200 } + legend_w;
+    let (xr, yr, size) = plane_frame(xr, yr, width, legend_w);
     png(path, size, |root| {
-        let mut ch = plane_chart(root, title, xr, yr, Scale::Witness)?;
-        let grey = RGBColor(160, 160, 160);
+        let area = with_legend_beside(root, &entries, 13, legend_w, 50)?;
+        let mut ch = plane_chart(&area, title, xr, yr, Scale::Witness)?;
         if !centre.is_empty() {
-            ch.draw_series(LineSeries::new(centre.iter().copied(), BLACK.mix(0.4).stroke_width(1)))
-                .map_err(e2s)?
-                .label("centre path q₀(t)")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.4)));
+            ch.draw_series(LineSeries::new(centre.iter().copied(), BLACK.mix(0.4).stroke_width(1))).map_err(e2s)?;
         }
         for (i, p) in paths.iter().enumerate() {
             ch.draw_series(LineSeries::new(p.iter().copied(), color(i).mix(0.7).stroke_width(1))).map_err(e2s)?;
         }
-        ch.draw_series(LineSeries::new(circle_pts(c, r0), BLACK.stroke_width(1)))
-            .map_err(e2s)?
-            .label(format!("Ω at t = {:.2} s", pt.t))
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
-        let mut first_link = true;
+        ch.draw_series(LineSeries::new(circle_pts(c, r0), BLACK.stroke_width(1))).map_err(e2s)?;
         for i in 0..sys.n {
             for &j in sys.neighbors[i].iter().filter(|&&j| j > i) {
                 let link = vec![(pos[i][0], pos[i][1]), (pos[j][0], pos[j][1])];
-                let s = ch.draw_series(LineSeries::new(link, grey)).map_err(e2s)?;
-                if std::mem::take(&mut first_link) {
-                    s.label("neighbour link").legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey));
-                }
+                ch.draw_series(LineSeries::new(link, grey)).map_err(e2s)?;
             }
         }
         for (i, p) in pos.iter().enumerate() {
-            let s = ch.draw_series(LineSeries::new(circle_pts(*p, sys.pot.r), color(i).mix(0.5))).map_err(e2s)?;
-            if i == 0 {
-                s.label(format!("danger disc r = {} m", sys.pot.r))
-                    .legend(|(x, y)| Circle::new((x + 10, y), 6, color(0).mix(0.5)));
-            }
+            ch.draw_series(LineSeries::new(circle_pts(*p, sys.pot.r), color(i).mix(0.5))).map_err(e2s)?;
         }
         if let Some((a, b)) = mark {
             // a segment between the pair and a ring around each: visible even when the two
             // agents are at one point
-            let dist = crate::geometry::dist(pos[a], pos[b]);
             ch.draw_series(LineSeries::new(vec![(pos[a][0], pos[a][1]), (pos[b][0], pos[b][1])], RED.stroke_width(3)))
-                .map_err(e2s)?
-                .label(format!("closest pair {}–{}: {:.3} m", a + 1, b + 1, dist))
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED.stroke_width(3)));
+                .map_err(e2s)?;
             for k in [a, b] {
                 ch.draw_series([Circle::new((pos[k][0], pos[k][1]), 12, RED.stroke_width(2))]).map_err(e2s)?;
             }
         }
-        // agents at one point (to the pixel) are drawn as concentric rings, labelled together
-        let span = (xr.1 - xr.0) / size.0 as f64 * 4.0;
+        // agents at one point (to 4 px) are drawn as concentric rings; agents whose labels
+        // would touch (within 22 px) share one label, so that no two labels overlap
+        let px = (xr.1 - xr.0) / (size.0 - legend_w).max(1) as f64;
         let mut drawn = vec![false; pos.len()];
         for i in 0..pos.len() {
             if drawn[i] {
                 continue;
             }
             let group: Vec<usize> =
-                (i..pos.len()).filter(|&j| !drawn[j] && crate::geometry::dist(pos[i], pos[j]) <= span).collect();
+                (i..pos.len()).filter(|&j| !drawn[j] && crate::geometry::dist(pos[i], pos[j]) <= 4.0 * px).collect();
             let p = pos[i];
             for (k, &j) in group.iter().enumerate().rev() {
                 drawn[j] = true;
@@ -202,9 +209,22 @@ fn witness_plot<M: Dynamics>(
                 let style = if k == 0 { color(j).filled() } else { color(j).stroke_width(2) };
                 ch.draw_series([Circle::new((p[0], p[1]), radius, style)]).map_err(e2s)?;
             }
-            let names: Vec<String> = group.iter().map(|j| (j + 1).to_string()).collect();
-            ch.draw_series([Text::new(names.join(", "), (p[0] + 0.05, p[1] + 0.05), font(14))]).map_err(e2s)?;
         }
-        legend(&mut ch, SeriesLabelPosition::UpperRight, 12)
+        let mut labelled = vec![false; pos.len()];
+        for i in 0..pos.len() {
+            if labelled[i] {
+                continue;
+            }
+            let group: Vec<usize> = (i..pos.len())
+                .filter(|&j| !labelled[j] && crate::geometry::dist(pos[i], pos[j]) <= 22.0 * px)
+                .collect();
+            for &j in &group {
+                labelled[j] = true;
+            }
+            let names: Vec<String> = group.iter().map(|j| (j + 1).to_string()).collect();
+            let label = EmptyElement::at((pos[i][0], pos[i][1])) + Text::new(names.join(", "), (9, -20), font(14));
+            ch.draw_series([label]).map_err(e2s)?;
+        }
+        Ok(())
     })
 }

@@ -1,6 +1,6 @@
 //! trajectory.csv: a header row and one row per output time (columns in docs of the
 //! `simulate` command: t, the plant states q{i}_{k}_x/y, the estimates, then V_m, the
-//! potential sums and the distances).
+//! potential sums, the distances, then the control input u{i}_x/y the plant receives).
 
 use crate::model::Dynamics;
 use crate::sim::Run;
@@ -24,9 +24,14 @@ pub fn trajectory<M: Dynamics>(sys: &System<M>, run: &Run) -> String {
     for c in ["V", "sum_target_potential", "sum_collision_potential", "min_pair_distance", "max_neighbor_distance"] {
         h.push(c.to_string());
     }
+    for i in 1..=n {
+        h.push(format!("u{i}_x"));
+        h.push(format!("u{i}_y"));
+    }
+    let inputs = crate::sim::inputs(sys, run);
     let mut out = h.join(",");
     out.push('\n');
-    for s in &run.samples {
+    for (s, u) in run.samples.iter().zip(&inputs) {
         let mut row = vec![format!("{}", s.point.t)];
         row.extend(s.point.x.iter().flat_map(|q| [format!("{}", q[0]), format!("{}", q[1])]));
         row.extend(s.point.th.iter().map(|v| format!("{v}")));
@@ -38,6 +43,7 @@ pub fn trajectory<M: Dynamics>(sys: &System<M>, run: &Run) -> String {
             mp,
             format!("{}", s.dist.max_neighbor),
         ]);
+        row.extend(u.iter().flat_map(|v| [format!("{}", v[0]), format!("{}", v[1])]));
         out.push_str(&row.join(","));
         out.push('\n');
     }

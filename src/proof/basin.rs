@@ -130,6 +130,77 @@ fn dominating(
     None
 }
 
+/// One term of U: its agent, its partner (None: the target potential), whether it is a
+/// barrier, its argument at the centre and its Hessian there.
+type Term = (usize, Option<usize>, bool, [Interval; 2], [[Interval; 2]; 2]);
+
+/// What a basin's proof needs at the centre whatever ρ and κ: computed once for every
+/// (ρ, κ) that [`prove_basin`] tries.
+struct AtCentre {
+    /// the terms of U with their Hessians at c
+    terms: Vec<Term>,
+    /// U's Hessian at c
+    hc: IMatrix,
+    /// the rotation's direction A c and |A c|²
+    xi: Vec<f64>,
+    norm2: Interval,
+    /// the lift of the rotation's direction: H(c)'s largest eigenvalue (floating point; any
+    /// positive number is sound)
+    mu: f64,
+    /// |g(c)| (upper bound)
+    gnorm: f64,
+    /// U(q*) − U(c) ≤ du: Σ_k sup|g_k| over the Krawczyk box × its radius
+    du: Interval,
+}
+
+impl AtCentre {
+    fn new(land: &Landscape, center: &[[f64; 2]], box_radius: f64, held: &[Held]) -> Result<AtCentre, String> {
+        let n = land.n;
+        if let Some(h) = held.iter().find(|h| h.symmetry != Symmetry::Rotation) {
+            return Err(format!(
+                "the slice also holds agent {}'s swing: W would cover only small swing angles, and U ≥ c on ∂W fails at the swing's ends",
+                h.agent + 1
+            ));
+        }
+        if center.len() != n || center.iter().flatten().any(|v| !v.is_finite()) {
+            return Err("the centre must be N finite positions".into());
+        }
+        let pt = |v: [f64; 2]| [Interval::point(v[0]), Interval::point(v[1])];
+        let zero = [[Interval::ZERO; 2]; 2];
+        let mut terms: Vec<(usize, Option<usize>, bool)> = (0..n).map(|i| (i, None, false)).collect();
+        terms.extend(land.collision.iter().map(|&(i, j)| (i, Some(j), false)));
+        terms.extend(land.graph.iter().map(|&(i, j)| (i, Some(j), true)));
+        let terms = terms
+            .into_iter()
+            .map(|(i, j, barrier)| {
+                let at = match j {
+                    None => pt(center[i]),
+                    Some(j) => [
+                        Interval::point(center[i][0]) - Interval::point(center[j][0]),
+                        Interval::point(center[i][1]) - Interval::point(center[j][1]),
+                    ],
+                };
+                let h_at =
+                    land.term_hessian(i, j, barrier, at).map_err(|e| format!("at the centre: {e}"))?.unwrap_or(zero);
+                Ok((i, j, barrier, at, h_at))
+            })
+            .collect::<Result<Vec<Term>, String>>()?;
+        let cbox: Vec<[Interval; 2]> = center.iter().map(|&c| pt(c)).collect();
+        let hc = land.hessian(&cbox).map_err(|e| format!("at the centre: {e}"))?;
+        let xi: Vec<f64> = center.iter().flat_map(|q| [-q[1], q[0]]).collect();
+        let norm2 = xi.iter().fold(Interval::ZERO, |a, &v| a + Interval::point(v).sqr());
+        let mu =
+            SymmetricEigen::new(hc.mid()).eigenvalues.iter().copied().fold(0.0_f64, f64::max).max(f64::MIN_POSITIVE);
+        let g = land.gradient(&cbox).map_err(|e| format!("at the centre: {e}"))?;
+        let gnorm = g.iter().fold(Interval::ZERO, |a, v| a + Interval::point(v.mag()).sqr()).sqrt().hi;
+        let kbox = ibox(center, box_radius, held);
+        let gk = land.gradient(&kbox).map_err(|e| format!("over the proof's box: {e}"))?;
+        let free = (0..2 * n).filter(|&k| !held.iter().any(|h| 2 * h.agent + h.axis == k));
+        let du = free.fold(Interval::ZERO, |a, k| a + Interval::point(gk[k].mag()) * box_radius);
+        Ok(AtCentre { terms, hc, xi, norm2, mu, gnorm, du })
+    }
+}
+
 /// Verify the basin of radius `rho` about the orbit of `center` (a proved strict local
 /// minimum on a slice holding only the rotation), with the equilibrium proved in the box
 /// (`center`, `box_radius`, `held`). Every number in the result is computed here.
@@ -141,46 +212,28 @@ pub fn verify_basin(
     rho: f64,
     kappa: f64,
 ) -> Result<Basin, String> {
+    let at = AtCentre::new(land, center, box_radius, held)?;
+    basin_at(land, center, &at, rho, kappa)
+}
+
+/// The basin of radius `rho` with weight `kappa`, from what [`AtCentre`] holds.
+fn basin_at(land: &Landscape, center: &[[f64; 2]], at: &AtCentre, rho: f64, kappa: f64) -> Result<Basin, String> {
     let n = land.n;
-    if let Some(h) = held.iter().find(|h| h.symmetry != Symmetry::Rotation) {
-        return Err(format!(
-            "the slice also holds agent {}'s swing: W would cover only small swing angles, and U ≥ c on ∂W fails at the swing's ends",
-            h.agent + 1
-        ));
-    }
     if !(kappa.is_finite() && kappa > 0.0) {
         return Err(format!("the weight κ = {kappa} must be finite and positive"));
     }
     if !(rho.is_finite() && rho > 0.0 && rho <= 1.0) {
         return Err(format!("radius {rho} must be finite, positive and at most 1 m"));
     }
-    if center.len() != n || center.iter().flatten().any(|v| !v.is_finite()) {
-        return Err("the centre must be N finite positions".into());
-    }
-    let pt = |v: [f64; 2]| [Interval::point(v[0]), Interval::point(v[1])];
     let r1 = Interval::point(rho);
     let r2 = Interval::point(rho) * Interval::point(2.0).sqrt();
     let widen = |v: [Interval; 2], r: Interval| [v[0] + Interval::new(-r.hi, r.hi), v[1] + Interval::new(-r.hi, r.hi)];
-    // the terms of U: (agent, partner, barrier?) with each term's Hessian at c and over W
-    let mut terms: Vec<(usize, Option<usize>, bool)> = (0..n).map(|i| (i, None, false)).collect();
-    terms.extend(land.collision.iter().map(|&(i, j)| (i, Some(j), false)));
-    terms.extend(land.graph.iter().map(|&(i, j)| (i, Some(j), true)));
+    // each term's Hessian over W against its value at c
     let mut lap = IMatrix::zeros(2 * n);
     let mut worst = 0.0_f64;
-    for &(i, j, barrier) in &terms {
-        let (at, reach) = match j {
-            None => (pt(center[i]), r1),
-            Some(j) => (
-                [
-                    Interval::point(center[i][0]) - Interval::point(center[j][0]),
-                    Interval::point(center[i][1]) - Interval::point(center[j][1]),
-                ],
-                r2,
-            ),
-        };
-        let zero = [[Interval::ZERO; 2]; 2];
-        let h_at = land.term_hessian(i, j, barrier, at).map_err(|e| format!("at the centre: {e}"))?.unwrap_or(zero);
-        let arg = [at[0].mid(), at[1].mid()];
+    for &(i, j, barrier, at_c, h_at) in &at.terms {
+        let reach = if j.is_none() { r1 } else { r2 };
+        let arg = [at_c[0].mid(), at_c[1].mid()];
         // piece k of the segment, s ∈ [k/K, (k+1)/K]: the term's argument lies within
         // (k+1)/K of the full reach; its weight is 2∫(1 − s) ds over the piece
         for k in 0..PIECES {
@@ -189,7 +242,7 @@ pub fn verify_basin(
                 Interval::point((k + 1) as f64) / Interval::point(PIECES as f64),
             );
             let weight = ((Interval::ONE - s0).sqr() - (Interval::ONE - s1).sqr()).hi;
-            let over = widen(at, reach * s1);
+            let over = widen(at_c, reach * s1);
             let h_over = match land.term_hessian(i, j, barrier, over).map_err(|e| format!("over W: {e}"))? {
                 Some(h) => h,
                 None => continue,
@@ -209,28 +262,18 @@ pub fn verify_basin(
             }
         }
     }
-    let cbox: Vec<[Interval; 2]> = center.iter().map(|&c| pt(c)).collect();
-    let hc = land.hessian(&cbox).map_err(|e| format!("at the centre: {e}"))?;
     // M = H(c) − L + μ ξξᵀ/|ξ|², ξ = A c the rotation's direction
-    let xi: Vec<f64> = center.iter().flat_map(|q| [-q[1], q[0]]).collect();
-    let norm2 = xi.iter().fold(Interval::ZERO, |a, &v| a + Interval::point(v).sqr());
-    let mu = SymmetricEigen::new(hc.mid()).eigenvalues.iter().copied().fold(0.0_f64, f64::max).max(f64::MIN_POSITIVE);
     let mut m = IMatrix::zeros(2 * n);
     for r in 0..2 * n {
         for c in 0..2 * n {
-            let lift = Interval::point(xi[r]) * Interval::point(xi[c]) / norm2 * mu;
-            m.a[r * 2 * n + c] = hc.at(r, c) - lap.at(r, c) + lift;
+            let lift = Interval::point(at.xi[r]) * Interval::point(at.xi[c]) / at.norm2 * at.mu;
+            m.a[r * 2 * n + c] = at.hc.at(r, c) - lap.at(r, c) + lift;
         }
     }
     let lambda = lowest_eigenvalue(&m)
         .map_err(|e| format!("U's Hessian over W is not proved positive across the orbit: {e}"))?;
-    let g = land.gradient(&cbox).map_err(|e| format!("at the centre: {e}"))?;
-    let gnorm = g.iter().fold(Interval::ZERO, |a, v| a + Interval::point(v.mag()).sqr()).sqrt().hi;
-    // U(q*) − U(c) ≤ Σ_k sup|g_k| over the Krawczyk box × its radius (held coordinates exact)
-    let kbox = ibox(center, box_radius, held);
-    let gk = land.gradient(&kbox).map_err(|e| format!("over the proof's box: {e}"))?;
-    let free = (0..2 * n).filter(|&k| !held.iter().any(|h| 2 * h.agent + h.axis == k));
-    let du = free.fold(Interval::ZERO, |a, k| a + Interval::point(gk[k].mag()) * box_radius);
+    let gnorm = at.gnorm;
+    let du = at.du;
     let energy = Interval::point(lambda) * r1.sqr() * 0.5 - Interval::point(gnorm) * r1 - du;
     if energy.lo.is_nan() || energy.lo <= 0.0 {
         return Err(format!(
@@ -280,18 +323,15 @@ pub fn prove_basin(land: &Landscape, center: &[[f64; 2]], box_radius: f64, held:
     if margin.is_nan() || margin <= 0.0 {
         return Err("no agent is outside Ω at the centre".into());
     }
+    // what does not depend on (ρ, κ), once
+    let at = AtCentre::new(land, center, box_radius, held)?;
     let mut rho = 0.95 * margin;
     let mut last = String::from("no radius tried");
     while rho >= 1e-9 {
         for kappa in KAPPAS {
-            match verify_basin(land, center, box_radius, held, rho, kappa) {
+            match basin_at(land, center, &at, rho, kappa) {
                 Ok(b) => return Ok(b),
-                Err(e) => {
-                    if e.starts_with("the slice also holds") {
-                        return Err(e);
-                    }
-                    last = format!("{e} (at ρ = {rho:.3e} m)");
-                }
+                Err(e) => last = format!("{e} (at ρ = {rho:.3e} m)"),
             }
         }
         rho *= 0.8;

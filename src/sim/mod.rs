@@ -9,7 +9,7 @@ pub mod run;
 pub mod summary;
 
 pub use dop853::{Counts, Method};
-pub use run::{sample, Breach, Extremes, PairExtreme, Run, Sample, SimSettings, Stop};
+pub use run::{input, inputs, sample, Breach, Extremes, PairExtreme, Run, Sample, SimSettings, Stop};
 pub use summary::{summarize, Summary};
 
 use crate::controller;

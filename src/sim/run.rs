@@ -213,3 +213,15 @@ pub fn sample<M: Dynamics>(sys: &System<M>, point: Point<f64>) -> Sample {
         (0..sys.n).all(|i| sys.pot.target_function([point.x[l.pos(i)][0] - c[0], point.x[l.pos(i)][1] - c[1]]) <= 0.0);
     Sample { point, v, sum_target: parts.target, sum_collision: parts.collision, dist, all_inside }
 }
+
+/// The control input u_i (i = 0..N) the plant receives at a state: the closed loop's own
+/// evaluation, as [`super::rhs`] makes it.
+pub fn input<M: Dynamics>(sys: &System<M>, pt: &Point<f64>) -> Vec<[f64; 2]> {
+    let st = sys.structure(&pt.x);
+    crate::controller::control(sys, &st, pt).u
+}
+
+/// The control input at every output sample of `run` (sample-major, then agent).
+pub fn inputs<M: Dynamics>(sys: &System<M>, run: &Run) -> Vec<Vec<[f64; 2]>> {
+    run.samples.iter().map(|s| input(sys, &s.point)).collect()
+}

@@ -62,6 +62,8 @@ pub struct Summary {
     pub bounds_premise: String,
     /// the premise that failed, when the bounds are only observed
     pub bounds_premise_failed: Option<String>,
+    /// the control effort on the output grid
+    pub control_effort: ControlEffort,
     /// accepted integrator steps
     pub steps: usize,
     /// rejected integrator steps
@@ -167,6 +169,65 @@ pub fn bounds_premise<M: Dynamics>(sys: &System<M>, run: &Run) -> Option<String>
     None
 }
 
+/// The control effort of a run, on its output grid: the largest |u_i| over agents and
+/// output times, with who and when, and ∫|u_i|² dt per agent by the trapezoidal rule over
+/// the output times (what the plant received between them is not looked at).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ControlEffort {
+    /// the largest Euclidean norm |u_i(t)| at an output time (NaN where u is undefined)
+    pub max_norm: f64,
+    /// the agent (1-based) that needed it
+    pub max_agent: usize,
+    /// when (s)
+    pub max_time: f64,
+    /// ∫|u_i|² dt per agent (agent 1 first)
+    pub integral_squared: Vec<f64>,
+    /// what it is computed on
+    pub over: String,
+}
+
+impl ControlEffort {
+    /// The effort of inputs `u` (per output time, per agent) at times `t`.
+    pub fn of(t: &[f64], u: &[Vec<[f64; 2]>]) -> ControlEffort {
+        let n = u.first().map_or(0, |x| x.len());
+        let norm = |v: [f64; 2]| (v[0] * v[0] + v[1] * v[1]).sqrt();
+        // the largest finite norm; a non-finite input wins over every finite one (NaN, with
+        // the first agent and time where u is undefined)
+        let mut best: Option<(f64, usize, f64)> = None;
+        let mut undefined: Option<(usize, f64)> = None;
+        for (k, row) in u.iter().enumerate() {
+            for (i, &v) in row.iter().enumerate() {
+                let a = norm(v);
+                if !a.is_finite() {
+                    undefined.get_or_insert((i + 1, t[k]));
+                } else if best.is_none_or(|b| a > b.0) {
+                    best = Some((a, i + 1, t[k]));
+                }
+            }
+        }
+        let (max_norm, max_agent, max_time) = match (undefined, best) {
+            (Some((i, at)), _) => (f64::NAN, i, at),
+            (None, Some(b)) => b,
+            (None, None) => (0.0, 1, t.first().copied().unwrap_or(0.0)),
+        };
+        let integral_squared = (0..n)
+            .map(|i| {
+                t.windows(2)
+                    .zip(u.windows(2))
+                    .map(|(w, x)| 0.5 * (w[1] - w[0]) * (norm(x[0][i]).powi(2) + norm(x[1][i]).powi(2)))
+                    .sum()
+            })
+            .collect();
+        ControlEffort {
+            max_norm,
+            max_agent,
+            max_time,
+            integral_squared,
+            over: format!("the {} output times (trapezoidal rule between them)", t.len()),
+        }
+    }
+}
+
 /// The summary of a run of the scenario called `name`.
 pub fn summarize<M: Dynamics>(name: &str, sys: &System<M>, run: &Run) -> Summary {
     let first = &run.samples[0];
@@ -221,6 +282,10 @@ pub fn summarize<M: Dynamics>(name: &str, sys: &System<M>, run: &Run) -> Summary
             run.samples.len()
         ),
         bounds_premise_failed: premise,
+        control_effort: ControlEffort::of(
+            &run.samples.iter().map(|s| s.point.t).collect::<Vec<_>>(),
+            &super::run::inputs(sys, run),
+        ),
         steps: run.counts.steps,
         rejected_steps: run.counts.rejected,
         rhs_evaluations: run.counts.rhs_evaluations,
@@ -228,5 +293,26 @@ pub fn summarize<M: Dynamics>(name: &str, sys: &System<M>, run: &Run) -> Summary
         implicit_steps: run.counts.implicit_steps,
         jacobians: run.counts.jacobians,
         wall_seconds: Some(run.wall_seconds),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ControlEffort;
+
+    #[test]
+    fn the_effort_is_the_largest_norm_and_the_trapezoid_of_its_square() {
+        let t = [0.0, 1.0, 3.0];
+        let u = vec![vec![[3.0, 4.0], [0.0, 1.0]], vec![[0.0, 0.0], [6.0, 8.0]], vec![[1.0, 0.0], [0.0, 0.0]]];
+        let e = ControlEffort::of(&t, &u);
+        assert_eq!((e.max_norm, e.max_agent, e.max_time), (10.0, 2, 1.0));
+        // agent 1: |u|² = 25, 0, 1 → ½·1·25 + ½·2·1; agent 2: 1, 100, 0 → ½·101 + ½·2·100
+        assert_eq!(e.integral_squared, vec![13.5, 150.5]);
+        // an undefined input is never hidden behind a finite one
+        let mut bad = u.clone();
+        bad[2][0] = [f64::NAN, 0.0];
+        let e = ControlEffort::of(&t, &bad);
+        assert!(e.max_norm.is_nan() && (e.max_agent, e.max_time) == (1, 3.0));
+        assert!(e.integral_squared[0].is_nan());
     }
 }

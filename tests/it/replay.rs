@@ -283,7 +283,9 @@ fn forged_and_tampered_witnesses_are_refused_or_not_confirmed() {
     let genuine: Witness = serde_json::from_value(coll.clone()).unwrap();
     assert!((genuine.margin - r.margin).abs() <= 1e-3 * r.margin.abs(), "{} vs {}", genuine.margin, r.margin);
     assert!(
-        r.detail.as_deref().is_some_and(|d| d.contains("agents 1 and 4") && d.contains("converge to one point")),
+        r.detail
+            .as_deref()
+            .is_some_and(|d| d.contains("agents 1 and 4") && d.contains("stay closer than the safety distance")),
         "{r:?}"
     );
 

@@ -409,3 +409,64 @@ fn distances_equal_every_pair_compared_on_a_large_lattice() {
         assert_eq!((d.max_neighbor, d.max_neighbor_agents), (nmax, nij));
     }
 }
+
+/// trajectory.csv's u columns are the input the plant received: at every tenth row, the
+/// plant's field with that u is the closed loop's right-hand side; summary.json's effort is
+/// the largest of their norms and the trapezoid of their squares.
+#[test]
+fn the_u_columns_are_what_the_plant_received() {
+    let s = common::paper();
+    let mut set = s.sim.clone();
+    set.t_end = 2.0;
+    let run = sim::simulate(&s.system, &s.initial, &set, |_| {});
+    let csv = corral::io::csv::trajectory(&s.system, &run);
+    let mut lines = csv.lines();
+    let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap_or_else(|| panic!("no column {name}"));
+    let n = s.system.n;
+    let (ux, uy): (Vec<usize>, Vec<usize>) =
+        (1..=n).map(|i| (col(&format!("u{i}_x")), col(&format!("u{i}_y")))).unzip();
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|v| v.parse().unwrap_or(f64::NAN)).collect()).collect();
+    assert_eq!(rows.len(), run.samples.len());
+    let mut norms = vec![Vec::new(); n];
+    for (k, (row, smp)) in rows.iter().zip(&run.samples).enumerate() {
+        let u: Vec<[f64; 2]> = (0..n).map(|i| [row[ux[i]], row[uy[i]]]).collect();
+        for i in 0..n {
+            norms[i].push((u[i][0] * u[i][0] + u[i][1] * u[i][1]).sqrt());
+        }
+        if k % 10 != 0 {
+            continue;
+        }
+        let y = smp.point.to_state();
+        let mut dy = vec![0.0; y.len()];
+        sim::rhs(&s.system, smp.point.t, &y, &mut dy);
+        let xd = s.system.plant_field(&smp.point.x, &u);
+        for (j, v) in xd.iter().enumerate() {
+            for a in 0..2 {
+                let scale = 1.0 + v[a].abs();
+                assert!(
+                    (dy[2 * j + a] - v[a]).abs() <= 1e-12 * scale,
+                    "t = {}: {} against {}",
+                    smp.point.t,
+                    dy[2 * j + a],
+                    v[a]
+                );
+            }
+        }
+    }
+    let sm = sim::summarize(&s.name, &s.system, &run);
+    let e = &sm.control_effort;
+    let max = norms.iter().flatten().copied().fold(0.0, f64::max);
+    assert_eq!(e.max_norm, max);
+    let t: Vec<f64> = run.samples.iter().map(|x| x.point.t).collect();
+    for i in 0..n {
+        let trapz: f64 =
+            (1..t.len()).map(|k| 0.5 * (t[k] - t[k - 1]) * (norms[i][k].powi(2) + norms[i][k - 1].powi(2))).sum();
+        assert!(
+            (e.integral_squared[i] - trapz).abs() <= 1e-9 * trapz,
+            "{i}: {} against {trapz}",
+            e.integral_squared[i]
+        );
+    }
+    assert!(e.integral_squared.iter().all(|v| *v > 0.0));
+}

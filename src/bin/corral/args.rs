@@ -303,10 +303,10 @@ pub fn warn_close_approaches(s: &Scenario, summary: &corral::sim::Summary) {
     let v = &summary.pairs_within_danger;
     for a in v.iter().take(5) {
         eprintln!(
-            "warning: agents {} and {} came within {:.3} m (r = {r} m) at t = {:.2} s: {}",
+            "warning: agents {} and {} came within {} m (r = {r} m) at t = {:.2} s: {}",
             a.agents[0],
             a.agents[1],
-            a.min_distance,
+            corral::numfmt::sig(a.min_distance, 3),
             a.time,
             if a.protected {
                 "a protected pair (it carries a collision potential)"

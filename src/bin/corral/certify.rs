@@ -115,6 +115,19 @@ fn print_report(report: &certify::Report) -> Result<Outcome> {
             p.witness.as_deref().unwrap_or("–")
         );
     }
+    if let Some(c) = &report.campaign {
+        // what every probability above rests on, undrawn draws included
+        crate::say!(
+            "trajectory claims: {} sampled runs simulated of {} asked for, {} undrawn (no admissible initial condition kept), law {}",
+            c.simulated,
+            c.runs,
+            c.undrawn,
+            match c.law {
+                corral::certify::spec::Law::PerAgent => "per_agent",
+                corral::certify::spec::Law::Rejection => "rejection",
+            }
+        );
+    }
     let any = |s: Status| report.properties.iter().any(|p| p.status == s);
     Ok(if any(Status::Falsified) {
         Outcome::Fails

@@ -172,23 +172,32 @@ pub fn trajectory_margin(g: &Margins, p: Property, spec: &PropertySpec) -> f64 {
     }
 }
 
-/// How the closest pair of a collision witness behaves: converging to one point (its
-/// distance falling on trend over the last fifth of the run and within 10× of its minimum
-/// at t_end) or passing close once.
+/// How the closest pair of a collision witness behaves, by one rule (docs/formats.md,
+/// "outcome classes"): a pair still closer than the safety distance at the run's end
+/// [`Converges`](Encounter::Converges) — it stays together, whatever its distance does in
+/// between — and a pair at least the safety distance apart again at the end
+/// [`PassesClose`](Encounter::PassesClose).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum Encounter {
-    /// the distance falls on trend over the last fifth of the run and ends within 10× of
-    /// its minimum
+    /// still closer than the safety distance at the run's end
     Converges {
         /// the agents (1-based)
         agents: [usize; 2],
         /// their distance at t_end (m)
         distance_at_end: f64,
-        /// d ln(distance) / dt over the last fifth of the run (1/s)
+        /// d ln(distance) / dt over the last fifth of the run (1/s): negative while the
+        /// pair is still closing
         log_rate: f64,
+        /// the smallest distance (m)
+        #[serde(default)]
+        closest: f64,
+        /// when (s)
+        #[serde(default)]
+        at: f64,
     },
-    /// the distance reaches its minimum and grows again
+    /// closer than the safety distance once, at least the safety distance apart at the
+    /// run's end
     PassesClose {
         /// the agents (1-based)
         agents: [usize; 2],
@@ -202,35 +211,54 @@ pub enum Encounter {
 }
 
 impl Encounter {
-    /// The encounter of agents `pair` (0-based) along `run`.
-    pub fn of<M: Dynamics>(sys: &System<M>, run: &sim::Run, pair: (usize, usize)) -> Option<Encounter> {
+    /// The encounter of agents `pair` (0-based) along `run`, against the safety distance
+    /// `safety` (m).
+    pub fn of<M: Dynamics>(sys: &System<M>, run: &sim::Run, pair: (usize, usize), safety: f64) -> Option<Encounter> {
         let l = sys.layout();
         let d: Vec<(f64, f64)> = run
             .samples
             .iter()
             .map(|s| (s.point.t, geometry::dist(s.point.x[l.pos(pair.0)], s.point.x[l.pos(pair.1)])))
             .collect();
+        Encounter::from_distances([pair.0 + 1, pair.1 + 1], &d, safety)
+    }
+
+    /// The encounter of the pair `agents` (1-based) from its distance `d` as (t, m) pairs in
+    /// time order; None without samples or when a distance is not finite.
+    pub fn from_distances(agents: [usize; 2], d: &[(f64, f64)], safety: f64) -> Option<Encounter> {
+        if d.iter().any(|x| !x.0.is_finite() || !x.1.is_finite()) {
+            return None;
+        }
         let (&(t_end, d_end), &(at, closest)) = (d.last()?, d.iter().min_by(|a, b| a.1.total_cmp(&b.1))?);
         let tail = &d[(4 * d.len() / 5).min(d.len().saturating_sub(2))..];
         let (t0, d0) = tail[0];
         let log_rate = if t_end > t0 && d0 > 0.0 && d_end > 0.0 { (d_end / d0).ln() / (t_end - t0) } else { 0.0 };
-        let agents = [pair.0 + 1, pair.1 + 1];
-        Some(if d_end <= 10.0 * closest && log_rate < 0.0 {
-            Encounter::Converges { agents, distance_at_end: d_end, log_rate }
+        Some(if d_end < safety {
+            Encounter::Converges { agents, distance_at_end: d_end, log_rate, closest, at }
         } else {
             Encounter::PassesClose { agents, closest, at, distance_at_end: d_end }
         })
     }
+
     /// One sentence.
     pub fn describe(&self) -> String {
+        use crate::numfmt::sig;
         match self {
-            Encounter::Converges { agents, distance_at_end, log_rate } => format!(
-                "agents {} and {} converge to one point: {distance_at_end:.3e} m apart at t_end and still closing (d ln d/dt = {log_rate:.3} /s over the last fifth of the run)",
-                agents[0], agents[1]
+            Encounter::Converges { agents, distance_at_end, log_rate, closest, at } => format!(
+                "agents {} and {} stay closer than the safety distance: {} m apart at t_end ({}, d ln d/dt = {} /s over the last fifth of the run), closest {} m at t = {at:.2} s",
+                agents[0],
+                agents[1],
+                sig(*distance_at_end, 3),
+                if *log_rate < 0.0 { "still closing" } else { "not closing" },
+                sig(*log_rate, 3),
+                sig(*closest, 3),
             ),
             Encounter::PassesClose { agents, closest, at, distance_at_end } => format!(
-                "agents {} and {} pass close once: {closest:.3e} m at t = {at:.2} s, {distance_at_end:.3e} m apart at t_end",
-                agents[0], agents[1]
+                "agents {} and {} pass close once: {} m at t = {at:.2} s, {} m apart at t_end",
+                agents[0],
+                agents[1],
+                sig(*closest, 3),
+                sig(*distance_at_end, 3)
             ),
         }
     }
@@ -256,5 +284,46 @@ pub fn stop_name(stop: &crate::sim::Stop) -> String {
         Stop::NonFinite { t } => format!("non-finite at t = {t:.3} s"),
         Stop::StepSizeCollapsed { t, .. } => format!("step size collapsed at t = {t:.3} s"),
         Stop::StepLimit { t, .. } => format!("step limit at t = {t:.3} s"),
+    }
+}
+
+#[cfg(test)]
+mod encounter_tests {
+    use super::Encounter;
+
+    fn series(f: impl Fn(f64) -> f64) -> Vec<(f64, f64)> {
+        (0..=200).map(|k| k as f64 * 0.1).map(|t| (t, f(t))).collect()
+    }
+
+    #[test]
+    fn a_pair_that_parts_passes_close_and_one_still_within_the_safety_distance_converges() {
+        let safety = 0.05;
+        // meets once at t = 8 s and parts to 1 m
+        let parts = series(|t| 1e-3 + (t - 8.0).abs() * 0.2);
+        assert!(
+            matches!(Encounter::from_distances([1, 2], &parts, safety), Some(Encounter::PassesClose { at, .. }) if (at - 8.0).abs() < 1e-9)
+        );
+        // closing exponentially to one point
+        let closes = series(|t| 0.5 * (-0.5 * t).exp());
+        assert!(
+            matches!(Encounter::from_distances([1, 2], &closes, safety), Some(Encounter::Converges { log_rate, .. }) if log_rate < 0.0)
+        );
+        // the review's run: 4.7e-6 m at 19.89 s, 9.6e-5 m at t_end — together, not passing
+        let mut jitter = series(|t| 1e-2 * (-0.25 * t).exp());
+        jitter.retain(|x| x.0 < 19.85);
+        jitter.extend([(19.89, 4.7e-6), (20.0, 9.6e-5)]);
+        let e = Encounter::from_distances([1, 3], &jitter, safety).unwrap();
+        assert!(matches!(e, Encounter::Converges { .. }), "{e:?}");
+        assert!(
+            e.describe().contains("9.60e-5 m apart at t_end") && e.describe().contains("closest 4.70e-6 m"),
+            "{}",
+            e.describe()
+        );
+        // exactly the safety distance at the end is apart again
+        let at_safety = series(|t| if t < 20.0 { 1e-3 } else { safety });
+        assert!(matches!(Encounter::from_distances([1, 2], &at_safety, safety), Some(Encounter::PassesClose { .. })));
+        // no samples, or a non-finite distance, is no encounter
+        assert_eq!(Encounter::from_distances([1, 2], &[], safety), None);
+        assert_eq!(Encounter::from_distances([1, 2], &[(0.0, f64::NAN)], safety), None);
     }
 }

@@ -36,9 +36,9 @@ pub fn class_of(r: &Record, p: Property, spec: &PropertySpec) -> (&'static str, 
             let e = if p == Property::CollisionAvoidance { &r.encounter } else { &r.pair_encounter };
             match (violated, e) {
                 (true, Some(Encounter::Converges { .. })) => {
-                    ("converges", "a pair closer than the safety distance converging to one point at t_end", true)
+                    ("converges", "a pair closer than the safety distance, still closer than it at the run's end", true)
                 }
-                (true, _) => ("passes_close", "a pair closer than the safety distance once, apart again at t_end", true),
+                (true, _) => ("passes_close", "a pair closer than the safety distance, at least the safety distance apart again at the run's end", true),
                 (false, _) if early => ("ended_early", "no violation, but the run ended before t_end", false),
                 _ => ("kept_apart", "no pair closer than the safety distance", false),
             }

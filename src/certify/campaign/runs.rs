@@ -175,7 +175,7 @@ pub fn simulate_record<M: Model>(
     let estimates_growing = n >= 4 && big(&run.samples[3 * n / 4..]) > big(&run.samples[..3 * n / 4]);
     let encounter_of = |p: Property| {
         (trajectory_margin(&margins, p, spec) < 0.0)
-            .then(|| margins.pair_of(p).and_then(|pair| Encounter::of(sys, &run, pair)))
+            .then(|| margins.pair_of(p).and_then(|pair| Encounter::of(sys, &run, pair, safety)))
             .flatten()
     };
     let region = if !margins.complete {

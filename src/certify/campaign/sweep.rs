@@ -373,13 +373,13 @@ pub fn csv(varies: &[Vary], points: &[PointStat]) -> String {
 /// sweep.md: one row per point, the violation probabilities with their intervals.
 pub fn markdown(varies: &[Vary], points: &[PointStat], spec: &PropertySpec) -> String {
     let mut head: Vec<String> = varies.iter().map(|v| format!("`{}`", v.path)).collect();
-    head.push("runs".into());
+    head.extend(["runs", "undrawn"].map(String::from));
     for p in Property::ALL.iter().filter(|p| p.is_campaign_claim()) {
         head.push(format!("{} p [95 %]", p.name()));
     }
     head.extend(["min separation (m)", "median time to enter Ω (s)", "median V_m(0)"].map(String::from));
     let mut s = format!(
-        "Campaign of {} sampled runs per point ({}); violation probabilities with 95 % Clopper–Pearson intervals.\n\n| {} |\n|{}\n",
+        "Campaign of {} sampled draws per point ({}); `runs` is how many of them were simulated and `undrawn` how many kept no admissible initial condition; violation probabilities with 95 % Clopper–Pearson intervals over the runs that decide each claim.\n\n| {} |\n|{}\n",
         spec.sampled_runs(),
         runs::describe_law(spec),
         head.join(" | "),
@@ -388,6 +388,7 @@ pub fn markdown(varies: &[Vary], points: &[PointStat], spec: &PropertySpec) -> S
     for p in points {
         let mut row: Vec<String> = p.values.iter().map(|x| format!("{x}")).collect();
         row.push(p.runs.to_string());
+        row.push(p.undrawn.to_string());
         for c in &p.claims {
             row.push(match c.interval {
                 Some([lo, hi]) if c.runs > 0 => {

@@ -97,6 +97,11 @@ pub struct Heatmap {
     pub y: (String, Vec<f64>),
     /// the statistic at (x index, y index), None where it is undefined
     pub cells: Vec<Vec<Option<f64>>>,
+    /// what each cell states besides its value, one line each: the 95 % interval of a
+    /// probability, the runs the cell rests on and the undrawn
+    pub notes: Vec<Vec<Vec<String>>>,
+    /// the colour bar's label
+    pub scale: String,
     /// the colour scale's range when it is fixed (probabilities: [0, 1])
     pub fixed: Option<(f64, f64)>,
 }
@@ -118,8 +123,29 @@ pub fn write_outputs(
     let nx = v[0].values.len();
     let ny = v.get(1).map_or(1, |y| y.values.len());
     let mut cells = vec![vec![None; ny]; nx];
+    let mut notes = vec![vec![Vec::new(); ny]; nx];
     for p in points {
-        cells[p.index / ny][p.index % ny] = set.statistic.of(p, set.claim);
+        let (i, j) = (p.index / ny, p.index % ny);
+        cells[i][j] = set.statistic.of(p, set.claim);
+        let claim = p.claims.iter().find(|c| c.claim == set.claim.name());
+        let mut lines = Vec::new();
+        if set.statistic == Statistic::ViolationProbability {
+            if let Some(c) = claim {
+                if let Some([lo, hi]) = c.interval.filter(|_| c.runs > 0) {
+                    lines.push(format!("[{lo:.2}, {hi:.2}]"));
+                }
+                lines.push(format!("{}/{}", c.violations, c.runs));
+            }
+        } else {
+            lines.push(format!("n = {}", p.runs));
+        }
+        if p.undrawn > 0 {
+            lines.push(format!("{} undrawn", p.undrawn));
+        }
+        if p.cut {
+            lines.push("cut".into());
+        }
+        notes[i][j] = lines;
     }
     let what = match set.statistic {
         Statistic::ViolationProbability => format!("violation probability of {}", set.claim.name()),
@@ -128,8 +154,20 @@ pub fn write_outputs(
         Statistic::V0 => "median V_m(0)".into(),
     };
     let fixed = (set.statistic == Statistic::ViolationProbability).then_some((0.0, 1.0));
+    let rests = match set.statistic {
+        Statistic::ViolationProbability => "each cell: k/n violations with the 95 % Clopper–Pearson interval",
+        _ => "each cell: n runs simulated",
+    };
     let map = Heatmap {
-        title: format!("{what}, {} runs per point", spec.sampled_runs()),
+        title: format!("{what}; {} draws per point, {rests}", spec.sampled_runs()),
+        notes,
+        scale: match set.statistic {
+            Statistic::ViolationProbability => "violation p",
+            Statistic::MinSeparation => "distance (m)",
+            Statistic::TimeToEnter => "time (s)",
+            Statistic::V0 => "V_m(0)",
+        }
+        .into(),
         x: (v[0].path.clone(), v[0].values.clone()),
         y: v.get(1).map_or((String::new(), Vec::new()), |y| (y.path.clone(), y.values.clone())),
         cells,
@@ -309,4 +347,72 @@ pub fn merge(dirs: &[PathBuf], out: &Path, draw: DrawHeatmap) -> Result<Vec<Poin
     write_outputs(stage.path(), &set, &first.spec, &points, draw)?;
     stage.commit()?;
     Ok(points)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::certify::campaign::sweep::ClaimStat;
+
+    #[test]
+    fn every_heatmap_cell_states_its_runs_interval_and_undrawn() {
+        let varies = vec![Vary::parse("gains.target=0.1..0.2:2").unwrap()];
+        let claims = |k: usize, n: usize| -> Vec<ClaimStat> {
+            Property::ALL
+                .iter()
+                .filter(|p| p.is_campaign_claim())
+                .map(|p| ClaimStat {
+                    claim: p.name().into(),
+                    violations: k,
+                    runs: n,
+                    interval: crate::certify::campaign::stats::clopper_pearson(k, n, 0.95),
+                })
+                .collect()
+        };
+        let point = |index: usize, runs: usize, undrawn: usize, k: usize| PointStat {
+            index,
+            values: vec![0.1 + 0.1 * index as f64],
+            runs,
+            undrawn,
+            claims: claims(k, runs),
+            min_separation: Some(0.01),
+            median_time_to_enter: None,
+            entered_fraction: 0.0,
+            median_v0: None,
+            cut: false,
+        };
+        let points = [point(0, 9, 1, 3), point(1, 10, 0, 0)];
+        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/properties/campaign.toml")).unwrap();
+        let spec = PropertySpec::parse(&text).unwrap();
+        let set = SweepSettings {
+            varies: varies.clone(),
+            seed: 1,
+            time_limit: 10.0,
+            statistic: Statistic::ViolationProbability,
+            claim: Property::CollisionAvoidance,
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let seen = std::cell::RefCell::new(None);
+        let draw = |_: &Path, m: &Heatmap| {
+            *seen.borrow_mut() = Some(m.clone());
+            Ok(())
+        };
+        write_outputs(dir.path(), &set, &spec, &points, &draw).unwrap();
+        let m = seen.into_inner().unwrap();
+        assert_eq!(m.cells[0][0], Some(3.0 / 9.0));
+        assert_eq!(
+            m.notes[0][0],
+            vec![format!("[{:.2}, {:.2}]", m_ci(3, 9)[0], m_ci(3, 9)[1]), "3/9".into(), "1 undrawn".into()]
+        );
+        assert_eq!(m.notes[1][0][1], "0/10");
+        assert_eq!(m.notes[1][0].len(), 2, "no undrawn word where none was undrawn");
+        assert!(!m.title.contains("runs per point"), "{}", m.title);
+        assert_eq!(m.fixed, Some((0.0, 1.0)));
+        let md = std::fs::read_to_string(dir.path().join("sweep.md")).unwrap();
+        assert!(md.contains("| runs | undrawn |") && md.contains("| 0.1 | 9 | 1 |"), "{md}");
+    }
+
+    fn m_ci(k: usize, n: usize) -> [f64; 2] {
+        crate::certify::campaign::stats::clopper_pearson(k, n, 0.95).unwrap()
+    }
 }

@@ -7,7 +7,7 @@ use crate::certify::claim::Claim;
 use crate::certify::context::Context;
 use crate::certify::progress::elapsed_over;
 use crate::certify::property::Property;
-use crate::certify::report::verdict::ClaimReport;
+use crate::certify::report::verdict::{refuted_words, undefined_words, ClaimReport};
 use crate::certify::report::witness::{Replay, View, Witness, WitnessPlot};
 use crate::certify::search::sampling::SplitMix;
 use crate::certify::search::surfaces::{draw, measure, on_surface, Crossing};
@@ -136,15 +136,12 @@ fn search_continuity<M: Model>(ctx: &Context<M>) -> Result<ClaimReport> {
     } + "; margin = the smaller of (tolerance − relative jump at the smallest gap) and (a tenth of the jump at the largest gap − the jump at the smallest), over u and V_m; the witness is the worst discontinuity among those of the batch where the search stopped at the first that the re-check at a gap ten times smaller confirms");
     let mut note = note;
     if let Some(n) = note.as_mut() {
-        if undefined > 0 {
-            n.push_str(&format!(
-                "; undefined at {undefined} of the {} crossings drawn (a jump not finite there), which count toward nothing",
-                undefined + checked
-            ));
-        }
-        if spurious > 0 && witness.is_none() {
-            n.push_str(&format!(
-                "; {spurious} crossings that looked discontinuous were refuted by the re-check at a gap ten times smaller: the worst margin is of what was not refuted"
+        n.push_str(&undefined_words(undefined, undefined + checked, "crossings", "a jump not finite there"));
+        if witness.is_none() {
+            n.push_str(&refuted_words(
+                spurious,
+                "crossings that looked discontinuous",
+                "the re-check at a gap ten times smaller",
             ));
         }
     }

@@ -6,7 +6,7 @@
 use crate::certify::claim::Claim;
 use crate::certify::context::Context;
 use crate::certify::progress::elapsed_over;
-use crate::certify::report::verdict::{ClaimReport, Status};
+use crate::certify::report::verdict::{refuted_words, undefined_words, ClaimReport, Status};
 use crate::certify::report::witness::{Replay, View, Witness, WitnessPlot};
 use crate::certify::search::pointwise::{in_domain, margin_ok, recheck_v_dot, run_scp, violation, Pointwise};
 use crate::certify::search::sampling::{self, SplitMix};
@@ -194,15 +194,17 @@ fn search_pointwise<M: Model>(ctx: &Context<M>, claim: Pointwise) -> Result<Clai
         Some(n) => format!("margin = {what}; {n}"),
         None => format!("margin = {what}"),
     };
-    if undefined > 0 {
-        note.push_str(&format!(
-            "; undefined at {undefined} of the {} states drawn (the claim's quantity is not finite there: outside the plant's domain or an overflow), which count toward nothing",
-            undefined + sampled
-        ));
-    }
-    if spurious > 0 && witness.is_none() {
-        note.push_str(&format!(
-            "; {spurious} states above the tolerance in floating point were refuted by the independent re-check (finite differences of V_m): the worst margin is of what was not refuted"
+    note.push_str(&undefined_words(
+        undefined,
+        undefined + sampled,
+        "states",
+        "the claim's quantity is not finite there: outside the plant's domain or an overflow",
+    ));
+    if witness.is_none() {
+        note.push_str(&refuted_words(
+            spurious,
+            "states above the tolerance in floating point",
+            "the independent re-check (finite differences of V_m)",
         ));
     }
     if unrechecked > 0 {

@@ -260,16 +260,18 @@ pub fn proof_record<M: crate::model::Dynamics>(
     }
 }
 
-/// Look for a proved basin of a proved strict local minimum (proofs/interval-arithmetic.md
-/// §4) when its conclusion holds: the exact controller and the smooth potentials (V_m does
-/// not increase).
+/// Whether a basin shows anything on `sys`: exact controller, smooth potentials (V_m ≤ V_m(0)).
+fn basin_applies<M: crate::model::Dynamics>(sys: &crate::system::System<M>) -> bool {
+    exact_controller(sys) && matches!(sys.pot.shape, crate::potential::Shape::Smooth { m } if m >= 2)
+}
+
+/// Look for a proved basin of a proved strict local minimum (proofs/interval-arithmetic.md §4).
 fn look_for_basin<M: crate::model::Dynamics>(
     sys: &crate::system::System<M>,
     land: &crate::proof::field::Landscape,
     pr: &mut crate::proof::EquilibriumProof,
 ) {
-    let smooth = matches!(sys.pot.shape, crate::potential::Shape::Smooth { m } if m >= 2);
-    if pr.kind != Kind::LocalMinimum || !exact_controller(sys) || !smooth {
+    if pr.kind != Kind::LocalMinimum || !basin_applies(sys) {
         return;
     }
     match crate::proof::prove_basin(land, &pr.center, pr.radius, &pr.held) {
@@ -287,8 +289,7 @@ fn agents_list(outside: &[(usize, f64)], n: usize) -> String {
     format!("agent(s) {names}")
 }
 
-/// Whether the closed loop runs the exact controller (either evaluation of it), under
-/// which a proved equilibrium is a proved trajectory of the closed loop.
+/// Whether the loop runs the exact controller: a proved equilibrium is then a proved trajectory.
 fn exact_controller<M: crate::model::Dynamics>(sys: &crate::system::System<M>) -> bool {
     matches!(sys.controller, crate::laws::Controller::Exact | crate::laws::Controller::ExactSeeded)
 }
@@ -383,7 +384,7 @@ fn replay_equilibrium<M: Model>(s: &Scenario<M>, w: &Witness, ev: &EquilibriumEv
                 Ok(again) if again.kind == pr.kind => match &pr.basin {
                     None => (true, format!("; proved again in interval arithmetic: {}", again.statement)),
                     // a basin shows something only where V_m does not increase
-                    Some(_) if !(exact_controller(sys) && matches!(sys.pot.shape, crate::potential::Shape::Smooth { m } if m >= 2)) => (
+                    Some(_) if !basin_applies(sys) => (
                         false,
                         "; the witness carries a basin, which needs the exact controller and the smooth potentials (V_m non-increasing); this scenario has neither or only one".to_string(),
                     ),

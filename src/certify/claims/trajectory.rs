@@ -155,7 +155,7 @@ pub(crate) fn replay_run<M: Model>(
         return Ok(r);
     }
     if let Some(pair) = g.pair_of(p) {
-        r.detail = Encounter::of(sys, &run, pair).map(|e| e.describe());
+        r.detail = Encounter::of(sys, &run, pair, spec.safety_fraction * sys.pot.r).map(|e| e.describe());
     }
     Ok(r)
 }
@@ -364,12 +364,8 @@ pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result
     let interval = if stopped.is_some() { None } else { clopper_pearson(k_bad, n_runs, 0.95) };
     let stat_note = match (interval, stopped) {
         (_, Some(q)) => format!(
-            "; {k_bad} of {n_runs} sampled runs violate it; Wald's sequential test on {} (H0: p ≤ {}, H1: p ≥ {}, error rates α = {}, β = {}: by Wald's bounds at most α/(1 − β) and β/(1 − α)) stopped the campaign at run {} and decided {}: no confidence interval is given, since the number of runs depends on the outcomes (a fixed-n Clopper–Pearson interval on the stopped sample under-covers)",
-            q.test.claim,
-            q.test.p0,
-            q.test.p1,
-            q.test.alpha,
-            q.test.beta,
+            "; {k_bad} of {n_runs} sampled runs violate it; {} stopped the campaign at run {} and decided {}: no confidence interval is given, since the number of runs depends on the outcomes (a fixed-n Clopper–Pearson interval on the stopped sample under-covers)",
+            q.test.describe(),
             q.stopped_at.unwrap_or(0),
             q.decision
         ),

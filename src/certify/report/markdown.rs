@@ -47,8 +47,11 @@ fn campaign_words(c: &crate::certify::campaign::outcomes::CampaignReport) -> Str
     if let Some(q) = &c.sequential {
         s.push_str(&match q.stopped_at {
             Some(at) => format!(
-                " Wald's sequential test on {} (H0: p ≤ {}, H1: p ≥ {}, error rates α = {}, β = {}: by Wald's bounds at most α/(1 − β) and β/(1 − α)) stopped the campaign at run {at}, after {} deciding runs with {} violations, and decided {}; no confidence interval is given after the stop.",
-                q.test.claim, q.test.p0, q.test.p1, q.test.alpha, q.test.beta, q.runs, q.violations, q.decision
+                " {} stopped the campaign at run {at}, after {} deciding runs with {} violations, and decided {}; no confidence interval is given after the stop.",
+                q.test.describe(),
+                q.runs,
+                q.violations,
+                q.decision
             ),
             None => format!(
                 " Wald's sequential test on {} did not decide ({} deciding runs, {} violations): the campaign ran its fixed number of runs.",

@@ -283,3 +283,22 @@ impl std::fmt::Display for Status {
         f.write_str(self.name())
     }
 }
+
+/// The words a note adds for the draws where the claim's quantity was undefined: "; undefined
+/// at `n` of the `of` `what` drawn (`why`), which count toward nothing" (nothing when n = 0).
+pub fn undefined_words(n: usize, of: usize, what: &str, why: &str) -> String {
+    if n == 0 {
+        return String::new();
+    }
+    format!("; undefined at {n} of the {of} {what} drawn ({why}), which count toward nothing")
+}
+
+/// The words a note adds for the apparent violations an independent re-check refuted:
+/// "; `n` `what` were refuted by `how`: the worst margin is of what was not refuted" (nothing
+/// when n = 0).
+pub fn refuted_words(n: usize, what: &str, how: &str) -> String {
+    if n == 0 {
+        return String::new();
+    }
+    format!("; {n} {what} were refuted by {how}: the worst margin is of what was not refuted")
+}
