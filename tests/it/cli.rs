@@ -245,3 +245,73 @@ fn the_formats_name_every_command_and_every_shipped_scenario() {
         }
     }
 }
+
+/// `corral versus`: each controller certified with the same seed and budget into its own
+/// directory; versus.json states each one's verdicts as its report.json does, and versus.md
+/// is one table with a column per controller. Bad lists are refused with one line naming
+/// `--controllers`.
+#[test]
+fn versus_puts_the_controllers_side_by_side() {
+    let out = crate::common::tmp("versus");
+    let o = out.to_str().unwrap();
+    let (code, stdout, err) = corral(&[
+        "versus",
+        "--scenario",
+        "scenarios/paper.toml",
+        "--controllers",
+        "exact,mutant-tau-sign",
+        "--budget",
+        "60",
+        "--runs",
+        "3",
+        "--out",
+        o,
+    ]);
+    assert_eq!(code, 1, "a claim is falsified under some controller: {err}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("versus.json")).unwrap()).unwrap();
+    assert_eq!(v["controllers"], serde_json::json!(["exact", "mutant-tau-sign"]));
+    for (k, c) in ["exact", "mutant-tau-sign"].iter().enumerate() {
+        let r: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join(c).join("report.json")).unwrap()).unwrap();
+        assert_eq!((&r["seed"], &r["budget"], &r["controller"]), (&v["seed"], &v["budget"], &serde_json::json!(c)));
+        let props = r["properties"].as_array().unwrap();
+        assert_eq!(props.len(), v["claims"].as_array().unwrap().len());
+        for (p, claim) in props.iter().zip(v["claims"].as_array().unwrap()) {
+            let cell = &claim["per_controller"][k];
+            assert_eq!((&claim["claim"], &cell["controller"]), (&p["name"], &serde_json::json!(c)));
+            assert_eq!((&cell["status"], &cell["checked"], &cell["worst"]), (&p["status"], &p["checked"], &p["worst"]));
+            if let Some(w) = p["witness"].as_str() {
+                assert_eq!(cell["witness"], serde_json::json!(format!("{c}/{w}")));
+                assert!(out.join(cell["witness"].as_str().unwrap()).is_file());
+            }
+        }
+    }
+    // the planted bug is caught where the exact controller holds
+    let identity = v["claims"].as_array().unwrap().iter().find(|c| c["claim"] == "lyapunov_identity").unwrap();
+    assert_eq!(identity["per_controller"][0]["status"], "holds");
+    assert_eq!(identity["per_controller"][1]["status"], "falsified");
+    // one table: every row has a cell per controller (no stray | inside a cell)
+    let md = std::fs::read_to_string(out.join("versus.md")).unwrap();
+    assert_eq!(stdout.trim_end(), md.trim_end());
+    for row in md.lines().filter(|l| l.starts_with('|')) {
+        let cells = row.replace("\\|", "").matches('|').count();
+        assert_eq!(cells, 4, "{row}");
+    }
+    let _ = std::fs::remove_dir_all(&out);
+    for (list, says) in [("exact,nope", "\"nope\""), ("exact,exact", "named twice"), ("exact", "at least two")] {
+        let bad = crate::common::tmp("versus-bad");
+        let (code, _, err) = corral(&[
+            "versus",
+            "--scenario",
+            "scenarios/paper.toml",
+            "--controllers",
+            list,
+            "--out",
+            bad.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 2, "{list}: {err}");
+        assert!(err.lines().count() == 1 && err.contains("--controllers") && err.contains(says), "{list}: {err}");
+        assert!(!bad.exists(), "nothing written for {list}");
+    }
+}

@@ -179,6 +179,38 @@ pub enum Command {
         #[arg(long, value_name = "K/N")]
         shard: Option<String>,
     },
+    /// Controllers side by side: certify the scenario under each controller of
+    /// --controllers with the same spec, seed and budget (the same sampled states, initial
+    /// conditions and runs for each); write DIR/versus.json, DIR/versus.md (one table, a
+    /// column per controller: each claim's verdict and worst margin, then the scenario's own
+    /// run with its control effort) and each controller's report in DIR/CONTROLLER/. Exit 1
+    /// if a claim is falsified under some controller, 3 if one is undecided.
+    Versus {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        /// Comma-separated controller names, at least two (e.g. exact,paper).
+        #[arg(long)]
+        controllers: String,
+        /// Property spec (TOML); default: properties/paper.toml (compiled in).
+        #[arg(long)]
+        properties: Option<PathBuf>,
+        /// Evaluations per claim (overrides the spec).
+        #[arg(long)]
+        budget: Option<usize>,
+        /// Seed (overrides the spec).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Wall-clock seconds per claim (overrides the spec).
+        #[arg(long = "time-limit")]
+        time_limit: Option<f64>,
+        /// Sampled runs of the campaign of the trajectory claims (overrides the spec's
+        /// campaign.runs).
+        #[arg(long)]
+        runs: Option<usize>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Run the campaign of the trajectory claims at every point of a grid over one or two
     /// numbers of the scenario file; write DIR/sweep.csv, DIR/sweep.md (per point: the
     /// violation probability of each trajectory claim with its 95 % interval, the smallest

@@ -10,6 +10,7 @@ mod progress;
 mod replay;
 mod residuals;
 mod simulate;
+mod versus;
 
 use args::Command;
 pub use output::Outcome;
@@ -53,6 +54,16 @@ fn main() -> ExitCode {
             certify::run(scenario, properties.as_deref(), ov, *threads, shard.as_deref(), dir)
         }
         Command::Merge { out, shards } => certify::merge(shards, out),
+        Command::Versus { scenario, controllers, properties, budget, seed, time_limit, runs, out } => {
+            let ov = corral::certify::into_dir::Overrides {
+                budget: *budget,
+                seed: *seed,
+                time_limit: *time_limit,
+                resume: false,
+                runs: *runs,
+            };
+            versus::run(scenario, controllers, properties.as_deref(), ov, out)
+        }
         Command::Sweep {
             scenario,
             vary,

@@ -6,4 +6,5 @@ pub mod markdown;
 #[allow(clippy::module_inception)]
 pub mod report;
 pub mod verdict;
+pub mod versus;
 pub mod witness;
