@@ -262,11 +262,25 @@ impl Staging {
                 no_link(&self.out, parent)?;
             }
         }
-        for old in stale {
+        for old in &stale {
             match std::fs::remove_file(self.out.join(old)) {
                 Ok(()) => {}
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
                 Err(e) => return Err(CorralError::io(self.out.join(old), e)),
+            }
+        }
+        // the directories the stale files leave empty go too (deepest first; a directory
+        // that still holds anything, or that this run writes into, stays)
+        let mut dirs: Vec<&Path> = stale
+            .iter()
+            .flat_map(|old| Path::new(old.as_str()).ancestors().skip(1))
+            .filter(|d| !d.as_os_str().is_empty())
+            .collect();
+        dirs.sort_by_key(|d| std::cmp::Reverse(d.components().count()));
+        dirs.dedup();
+        for d in dirs {
+            if !files.iter().any(|f| Path::new(f).starts_with(d)) {
+                let _ = std::fs::remove_dir(self.out.join(d));
             }
         }
         for f in &files {

@@ -298,6 +298,25 @@ fn versus_puts_the_controllers_side_by_side() {
         let cells = row.replace("\\|", "").matches('|').count();
         assert_eq!(cells, 4, "{row}");
     }
+    // the directory reused with other controllers: nothing of the first run's is left
+    let (code, _, err) = corral(&[
+        "versus",
+        "--scenario",
+        "scenarios/paper.toml",
+        "--controllers",
+        "exact,paper",
+        "--budget",
+        "20",
+        "--runs",
+        "2",
+        "--out",
+        o,
+    ]);
+    assert!(code == 0 || code == 1 || code == 3, "{err}");
+    assert!(
+        out.join("paper/report.json").is_file() && !out.join("mutant-tau-sign").exists(),
+        "a stale directory stays"
+    );
     let _ = std::fs::remove_dir_all(&out);
     for (list, says) in [("exact,nope", "\"nope\""), ("exact,exact", "named twice"), ("exact", "at least two")] {
         let bad = crate::common::tmp("versus-bad");

@@ -213,10 +213,16 @@ fn a_reused_output_directory_holds_one_run() {
         let bytes = std::fs::read(dir.join(&e.path)).unwrap();
         assert_eq!(format!("{:016x}", corral::io::staging::fnv1a64(&bytes)), e.fnv1a64, "{}", e.path);
     }
+    // the stale files' directory goes with them when nothing of this run is in it
     let mut on_disk = Vec::new();
-    for entry in std::fs::read_dir(dir.join("counterexamples")).unwrap() {
+    for entry in std::fs::read_dir(dir.join("counterexamples")).into_iter().flatten() {
         on_disk.push(format!("counterexamples/{}", entry.unwrap().file_name().to_string_lossy()));
     }
+    assert_eq!(
+        dir.join("counterexamples").exists(),
+        listed.iter().any(|f| f.starts_with("counterexamples/")),
+        "counterexamples/ is there exactly when the run wrote into it"
+    );
     for f in &on_disk {
         assert!(listed.contains(&f.as_str()), "{f} is on disk but not the run's");
     }
