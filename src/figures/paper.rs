@@ -52,11 +52,7 @@ pub(super) fn plane_layout<M: Dynamics>(d: &FigureData<M>, snapshots: bool) -> (
 /// The agents' legend entries: one per agent up to the palette's eight colours, else one
 /// for all (the colours repeat).
 fn agent_entries(n: usize, key: impl Fn(RGBColor) -> Key) -> Vec<Entry> {
-    if n <= 8 {
-        (0..n).map(|i| Entry { label: format!("agent {}", i + 1), key: key(color(i)) }).collect()
-    } else {
-        vec![Entry { label: format!("agents 1–{n} (8 colours, repeating)"), key: key(color(0)) }]
-    }
+    (0..n).map(|i| Entry { label: agent_label(n, i), key: key(color(i)) }).filter(|e| !e.label.is_empty()).collect()
 }
 
 /// Fig. 1: paths of all agents and of the region centre, start and end marked.

@@ -139,6 +139,16 @@ pub(super) struct Mark {
     pub label: String,
 }
 
+/// Agent `i`'s (0-based) legend label among `n`: one entry per agent up to the palette's
+/// eight colours, else one for all on the first agent and none (empty) for the others.
+pub(super) fn agent_label(n: usize, i: usize) -> String {
+    match (n <= 8, i) {
+        (true, _) => format!("agent {}", i + 1),
+        (false, 0) => format!("agents 1–{n} (8 colours, repeating)"),
+        (false, _) => String::new(),
+    }
+}
+
 /// How a legend entry is keyed.
 #[derive(Clone, Copy)]
 pub(super) enum Key {

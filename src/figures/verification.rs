@@ -70,25 +70,16 @@ pub(super) fn fig_distances<DB: DrawingBackend, M: Dynamics>(
     let (r, big_r) = (d.sys.pot.r, d.sys.pot.big_r);
     // each panel: its range and its bound from V_m(0) (dashed over the range, so that a
     // bound equal to it still shows), then the measured distances on top
+    // a range (solid) and its bound from V_m(0) (dashed)
+    let refs = |range: String, value: f64, bound: f64, name: &str| {
+        vec![
+            (format!("{range} = {value} m"), color(1), flat(value), Look::Line),
+            (format!("{status} {}", near(bound, value, name)), color(6), flat(bound), Look::Dashed),
+        ]
+    };
     let references = [
-        vec![
-            (format!("danger range r = {r} m"), color(1), flat(r), Look::Line),
-            (
-                format!("{status} {}", near(d.summary.min_separation_bound, r, "r")),
-                color(6),
-                flat(d.summary.min_separation_bound),
-                Look::Dashed,
-            ),
-        ],
-        vec![
-            (format!("communication range R = {big_r} m"), color(1), flat(big_r), Look::Line),
-            (
-                format!("{status} {}", near(d.summary.max_neighbor_distance_bound, big_r, "R")),
-                color(6),
-                flat(d.summary.max_neighbor_distance_bound),
-                Look::Dashed,
-            ),
-        ],
+        refs("danger range r".into(), r, d.summary.min_separation_bound, "r"),
+        refs("communication range R".into(), big_r, d.summary.max_neighbor_distance_bound, "R"),
     ];
     let measured = [
         vec![
@@ -125,12 +116,7 @@ pub(super) fn fig_estimates<DB: DrawingBackend, M: Dynamics>(
         let mut series =
             vec![(format!("true value θ{} = {}", sub(&(l + 1).to_string()), d.sys.theta[l]), BLACK, t, Look::Dashed)];
         for i in 0..d.sys.n {
-            // one legend entry per agent up to the palette's eight colours, else one for all
-            let label = match (d.sys.n <= 8, i) {
-                (true, _) => format!("agent {}", i + 1),
-                (false, 0) => format!("agents 1–{} (8 colours, repeating)", d.sys.n),
-                (false, _) => String::new(),
-            };
+            let label = agent_label(d.sys.n, i);
             series.push((label, color(i), ts(d.run, |s| s.point.th[lay.theta(i, l)]), Look::Line));
         }
         panels.push((
@@ -151,11 +137,7 @@ pub(super) fn fig_control<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB,
     let norm = |v: [f64; 2]| (v[0] * v[0] + v[1] * v[1]).sqrt();
     let mut series = Vec::new();
     for i in 0..d.sys.n {
-        let label = match (d.sys.n <= 8, i) {
-            (true, _) => format!("agent {}", i + 1),
-            (false, 0) => format!("agents 1–{} (8 colours, repeating)", d.sys.n),
-            (false, _) => String::new(),
-        };
+        let label = agent_label(d.sys.n, i);
         let pts = d.run.samples.iter().zip(&u).map(|(s, x)| (s.point.t, norm(x[i]))).collect();
         series.push((label, color(i), pts, Look::Line));
     }

@@ -128,14 +128,20 @@ fn print_report(report: &certify::Report) -> Result<Outcome> {
             }
         );
     }
-    let any = |s: Status| report.properties.iter().any(|p| p.status == s);
-    Ok(if any(Status::Falsified) {
+    Ok(outcome_of(&report.properties))
+}
+
+/// The exit of a certification from its verdicts: 1 if a claim is falsified, 3 if none is
+/// and one is inconclusive or not checked, else 0.
+pub fn outcome_of<'a>(claims: impl IntoIterator<Item = &'a certify::ClaimReport> + Clone) -> Outcome {
+    let any = |s: Status| claims.clone().into_iter().any(|p| p.status == s);
+    if any(Status::Falsified) {
         Outcome::Fails
     } else if any(Status::NotChecked) || any(Status::Inconclusive) {
         Outcome::Undecided
     } else {
         Outcome::Success
-    })
+    }
 }
 
 /// The flags of `corral sweep`.

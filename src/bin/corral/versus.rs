@@ -4,9 +4,9 @@
 
 use crate::args::ScenarioArgs;
 use crate::Outcome;
+use corral::certify;
 use corral::certify::report::versus::{markdown, versus};
 use corral::certify::spec::PropertySpec;
-use corral::certify::{self, Status};
 use corral::error::{CorralError, Result};
 use corral::laws::Controller;
 use std::path::Path;
@@ -92,12 +92,5 @@ pub fn run(
     corral::io::write_atomic(&stage.path().join("versus.md"), md.as_bytes())?;
     stage.commit()?;
     crate::say!("{}", md.trim_end());
-    let any = |st: Status| entries.iter().flat_map(|e| &e.1.properties).any(|p| p.status == st);
-    Ok(if any(Status::Falsified) {
-        Outcome::Fails
-    } else if any(Status::NotChecked) || any(Status::Inconclusive) {
-        Outcome::Undecided
-    } else {
-        Outcome::Success
-    })
+    Ok(crate::certify::outcome_of(entries.iter().flat_map(|e| &e.1.properties)))
 }
