@@ -87,6 +87,7 @@ pub fn main() {
         neighbors,
         collision_pairs: CollisionPairs::Neighbors,
         controller: Controller::Exact,
+        custom: None,
         jacobian: JacobianMode::Colored,
     };
     for k in 0..4 {

@@ -23,8 +23,14 @@ fn main() {
     });
     let t_end: f64 = args.next().and_then(|a| a.parse().ok()).unwrap_or(s.sim.t_end.min(3.0));
     let times = RefCell::new(Vec::new());
-    let set =
-        Settings { rtol: s.sim.rtol, atol: s.sim.atol, h_max: sim::MAX_STEP, max_steps: 5_000_000, deadline: None };
+    let set = Settings {
+        rtol: s.sim.rtol,
+        atol: s.sim.atol,
+        h_max: sim::MAX_STEP,
+        max_steps: 5_000_000,
+        deadline: None,
+        halt: None,
+    };
     let sol = integrate_with(
         Method::Dop853,
         |t, y, dy| {

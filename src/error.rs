@@ -40,6 +40,17 @@ pub enum CorralError {
         /// what was not written, and what was kept
         what: String,
     },
+    /// A control law of the library's user failed at a state (it returned an error, the
+    /// wrong sizes or a non-finite number): the run stopped there; no verdict was formed.
+    #[error("the control law {law} failed at t = {t} s: {message}")]
+    Law {
+        /// the law's name
+        law: String,
+        /// the time (s)
+        t: f64,
+        /// what went wrong
+        message: String,
+    },
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {

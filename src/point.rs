@@ -42,6 +42,11 @@ impl Layout {
     pub fn theta(&self, i: usize, l: usize) -> usize {
         i * self.p + l
     }
+    /// Length of the integrator vector of a point ([`Point::to_state`]): 2·N·m + N·p.
+    #[inline]
+    pub fn state_len(&self) -> usize {
+        2 * self.plane_states() + self.n * self.p
+    }
     /// Number of plane states N·m.
     #[inline]
     pub fn plane_states(&self) -> usize {
@@ -113,10 +118,11 @@ impl Point<f64> {
         y.extend_from_slice(&self.th);
         y
     }
-    /// The point at time t of an integrator vector.
+    /// The point at time t of an integrator vector (the numbers after Θ̂, the states of a
+    /// user's control law, are not the point's).
     pub fn from_state(l: Layout, t: f64, y: &[f64]) -> Point<f64> {
         let nx = l.plane_states();
-        Point { t, x: (0..nx).map(|k| [y[2 * k], y[2 * k + 1]]).collect(), th: y[2 * nx..].to_vec() }
+        Point { t, x: (0..nx).map(|k| [y[2 * k], y[2 * k + 1]]).collect(), th: y[2 * nx..2 * nx + l.n * l.p].to_vec() }
     }
     /// The decision vector (t, X, Θ̂) of the pointwise searches.
     pub fn to_decision(&self) -> Vec<f64> {

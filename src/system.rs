@@ -65,8 +65,12 @@ pub struct System<M: Dynamics> {
     pub neighbors: Vec<Vec<usize>>,
     /// Collision-pair option.
     pub collision_pairs: CollisionPairs,
-    /// Controller.
+    /// The registered control law; with a law of the library's user in `custom`, the
+    /// design whose V_m the samples report (the exact one).
     pub controller: Controller,
+    /// A control law of the library's user in place of the registered one
+    /// ([`crate::scenario::Scenario::with_law`]).
+    pub custom: Option<law::UserLaw<M>>,
     /// Jacobian products: coloured (default) or dense.
     pub jacobian: JacobianMode,
 }
@@ -83,6 +87,14 @@ pub struct Interactions {
 }
 
 impl<M: Dynamics> System<M> {
+    /// The name of the law in force: the user's law, or the registered one.
+    pub fn law_name(&self) -> &str {
+        self.custom.as_ref().map_or(self.controller.name(), |l| l.name())
+    }
+    /// Whether the law in force is the registered `c` (never true with a user's law).
+    pub fn runs(&self, c: Controller) -> bool {
+        self.custom.is_none() && self.controller == c
+    }
     /// Order m.
     pub fn m(&self) -> usize {
         self.model.order()
@@ -243,5 +255,75 @@ impl<M: Dynamics> System<M> {
             d.min_collision_pair_agents = d.min_pair_agents;
         }
         d
+    }
+}
+
+/// Control laws of the library's user (`crate::controller::custom` checks and runs them).
+pub mod law {
+    use super::System;
+    use crate::model::Dynamics;
+    use crate::point::Point;
+    use std::sync::Arc;
+
+    /// What a control law computes at one state.
+    #[derive(Debug, Clone, PartialEq)]
+    pub struct LawOutput {
+        /// u_i, per agent (N)
+        pub u: Vec<[f64; 2]>,
+        /// `$\dot{\hat\theta}_i$`, flattened per agent (N·p)
+        pub theta_hat_dot: Vec<f64>,
+        /// the derivative of the law's own states, flattened per agent (N·s)
+        pub states_dot: Vec<f64>,
+    }
+
+    /// A control law of the library's user, evaluated in `f64`.
+    ///
+    /// `control` sees the whole closed loop's description (`sys`: its pair sets by
+    /// `sys.structure(&pt.x)`, the plant model with its
+    /// regressors and gains, the region's signals, the potentials and their gradient
+    /// `crate::field`, the gains κ and Γ, the neighbour graph), the state `pt` (t, X, Θ̂; the
+    /// true θ in `sys.theta` is the plant's and must not be read by a controller) and the law's
+    /// own states. An `Err` stops the run there: the simulation reports it, `certify` returns
+    /// it as an error and never as a verdict.
+    pub trait ControlLaw<M: Dynamics>: Send + Sync {
+        /// The name in reports and witnesses (`options.controller`): letters, digits, `-` and
+        /// `_`, and none of the registered laws' names.
+        fn name(&self) -> &str;
+        /// One line on what the law is.
+        fn about(&self) -> String {
+            format!("the control law {} of the library's user", self.name())
+        }
+        /// How many states of its own the law carries per agent (filters) in the closed
+        /// loop `sys`; 0 by default.
+        fn states_per_agent(&self, _sys: &System<M>) -> usize {
+            0
+        }
+        /// The law's states at the start of a run at `pt` (N·s numbers, agent-major); zeros
+        /// by default.
+        fn initial_states(&self, sys: &System<M>, _pt: &Point<f64>) -> Result<Vec<f64>, String> {
+            Ok(vec![0.0; sys.n * self.states_per_agent(sys)])
+        }
+        /// u, Θ̂̇ and the derivative of the law's states at `pt`.
+        fn control(&self, sys: &System<M>, pt: &Point<f64>, states: &[f64]) -> Result<LawOutput, String>;
+        /// The law's own Lyapunov function at `pt`, if it states one: then
+        /// `lyapunov_along_runs` checks that it does not rise along runs.
+        fn lyapunov(&self, _sys: &System<M>, _pt: &Point<f64>, _states: &[f64]) -> Option<f64> {
+            None
+        }
+    }
+
+    /// A [`ControlLaw`] held by a system: shared, cloned with it.
+    pub struct UserLaw<M: Dynamics>(pub Arc<dyn ControlLaw<M>>);
+
+    impl<M: Dynamics> Clone for UserLaw<M> {
+        fn clone(&self) -> Self {
+            UserLaw(Arc::clone(&self.0))
+        }
+    }
+
+    impl<M: Dynamics> std::fmt::Debug for UserLaw<M> {
+        fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            write!(f, "UserLaw({:?})", self.0.name())
+        }
     }
 }

@@ -6,11 +6,13 @@
     run = s.simulate()                         # t, q, theta_hat, V, u (T, N, 2), summary
     rep = s.certify(budget=200)                # the report.json dict
     ok, info = corral.replay("out/counterexamples/collision_avoidance.json")
+    mine = s.with_controller(fn)               # fn(t, q, theta_hat) -> (u, theta_hat_dot)
+    v = corral.versus([s, mine], out="out/vs") # side by side: the versus.json dict
 
 Bad input raises ValueError with the command line's one-line message; long calls release
 the GIL and stop on Ctrl-C (KeyboardInterrupt).
 """
 
-from ._corral import Scenario, replay, __version__, _bench_eval
+from ._corral import Scenario, replay, versus, __version__, _bench_eval
 
-__all__ = ["Scenario", "replay", "__version__"]
+__all__ = ["Scenario", "replay", "versus", "__version__"]

@@ -5,7 +5,10 @@
 //! thread with the GIL released while the calling thread checks for Ctrl-C.
 
 use corral::certify::{self, spec::PropertySpec, Witness};
+use corral::controller::{ControlLaw, LawOutput, UserLaw};
+use corral::models::BuiltinModel;
 use corral::scenario::{Overrides, Scenario as Sc};
+use corral::{Point, System};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -84,6 +87,74 @@ fn nested<'py, T: for<'a> pyo3::FromPyObject<'a, 'py>>(
         .map_err(|_| PyValueError::new_err(format!("{what}: has the wrong number of dimensions")))
 }
 
+/// A Python callable as a control law: `fn(t, q, theta_hat) -> (u, theta_hat_dot)` with q
+/// (N, m, 2) and theta_hat (N, p) numpy arrays, u (N, 2) and theta_hat_dot (N, p) back;
+/// `v(t, q, theta_hat) -> float`, if given, its Lyapunov function. Called with the GIL
+/// held, from whichever thread integrates (certify's runs are parallel: the calls take
+/// turns).
+struct Callback {
+    name: String,
+    control: Py<PyAny>,
+    v: Option<Py<PyAny>>,
+}
+
+impl Callback {
+    /// (t, q, theta_hat) as the callable's arguments.
+    fn args<'py>(
+        py: Python<'py>,
+        sys: &System<BuiltinModel>,
+        pt: &Point<f64>,
+    ) -> PyResult<(f64, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let l = sys.layout();
+        let q: Vec<f64> = pt.x.iter().flat_map(|p| [p[0], p[1]]).collect();
+        Ok((pt.t, array(py, q, &[l.n, l.m, 2])?, array(py, pt.th.clone(), &[l.n, l.p])?))
+    }
+    /// A returned array as `shape` floats, or what is wrong with it.
+    fn floats(py: Python<'_>, v: &Bound<'_, PyAny>, what: &str, shape: &[usize]) -> Result<Vec<f64>, String> {
+        let np = py.import("numpy").map_err(|e| e.to_string())?;
+        let a = np
+            .call_method1("asarray", (v, "float64"))
+            .map_err(|e| format!("{what} is not an array of numbers ({e})"))?;
+        let got: Vec<usize> = a.getattr("shape").and_then(|s| s.extract()).map_err(|e| e.to_string())?;
+        if got != shape {
+            return Err(format!("returned {what} of shape {got:?}, not {shape:?}"));
+        }
+        a.call_method0("ravel")
+            .and_then(|r| r.call_method0("tolist"))
+            .and_then(|r| r.extract())
+            .map_err(|e| e.to_string())
+    }
+}
+
+impl ControlLaw<BuiltinModel> for Callback {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn about(&self) -> String {
+        format!("the Python callback {}", self.name)
+    }
+    fn control(&self, sys: &System<BuiltinModel>, pt: &Point<f64>, _: &[f64]) -> Result<LawOutput, String> {
+        let l = sys.layout();
+        Python::attach(|py| {
+            let args = Self::args(py, sys, pt).map_err(|e| e.to_string())?;
+            let r = self.control.bind(py).call1(args).map_err(|e| format!("the callback raised {e}"))?;
+            let pair: (Bound<'_, PyAny>, Bound<'_, PyAny>) =
+                r.extract().map_err(|_| "returned something other than a pair (u, theta_hat_dot)".to_string())?;
+            let u = Self::floats(py, &pair.0, "u", &[l.n, 2])?;
+            let theta_hat_dot = Self::floats(py, &pair.1, "theta_hat_dot", &[l.n, l.p])?;
+            Ok(LawOutput { u: u.chunks(2).map(|c| [c[0], c[1]]).collect(), theta_hat_dot, states_dot: vec![] })
+        })
+    }
+    fn lyapunov(&self, sys: &System<BuiltinModel>, pt: &Point<f64>, _: &[f64]) -> Option<f64> {
+        let v = self.v.as_ref()?;
+        Python::attach(|py| {
+            let args = Self::args(py, sys, pt).ok()?;
+            // a V that raises or is not a number is NaN: never a passed check
+            Some(v.bind(py).call1(args).and_then(|x| x.extract::<f64>()).unwrap_or(f64::NAN))
+        })
+    }
+}
+
 /// A scenario (the TOML file of the command line), validated.
 #[pyclass(name = "Scenario", module = "corral", frozen)]
 struct Scenario {
@@ -129,6 +200,33 @@ impl Scenario {
         Ok(Scenario { s: self.s.with_options(&ov).map_err(value_error)? })
     }
 
+    /// The same scenario closed by a control law written in Python: `control(t, q,
+    /// theta_hat) -> (u, theta_hat_dot)` (q (N, m, 2), theta_hat (N, p), u (N, 2),
+    /// theta_hat_dot (N, p)); `V(t, q, theta_hat) -> float`, if given, its Lyapunov
+    /// function (checked along runs by lyapunov_along_runs); `name` (default: the
+    /// function's `__name__`, or "callback") names it in reports and witnesses. The law is
+    /// called once at t = 0 here: a callback that raises, returns the wrong shape or a
+    /// non-finite number is refused with ValueError naming it; later, the same stops the run.
+    #[pyo3(signature = (control, V=None, name=None))]
+    #[allow(non_snake_case)]
+    fn with_controller(
+        &self,
+        py: Python<'_>,
+        control: Py<PyAny>,
+        V: Option<Py<PyAny>>,
+        name: Option<String>,
+    ) -> PyResult<Self> {
+        if !control.bind(py).is_callable() || V.as_ref().is_some_and(|v| !v.bind(py).is_callable()) {
+            return Err(PyValueError::new_err("with_controller: control and V must be callables"));
+        }
+        let name = name.unwrap_or_else(|| {
+            let n: Option<String> = control.bind(py).getattr("__name__").and_then(|n| n.extract()).ok();
+            n.filter(|n| corral::controller::custom::check_name(n).is_ok()).unwrap_or_else(|| "callback".into())
+        });
+        let law = UserLaw::new(Callback { name, control, v: V });
+        Ok(Scenario { s: self.s.with_law(law).map_err(value_error)? })
+    }
+
     /// The scenario's name.
     #[getter]
     fn name(&self) -> String {
@@ -153,7 +251,7 @@ impl Scenario {
     #[getter]
     fn options(&self) -> (String, String, String) {
         let o = &self.s.options;
-        (o.controller.name().into(), o.potentials.name().into(), o.collision_pairs.name().into())
+        (self.s.system.law_name().into(), o.potentials.name().into(), o.collision_pairs.name().into())
     }
     /// The scenario's own initial state: (t, q (N, m, 2), theta_hat (N, p)).
     #[getter]
@@ -174,6 +272,12 @@ impl Scenario {
         theta_hat: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let sys = &self.s.system;
+        if sys.custom.is_some() {
+            return Err(PyValueError::new_err(format!(
+                "eval evaluates a registered law's tower; this scenario is closed by the callback {}: call it directly",
+                sys.law_name()
+            )));
+        }
         let state = corral::io::StateFile { t, q: nested(py, q, "q")?, theta_hat: nested(py, theta_hat, "theta_hat")? };
         let pt = state.to_point(sys).map_err(value_error)?;
         let ev = corral::lyapunov::evaluate(sys, &pt);
@@ -211,7 +315,7 @@ impl Scenario {
                 // through the schema, so that t_end meets the scenario file's rule
                 let mut raw = self.s.schema.clone();
                 raw.simulation.t_end = t;
-                Sc::from_schema(raw, &Overrides::default()).map_err(value_error)?
+                self.s.revalidate(raw).map_err(value_error)?
             }
         };
         if let Some(st) = state {
@@ -227,6 +331,9 @@ impl Scenario {
         let run = interruptible(py, || corral::sim::simulate(&s.system, &s.initial, &s.sim, |_| {}))?;
         if corral::interrupt::requested() {
             return Err(PyRuntimeError::new_err("interrupted"));
+        }
+        if let Some(f) = run.failure {
+            return Err(value_error(f.into()));
         }
         let l = s.system.layout();
         let t_len = run.samples.len();
@@ -299,12 +406,18 @@ impl Scenario {
 }
 
 /// Re-check a witness file from the file alone (as `corral replay`): (confirmed, info) with
-/// info = {property, margin, error, threshold, detail, cut}.
+/// info = {property, margin, error, threshold, detail, cut}. A witness of a Python control
+/// law replays with `scenario`, a scenario closed by that law (`with_controller`).
 #[pyfunction]
-fn replay<'py>(py: Python<'py>, path: PathBuf) -> PyResult<(bool, Bound<'py, PyDict>)> {
+#[pyo3(signature = (path, scenario=None))]
+fn replay<'py>(py: Python<'py>, path: PathBuf, scenario: Option<&Scenario>) -> PyResult<(bool, Bound<'py, PyDict>)> {
     let src = corral::io::read_text(&path).map_err(value_error)?;
     let w: Witness = corral::io::from_json(&src, &format!("witness {}", path.display())).map_err(value_error)?;
-    let r = interruptible(py, || certify::replay(&w))?.map_err(value_error)?;
+    let r = match scenario {
+        None => interruptible(py, || certify::replay(&w))?,
+        Some(s) => interruptible(py, || certify::replay_like(&w, &s.s))?,
+    }
+    .map_err(value_error)?;
     let d = PyDict::new(py);
     d.set_item("property", w.property.as_str())?;
     d.set_item("margin", r.margin)?;
@@ -313,6 +426,37 @@ fn replay<'py>(py: Python<'py>, path: PathBuf) -> PyResult<(bool, Bound<'py, PyD
     d.set_item("detail", r.detail)?;
     d.set_item("cut", r.cut)?;
     Ok((r.confirmed, d))
+}
+
+/// Certify each scenario (one scenario closed by different laws: registered ones through
+/// `with_options`, Python ones through `with_controller`) with the same spec, seed and
+/// budget, into `out/LAW/`, and write versus.json and versus.md there (as `corral versus`);
+/// returns the versus.json dict.
+#[pyfunction]
+#[pyo3(signature = (scenarios, out, budget=None, seed=None, properties=None, time_limit=None))]
+fn versus<'py>(
+    py: Python<'py>,
+    scenarios: Vec<PyRef<'py, Scenario>>,
+    out: PathBuf,
+    budget: Option<usize>,
+    seed: Option<u64>,
+    properties: Option<PathBuf>,
+    time_limit: Option<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let spec = match &properties {
+        Some(p) => PropertySpec::load(p),
+        None => PropertySpec::parse(certify::spec::DEFAULT_SPEC),
+    }
+    .map_err(value_error)?;
+    let list: Vec<Sc> = scenarios.iter().map(|s| s.s.clone()).collect();
+    let ov = certify::into_dir::Overrides { budget, seed, time_limit, resume: false, ..Default::default() };
+    let done = interruptible(py, || {
+        certify::versus::versus_into(&list, &spec, &ov, &out, &|_, _, _, _| {}, &corral::figures::witness::draw_all)
+    })?
+    .map_err(value_error)?;
+    let c = done.ok_or_else(|| PyRuntimeError::new_err("interrupted: nothing written"))?;
+    let text = serde_json::to_string(&c.versus).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    from_json(py, &text)
 }
 
 /// Seconds per call of the Rust evaluation behind `Scenario.eval`, at the scenario's own
@@ -335,6 +479,7 @@ fn _bench_eval(scenario: &Scenario, calls: usize) -> f64 {
 fn _corral(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Scenario>()?;
     m.add_function(wrap_pyfunction!(replay, m)?)?;
+    m.add_function(wrap_pyfunction!(versus, m)?)?;
     m.add_function(wrap_pyfunction!(_bench_eval, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

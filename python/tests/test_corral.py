@@ -229,3 +229,117 @@ def test_the_guide_overhead_table_is_the_benchmarks():
     assert [r[:3] for r in fresh[2:]] == [r[:3] for r in committed[2:]]
     for r in committed[2:] + fresh[2:]:
         assert abs(float(r[5]) - float(r[4]) / float(r[3])) < 0.02 * float(r[5]), r
+
+
+def exact_as_callback(s):
+    """The shipped exact controller, called through `eval`, as a Python control law."""
+
+    def exact_law(t, q, theta_hat):
+        d = s.eval(t, q, theta_hat)
+        return d["u"], d["theta_hat_dot"]
+
+    return exact_law
+
+
+def test_a_callback_equal_to_a_shipped_law_reproduces_its_run():
+    s = corral.Scenario.from_file(scenario_file("paper"))
+    mine = s.with_controller(exact_as_callback(s))
+    assert mine.options[0] == "exact_law"
+    a, b = s.simulate(t_end=2.0), mine.simulate(t_end=2.0)
+    assert b["summary"]["controller"] == "exact_law"
+    np.testing.assert_array_equal(a["t"], b["t"])
+    # the same right-hand side, evaluated through Python: equal to rounding
+    np.testing.assert_allclose(b["q"], a["q"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(b["theta_hat"], a["theta_hat"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(b["u"], a["u"], rtol=1e-9, atol=1e-9)
+    # a lambda has no usable name: "callback", or the one given
+    assert s.with_controller(lambda t, q, th: exact_as_callback(s)(t, q, th)).options[0] == "callback"
+    assert s.with_controller(exact_as_callback(s), name="mine").options[0] == "mine"
+    with pytest.raises(ValueError, match=r"^law name = \"exact\": is a registered controller's name"):
+        s.with_controller(exact_as_callback(s), name="exact")
+    # eval is the registered law's: refused for a callback's scenario
+    with pytest.raises(ValueError, match="closed by the callback exact_law"):
+        mine.eval(0.0, *s.initial[1:])
+
+
+def test_certify_runs_a_callback_and_says_what_does_not_apply(tmp_path):
+    s = corral.Scenario.from_file(scenario_file("paper"))
+    base = exact_as_callback(s)
+    n = s.n
+
+    def V(t, q, theta_hat):
+        return s.eval(t, q, theta_hat)["V"]
+
+    mine = s.with_controller(base, V=V, name="pylaw")
+    rep = mine.certify(budget=30, seed=1, out=str(tmp_path / "out"))
+    assert rep["controller"] == "pylaw"
+    by = {p["name"]: p for p in rep["properties"]}
+    for c in ["pair_cancellation", "lyapunov_identity", "lyapunov_decrease", "continuity"]:
+        assert by[c]["status"] == "not_applicable" and "library's user" in by[c]["note"]
+    # V given: checked along the runs, as for the exact controller on the same runs
+    exact = {p["name"]: p for p in s.certify(budget=30, seed=1)["properties"]}
+    for c in ["lyapunov_along_runs", "collision_avoidance", "connectivity"]:
+        assert (by[c]["status"], by[c]["checked"]) == (exact[c]["status"], exact[c]["checked"]), c
+    # its witnesses replay with the callback's scenario, not from the file alone
+    w = tmp_path / "out" / "counterexamples" / "collision_avoidance.json"
+    assert w.exists()
+    ok, info = corral.replay(str(w), scenario=mine)
+    assert ok and info["margin"] < 0
+    with pytest.raises(ValueError, match=r"is not a registered law"):
+        corral.replay(str(w))
+    # side by side with the exact controller, by name
+    v = corral.versus([s, mine], out=str(tmp_path / "vs"), budget=30, seed=1)
+    assert v["controllers"] == ["exact", "pylaw"]
+    assert (tmp_path / "vs" / "pylaw" / "report.json").exists() and (tmp_path / "vs" / "versus.md").exists()
+    with pytest.raises(ValueError, match=r"is named twice"):
+        corral.versus([mine, mine], out=str(tmp_path / "vs2"))
+
+
+@pytest.mark.parametrize(
+    "bad,said",
+    [
+        (lambda u, th: (u[:-1], th), r"returned u of shape \[3, 2\], not \[4, 2\]"),
+        (lambda u, th: (u, th[:, :1]), r"returned theta_hat_dot of shape \[4, 1\], not \[4, 3\]"),
+        (lambda u, th: (u * np.nan, th), r"returned u_1 = \[NaN, NaN\], not finite"),
+        (lambda u, th: u, r"returned something other than a pair"),
+        (lambda u, th: 1 / 0, r"the callback raised ZeroDivisionError"),
+    ],
+)
+def test_a_bad_callback_is_refused_naming_it_and_the_time(bad, said):
+    s = corral.Scenario.from_file(scenario_file("paper"))
+    base = exact_as_callback(s)
+
+    def at_start(t, q, th):
+        return bad(*base(t, q, th))
+
+    with pytest.raises(ValueError, match=r"^the control law broken failed at t = 0 s: " + said):
+        s.with_controller(at_start, name="broken")
+
+    def later(t, q, th):
+        return bad(*base(t, q, th)) if t >= 0.25 else base(t, q, th)
+
+    late = s.with_controller(later, name="late")
+    with pytest.raises(ValueError, match=r"^the control law late failed at t = 0\.2[5-9]\d* s: " + said):
+        late.simulate(t_end=1.0)
+    with pytest.raises(ValueError, match=r"^the control law late failed at t = "):
+        late.certify(budget=10, seed=1)
+
+
+def test_the_guide_callback_table_is_the_benchmark():
+    """docs/guide/controller.md's table of a Python law's cost: the benchmark's header and
+    rows (scenario, N, m), and a cost per call that is the difference of the two runs over
+    the calls; the timings depend on the machine and are not compared."""
+    import re
+    import sys
+
+    p = subprocess.run([sys.executable, os.path.join(ROOT, "python", "benches", "callback_cost.py")], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    fresh = [[c.strip() for c in l.strip("|").split("|")] for l in p.stdout.strip().splitlines()]
+    text = open(os.path.join(ROOT, "docs", "guide", "controller.md")).read()
+    block = re.search(r"(?ms)^<!-- table python-callback: .*?-->\n(.*?)^<!-- end table python-callback -->", text).group(1)
+    committed = [[c.strip() for c in l.strip("|").split("|")] for l in block.strip().splitlines()]
+    assert fresh[0] == committed[0]
+    assert [r[:3] for r in fresh[2:]] == [r[:3] for r in committed[2:]]
+    for r in committed[2:] + fresh[2:]:
+        per_call = (float(r[4]) - float(r[3])) / int(r[5]) * 1e6
+        assert abs(float(r[6]) - per_call) <= 0.02 * abs(per_call) + 0.5, r

@@ -36,6 +36,7 @@ pub mod run;
 pub mod search;
 pub mod shard;
 pub mod spec;
+pub mod versus;
 
 pub use claim::Claim;
 pub use context::{inputs_checksum, Context, Plan, RunSettings};
@@ -45,5 +46,5 @@ pub use property::{Group, Kind, Property};
 pub use report::report::{Bounds, Report};
 pub use report::verdict::{ClaimReport, DrawBound, Status};
 pub use report::witness::{EquilibriumEvidence, Replay, View, Witness, WitnessPlot};
-pub use run::{certify, certify_planned, replay, replay_with, Certification, CAMPAIGN_FILE};
+pub use run::{certify, certify_planned, replay, replay_like, replay_with, Certification, CAMPAIGN_FILE};
 pub use search::sampling;

@@ -90,6 +90,21 @@ pub const PARTS: [Property; 6] = [
 ];
 
 impl Property {
+    /// Why this claim is not searched when a control law of the library's user closes the
+    /// loop (`states_v`: the law states a Lyapunov function of its own), if it is not: the
+    /// pointwise claims and continuity are steps of the exact design's proof, taken by
+    /// differentiating its tower, which a law evaluated in f64 does not have; the
+    /// trajectory claims and the potentials' properties do not depend on the law.
+    pub fn not_for_user_law(self, states_v: bool) -> Option<&'static str> {
+        match self {
+            Property::PairCancellation | Property::LyapunovIdentity | Property::LyapunovDecrease => {
+                Some("a step of the exact design's proof, at sampled states of its tower; a control law of the library's user has no tower (its own V is checked along runs: lyapunov_along_runs)")
+            }
+            Property::Continuity => Some("continuity of the exact design's u and V_m across the switching surfaces; a control law of the library's user is checked on its runs"),
+            Property::LyapunovAlongRuns if !states_v => Some("the control law of the library's user states no Lyapunov function (ControlLaw::lyapunov)"),
+            _ => None,
+        }
+    }
     /// The claim of a name.
     pub fn from_name(name: &str) -> Option<Property> {
         Property::ALL.iter().copied().find(|p| p.name() == name)

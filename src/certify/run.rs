@@ -44,7 +44,7 @@ pub(crate) fn check_resume<M: Model>(s: &Scenario<M>, e: &Report, run: &RunSetti
         ("seed", e.seed.to_string(), run.seed.to_string()),
         ("budget", e.budget.to_string(), run.budget.to_string()),
         ("time_limit", e.time_limit.to_string(), run.time_limit.to_string()),
-        ("controller", e.controller.clone(), s.options.controller.name().to_string()),
+        ("controller", e.controller.clone(), s.system.law_name().to_string()),
         ("potentials", e.potentials.clone(), s.options.potentials.name().to_string()),
         ("collision_pairs", e.collision_pairs.clone(), s.options.collision_pairs.name().to_string()),
     ] {
@@ -99,6 +99,8 @@ pub fn certify_planned<M: Model>(
             c.clone()
         } else if spec.skips(p) {
             ClaimReport::not_applicable(p, "skipped by the property spec")
+        } else if let Some(why) = user_law_skips(s, p) {
+            ClaimReport::not_applicable(p, why)
         } else if crate::interrupt::requested() {
             ClaimReport::interrupted(p)
         } else {
@@ -113,9 +115,18 @@ pub fn certify_planned<M: Model>(
     // the campaign's runs are part of the outputs whenever a claim reads them, also when
     // every such claim was carried over from an interrupted run
     if !crate::interrupt::requested() && Property::ALL.iter().any(|&p| p.reads_runs() && !spec.skips(p)) {
-        ctx.campaign();
+        if let Some(f) = &ctx.campaign().failure {
+            return Err(f.clone().into());
+        }
     }
     assemble(ctx, props, inputs)
+}
+
+/// Why claim `p` is not searched for the scenario's user law, if it has one and it is not
+/// ([`Property::not_for_user_law`]).
+pub(crate) fn user_law_skips<M: Model>(s: &Scenario<M>, p: Property) -> Option<&'static str> {
+    let law = s.system.custom.as_ref()?;
+    p.not_for_user_law(law.states_lyapunov(&s.system, &s.initial))
 }
 
 /// Write report.json, report.md and campaign.json for the claims' reports `props`.
@@ -132,8 +143,8 @@ pub(crate) fn assemble<M: Model>(ctx: Context<M>, props: Vec<ClaimReport>, input
                 (!c.status.established()).then(|| format!("{p} is {}", c.status))
             })
             .collect();
-    let premise_failed = if s.system.controller != crate::laws::Controller::Exact {
-        Some(format!("the controller is {}, not the exact one", s.system.controller.name()))
+    let premise_failed = if !s.system.runs(crate::laws::Controller::Exact) {
+        Some(format!("the controller is {}, not the exact one", s.system.law_name()))
     } else {
         (!failed.is_empty()).then(|| failed.join(", "))
     };
@@ -166,7 +177,7 @@ pub(crate) fn assemble<M: Model>(ctx: Context<M>, props: Vec<ClaimReport>, input
     };
     let report = Report {
         scenario: s.name.clone(),
-        controller: s.options.controller.name().into(),
+        controller: s.system.law_name().into(),
         potentials: s.options.potentials.name().into(),
         collision_pairs: s.options.collision_pairs.name().into(),
         seed: run.seed,
@@ -211,6 +222,16 @@ pub fn replay_with<M: Model>(w: &Witness, model: M) -> Result<Replay> {
     let claim = w.claim()?;
     w.spec.validate().map_err(|e| within("witness.spec", e))?;
     let s = w.scenario_with(model).map_err(|e| within("witness.scenario_source", e))?;
+    registry::replay(claim, &s, w).map_err(|e| within("witness", e))
+}
+
+/// [`replay`] for a witness of a control law of the library's user (or of a model written
+/// in Rust): its scenario is rebuilt with `like`'s model and law ([`Witness::scenario_like`]),
+/// and every number is recomputed with that law.
+pub fn replay_like<M: Model>(w: &Witness, like: &Scenario<M>) -> Result<Replay> {
+    let claim = w.claim()?;
+    w.spec.validate().map_err(|e| within("witness.spec", e))?;
+    let s = w.scenario_like(like).map_err(|e| within("witness.scenario_source", e))?;
     registry::replay(claim, &s, w).map_err(|e| within("witness", e))
 }
 

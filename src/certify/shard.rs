@@ -99,10 +99,13 @@ pub fn certify_shard<M: Model>(
     let plan = Plan { shard: Some(shard), ..plan };
     let ctx = Context::new(s, spec, run, progress).planned(plan);
     let runs = Property::ALL.iter().any(|&p| p.reads_runs() && !spec.skips(p)).then(|| ctx.campaign().clone());
+    if let Some(f) = runs.as_ref().and_then(|r| r.failure.clone()) {
+        return Err(f.into());
+    }
     let mut claims: Vec<ClaimReport> = Vec::new();
     let mut equilibria = None;
     for (j, &p) in PARTS.iter().enumerate() {
-        if !shard.owns(j) || spec.skips(p) {
+        if !shard.owns(j) || spec.skips(p) || crate::certify::run::user_law_skips(s, p).is_some() {
             continue;
         }
         if let Some(done) = earlier.and_then(|e| {
@@ -288,6 +291,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, progress: Progress, draw: Draw<Builti
             planned: spec.sampled_runs() + 1,
             cut: false,
             sequential: None,
+            failure: None,
         };
         for (dir, f) in &shards {
             let r = f.runs.as_ref().expect("checked above");
@@ -310,6 +314,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path, progress: Progress, draw: Draw<Builti
     for &p in Property::ALL {
         let c = if spec.skips(p) {
             ClaimReport::not_applicable(p, "skipped by the property spec")
+        } else if let Some(why) = crate::certify::run::user_law_skips(&s, p) {
+            ClaimReport::not_applicable(p, why)
         } else if p == Property::RegionConvergence {
             let (dir, f) = owner(p).expect("every part has an owner");
             let part = f.equilibria.as_ref().ok_or_else(|| {

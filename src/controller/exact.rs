@@ -290,6 +290,7 @@ mod tests {
             gamma: crate::gains::PerAgent::shared(vec![0.5, 0.1, 0.1, 0.3]),
             gamma_inv: crate::gains::PerAgent::shared(vec![0.0; 4]),
             neighbors: sys.neighbors.clone(),
+            custom: None,
             collision_pairs: sys.collision_pairs,
             controller: sys.controller,
             jacobian: sys.jacobian,

@@ -28,7 +28,9 @@
 //!
 //! A control law is a [`Law`]: the backstepping tower it computes, over any scalar. The
 //! laws a scenario can name are registered once, in [`crate::laws`]; to add one, write a
-//! file here with a type that implements [`Law`] and add one line there.
+//! file here with a type that implements [`Law`] and add one line there. A law of the
+//! library's user, evaluated in f64 and with states of its own if it needs them, is a
+//! [`ControlLaw`] attached with [`crate::scenario::Scenario::with_law`] ([`custom`]).
 
 /// A control law whose tower is `$recursion`'s (a [`tower::Recursion`]): the unit struct, its
 /// name in a scenario file, its line for `--help`, and the [`Law`] flags it sets.
@@ -49,12 +51,14 @@ macro_rules! law {
     };
 }
 
+pub mod custom;
 pub mod exact;
 pub mod mutants;
 pub mod paper;
 pub mod structure;
 pub mod tower;
 
+pub use custom::{ControlLaw, LawFailure, LawOutput, UserLaw};
 pub use structure::Structure;
 pub use tower::Tower;
 
@@ -120,4 +124,19 @@ pub fn control<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Poi
     let mut e = t.e.into_iter();
     let g = e.next().expect("tower has e_1 = g");
     Control { u, theta_hat_dot, g, z: e.collect() }
+}
+
+/// u and Θ̂̇ at a scenario's initial state with the law in force (a user's law from its
+/// initial states): what a scenario must have finite at t = 0.
+pub fn at_start<M: Dynamics>(sys: &System<M>, st: &Structure, pt: &Point<f64>) -> crate::error::Result<LawOutput> {
+    match &sys.custom {
+        None => {
+            let c = control(sys, st, pt);
+            Ok(LawOutput { u: c.u, theta_hat_dot: c.theta_hat_dot, states_dot: vec![] })
+        }
+        Some(law) => {
+            let s = law.initial_states(sys, pt)?;
+            Ok(law.control(sys, pt, &s)?)
+        }
+    }
 }

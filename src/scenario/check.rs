@@ -14,6 +14,7 @@ use crate::potential::{Potentials, Shape};
 use crate::region::{Axis, Region};
 use crate::scalar::MAX_ORDER;
 use crate::sim::{Method, SimSettings};
+use crate::system::law::UserLaw;
 use crate::system::{CollisionPairs, JacobianMode, System};
 
 /// The most agents a scenario may have.
@@ -263,12 +264,13 @@ fn order(raw: &RawScenario) -> Result<usize> {
 pub(super) fn validate(raw: RawScenario) -> Result<Scenario> {
     let m = order(&raw)?;
     let model = model_of(&raw.dynamics, m)?;
-    validate_with(raw, model)
+    validate_with(raw, model, None)
 }
 
 /// Validate a parsed scenario whose plant is `model` (a model of the library's user:
-/// `dynamics.model` is then only its name, `dynamics.order` must be its order).
-pub(super) fn validate_with<M: Model>(raw: RawScenario, model: M) -> Result<Scenario<M>> {
+/// `dynamics.model` is then only its name, `dynamics.order` must be its order), with the
+/// user's `law` in force where `options.controller` names it.
+pub(super) fn validate_with<M: Model>(raw: RawScenario, model: M, law: Option<UserLaw<M>>) -> Result<Scenario<M>> {
     let mut warnings = Vec::new();
     let m = order(&raw)?;
     if model.order() != m {
@@ -440,7 +442,12 @@ pub(super) fn validate_with<M: Model>(raw: RawScenario, model: M) -> Result<Scen
 
     // options
     let controllers: Vec<(&str, Controller)> = Controller::ALL.iter().map(|c| (c.name(), *c)).collect();
-    let controller = option("options.controller", &raw.options.controller, &controllers)?;
+    let custom = law.filter(|l| l.name() == raw.options.controller);
+    let controller = if custom.is_some() {
+        Controller::Exact
+    } else {
+        option("options.controller", &raw.options.controller, &controllers)?
+    };
     let shape = option(
         "options.potentials",
         &raw.options.potentials,
@@ -503,13 +510,14 @@ pub(super) fn validate_with<M: Model>(raw: RawScenario, model: M) -> Result<Scen
         neighbors,
         collision_pairs,
         controller,
+        custom,
         jacobian: JacobianMode::Colored,
     };
     let initial = Point { t: 0.0, x, th: theta_hat };
     for i in 0..n {
         system.model.check_state(&initial.x[i * m..(i + 1) * m], &format!("agent {}'s initial state", i + 1))?;
     }
-    finite_at_start(&system, &initial)?;
+    super::validated::finite_at_start(&system, &initial)?;
     Ok(Scenario {
         name: raw.name.clone(),
         system,
@@ -568,30 +576,4 @@ fn model_of(d: &super::schema::RawDynamics, m: usize) -> Result<BuiltinModel> {
         ));
     }
     Ok(BuiltinModel::Expr(ExprModel::new(levels, p, d.accept_nonsmooth)?))
-}
-
-/// Refuse a scenario whose closed loop is not finite at t = 0 (values that overflow): V_m,
-/// u and θ̂̇ must be finite numbers there, or no run of it means anything.
-fn finite_at_start<M: Model>(sys: &System<M>, pt: &Point<f64>) -> Result<()> {
-    let st = sys.structure(&pt.x);
-    let v = crate::lyapunov::lyapunov(sys, &st, pt);
-    if !v.is_finite() {
-        return Err(CorralError::invalid("V_m(0)", v, "must be finite: the scenario's values overflow at t = 0"));
-    }
-    let c = crate::controller::control(sys, &st, pt);
-    if let Some(i) = c.u.iter().position(|u| !(u[0].is_finite() && u[1].is_finite())) {
-        return Err(CorralError::invalid(
-            format!("u_{}(0)", i + 1),
-            format!("{:?}", c.u[i]),
-            "must be finite: the scenario's values overflow at t = 0",
-        ));
-    }
-    if let Some(k) = c.theta_hat_dot.iter().position(|x| !x.is_finite()) {
-        return Err(CorralError::invalid(
-            format!("theta_hat_dot(0)[{k}]"),
-            c.theta_hat_dot[k],
-            "must be finite: the scenario's values overflow at t = 0",
-        ));
-    }
-    Ok(())
 }

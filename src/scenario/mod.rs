@@ -17,6 +17,7 @@ pub use validated::{Options, Overrides, Scenario};
 use crate::error::{CorralError, Result};
 use crate::model::Model;
 use crate::point::Point;
+use crate::system::law::UserLaw;
 use std::path::Path;
 
 impl Scenario {
@@ -49,14 +50,35 @@ impl<M: Model> Scenario<M> {
     pub fn with_model(mut raw: RawScenario, model: M, ov: &Overrides) -> Result<Scenario<M>> {
         ov.apply(&mut raw);
         raw.dynamics.model = model.name().to_string();
-        check::validate_with(raw, model)
+        check::validate_with(raw, model, None)
     }
 
-    /// The same scenario with other options.
+    /// The same scenario closed by the user's control law `law` (a [`ControlLaw`] in a
+    /// [`UserLaw`]): its name stands in `options.controller`, every check of the scenario
+    /// runs again (u, Θ̂̇ and the law's states finite at t = 0), and what a registered law
+    /// can do with the scenario — simulate, certify, compare, versus — this law can. The
+    /// name must meet [`crate::controller::custom::check_name`].
+    ///
+    /// [`ControlLaw`]: crate::controller::ControlLaw
+    pub fn with_law(&self, law: UserLaw<M>) -> Result<Scenario<M>> {
+        crate::controller::custom::check_name(law.name())?;
+        let mut raw = self.schema.clone();
+        raw.options.controller = law.name().to_string();
+        check::validate_with(raw, self.system.model.clone(), Some(law))
+    }
+
+    /// The scenario of `raw` (this one's schema, changed) with this one's model and, where
+    /// `options.controller` still names it, this one's user law.
+    pub fn revalidate(&self, raw: RawScenario) -> Result<Scenario<M>> {
+        check::validate_with(raw, self.system.model.clone(), self.system.custom.clone())
+    }
+
+    /// The same scenario with other options (`--controller` naming a registered law
+    /// replaces a user's law).
     pub fn with_options(&self, ov: &Overrides) -> Result<Scenario<M>> {
         let mut raw = self.schema.clone();
         ov.apply(&mut raw);
-        check::validate_with(raw, self.system.model.clone())
+        self.revalidate(raw)
     }
 
     /// The same scenario started from `pt` (positions, higher states and estimates at
@@ -68,6 +90,6 @@ impl<M: Model> Scenario<M> {
         raw.agents.higher_states =
             (l.m > 1).then(|| (0..l.n).map(|i| (2..=l.m).map(|k| pt.x[l.q(i, k)].to_vec()).collect()).collect());
         raw.agents.theta_hat = Some(ParamList::PerAgent((0..l.n).map(|i| pt.th[l.theta_range(i)].to_vec()).collect()));
-        check::validate_with(raw, self.system.model.clone())
+        self.revalidate(raw)
     }
 }

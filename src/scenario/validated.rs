@@ -3,7 +3,7 @@
 
 use super::schema::RawScenario;
 use crate::controller::Controller;
-use crate::error::Result;
+use crate::error::{CorralError, Result};
 use crate::model::Model;
 use crate::models::BuiltinModel;
 use crate::point::Point;
@@ -74,4 +74,30 @@ impl<M: Model> Scenario<M> {
     pub fn to_toml(&self) -> Result<String> {
         self.schema.to_toml()
     }
+}
+
+/// Refuse a scenario whose closed loop is not finite at t = 0 (values that overflow): V_m,
+/// u and θ̂̇ must be finite numbers there, or no run of it means anything.
+pub(super) fn finite_at_start<M: Model>(sys: &System<M>, pt: &Point<f64>) -> Result<()> {
+    let st = sys.structure(&pt.x);
+    let v = crate::lyapunov::lyapunov(sys, &st, pt);
+    if !v.is_finite() {
+        return Err(CorralError::invalid("V_m(0)", v, "must be finite: the scenario's values overflow at t = 0"));
+    }
+    let c = crate::controller::at_start(sys, &st, pt)?;
+    if let Some(i) = c.u.iter().position(|u| !(u[0].is_finite() && u[1].is_finite())) {
+        return Err(CorralError::invalid(
+            format!("u_{}(0)", i + 1),
+            format!("{:?}", c.u[i]),
+            "must be finite: the scenario's values overflow at t = 0",
+        ));
+    }
+    if let Some(k) = c.theta_hat_dot.iter().position(|x| !x.is_finite()) {
+        return Err(CorralError::invalid(
+            format!("theta_hat_dot(0)[{k}]"),
+            c.theta_hat_dot[k],
+            "must be finite: the scenario's values overflow at t = 0",
+        ));
+    }
+    Ok(())
 }

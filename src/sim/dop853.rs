@@ -72,6 +72,14 @@ pub enum Stop<E> {
         /// the step size (s)
         h: f64,
     },
+    /// The right-hand side failed and said why ([`Settings::halt`]): a control law of the
+    /// library's user returned an error; the run stopped at the last accepted step.
+    Failed {
+        /// time of the last accepted step (s)
+        t: f64,
+        /// what failed, with its own time
+        message: String,
+    },
     /// The step budget was used up.
     StepLimit {
         /// time (s)
@@ -95,6 +103,9 @@ pub struct Settings {
     /// wall-clock deadline, checked before every attempted step (as is an interrupt,
     /// [`crate::interrupt`], which stops the run the same way)
     pub deadline: Option<std::time::Instant>,
+    /// Where the right-hand side reports a failure (set once, checked before every attempted
+    /// step): the run stops with [`Stop::Failed`] instead of retreating from a NaN.
+    pub halt: Option<std::sync::Arc<std::sync::OnceLock<String>>>,
 }
 
 /// Counters of one integration.
@@ -183,6 +194,10 @@ pub fn integrate_with<E>(
     let mut ytmp = vec![0.0; n];
     let mut ynew = vec![0.0; n];
     eval(t, &y, &mut k[0], &mut counts);
+    let failed = |t: f64| s.halt.as_ref().and_then(|h| h.get()).map(|m| Stop::Failed { t, message: m.clone() });
+    if let Some(stop) = failed(t) {
+        return Solution { t: out_t, y: out_y, stop, counts };
+    }
     if !all_finite(&y) || !all_finite(&k[0]) {
         return Solution { t: out_t, y: out_y, stop: Stop::NonFinite { t }, counts };
     }
@@ -191,6 +206,9 @@ pub fn integrate_with<E>(
     let mut next_out = 1usize;
     let out_time = |k: usize| (t0 + k as f64 * dt).min(t_end);
     let stop = loop {
+        if let Some(stop) = failed(t) {
+            break stop;
+        }
         if counts.steps >= s.max_steps {
             break Stop::StepLimit { t, steps: counts.steps };
         }
@@ -243,6 +261,9 @@ pub fn integrate_with<E>(
             std::mem::swap(&mut y, &mut ynew);
             eval(t, &y, &mut k[0], &mut counts);
             jac_at_y = false;
+            if let Some(stop) = failed(t) {
+                break stop;
+            }
             if !all_finite(&y) || !all_finite(&k[0]) {
                 break Stop::NonFinite { t };
             }
@@ -363,7 +384,7 @@ pub fn fixed_steps(
     steps: usize,
 ) -> Vec<f64> {
     let n = y0.len();
-    let s = Settings { rtol: 1.0, atol: 1.0, h_max: f64::INFINITY, max_steps: steps, deadline: None };
+    let s = Settings { rtol: 1.0, atol: 1.0, h_max: f64::INFINITY, max_steps: steps, deadline: None, halt: None };
     let h = (t_end - t0) / steps as f64;
     let mut y = y0.to_vec();
     let mut k = vec![vec![0.0; n]; 12];

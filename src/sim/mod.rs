@@ -10,9 +10,11 @@ pub mod summary;
 
 pub use dop853::{Counts, Method};
 pub use run::{input, inputs, sample, Breach, Extremes, PairExtreme, Run, Sample, SimSettings, Stop};
+
 pub use summary::{summarize, Summary};
 
 use crate::controller;
+use crate::controller::custom::LawFailure;
 use crate::controller::structure::Structure;
 use crate::model::Dynamics;
 use crate::point::Point;
@@ -21,12 +23,35 @@ use crate::system::System;
 use dop853::Settings;
 use nalgebra::DMatrix;
 
-/// The closed-loop right-hand side (Ẋ, Θ̂̇) at a state. Outside the potentials' domain the
-/// derivative is NaN, which makes the integrator reject the trial step.
+/// The closed-loop right-hand side (Ẋ, Θ̂̇, and the derivative of a user law's own states
+/// after them) at a state. Outside the potentials' domain the derivative is NaN, which makes
+/// the integrator reject the trial step; where a user's law fails it is NaN too ([`field`]
+/// says why).
 pub fn rhs<M: Dynamics>(sys: &System<M>, t: f64, y: &[f64], dy: &mut [f64]) {
+    if field(sys, t, y, dy).is_err() {
+        dy.fill(f64::NAN);
+    }
+}
+
+/// [`rhs`], or why a user's control law failed there.
+pub fn field<M: Dynamics>(sys: &System<M>, t: f64, y: &[f64], dy: &mut [f64]) -> Result<(), LawFailure> {
     let pt = Point::from_state(sys.layout(), t, y);
     let st = sys.structure(&pt.x);
-    closed_loop(sys, &st, &pt, dy);
+    match &sys.custom {
+        None => closed_loop(sys, &st, &pt, dy),
+        Some(law) => {
+            let base = sys.layout().state_len();
+            let o = law.control(sys, &pt, &y[base..])?;
+            let xd = sys.plant_field(&pt.x, &o.u);
+            for (k, v) in xd.iter().enumerate() {
+                dy[2 * k] = v[0];
+                dy[2 * k + 1] = v[1];
+            }
+            dy[2 * xd.len()..base].copy_from_slice(&o.theta_hat_dot);
+            dy[base..].copy_from_slice(&o.states_dot);
+        }
+    }
+    Ok(())
 }
 
 /// The closed-loop field at a point over any scalar, written as a state vector.
@@ -42,7 +67,14 @@ fn closed_loop<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Poi
 
 /// The exact Jacobian J = ∂f/∂y of the closed loop and ft = ∂f/∂t, one dual-number
 /// evaluation per column (the pair sets held at those of the state).
+///
+/// A user's control law is evaluated in f64 only: its closed loop's Jacobian is taken by
+/// forward differences instead ([`fd_jacobian`]), which RODAS4's error control tolerates
+/// as a W-method does (its steps are then of lower order).
 pub fn jacobian<M: Dynamics>(sys: &System<M>, t: f64, y: &[f64], jm: &mut DMatrix<f64>, ft: &mut [f64]) {
+    if sys.custom.is_some() {
+        return fd_jacobian(sys, t, y, jm, ft);
+    }
     let l = sys.layout();
     let pt = Point::from_state(l, t, y);
     let st = sys.structure(&pt.x);
@@ -64,6 +96,35 @@ pub fn jacobian<M: Dynamics>(sys: &System<M>, t: f64, y: &[f64], jm: &mut DMatri
                 jm[(r, c)] = v.eps;
             } else {
                 ft[r] = v.eps;
+            }
+        }
+    }
+}
+
+/// The Jacobian of the closed loop and ∂f/∂t by forward differences with steps
+/// √ε·max(1, |y_c|) (√ε·max(1, |t|) for t).
+pub fn fd_jacobian<M: Dynamics>(sys: &System<M>, t: f64, y: &[f64], jm: &mut DMatrix<f64>, ft: &mut [f64]) {
+    let n = y.len();
+    let (mut f0, mut f1) = (vec![0.0; n], vec![0.0; n]);
+    rhs(sys, t, y, &mut f0);
+    let mut yc = y.to_vec();
+    for c in 0..=n {
+        let h;
+        if c < n {
+            h = f64::EPSILON.sqrt() * y[c].abs().max(1.0);
+            yc[c] = y[c] + h;
+            rhs(sys, t, &yc, &mut f1);
+            yc[c] = y[c];
+        } else {
+            h = f64::EPSILON.sqrt() * t.abs().max(1.0);
+            rhs(sys, t + h, y, &mut f1);
+        }
+        for r in 0..n {
+            let d = (f1[r] - f0[r]) / h;
+            if c < n {
+                jm[(r, c)] = d;
+            } else {
+                ft[r] = d;
             }
         }
     }
@@ -114,9 +175,34 @@ fn integrate<M: Dynamics>(
     progress: impl FnMut(f64),
 ) -> Run {
     let start = std::time::Instant::now();
-    let settings = Settings { rtol: set.rtol, atol: set.atol, h_max: MAX_STEP, max_steps: 5_000_000, deadline };
-    let y0 = initial.to_state();
+    let halt = std::sync::Arc::new(std::sync::OnceLock::new());
+    let failure = std::sync::OnceLock::new();
+    let settings = Settings {
+        rtol: set.rtol,
+        atol: set.atol,
+        h_max: MAX_STEP,
+        max_steps: 5_000_000,
+        deadline,
+        halt: Some(halt.clone()),
+    };
+    let mut y0 = initial.to_state();
     let layout = sys.layout();
+    if let Some(law) = &sys.custom {
+        match law.initial_states(sys, initial) {
+            Ok(s) => y0.extend(s),
+            Err(e) => {
+                return Run {
+                    samples: vec![sample(sys, initial.clone())],
+                    extremes: run::Monitor::new(track_v).ext,
+                    stop: Stop::Failed { t: initial.t, message: e.to_string() },
+                    failure: Some(e),
+                    counts: Counts::default(),
+                    method: set.method,
+                    wall_seconds: start.elapsed().as_secs_f64(),
+                }
+            }
+        }
+    }
     let mut monitor = run::Monitor::new(track_v);
     {
         let mut f0 = vec![0.0; y0.len()];
@@ -138,7 +224,13 @@ fn integrate<M: Dynamics>(
     };
     let sol = dop853::integrate_with(
         set.method,
-        |t, y, dy| rhs(sys, t, y, dy),
+        |t, y, dy| {
+            if let Err(e) = field(sys, t, y, dy) {
+                let _ = halt.set(e.to_string());
+                let _ = failure.set(e);
+                dy.fill(f64::NAN);
+            }
+        },
         |t, y, jm, ft| jacobian(sys, t, y, jm, ft),
         initial.t,
         &y0,
@@ -148,11 +240,18 @@ fn integrate<M: Dynamics>(
         &mut check,
         progress,
     );
-    let samples = sol.t.iter().zip(&sol.y).map(|(&t, y)| sample(sys, Point::from_state(layout, t, y))).collect();
+    let base = layout.state_len();
+    let samples = sol
+        .t
+        .iter()
+        .zip(&sol.y)
+        .map(|(&t, y)| Sample { law_states: y[base..].to_vec(), ..sample(sys, Point::from_state(layout, t, y)) })
+        .collect();
     Run {
         samples,
         extremes: monitor.ext,
         stop: sol.stop,
+        failure: failure.into_inner(),
         counts: sol.counts,
         method: set.method,
         wall_seconds: start.elapsed().as_secs_f64(),

@@ -57,6 +57,8 @@ pub struct Sample {
     pub dist: Distances,
     /// every agent inside Ω
     pub all_inside: bool,
+    /// the states of a user's control law (N·s, agent-major; empty for a registered law)
+    pub law_states: Vec<f64>,
 }
 
 /// An extreme of a pair distance: the distance, the pair (0-based) and when (s).
@@ -169,7 +171,11 @@ impl Monitor {
         self.last = Some((t, q, v));
         if let Some(r) = &mut e.v_rise {
             let pt = Point::from_state(l, t, y);
-            let value = lyapunov::lyapunov(sys, &sys.structure(&pt.x), &pt);
+            // the law's own V where a user's law states one, V_m otherwise
+            let value = match &sys.custom {
+                Some(law) => law.0.lyapunov(sys, &pt, &y[l.state_len()..]).unwrap_or(f64::NAN),
+                None => lyapunov::lyapunov(sys, &sys.structure(&pt.x), &pt),
+            };
             // V_m not finite: the state left the plant's or the potentials' domain, an
             // outcome of the run (it stops there), not a rise of V_m
             if value.is_finite() {
@@ -193,6 +199,8 @@ pub struct Run {
     pub extremes: Extremes,
     /// why it stopped
     pub stop: Stop,
+    /// where a user's control law failed ([`Stop::Failed`]), as data
+    pub failure: Option<crate::controller::custom::LawFailure>,
     /// integrator counters
     pub counts: Counts,
     /// the method it was integrated with
@@ -211,17 +219,20 @@ pub fn sample<M: Dynamics>(sys: &System<M>, point: Point<f64>) -> Sample {
     let l = sys.layout();
     let all_inside =
         (0..sys.n).all(|i| sys.pot.target_function([point.x[l.pos(i)][0] - c[0], point.x[l.pos(i)][1] - c[1]]) <= 0.0);
-    Sample { point, v, sum_target: parts.target, sum_collision: parts.collision, dist, all_inside }
+    Sample { point, v, sum_target: parts.target, sum_collision: parts.collision, dist, all_inside, law_states: vec![] }
 }
 
 /// The control input u_i (i = 0..N) the plant receives at a state: the closed loop's own
-/// evaluation, as [`super::rhs`] makes it.
-pub fn input<M: Dynamics>(sys: &System<M>, pt: &Point<f64>) -> Vec<[f64; 2]> {
-    let st = sys.structure(&pt.x);
-    crate::controller::control(sys, &st, pt).u
+/// evaluation, as [`super::rhs`] makes it. `law_states`: a user law's own states there
+/// (empty for a registered law); where a user's law fails, u is NaN.
+pub fn input<M: Dynamics>(sys: &System<M>, pt: &Point<f64>, law_states: &[f64]) -> Vec<[f64; 2]> {
+    match &sys.custom {
+        None => crate::controller::control(sys, &sys.structure(&pt.x), pt).u,
+        Some(law) => law.control(sys, pt, law_states).map_or_else(|_| vec![[f64::NAN; 2]; sys.n], |o| o.u),
+    }
 }
 
 /// The control input at every output sample of `run` (sample-major, then agent).
 pub fn inputs<M: Dynamics>(sys: &System<M>, run: &Run) -> Vec<Vec<[f64; 2]>> {
-    run.samples.iter().map(|s| input(sys, &s.point)).collect()
+    run.samples.iter().map(|s| input(sys, &s.point, &s.law_states)).collect()
 }

@@ -143,11 +143,8 @@ pub enum BoundsStatus {
 
 /// The first premise of the bounds of docs/maths.md §5 that fails on a run, if any.
 pub fn bounds_premise<M: Dynamics>(sys: &System<M>, run: &Run) -> Option<String> {
-    if sys.controller != crate::laws::Controller::Exact {
-        return Some(format!(
-            "the controller is {}, not the exact one: (17) is not its identity",
-            sys.controller.name()
-        ));
+    if !sys.runs(crate::laws::Controller::Exact) {
+        return Some(format!("the controller is {}, not the exact one: (17) is not its identity", sys.law_name()));
     }
     if sys.pot.shape == crate::potential::Shape::Paper && sys.m() >= 2 {
         return Some("the paper's potentials are only C¹: V_m and u jump where an agent crosses ∂Ω or r".into());
@@ -257,7 +254,7 @@ pub fn summarize<M: Dynamics>(name: &str, sys: &System<M>, run: &Run) -> Summary
     let nbd = sys.pot.max_neighbor_distance_bound(v0);
     Summary {
         scenario: name.into(),
-        controller: sys.controller.name().into(),
+        controller: sys.law_name().into(),
         potentials: sys.pot.shape.name().into(),
         collision_pairs: sys.collision_pairs.name().into(),
         t_end: last.point.t,

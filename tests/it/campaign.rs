@@ -536,7 +536,7 @@ fn the_committed_campaigns_are_reproduced() {
         for j in 0..17 {
             let rec = &runs.records[j * (n - 1) / 16];
             let p = runs::initial_of(&sc, &sp, r.seed, rec.index).unwrap();
-            let (again, _) = runs::simulate_record(&sc, &sp, rec.index, &p, None);
+            let (again, _) = runs::simulate_record(&sc, &sp, rec.index, &p, None).unwrap();
             assert_eq!(
                 serde_json::to_string(&again).unwrap(),
                 serde_json::to_string(rec).unwrap(),

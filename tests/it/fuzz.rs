@@ -200,8 +200,11 @@ fn witness_src() -> String {
 }
 
 /// Run a closure and turn a panic into a failure message.
-fn no_panic<T>(what: &str, f: impl FnOnce() -> T + std::panic::UnwindSafe) -> std::result::Result<T, TestCaseError> {
-    std::panic::catch_unwind(f).map_err(|_| TestCaseError::fail(format!("{what}: panicked")))
+fn no_panic<T>(what: &str, f: impl FnOnce() -> T) -> std::result::Result<T, TestCaseError> {
+    // a scenario may hold a user's law (a trait object): a panic is what is tested, not
+    // what state it leaves
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f))
+        .map_err(|_| TestCaseError::fail(format!("{what}: panicked")))
 }
 
 proptest! {

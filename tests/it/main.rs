@@ -17,6 +17,7 @@ mod equilibrium;
 mod faults;
 mod fuzz;
 mod hostile;
+mod laws;
 mod layout;
 mod legal;
 mod models;

@@ -26,7 +26,7 @@ fn dop853_has_order_eight() {
 #[test]
 fn adaptive_meets_tolerance_and_lands_on_grid() {
     let f = |t: f64, y: &[f64], dy: &mut [f64]| dy[0] = y[0] * t.cos();
-    let s = Settings { rtol: 1e-10, atol: 1e-10, h_max: 1.0, max_steps: 100_000, deadline: None };
+    let s = Settings { rtol: 1e-10, atol: 1e-10, h_max: 1.0, max_steps: 100_000, deadline: None, halt: None };
     let sol = integrator::integrate(f, 0.0, &[1.0], 10.0, 0.5, &s, |_, _, _| None::<()>, |_| {});
     assert_eq!(sol.stop, integrator::Stop::ReachedEnd);
     assert_eq!(sol.t.len(), 21);
@@ -64,7 +64,7 @@ fn auto_switches_to_rodas4_where_stability_limits_the_step() {
             ft[r] = -(a[r][0] * dp[0] + a[r][1] * dp[1]) + ddp[r];
         }
     };
-    let s = Settings { rtol: 1e-8, atol: 1e-8, h_max: 0.1, max_steps: 1_000_000, deadline: None };
+    let s = Settings { rtol: 1e-8, atol: 1e-8, h_max: 0.1, max_steps: 1_000_000, deadline: None, halt: None };
     let run = |m| integrator::integrate_with(m, f, jac, 0.0, &phi(0.0), 10.0, 0.5, &s, |_, _, _| None::<()>, |_| {});
     let (dop, auto, ros) = (run(Method::Dop853), run(Method::Auto), run(Method::Rodas4));
     for sol in [&dop, &auto, &ros] {
@@ -150,7 +150,7 @@ fn closed_loop_jacobian_matches_finite_differences() {
 #[test]
 fn non_finite_state_stops_with_reason() {
     let f = |_t: f64, y: &[f64], dy: &mut [f64]| dy[0] = y[0] * y[0];
-    let s = Settings { rtol: 1e-8, atol: 1e-8, h_max: 0.1, max_steps: 1_000_000, deadline: None };
+    let s = Settings { rtol: 1e-8, atol: 1e-8, h_max: 0.1, max_steps: 1_000_000, deadline: None, halt: None };
     let sol = integrator::integrate(f, 0.0, &[1.0], 2.0, 0.1, &s, |_, _, _| None::<()>, |_| {});
     // y = 1/(1 − t) blows up at t = 1
     match sol.stop {

@@ -5,7 +5,6 @@
 use crate::args::ScenarioArgs;
 use crate::Outcome;
 use corral::certify;
-use corral::certify::report::versus::{markdown, versus};
 use corral::certify::spec::PropertySpec;
 use corral::error::{CorralError, Result};
 use corral::laws::Controller;
@@ -57,40 +56,18 @@ pub fn run(
         .iter()
         .map(|c| ScenarioArgs { controller: Some(c.name().into()), ..args.clone() }.load())
         .collect::<Result<Vec<_>>>()?;
-    let owned: Vec<&str> = cs.iter().map(|c| c.name()).collect();
-    let stage = corral::io::staging::Staging::new(out, "versus", &owned)?;
     let pb = crate::progress::Progress::new();
-    let mut entries = Vec::new();
-    for (c, s) in cs.iter().zip(&scenarios) {
-        let progress = |name: &str, done: usize, total: usize| {
-            pb.count(&format!("versus {}: {name}", c.name()), done, total, "evaluations")
-        };
-        let dir = stage.path().join(c.name());
-        let job = certify::into_dir::Job { scenario: s, spec: &spec, overrides: &ov, out: &dir };
-        let report = certify::into_dir::into_dir(&job, &progress, &corral::figures::witness::draw_all);
-        let report = match report {
-            Ok(r) => r,
-            Err(e) => {
-                pb.finish();
-                return Err(e);
-            }
-        };
-        if corral::interrupt::requested() || report.interrupted {
-            // all or nothing: an interrupted comparison writes nothing
-            pb.finish();
-            eprintln!("versus: interrupted during {}; nothing written", c.name());
-            return Ok(Outcome::Undecided);
-        }
-        let run = corral::sim::simulate(&s.system, &s.initial, &s.sim, |_| {});
-        let summary = corral::sim::Summary { wall_seconds: None, ..corral::sim::summarize(&s.name, &s.system, &run) };
-        entries.push((c.name().to_string(), report, summary));
-    }
+    let progress = |law: &str, name: &str, done: usize, total: usize| {
+        pb.count(&format!("versus {law}: {name}"), done, total, "evaluations")
+    };
+    let done =
+        certify::versus::versus_into(&scenarios, &spec, &ov, out, &progress, &corral::figures::witness::draw_all);
     pb.finish();
-    let v = versus(&entries, |c| c.to_string());
-    corral::io::write_json(&stage.path().join("versus.json"), &v)?;
-    let md = markdown(&v);
-    corral::io::write_atomic(&stage.path().join("versus.md"), md.as_bytes())?;
-    stage.commit()?;
-    crate::say!("{}", md.trim_end());
-    Ok(crate::certify::outcome_of(entries.iter().flat_map(|e| &e.1.properties)))
+    let Some(c) = done? else {
+        // all or nothing: an interrupted comparison writes nothing
+        eprintln!("versus: interrupted; nothing written");
+        return Ok(Outcome::Undecided);
+    };
+    crate::say!("{}", certify::report::versus::markdown(&c.versus).trim_end());
+    Ok(crate::certify::outcome_of(c.reports.iter().flat_map(|r| &r.properties)))
 }

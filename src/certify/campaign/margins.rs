@@ -5,6 +5,7 @@
 use crate::certify::property::Property;
 use crate::certify::search::sampling::{self, SplitMix};
 use crate::certify::spec::PropertySpec;
+use crate::controller::custom::LawFailure;
 use crate::geometry;
 use crate::model::Dynamics;
 use crate::point::Point;
@@ -52,15 +53,19 @@ pub struct Margins {
     pub truncated: bool,
 }
 
-/// Simulate from `initial` and measure the margins; the simulated run beside them.
+/// Simulate from `initial` and measure the margins; the simulated run beside them. A run
+/// where a user's control law failed measures nothing: its failure instead.
 pub fn simulate_margins<M: Dynamics>(
     sys: &System<M>,
     initial: &Point<f64>,
     set: &SimSettings,
     safety: f64,
     deadline: Option<std::time::Instant>,
-) -> (Margins, sim::Run) {
+) -> Result<(Margins, sim::Run), LawFailure> {
     let run = sim::simulate_monitored(sys, initial, set, deadline);
+    if let Some(f) = &run.failure {
+        return Err(f.clone());
+    }
     let truncated = matches!(run.stop, sim::Stop::Deadline { .. });
     // every margin from the accepted steps and the interpolant between them
     // (sim::Extremes), never from the output grid
@@ -98,7 +103,7 @@ pub fn simulate_margins<M: Dynamics>(
         // a run that stopped early (a barrier breach, a blow-up) did not end inside Ω
         g.region = g.region.min(-0.0);
     }
-    (g, run)
+    Ok((g, run))
 }
 
 /// An initial condition satisfying the scenario's assumptions: the formation jittered
@@ -284,6 +289,7 @@ pub fn stop_name(stop: &crate::sim::Stop) -> String {
         Stop::NonFinite { t } => format!("non-finite at t = {t:.3} s"),
         Stop::StepSizeCollapsed { t, .. } => format!("step size collapsed at t = {t:.3} s"),
         Stop::StepLimit { t, .. } => format!("step limit at t = {t:.3} s"),
+        Stop::Failed { message, .. } => message.clone(),
     }
 }
 

@@ -236,6 +236,10 @@ pub struct Runs {
     /// the sequential test, when the spec has one (set when the runs are complete)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sequential: Option<SequentialOutcome>,
+    /// where a user's control law failed in a run: then no claim is decided on these runs
+    /// and certify returns the failure (never written)
+    #[serde(skip)]
+    pub failure: Option<crate::controller::custom::LawFailure>,
 }
 
 impl Runs {

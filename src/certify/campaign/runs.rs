@@ -14,6 +14,7 @@ use crate::certify::progress::{elapsed_over, Progress};
 use crate::certify::property::Property;
 use crate::certify::search::sampling::{self, SplitMix};
 use crate::certify::spec::{Law, PropertySpec, DEFAULT_MAX_ATTEMPTS};
+use crate::controller::custom::LawFailure;
 use crate::error::{CorralError, Result};
 use crate::geometry;
 use crate::model::Model;
@@ -138,11 +139,11 @@ pub fn verify<M: Model>(runs: &Runs, s: &Scenario<M>, spec: &PropertySpec, seed:
         .par_iter()
         .map(|r| {
             let p = initial_of(s, spec, seed, r.index).expect("drawn above");
-            let (fresh, _) = simulate_record(s, spec, r.index, &p, None);
+            let fresh = simulate_record(s, spec, r.index, &p, None)?.0;
             let text = |x: &Record| serde_json::to_string(x).unwrap_or_default();
-            (r.index, text(&fresh), text(r))
+            Ok((r.index, text(&fresh), text(r)))
         })
-        .collect();
+        .collect::<std::result::Result<_, LawFailure>>()?;
     // a run stopped by a signal is cut short, not altered: the check itself was interrupted
     if crate::interrupt::requested() {
         return Err(CorralError::Interrupted { what: format!("{field} were being checked: nothing was written") });
@@ -166,10 +167,10 @@ pub fn simulate_record<M: Model>(
     k: usize,
     initial: &Point<f64>,
     deadline: Option<Instant>,
-) -> (Record, sim::Run) {
+) -> std::result::Result<(Record, sim::Run), LawFailure> {
     let sys = &s.system;
     let safety = spec.safety_fraction * sys.pot.r;
-    let (margins, run) = simulate_margins(sys, initial, &s.sim, safety, deadline);
+    let (margins, run) = simulate_margins(sys, initial, &s.sim, safety, deadline)?;
     let n = run.samples.len();
     let big = |x: &[sim::Sample]| x.iter().flat_map(|x| x.point.th.iter()).fold(0.0f64, |a, b| a.max(b.abs()));
     let estimates_growing = n >= 4 && big(&run.samples[3 * n / 4..]) > big(&run.samples[..3 * n / 4]);
@@ -221,7 +222,7 @@ pub fn simulate_record<M: Model>(
         region,
         margins,
     };
-    (record, run)
+    Ok((record, run))
 }
 
 /// Run the campaign's runs of `shard`, continuing `earlier` (the records of an interrupted
@@ -259,20 +260,29 @@ pub fn run<M: Model>(
     let todo: Vec<usize> = planned.iter().copied().filter(|&k| !done(k, &records, &undrawn)).collect();
     let chunk = 2 * rayon::current_num_threads().max(1);
     let mut cut = false;
+    let mut failure = None;
     for part in todo.chunks(chunk) {
         if (elapsed_over(&start, limit) && !records.is_empty()) || crate::interrupt::requested() {
             cut = true;
             break;
         }
-        let got: Vec<(usize, Option<Record>)> = part
+        let got: Vec<(usize, Option<std::result::Result<Record, LawFailure>>)> = part
             .par_iter()
-            .map(|&k| (k, initial_of(s, spec, seed, k).map(|p| simulate_record(s, spec, k, &p, Some(deadline)).0)))
+            .map(|&k| {
+                (k, initial_of(s, spec, seed, k).map(|p| simulate_record(s, spec, k, &p, Some(deadline)).map(|r| r.0)))
+            })
             .collect();
         for (k, r) in got {
             match r {
-                Some(r) => records.push(r),
+                Some(Ok(r)) => records.push(r),
+                Some(Err(f)) => failure = failure.or(Some(f)),
                 None => undrawn.push(k),
             }
+        }
+        if failure.is_some() {
+            // a user's law failed: no verdict stands on these runs (certify returns the failure)
+            cut = true;
+            break;
         }
         records.sort_by_key(|r| r.index);
         undrawn.sort_unstable();
@@ -286,6 +296,7 @@ pub fn run<M: Model>(
                     planned: planned.len(),
                     cut: true,
                     sequential: None,
+                    failure: None,
                 };
                 let file = Checkpoint::of(&c.inputs, shard, runs);
                 let written = serde_json::to_string(&file)
@@ -304,7 +315,7 @@ pub fn run<M: Model>(
             }
         }
     }
-    let mut runs = Runs { records, undrawn, planned: planned.len(), cut, sequential: None };
+    let mut runs = Runs { records, undrawn, planned: planned.len(), cut, sequential: None, failure };
     if shard.is_whole() {
         finish(&mut runs, spec);
     }

@@ -236,7 +236,7 @@ pub fn proof_record<M: crate::model::Dynamics>(
     let exact = exact_controller(sys);
     let at_rest = "with the exact controller, the closed-loop state at the equilibrium (z = 0, Θ̂ = Θ) is a trajectory on which these agents stay outside Ω for ever: region convergence fails from that initial condition";
     let conclusion = match (&pr.kind, exact, &pr.basin) {
-        (_, false, _) => format!("with the {} controller this proves the equilibrium of U, not a trajectory of the closed loop", sys.controller.name()),
+        (_, false, _) => format!("with the {} controller this proves the equilibrium of U, not a trajectory of the closed loop", sys.law_name()),
         (Kind::LocalMinimum, true, Some(b)) => format!(
             "{at_rest}; and from every initial state whose positions lie within {:.3e} m of the equilibrium's orbit under the rotation about q_0 ({}), whose graph is the scenario's G and whose V_m exceeds U(q*) by less than {:.3e} (at the equilibrium's own positions: Σ|z|²/2 + θ̃ᵀΓ⁻¹θ̃/2 < {:.3e}), {} stay outside Ω for ever (the proved basin; machine-proved: U − U(q*) > {:.3e} on W's boundary and those agents outside Ω by at least {:.3e} m on W; by the written argument of proofs/region-convergence.md §3: V_m does not increase under the exact controller and the smooth potentials (17), so the positions never leave W)",
             b.radius,
@@ -291,7 +291,7 @@ fn agents_list(outside: &[(usize, f64)], n: usize) -> String {
 
 /// Whether the loop runs the exact controller: a proved equilibrium is then a proved trajectory.
 fn exact_controller<M: crate::model::Dynamics>(sys: &crate::system::System<M>) -> bool {
-    matches!(sys.controller, crate::laws::Controller::Exact | crate::laws::Controller::ExactSeeded)
+    sys.runs(crate::laws::Controller::Exact) || sys.runs(crate::laws::Controller::ExactSeeded)
 }
 
 /// The eigenvalue enclosures for a note: the three lowest and the highest.
@@ -416,7 +416,7 @@ fn replay_equilibrium<M: Model>(s: &Scenario<M>, w: &Witness, ev: &EquilibriumEv
     let mut set = s.sim.clone();
     set.rtol *= 0.01;
     set.atol *= 0.01;
-    let (g, run) = simulate_margins(sys, &pt, &set, 0.0, None);
+    let (g, run) = simulate_margins(sys, &pt, &set, 0.0, None)?;
     // an equilibrium to corral's own tolerance, whatever the spec's (which may only be
     // stricter), or a proved one; and the closed loop stays at it over the horizon
     let tol = accepted_residual(&w.spec);

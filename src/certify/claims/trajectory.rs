@@ -142,7 +142,7 @@ pub(crate) fn replay_run<M: Model>(
         // two output intervals past the violation, on the output grid
         set.t_end = set.t_end.min(pt.t + ((t - pt.t) / set.output_dt).ceil() * set.output_dt + 2.0 * set.output_dt);
     }
-    let (g, run) = simulate_margins(sys, &pt, &set, spec.safety_fraction * sys.pot.r, deadline);
+    let (g, run) = simulate_margins(sys, &pt, &set, spec.safety_fraction * sys.pot.r, deadline)?;
     let margin = trajectory_margin(&g, p, spec);
     let mut r = Replay::of(margin, 0.0);
     if g.truncated {
@@ -261,7 +261,7 @@ pub(crate) fn claim_report<M: Model>(ctx: &Context<M>, name: Property) -> Result
             file: format!("counterexamples/{stem}"),
             title: w.run_title(at, mark),
             system: sys.clone(),
-            view: View::Run { run: shown, at, mark },
+            view: View::Run { run: Box::new(shown), at, mark },
         });
         if tr.index > 0 {
             class_done.push(class);

@@ -147,7 +147,9 @@ pub fn compare_trajectory<M: Model>(
         margins::draw_initial(sys, &s.initial, dom, &mut SplitMix::stream(seed ^ 0xC0B, k as u64 + 1))
     };
     let margin_of = |pt: &Point<f64>| {
-        margins::trajectory_margin(&margins::simulate_margins(sys, pt, &s.sim, safety, None).0, claim, spec)
+        // a run where a user's law failed finds nothing (NaN is never below 0)
+        margins::simulate_margins(sys, pt, &s.sim, safety, None)
+            .map_or(f64::NAN, |(g, _)| margins::trajectory_margin(&g, claim, spec))
     };
     let random: Vec<Hit> = (1..=seeds)
         .into_par_iter()

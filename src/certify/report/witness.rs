@@ -184,9 +184,46 @@ impl Witness {
         }
     }
 
-    /// Rebuild the witness's scenario from the text and options it carries.
+    /// Rebuild the witness's scenario from the text and options it carries. A witness of a
+    /// control law of the library's user cannot be rebuilt from text alone: that is said,
+    /// with the way to replay it ([`Witness::scenario_like`]).
     pub fn scenario(&self) -> Result<Scenario> {
+        if let Some(c) = self.options.get("controller") {
+            if crate::laws::Controller::from_name(c).is_none() {
+                return Err(CorralError::invalid(
+                    "witness.options.controller",
+                    format!("\"{c}\""),
+                    "is not a registered law: a witness of a control law of the library's user replays with corral::certify::replay_like, given the scenario closed by that law",
+                ));
+            }
+        }
         Scenario::parse(&self.scenario_source, &self.overrides())
+    }
+
+    /// Rebuild the witness's scenario with the model and the user's control law of `like`
+    /// (a scenario closed by the law the witness names, [`Scenario::with_law`]): the text and
+    /// options are the witness's own, every check runs again, and nothing of `like` but its
+    /// model and its law is used.
+    pub fn scenario_like<M: Model>(&self, like: &Scenario<M>) -> Result<Scenario<M>> {
+        let mut raw = crate::scenario::RawScenario::parse(&self.scenario_source)?;
+        self.overrides().apply(&mut raw);
+        let model = like.system.model.name();
+        if raw.dynamics.model != model {
+            return Err(CorralError::invalid(
+                "scenario.dynamics.model",
+                format!("\"{}\"", raw.dynamics.model),
+                format!("the witness is of model \"{}\", not \"{model}\"", raw.dynamics.model),
+            ));
+        }
+        let law = like.system.law_name();
+        if raw.options.controller != law {
+            return Err(CorralError::invalid(
+                "witness.options.controller",
+                format!("\"{}\"", raw.options.controller),
+                format!("the witness is of the law \"{}\", not \"{law}\"", raw.options.controller),
+            ));
+        }
+        like.revalidate(raw)
     }
 
     /// Rebuild the witness's scenario with the plant `model` (a model written in Rust,
@@ -217,7 +254,7 @@ impl Witness {
 /// The options of a scenario as a witness stores them.
 pub fn options<M: Model>(s: &Scenario<M>) -> BTreeMap<String, String> {
     BTreeMap::from([
-        ("controller".to_string(), s.options.controller.name().to_string()),
+        ("controller".to_string(), s.system.law_name().to_string()),
         ("potentials".to_string(), s.options.potentials.name().to_string()),
         ("collision_pairs".to_string(), s.options.collision_pairs.name().to_string()),
     ])
@@ -231,7 +268,7 @@ pub enum View {
     /// a simulated run, the worst time and the pair (0-based) to mark
     Run {
         /// the run
-        run: Run,
+        run: Box<Run>,
         /// the worst time (s)
         at: f64,
         /// the pair to mark
