@@ -88,6 +88,7 @@ pub fn main() {
         collision_pairs: CollisionPairs::Neighbors,
         controller: Controller::Exact,
         custom: None,
+        implementation: Default::default(),
         jacobian: JacobianMode::Colored,
     };
     for k in 0..4 {

@@ -42,6 +42,97 @@ pub enum JacobianMode {
     Dense,
 }
 
+/// The estimates' update law (`[adaptation]`).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub enum Adaptation {
+    /// Θ̂̇_i = Γ_i τ_{m,i}, eq. (14): the tuning-function law of the theorem.
+    #[default]
+    Tuning,
+    /// Θ̂̇_i = Γ_i (τ_{m,i} − σ Θ̂_i): σ-modification (Ioannou & Kokotović).
+    Sigma(f64),
+    /// Γ_i τ_{m,i} with every component that would leave the box [lower, upper] at its
+    /// face set to 0: the projection of Krstić, Kanellakopoulos & Kokotović (1995) for a box
+    /// and a diagonal Γ_i (the only Γ it is accepted with). Bounds flattened as Θ̂.
+    Projection {
+        /// lower ends (N·p)
+        lower: Vec<f64>,
+        /// upper ends (N·p)
+        upper: Vec<f64>,
+    },
+}
+
+impl Adaptation {
+    /// Its name in scenario files (`adaptation.law`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Adaptation::Tuning => "tuning",
+            Adaptation::Sigma(_) => "sigma",
+            Adaptation::Projection { .. } => "projection",
+        }
+    }
+}
+
+/// How the loop departs from the theorem's (`[implementation]`, `[adaptation]`); the
+/// default is the ideal loop of Theorem 1.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Implementation {
+    /// |u_i| ≤ saturation, by scaling u_i (Euclidean norm)
+    pub saturation: Option<f64>,
+    /// the update law of the estimates
+    pub adaptation: Adaptation,
+}
+
+impl Implementation {
+    /// Whether this is the ideal loop.
+    pub fn is_ideal(&self) -> bool {
+        *self == Implementation::default()
+    }
+    /// What of the theorem's loop this one changes, for notes (empty for the ideal loop).
+    pub fn departures(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if let Some(s) = self.saturation {
+            out.push(format!("inputs saturated at |u_i| ≤ {s}"));
+        }
+        match &self.adaptation {
+            Adaptation::Tuning => {}
+            Adaptation::Sigma(s) => out.push(format!("σ-modification (σ = {s}) in place of the tuning-function law")),
+            Adaptation::Projection { .. } => {
+                out.push("projection onto a box in place of the tuning-function law".into())
+            }
+        }
+        out
+    }
+    /// u_i ← u_i · min(1, s/|u_i|), every agent.
+    pub fn saturate<D: Scalar>(&self, u: &mut [P2<D>]) {
+        if let Some(s) = self.saturation {
+            for ui in u.iter_mut() {
+                let norm = v2::norm2(*ui).sqrt();
+                if norm.val() > s {
+                    *ui = v2::scale(D::c(s) / norm, *ui);
+                }
+            }
+        }
+    }
+    /// τ as the update law uses it: τ − σ Θ̂ with σ-modification, τ otherwise.
+    pub fn tau<'a, D: Scalar>(&self, tau: &'a [D], th: &[D]) -> std::borrow::Cow<'a, [D]> {
+        match self.adaptation {
+            Adaptation::Sigma(s) => tau.iter().zip(th).map(|(&t, &h)| t - h * D::c(s)).collect(),
+            _ => std::borrow::Cow::Borrowed(tau),
+        }
+    }
+    /// With projection, zero every component of Θ̂̇ that points out of the box at its face.
+    pub fn project<D: Scalar>(&self, th: &[D], th_dot: &mut [D]) {
+        if let Adaptation::Projection { lower, upper } = &self.adaptation {
+            for (k, d) in th_dot.iter_mut().enumerate() {
+                let (x, v) = (th[k].val(), d.val());
+                if (x >= upper[k] && v > 0.0) || (x <= lower[k] && v < 0.0) {
+                    *d = D::zero();
+                }
+            }
+        }
+    }
+}
+
 /// Everything the controller and the plant need, validated.
 #[derive(Debug, Clone)]
 pub struct System<M: Dynamics> {
@@ -73,6 +164,8 @@ pub struct System<M: Dynamics> {
     pub custom: Option<law::UserLaw<M>>,
     /// Jacobian products: coloured (default) or dense.
     pub jacobian: JacobianMode,
+    /// How the loop departs from the theorem's (saturation, the adaptation law).
+    pub implementation: Implementation,
 }
 
 /// The pairs that carry potentials at one state (i < j), and the interaction graph.

@@ -30,9 +30,23 @@ macro_rules! dispatch {
     };
 }
 
-/// Search claim `p`.
+/// Search claim `p`. On a loop that departs from the theorem's (`[implementation]`,
+/// `[adaptation]`) every claim but the potentials' says so first: it is measured on the
+/// modified loop, whose departures break an assumption of Theorem 1's proof.
 pub fn search<M: Model>(p: Property, ctx: &Context<M>) -> Result<ClaimReport> {
-    dispatch!(p, search(ctx))
+    let mut r = dispatch!(p, search(ctx))?;
+    let d = ctx.scenario.system.implementation.departures();
+    if !d.is_empty() && p != Property::PotentialProperties {
+        let said = format!(
+            "measured on the modified loop ({}), which breaks an assumption of Theorem 1's proof (unsaturated inputs and the tuning-function law)",
+            d.join("; ")
+        );
+        r.note = Some(match r.note {
+            Some(n) => format!("{said}; {n}"),
+            None => said,
+        });
+    }
+    Ok(r)
 }
 
 /// Re-check a witness of claim `p`.

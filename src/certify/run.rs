@@ -145,6 +145,8 @@ pub(crate) fn assemble<M: Model>(ctx: Context<M>, props: Vec<ClaimReport>, input
             .collect();
     let premise_failed = if !s.system.runs(crate::laws::Controller::Exact) {
         Some(format!("the controller is {}, not the exact one", s.system.law_name()))
+    } else if !s.system.implementation.is_ideal() {
+        Some(format!("the loop departs from the theorem's: {}", s.system.implementation.departures().join("; ")))
     } else {
         (!failed.is_empty()).then(|| failed.join(", "))
     };
@@ -180,6 +182,7 @@ pub(crate) fn assemble<M: Model>(ctx: Context<M>, props: Vec<ClaimReport>, input
         controller: s.system.law_name().into(),
         potentials: s.options.potentials.name().into(),
         collision_pairs: s.options.collision_pairs.name().into(),
+        implementation: sys.implementation.departures(),
         seed: run.seed,
         budget: run.budget,
         time_limit: run.time_limit,

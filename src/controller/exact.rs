@@ -291,6 +291,7 @@ mod tests {
             gamma_inv: crate::gains::PerAgent::shared(vec![0.0; 4]),
             neighbors: sys.neighbors.clone(),
             custom: None,
+            implementation: Default::default(),
             collision_pairs: sys.collision_pairs,
             controller: sys.controller,
             jacobian: sys.jacobian,

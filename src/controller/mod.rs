@@ -104,9 +104,9 @@ pub fn tower<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point
 /// What a controller returns at one state.
 #[derive(Debug, Clone)]
 pub struct Control<D> {
-    /// u_i = α_{i,m}, eq. (13).
+    /// u_i = α_{i,m}, eq. (13) (saturated where `[implementation]` says so).
     pub u: Vec<P2<D>>,
-    /// θ̂̇ = Γ τ_m, eq. (14), flattened per agent.
+    /// θ̂̇ = Γ τ_m, eq. (14), flattened per agent (by `[adaptation]`'s law).
     pub theta_hat_dot: Vec<D>,
     /// g_i = ∂U/∂q_{i,1}.
     pub g: Vec<P2<D>>,
@@ -118,9 +118,13 @@ pub struct Control<D> {
 pub fn control<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>) -> Control<D> {
     let m = sys.m();
     let mut t = tower(sys, st, pt, m);
-    let u = t.alpha.pop().expect("tower has m levels");
+    let mut u = t.alpha.pop().expect("tower has m levels");
+    let imp = &sys.implementation;
+    imp.saturate(&mut u);
     let inverse = with_law!(sys.controller, L => <L as Law>::UPDATE_WITH_GAMMA_INVERSE);
-    let theta_hat_dot = if inverse { sys.gamma_inv_mul(&t.tau) } else { sys.gamma_mul(&t.tau) };
+    let tau = imp.tau(&t.tau, &pt.th);
+    let mut theta_hat_dot = if inverse { sys.gamma_inv_mul(&tau) } else { sys.gamma_mul(&tau) };
+    imp.project(&pt.th, &mut theta_hat_dot);
     let mut e = t.e.into_iter();
     let g = e.next().expect("tower has e_1 = g");
     Control { u, theta_hat_dot, g, z: e.collect() }

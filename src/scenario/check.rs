@@ -1,6 +1,7 @@
 //! The rules of a scenario file, checked once when it is read; a [`RawScenario`] that
 //! passes becomes a [`Scenario`] with its [`System`].
 
+use super::rules::{finite, fmt_list, params, positive};
 use super::schema::{AgentGain, GammaSpec, PairGain, ParamList, RawScenario};
 use super::validated::{Options, Scenario};
 use crate::controller::Controller;
@@ -25,14 +26,6 @@ pub const MAX_OUTPUT_ROWS: usize = 10_000_000;
 pub const MAX_OUTPUT_BYTES: f64 = 4.0 * (1u64 << 30) as f64;
 pub use crate::io::files::MAX_MAGNITUDE;
 
-fn finite(field: &str, v: f64) -> Result<f64> {
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(CorralError::invalid(field, v, "must be a finite number"))
-    }
-}
-
 /// A finite length, coordinate or time, at most [`MAX_MAGNITUDE`] in magnitude.
 fn length(field: &str, v: f64) -> Result<f64> {
     finite(field, v)?;
@@ -43,56 +36,11 @@ fn length(field: &str, v: f64) -> Result<f64> {
     }
 }
 
-fn positive(field: &str, v: f64) -> Result<f64> {
-    finite(field, v)?;
-    if v > 0.0 {
-        Ok(v)
-    } else {
-        Err(CorralError::invalid(field, v, "must be positive"))
-    }
-}
-
-fn fmt_list(v: &[f64]) -> String {
-    format!("{v:?}")
-}
-
 fn point2(field: &str, v: &[f64]) -> Result<[f64; 2]> {
     if v.len() != 2 {
         return Err(CorralError::invalid(field, fmt_list(v), "a point must have exactly 2 coordinates [x, y]"));
     }
     Ok([length(field, v[0])?, length(field, v[1])?])
-}
-
-/// Expand a one-for-all or per-agent parameter list to N·p numbers.
-fn params(field: &str, list: &ParamList, n: usize, p: usize) -> Result<Vec<f64>> {
-    let check = |f: &str, v: &[f64]| -> Result<()> {
-        if v.len() != p {
-            return Err(CorralError::invalid(f, fmt_list(v), format!("must have p = {p} entries, one per parameter")));
-        }
-        for (l, &x) in v.iter().enumerate() {
-            finite(&format!("{f}[{l}]"), x)?;
-        }
-        Ok(())
-    };
-    match list {
-        ParamList::Shared(v) => {
-            check(field, v)?;
-            Ok((0..n).flat_map(|_| v.iter().copied()).collect())
-        }
-        ParamList::PerAgent(vs) => {
-            if vs.len() != n {
-                return Err(CorralError::invalid(
-                    field,
-                    format!("{} lists", vs.len()),
-                    format!("needs one list for all agents or one per agent (N = {n})"),
-                ));
-            }
-            for (i, v) in vs.iter().enumerate() {
-                check(&format!("{field}[{i}]"), v)?;
-            }
-            Ok(vs.iter().flatten().copied().collect())
-        }
-    }
 }
 
 /// A per-agent list must have N entries.
@@ -498,6 +446,7 @@ pub(super) fn validate_with<M: Model>(raw: RawScenario, model: M, law: Option<Us
         ));
     }
 
+    let implementation = super::implementation::implementation(&raw, n, p, &gamma, &theta_hat, custom.is_some())?;
     let system = System {
         model,
         n,
@@ -510,6 +459,7 @@ pub(super) fn validate_with<M: Model>(raw: RawScenario, model: M, law: Option<Us
         neighbors,
         collision_pairs,
         controller,
+        implementation,
         custom,
         jacobian: JacobianMode::Colored,
     };

@@ -3,6 +3,8 @@
 
 pub mod check;
 pub mod generate;
+mod implementation;
+mod rules;
 pub mod schema;
 pub mod validated;
 

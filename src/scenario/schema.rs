@@ -239,6 +239,63 @@ pub struct RawScenario {
     /// `[simulation]`
     #[serde(default)]
     pub simulation: RawSimulation,
+    /// `[implementation]`: how the loop departs from the theorem's (absent: the ideal loop)
+    #[serde(default, skip_serializing_if = "RawImplementation::is_ideal")]
+    pub implementation: RawImplementation,
+    /// `[adaptation]`: the update law of the estimates (absent: the tuning-function law)
+    #[serde(default, skip_serializing_if = "RawAdaptation::is_tuning")]
+    pub adaptation: RawAdaptation,
+}
+
+/// `[implementation]`: the loop as built rather than as the theorem assumes it.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawImplementation {
+    /// per agent: u_i ← u_i · min(1, saturation / |u_i|) (Euclidean norm)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub saturation: Option<f64>,
+}
+
+impl RawImplementation {
+    /// Every key at its ideal default.
+    pub fn is_ideal(&self) -> bool {
+        *self == RawImplementation::default()
+    }
+}
+
+/// `[adaptation]`: the estimates' update law.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawAdaptation {
+    /// "tuning" (Θ̂̇_i = Γ_i τ_{m,i}), "sigma" or "projection"
+    #[serde(default = "default_adaptation")]
+    pub law: String,
+    /// σ of the σ-modification Θ̂̇_i = Γ_i (τ_{m,i} − σ Θ̂_i)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sigma: Option<f64>,
+    /// the projection's box: lower ends (p numbers, or one list per agent)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lower: Option<ParamList>,
+    /// the projection's box: upper ends
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub upper: Option<ParamList>,
+}
+
+fn default_adaptation() -> String {
+    "tuning".into()
+}
+
+impl Default for RawAdaptation {
+    fn default() -> Self {
+        RawAdaptation { law: default_adaptation(), sigma: None, lower: None, upper: None }
+    }
+}
+
+impl RawAdaptation {
+    /// The paper's law with nothing else set.
+    pub fn is_tuning(&self) -> bool {
+        *self == RawAdaptation::default()
+    }
 }
 
 impl RawScenario {

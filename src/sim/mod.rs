@@ -41,7 +41,8 @@ pub fn field<M: Dynamics>(sys: &System<M>, t: f64, y: &[f64], dy: &mut [f64]) ->
         None => closed_loop(sys, &st, &pt, dy),
         Some(law) => {
             let base = sys.layout().state_len();
-            let o = law.control(sys, &pt, &y[base..])?;
+            let mut o = law.control(sys, &pt, &y[base..])?;
+            sys.implementation.saturate(&mut o.u);
             let xd = sys.plant_field(&pt.x, &o.u);
             for (k, v) in xd.iter().enumerate() {
                 dy[2 * k] = v[0];

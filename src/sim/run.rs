@@ -228,7 +228,13 @@ pub fn sample<M: Dynamics>(sys: &System<M>, point: Point<f64>) -> Sample {
 pub fn input<M: Dynamics>(sys: &System<M>, pt: &Point<f64>, law_states: &[f64]) -> Vec<[f64; 2]> {
     match &sys.custom {
         None => crate::controller::control(sys, &sys.structure(&pt.x), pt).u,
-        Some(law) => law.control(sys, pt, law_states).map_or_else(|_| vec![[f64::NAN; 2]; sys.n], |o| o.u),
+        Some(law) => law.control(sys, pt, law_states).map_or_else(
+            |_| vec![[f64::NAN; 2]; sys.n],
+            |mut o| {
+                sys.implementation.saturate(&mut o.u);
+                o.u
+            },
+        ),
     }
 }
 

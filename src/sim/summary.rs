@@ -17,6 +17,10 @@ pub struct Summary {
     pub potentials: String,
     /// collision-pairs option
     pub collision_pairs: String,
+    /// how the loop departs from the theorem's (`[implementation]`, `[adaptation]`), one
+    /// line each; absent for the ideal loop
+    #[serde(skip_serializing_if = "Vec::is_empty", default)]
+    pub implementation: Vec<String>,
     /// final time reached (s)
     pub t_end: f64,
     /// why the run stopped
@@ -146,6 +150,9 @@ pub fn bounds_premise<M: Dynamics>(sys: &System<M>, run: &Run) -> Option<String>
     if !sys.runs(crate::laws::Controller::Exact) {
         return Some(format!("the controller is {}, not the exact one: (17) is not its identity", sys.law_name()));
     }
+    if let Some(d) = sys.implementation.departures().first() {
+        return Some(format!("the loop departs from the theorem's ({d}): (17) is not its identity"));
+    }
     if sys.pot.shape == crate::potential::Shape::Paper && sys.m() >= 2 {
         return Some("the paper's potentials are only C¹: V_m and u jump where an agent crosses ∂Ω or r".into());
     }
@@ -257,6 +264,7 @@ pub fn summarize<M: Dynamics>(name: &str, sys: &System<M>, run: &Run) -> Summary
         controller: sys.law_name().into(),
         potentials: sys.pot.shape.name().into(),
         collision_pairs: sys.collision_pairs.name().into(),
+        implementation: sys.implementation.departures(),
         t_end: last.point.t,
         stop: run.stop.clone(),
         all_inside_time,

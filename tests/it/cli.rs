@@ -62,6 +62,10 @@ fn the_template_is_a_valid_scenario_with_every_key() {
     let mut raw = corral::scenario::schema::RawScenario::parse(&text).unwrap();
     raw.dynamics.accept_nonsmooth = true;
     raw.simulation.method = "auto".into();
+    raw.implementation.saturation = Some(5.0);
+    raw.adaptation.sigma = Some(0.1);
+    raw.adaptation.lower = Some(corral::scenario::ParamList::Shared(vec![-1.0; 3]));
+    raw.adaptation.upper = Some(corral::scenario::ParamList::Shared(vec![1.0; 3]));
     let tree: serde_json::Value = serde_json::to_value(&raw).unwrap();
     for (table, body) in tree.as_object().unwrap() {
         let Some(body) = body.as_object() else { continue };

@@ -204,6 +204,17 @@ fn a_user_law_needs_a_name_of_its_own() {
         }
     }
     let s = paper();
+    // a user's law computes its own Θ̂̇: another adaptation law is refused with it
+    let sigma = Scenario::parse(
+        &format!(
+            "{}\n[adaptation]\nlaw = \"sigma\"\nsigma = 0.1\n",
+            std::fs::read_to_string("scenarios/paper.toml").unwrap()
+        ),
+        &Overrides::default(),
+    )
+    .unwrap();
+    let e = sigma.with_law(UserLaw::new(Named("mine"))).unwrap_err().to_string();
+    assert!(e.starts_with("adaptation.law = \"sigma\": a control law of the library's user computes its own"), "{e}");
     for (name, rule) in [
         ("exact", "is a registered controller's name"),
         ("", "must be 1 to 64 letters"),

@@ -9,6 +9,7 @@
 
 mod common;
 
+mod beyond;
 mod campaign;
 mod certify;
 mod cli;

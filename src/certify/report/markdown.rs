@@ -71,6 +71,13 @@ pub fn markdown(r: &Report) -> String {
          Verdicts: {STATUS_LEGEND} Margins are negative when the claim is violated.\n\n## Theorem 1's conclusions\n\n",
         r.scenario, r.controller, r.potentials, r.collision_pairs, r.seed, r.budget, r.corral_version
     );
+    if !r.implementation.is_empty() {
+        s.push_str("**Beyond the theorem's assumptions**: every claim below is measured on this loop, not predicted by Theorem 1:\n\n");
+        for line in &r.implementation {
+            s.push_str(&format!("- {line}\n"));
+        }
+        s.push('\n');
+    }
     if !r.nonsmooth_model.is_empty() {
         s.push_str("**Non-smooth model** (`dynamics.accept_nonsmooth`): the exact controller assumes m-times differentiable G_k and Φ_k; where these have a kink, (17) and the smooth claims need not hold:\n\n");
         for line in &r.nonsmooth_model {

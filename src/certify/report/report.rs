@@ -32,6 +32,10 @@ pub struct Report {
     pub potentials: String,
     /// collision-pairs option
     pub collision_pairs: String,
+    /// how the loop departs from the theorem's (`[implementation]`, `[adaptation]`), one
+    /// line each; absent for the ideal loop
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub implementation: Vec<String>,
     /// seed
     pub seed: u64,
     /// evaluations per claim

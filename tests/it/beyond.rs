@@ -1,0 +1,195 @@
+//! Beyond the theorem's assumptions (`[implementation]`, `[adaptation]`): input saturation,
+//! σ-modification and projection against hand formulas at the shipped states and on runs,
+//! what the reports say of a modified loop, and every bad value refused naming its key.
+
+use corral::controller;
+use corral::io::StateFile;
+use corral::scenario::{Overrides, Scenario};
+use std::path::Path;
+
+fn text(name: &str) -> String {
+    std::fs::read_to_string(format!("scenarios/{name}.toml")).unwrap()
+}
+
+fn with(name: &str, extra: &str) -> corral::Result<Scenario> {
+    Scenario::parse(&format!("{}\n{extra}\n", text(name)), &Overrides::default())
+}
+
+/// At every shipped state: saturation scales each u_i to at most s and leaves the others as
+/// they are, u_i·min(1, s/|u_i|); σ-modification subtracts σΓΘ̂ from the tuning law's Θ̂̇;
+/// g and z are the ideal loop's. Tolerances: a few ulps of the values compared.
+#[test]
+fn saturation_and_sigma_modification_are_their_formulas_at_the_shipped_states() {
+    for name in ["paper", "ring", "vessel"] {
+        let ideal = Scenario::load(Path::new(&format!("scenarios/{name}.toml")), &Overrides::default()).unwrap();
+        for which in ["initial", "moving"] {
+            let state = StateFile::load(Path::new(&format!("scenarios/states/{name}-{which}.json"))).unwrap();
+            let pt = state.to_point(&ideal.system).unwrap();
+            let c = controller::control(&ideal.system, &ideal.system.structure(&pt.x), &pt);
+            let norms: Vec<f64> = c.u.iter().map(|u| u[0].hypot(u[1])).collect();
+            // a limit between the smallest and the largest |u_i|: some agents saturate, some not
+            let mut sorted = norms.clone();
+            sorted.sort_by(f64::total_cmp);
+            let s = 0.5 * (sorted[0] + sorted[sorted.len() - 1]);
+            let sigma = 0.3;
+            let sat = with(
+                name,
+                &format!("[implementation]\nsaturation = {s:e}\n[adaptation]\nlaw = \"sigma\"\nsigma = {sigma}"),
+            )
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+            let cs = controller::control(&sat.system, &sat.system.structure(&pt.x), &pt);
+            let (mut clipped, mut kept) = (0, 0);
+            for (i, (u, us)) in c.u.iter().zip(&cs.u).enumerate() {
+                let k = (s / norms[i]).min(1.0);
+                for a in 0..2 {
+                    assert!(
+                        (us[a] - u[a] * k).abs() <= 4.0 * f64::EPSILON * u[a].abs(),
+                        "{name} {which} u_{i}: {us:?} vs {u:?}·{k}"
+                    );
+                }
+                assert!(us[0].hypot(us[1]) <= s * (1.0 + 4.0 * f64::EPSILON));
+                if k < 1.0 {
+                    clipped += 1
+                } else {
+                    kept += 1
+                }
+            }
+            assert!(clipped > 0 && kept > 0, "{name} {which}: {clipped} clipped, {kept} kept");
+            let g_th = ideal.system.gamma_mul(&pt.th);
+            for (k, (d, ds)) in c.theta_hat_dot.iter().zip(&cs.theta_hat_dot).enumerate() {
+                let want = d - sigma * g_th[k];
+                assert!(
+                    (ds - want).abs() <= 1e-13 * (d.abs() + (sigma * g_th[k]).abs() + 1e-300),
+                    "{name} {which} [{k}]: {ds} vs {want}"
+                );
+            }
+            assert_eq!(c.g, cs.g);
+            assert_eq!(c.z, cs.z);
+        }
+    }
+}
+
+/// Projection keeps every estimate in its box on a run whose estimates leave it under the
+/// tuning law: the paper scenario for 4 s, box [−0.05, 0.05] around Θ̂(0) = 0 — without
+/// projection some |θ̂| passes 0.05, with it none exceeds it by more than the integrator's
+/// tolerance (a step may end a hair past a face before the face stops it), and the
+/// components at a face stay there while the tuning law pushes outwards.
+#[test]
+fn projection_keeps_the_estimates_in_their_box() {
+    let bound = 0.05;
+    let set = "[simulation]\nt_end = 4.0\nrtol = 1e-9\natol = 1e-9\noutput_dt = 0.01";
+    let src = text("paper");
+    let cut = src.find("[simulation]").unwrap();
+    let base = &src[..cut];
+    let free = Scenario::parse(&format!("{base}\n{set}\n"), &Overrides::default()).unwrap();
+    let boxed = Scenario::parse(
+        &format!("{base}\n{set}\n[adaptation]\nlaw = \"projection\"\nlower = [-{bound}, -{bound}, -{bound}]\nupper = [{bound}, {bound}, {bound}]\n"),
+        &Overrides::default(),
+    )
+    .unwrap();
+    let largest = |s: &Scenario| {
+        let run = corral::sim::simulate(&s.system, &s.initial, &s.sim, |_| {});
+        assert_eq!(run.stop, corral::sim::Stop::ReachedEnd);
+        run.samples.iter().flat_map(|x| x.point.th.iter()).fold(0.0f64, |a, b| a.max(b.abs()))
+    };
+    let (a, b) = (largest(&free), largest(&boxed));
+    assert!(a > 2.0 * bound, "the tuning law's estimates stay within {a}: the test needs a run that leaves the box");
+    assert!(b <= bound + 1e-6, "projection let an estimate reach {b}");
+    assert!(b >= bound - 1e-6, "no estimate reached the box's face ({b}): the projection was not exercised");
+}
+
+/// A modified loop says so: summary.json and report.json list the departures, the bounds
+/// from V_m(0) are only observed, every claim but the potentials' starts its note with
+/// "measured on the modified loop", and the ideal loop's files do not change (no key
+/// written for a default).
+#[test]
+fn a_modified_loop_is_named_in_every_output() {
+    let s = with("paper", "[implementation]\nsaturation = 400.0").unwrap();
+    assert!(!s.to_toml().unwrap().contains("[adaptation]"));
+    assert!(s.to_toml().unwrap().contains("saturation = 400.0"));
+    let ideal = Scenario::load(Path::new("scenarios/paper.toml"), &Overrides::default()).unwrap();
+    let t = ideal.to_toml().unwrap();
+    assert!(!t.contains("[implementation]") && !t.contains("[adaptation]"), "{t}");
+    let mut set = s.sim.clone();
+    set.t_end = 1.0;
+    let run = corral::sim::simulate(&s.system, &s.initial, &set, |_| {});
+    let sum = corral::sim::summarize(&s.name, &s.system, &run);
+    assert_eq!(sum.implementation, vec!["inputs saturated at |u_i| ≤ 400".to_string()]);
+    assert!(sum.bounds_premise_failed.as_deref().is_some_and(|p| p.starts_with("the loop departs from the theorem's")));
+    let ideal_sum = corral::sim::summarize(
+        &ideal.name,
+        &ideal.system,
+        &corral::sim::simulate(&ideal.system, &ideal.initial, &set, |_| {}),
+    );
+    assert!(!serde_json::to_string(&ideal_sum).unwrap().contains("implementation"));
+    let u_max = corral::sim::inputs(&s.system, &run).iter().flatten().map(|u| u[0].hypot(u[1])).fold(0.0, f64::max);
+    assert!(u_max <= 400.0 * (1.0 + 1e-15) && u_max > 399.0, "{u_max}");
+
+    let mut spec = corral::certify::spec::PropertySpec::load(Path::new("properties/paper.toml")).unwrap();
+    spec.budget = 30;
+    spec.campaign.runs = Some(2);
+    let dir = tempfile::tempdir().unwrap();
+    let rs = corral::certify::RunSettings { seed: 1, budget: 30, time_limit: 600.0, out: dir.path().to_path_buf() };
+    let r = corral::certify::certify(&s, &spec, &rs, &|_, _, _| {}).unwrap().report;
+    assert_eq!(r.implementation, vec!["inputs saturated at |u_i| ≤ 400".to_string()]);
+    assert_eq!(
+        r.bounds.premise_failed.as_deref(),
+        Some("the loop departs from the theorem's: inputs saturated at |u_i| ≤ 400")
+    );
+    for c in &r.properties {
+        let said = c
+            .note
+            .as_deref()
+            .unwrap_or("")
+            .starts_with("measured on the modified loop (inputs saturated at |u_i| ≤ 400)");
+        assert_eq!(said, c.name != corral::certify::Property::PotentialProperties, "{}: {:?}", c.name, c.note);
+    }
+    let md = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    assert!(md.contains("**Beyond the theorem's assumptions**") && md.contains("- inputs saturated at |u_i| ≤ 400"));
+}
+
+/// Bad values of `[implementation]` and `[adaptation]` are refused in one line naming the key.
+#[test]
+fn bad_implementation_and_adaptation_values_are_refused_naming_the_key() {
+    let cases = [
+        ("[implementation]\nsaturation = -1.0", "implementation.saturation = -1: must be positive"),
+        ("[implementation]\nsaturation = nan", "implementation.saturation = NaN: must be a finite number"),
+        ("[implementation]\nsaturation = 0.0", "implementation.saturation = 0: must be positive"),
+        ("[implementation]\ndelay = 0.05", "unknown field `delay`"),
+        ("[adaptation]\nlaw = \"fast\"", "adaptation.law = \"fast\": must be one of"),
+        ("[adaptation]\nlaw = \"sigma\"", "adaptation.sigma = missing: law = \"sigma\" needs sigma"),
+        ("[adaptation]\nlaw = \"sigma\"\nsigma = -0.1", "adaptation.sigma = -0.1: must be positive"),
+        ("[adaptation]\nsigma = 0.1", "adaptation.sigma = given: is read only with adaptation.law = \"sigma\""),
+        ("[adaptation]\nlaw = \"projection\"\nlower = [0, 0, 0]", "adaptation.upper = missing"),
+        (
+            "[adaptation]\nlaw = \"projection\"\nlower = [0.1, -1, -1]\nupper = [0.1, 1, 1]",
+            "adaptation.lower (agent 1, parameter 0) = 0.1: must be below adaptation.upper's 0.1",
+        ),
+        (
+            "[adaptation]\nlaw = \"projection\"\nlower = [0.1, -1, -1]\nupper = [1, 1, 1]",
+            "agents.theta_hat (agent 1, parameter 0) = 0: must lie in the projection's box [0.1, 1]",
+        ),
+        (
+            "[adaptation]\nlaw = \"projection\"\nlower = [-1, -1]\nupper = [1, 1, 1]",
+            "adaptation.lower = [-1.0, -1.0]: must have p = 3 entries",
+        ),
+        (
+            "[adaptation]\nlower = [-1, -1, -1]",
+            "adaptation.lower = given: is read only with adaptation.law = \"projection\"",
+        ),
+    ];
+    for (extra, want) in cases {
+        let e = with("paper", extra).unwrap_err().to_string();
+        assert!(e.contains(want), "{extra}: {e}");
+        assert!(!e.contains('\n'), "{e}");
+    }
+    // a non-diagonal Γ with projection
+    let src = text("paper").replace("gamma = 5.0", "gamma = [[5.0, 0.1, 0.0], [0.1, 5.0, 0.0], [0.0, 0.0, 5.0]]");
+    let e = Scenario::parse(
+        &format!("{src}\n[adaptation]\nlaw = \"projection\"\nlower = [-1, -1, -1]\nupper = [1, 1, 1]\n"),
+        &Overrides::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.starts_with("gains.gamma = agent 1's") && e.contains("must be diagonal"), "{e}");
+}
