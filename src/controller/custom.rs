@@ -43,9 +43,16 @@ impl<M: Dynamics> UserLaw<M> {
     pub fn states_lyapunov(&self, sys: &System<M>, pt: &Point<f64>) -> bool {
         self.initial_states(sys, pt).is_ok_and(|s| self.0.lyapunov(sys, pt, &s).is_some())
     }
-    /// [`ControlLaw::initial_states`], checked: N·s finite numbers.
+    /// [`ControlLaw::initial_states`], checked: N·s finite numbers, N·s at most
+    /// [`MAX_LAW_STATES`] (asked before the law is).
     pub fn initial_states(&self, sys: &System<M>, pt: &Point<f64>) -> Result<Vec<f64>, LawFailure> {
-        let want = sys.n * self.0.states_per_agent(sys);
+        let s = self.0.states_per_agent(sys);
+        let want = sys.n.checked_mul(s).filter(|&w| w <= MAX_LAW_STATES).ok_or_else(|| {
+            self.failure(
+                pt.t,
+                format!("states_per_agent = {s} for N = {}: at most {MAX_LAW_STATES} states in all", sys.n),
+            )
+        })?;
         let s = self.0.initial_states(sys, pt).map_err(|m| self.failure(pt.t, m))?;
         if s.len() != want {
             return Err(self.failure(pt.t, format!("initial_states returned {} numbers, not N·s = {want}", s.len())));
@@ -61,7 +68,7 @@ impl<M: Dynamics> UserLaw<M> {
         let sizes = [
             ("u", o.u.len(), sys.n, "N"),
             ("theta_hat_dot", o.theta_hat_dot.len(), sys.n * sys.p(), "N·p"),
-            ("states_dot", o.states_dot.len(), sys.n * self.0.states_per_agent(sys), "N·s"),
+            ("states_dot", o.states_dot.len(), sys.n.saturating_mul(self.0.states_per_agent(sys)), "N·s"),
         ];
         for (what, got, want, rule) in sizes {
             if got != want {
@@ -82,6 +89,9 @@ impl<M: Dynamics> UserLaw<M> {
         LawFailure { law: self.name().to_string(), t, message }
     }
 }
+
+/// The most states of its own a user's law may carry, over all agents (N·s).
+pub const MAX_LAW_STATES: usize = 10_000_000;
 
 /// A law that failed at a state: which, when, and what it said.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]

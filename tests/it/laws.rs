@@ -188,6 +188,21 @@ fn a_failing_law_stops_the_run_and_never_yields_a_verdict() {
         let at_start = s.with_law(UserLaw::new(Failing { after: 0.0, how })).unwrap_err().to_string();
         assert!(at_start.starts_with("the control law failing failed at t = 0 s: "), "{at_start}");
     }
+    // an absurd number of states is refused before the law is asked for them
+    struct Huge;
+    impl ControlLaw<BuiltinModel> for Huge {
+        fn name(&self) -> &str {
+            "huge"
+        }
+        fn states_per_agent(&self, _: &System<BuiltinModel>) -> usize {
+            usize::MAX
+        }
+        fn control(&self, sys: &System<BuiltinModel>, pt: &Point<f64>, s: &[f64]) -> Result<LawOutput, String> {
+            Copy { states_v: false }.control(sys, pt, s)
+        }
+    }
+    let e = s.with_law(UserLaw::new(Huge)).unwrap_err().to_string();
+    assert!(e.contains("states_per_agent = 18446744073709551615 for N = 4: at most 10000000 states in all"), "{e}");
 }
 
 /// A law's name is what witnesses, reports and `versus` name it by: a registered name, an
