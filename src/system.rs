@@ -78,6 +78,9 @@ impl Adaptation {
 pub struct Implementation {
     /// |u_i| ≤ saturation, by scaling u_i (Euclidean norm)
     pub saturation: Option<f64>,
+    /// the controller evaluated every `sample_period` s, its outputs held between
+    /// (zero-order hold; `crate::sim::sampled`)
+    pub sample_period: Option<f64>,
     /// the update law of the estimates
     pub adaptation: Adaptation,
 }
@@ -90,6 +93,9 @@ impl Implementation {
     /// What of the theorem's loop this one changes, for notes (empty for the ideal loop).
     pub fn departures(&self) -> Vec<String> {
         let mut out = Vec::new();
+        if let Some(h) = self.sample_period {
+            out.push(format!("the controller sampled every {h} s, its outputs held between samples"));
+        }
         if let Some(s) = self.saturation {
             out.push(format!("inputs saturated at |u_i| ≤ {s}"));
         }

@@ -22,6 +22,20 @@ pub(super) fn implementation(
         Some(s) => Some(positive("implementation.saturation", s)?),
         None => None,
     };
+    let sample_period = match raw.implementation.sample_period {
+        Some(h) => {
+            let h = positive("implementation.sample_period", h)?;
+            if raw.simulation.t_end / h > 1e7 {
+                return Err(CorralError::invalid(
+                    "implementation.sample_period",
+                    h,
+                    format!("gives more than 10⁷ samples in simulation.t_end = {}", raw.simulation.t_end),
+                ));
+            }
+            Some(h)
+        }
+        None => None,
+    };
     let a = &raw.adaptation;
     let only = |key: &str, law: &str| {
         CorralError::invalid(
@@ -98,5 +112,5 @@ pub(super) fn implementation(
             "a control law of the library's user computes its own Θ̂̇: leave [adaptation] out",
         ));
     }
-    Ok(Implementation { saturation, adaptation })
+    Ok(Implementation { saturation, sample_period, adaptation })
 }

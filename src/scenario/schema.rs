@@ -254,6 +254,10 @@ pub struct RawImplementation {
     /// per agent: u_i ← u_i · min(1, saturation / |u_i|) (Euclidean norm)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub saturation: Option<f64>,
+    /// s: the controller evaluated at t_k = k·h from the state at t_k, u and Θ̂̇ held on
+    /// [t_k, t_{k+1}) (zero-order hold)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sample_period: Option<f64>,
 }
 
 impl RawImplementation {

@@ -6,6 +6,7 @@ pub mod dop853;
 mod dop853_coeffs;
 pub mod rodas;
 pub mod run;
+pub mod sampled;
 pub mod summary;
 
 pub use dop853::{Counts, Method};
@@ -105,30 +106,7 @@ pub fn jacobian<M: Dynamics>(sys: &System<M>, t: f64, y: &[f64], jm: &mut DMatri
 /// The Jacobian of the closed loop and ∂f/∂t by forward differences with steps
 /// √ε·max(1, |y_c|) (√ε·max(1, |t|) for t).
 pub fn fd_jacobian<M: Dynamics>(sys: &System<M>, t: f64, y: &[f64], jm: &mut DMatrix<f64>, ft: &mut [f64]) {
-    let n = y.len();
-    let (mut f0, mut f1) = (vec![0.0; n], vec![0.0; n]);
-    rhs(sys, t, y, &mut f0);
-    let mut yc = y.to_vec();
-    for c in 0..=n {
-        let h;
-        if c < n {
-            h = f64::EPSILON.sqrt() * y[c].abs().max(1.0);
-            yc[c] = y[c] + h;
-            rhs(sys, t, &yc, &mut f1);
-            yc[c] = y[c];
-        } else {
-            h = f64::EPSILON.sqrt() * t.abs().max(1.0);
-            rhs(sys, t + h, y, &mut f1);
-        }
-        for r in 0..n {
-            let d = (f1[r] - f0[r]) / h;
-            if c < n {
-                jm[(r, c)] = d;
-            } else {
-                ft[r] = d;
-            }
-        }
-    }
+    sampled::fd_jacobian(|t, y, dy| rhs(sys, t, y, dy), t, y, jm, ft)
 }
 
 /// Simulate the closed loop from `initial` with the scenario's settings.
@@ -223,36 +201,63 @@ fn integrate<M: Dynamics>(
         }
         None
     };
-    let sol = dop853::integrate_with(
-        set.method,
-        |t, y, dy| {
-            if let Err(e) = field(sys, t, y, dy) {
-                let _ = halt.set(e.to_string());
-                let _ = failure.set(e);
-                dy.fill(f64::NAN);
-            }
-        },
-        |t, y, jm, ft| jacobian(sys, t, y, jm, ft),
-        initial.t,
-        &y0,
-        initial.t + set.t_end,
-        set.output_dt,
-        &settings,
-        &mut check,
-        progress,
-    );
+    let mut progress = progress;
+    let (sol, held, sampled_failure) = match sys.implementation.sample_period {
+        None => {
+            let sol = dop853::integrate_with(
+                set.method,
+                |t, y, dy| {
+                    if let Err(e) = field(sys, t, y, dy) {
+                        let _ = halt.set(e.to_string());
+                        let _ = failure.set(e);
+                        dy.fill(f64::NAN);
+                    }
+                },
+                |t, y, jm, ft| jacobian(sys, t, y, jm, ft),
+                initial.t,
+                &y0,
+                initial.t + set.t_end,
+                set.output_dt,
+                &settings,
+                &mut check,
+                &mut progress,
+            );
+            (sol, None, None)
+        }
+        Some(h) => {
+            let (t0, t1) = (initial.t, initial.t + set.t_end);
+            let (sol, inputs, failure) = sampled::integrate(
+                sys,
+                h,
+                set.method,
+                t0,
+                &y0,
+                t1,
+                set.output_dt,
+                &settings,
+                &mut check,
+                &mut progress,
+            );
+            (sol, Some(inputs), failure)
+        }
+    };
     let base = layout.state_len();
     let samples = sol
         .t
         .iter()
         .zip(&sol.y)
-        .map(|(&t, y)| Sample { law_states: y[base..].to_vec(), ..sample(sys, Point::from_state(layout, t, y)) })
+        .enumerate()
+        .map(|(k, (&t, y))| Sample {
+            law_states: y[base..].to_vec(),
+            input: held.as_ref().and_then(|h| h.get(k).cloned()),
+            ..sample(sys, Point::from_state(layout, t, y))
+        })
         .collect();
     Run {
         samples,
         extremes: monitor.ext,
+        failure: failure.into_inner().or(sampled_failure),
         stop: sol.stop,
-        failure: failure.into_inner(),
         counts: sol.counts,
         method: set.method,
         wall_seconds: start.elapsed().as_secs_f64(),

@@ -59,6 +59,9 @@ pub struct Sample {
     pub all_inside: bool,
     /// the states of a user's control law (N·s, agent-major; empty for a registered law)
     pub law_states: Vec<f64>,
+    /// the input the plant received here when it is not the law at this state: a sampled
+    /// loop's input, held since the last sample instant
+    pub input: Option<Vec<[f64; 2]>>,
 }
 
 /// An extreme of a pair distance: the distance, the pair (0-based) and when (s).
@@ -219,7 +222,16 @@ pub fn sample<M: Dynamics>(sys: &System<M>, point: Point<f64>) -> Sample {
     let l = sys.layout();
     let all_inside =
         (0..sys.n).all(|i| sys.pot.target_function([point.x[l.pos(i)][0] - c[0], point.x[l.pos(i)][1] - c[1]]) <= 0.0);
-    Sample { point, v, sum_target: parts.target, sum_collision: parts.collision, dist, all_inside, law_states: vec![] }
+    Sample {
+        point,
+        v,
+        sum_target: parts.target,
+        sum_collision: parts.collision,
+        dist,
+        all_inside,
+        law_states: vec![],
+        input: None,
+    }
 }
 
 /// The control input u_i (i = 0..N) the plant receives at a state: the closed loop's own
@@ -240,5 +252,5 @@ pub fn input<M: Dynamics>(sys: &System<M>, pt: &Point<f64>, law_states: &[f64]) 
 
 /// The control input at every output sample of `run` (sample-major, then agent).
 pub fn inputs<M: Dynamics>(sys: &System<M>, run: &Run) -> Vec<Vec<[f64; 2]>> {
-    run.samples.iter().map(|s| input(sys, &s.point, &s.law_states)).collect()
+    run.samples.iter().map(|s| s.input.clone().unwrap_or_else(|| input(sys, &s.point, &s.law_states))).collect()
 }

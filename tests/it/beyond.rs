@@ -156,6 +156,11 @@ fn bad_implementation_and_adaptation_values_are_refused_naming_the_key() {
         ("[implementation]\nsaturation = nan", "implementation.saturation = NaN: must be a finite number"),
         ("[implementation]\nsaturation = 0.0", "implementation.saturation = 0: must be positive"),
         ("[implementation]\ndelay = 0.05", "unknown field `delay`"),
+        ("[implementation]\nsample_period = -0.01", "implementation.sample_period = -0.01: must be positive"),
+        (
+            "[implementation]\nsample_period = 1e-9",
+            "implementation.sample_period = 0.000000001: gives more than 10⁷ samples",
+        ),
         ("[adaptation]\nlaw = \"fast\"", "adaptation.law = \"fast\": must be one of"),
         ("[adaptation]\nlaw = \"sigma\"", "adaptation.sigma = missing: law = \"sigma\" needs sigma"),
         ("[adaptation]\nlaw = \"sigma\"\nsigma = -0.1", "adaptation.sigma = -0.1: must be positive"),
@@ -192,4 +197,80 @@ fn bad_implementation_and_adaptation_values_are_refused_naming_the_key() {
     .unwrap_err()
     .to_string();
     assert!(e.starts_with("gains.gamma = agent 1's") && e.contains("must be diagonal"), "{e}");
+}
+
+/// Zero-order hold against an independent loop written here: at every t_k = k·h the
+/// controller's outputs at the state, then the plant with those outputs held, integrated by
+/// classical RK4 with a fixed step h/50 (not the production integrator), for 0.5 s of the
+/// paper scenario at h = 0.01 s (0.2 s: at this h the sampled loop loses a neighbour pair
+/// at 0.23 s); positions and estimates agree to 1e-6 at every sample.
+/// trajectory.csv's u is the held input: equal at an output time between samples to the
+/// one at the sample before; and the proof steps taken at a state are not_applicable.
+#[test]
+fn zero_order_hold_matches_a_loop_of_fixed_control_integrations() {
+    let h = 0.01;
+    let s = with("paper", &format!("[implementation]\nsample_period = {h}")).unwrap();
+    let sys = &s.system;
+    let l = sys.layout();
+    let mut set = s.sim.clone();
+    set.t_end = 0.2;
+    set.output_dt = 0.005;
+    let run = corral::sim::simulate(sys, &s.initial, &set, |_| {});
+    assert_eq!(run.stop, corral::sim::Stop::ReachedEnd, "{:?}", run.stop);
+    // the independent loop
+    let mut y = s.initial.to_state();
+    let mut t = 0.0;
+    let field = |u: &[[f64; 2]], th_dot: &[f64], y: &[f64]| -> Vec<f64> {
+        let pt = corral::Point::from_state(l, 0.0, y);
+        let xd = sys.plant_field(&pt.x, u);
+        let mut d: Vec<f64> = xd.iter().flat_map(|v| [v[0], v[1]]).collect();
+        d.extend_from_slice(th_dot);
+        d
+    };
+    let mut worst = 0.0f64;
+    for k in 0..20 {
+        let pt = corral::Point::from_state(l, t, &y);
+        let c = controller::control(sys, &sys.structure(&pt.x), &pt);
+        let dt = h / 50.0;
+        for _ in 0..50 {
+            let axpy = |a: &[f64], b: &[f64], s: f64| a.iter().zip(b).map(|(x, d)| x + s * d).collect::<Vec<f64>>();
+            let k1 = field(&c.u, &c.theta_hat_dot, &y);
+            let k2 = field(&c.u, &c.theta_hat_dot, &axpy(&y, &k1, dt / 2.0));
+            let k3 = field(&c.u, &c.theta_hat_dot, &axpy(&y, &k2, dt / 2.0));
+            let k4 = field(&c.u, &c.theta_hat_dot, &axpy(&y, &k3, dt));
+            for i in 0..y.len() {
+                y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            }
+        }
+        t = (k + 1) as f64 * h;
+        let sample = &run.samples[2 * (k + 1)];
+        assert!((sample.point.t - t).abs() < 1e-12);
+        let mine = sample.point.to_state();
+        worst = worst.max(mine.iter().zip(&y).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max));
+    }
+    assert!(worst <= 1e-6, "the sampled run and the fixed-control loop differ by {worst:e}");
+    // u held between samples: the output at t_k + h/2 carries the input of t_k
+    let u = corral::sim::inputs(sys, &run);
+    for k in 0..20 {
+        assert_eq!(u[2 * k], u[2 * k + 1], "sample {k}");
+    }
+    assert_ne!(u[0], u[2]);
+    // what certify searches on a sampled loop
+    for p in [corral::certify::Property::LyapunovIdentity, corral::certify::Property::Continuity] {
+        assert!(p.not_for_user_law(false).is_some());
+    }
+    let mut spec = corral::certify::spec::PropertySpec::load(Path::new("properties/paper.toml")).unwrap();
+    spec.budget = 20;
+    spec.campaign.runs = Some(1);
+    let dir = tempfile::tempdir().unwrap();
+    let rs = corral::certify::RunSettings { seed: 1, budget: 20, time_limit: 600.0, out: dir.path().to_path_buf() };
+    let r = corral::certify::certify(&s, &spec, &rs, &|_, _, _| {}).unwrap().report;
+    for c in &r.properties {
+        let at_state =
+            matches!(c.name.name(), "pair_cancellation" | "lyapunov_identity" | "lyapunov_decrease" | "continuity");
+        assert_eq!(c.status == corral::certify::Status::NotApplicable, at_state, "{}: {:?}", c.name, c.note);
+        if at_state {
+            assert!(c.note.as_deref().unwrap().starts_with("the loop is sampled"), "{:?}", c.note);
+        }
+    }
 }

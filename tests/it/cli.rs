@@ -63,6 +63,7 @@ fn the_template_is_a_valid_scenario_with_every_key() {
     raw.dynamics.accept_nonsmooth = true;
     raw.simulation.method = "auto".into();
     raw.implementation.saturation = Some(5.0);
+    raw.implementation.sample_period = Some(0.01);
     raw.adaptation.sigma = Some(0.1);
     raw.adaptation.lower = Some(corral::scenario::ParamList::Shared(vec![-1.0; 3]));
     raw.adaptation.upper = Some(corral::scenario::ParamList::Shared(vec![1.0; 3]));
