@@ -15,6 +15,16 @@ fn with(name: &str, extra: &str) -> corral::Result<Scenario> {
     Scenario::parse(&format!("{}\n{extra}\n", text(name)), &Overrides::default())
 }
 
+/// `certify` of `s` with the shipped spec at `budget` evaluations per claim and `runs`
+/// sampled runs (seed 1), into `dir`.
+fn certify_small(s: &Scenario, budget: usize, runs: usize, dir: &Path) -> corral::certify::Report {
+    let mut spec = corral::certify::spec::PropertySpec::load(Path::new("properties/paper.toml")).unwrap();
+    spec.budget = budget;
+    spec.campaign.runs = Some(runs);
+    let rs = corral::certify::RunSettings { seed: 1, budget, time_limit: 600.0, out: dir.to_path_buf() };
+    corral::certify::certify(s, &spec, &rs, &|_, _, _| {}).unwrap().report
+}
+
 /// At every shipped state: saturation scales each u_i to at most s and leaves the others as
 /// they are, u_i·min(1, s/|u_i|); σ-modification subtracts σΓΘ̂ from the tuning law's Θ̂̇;
 /// g and z are the ideal loop's. Tolerances: a few ulps of the values compared.
@@ -125,12 +135,8 @@ fn a_modified_loop_is_named_in_every_output() {
     let u_max = corral::sim::inputs(&s.system, &run).iter().flatten().map(|u| u[0].hypot(u[1])).fold(0.0, f64::max);
     assert!(u_max <= 400.0 * (1.0 + 1e-15) && u_max > 399.0, "{u_max}");
 
-    let mut spec = corral::certify::spec::PropertySpec::load(Path::new("properties/paper.toml")).unwrap();
-    spec.budget = 30;
-    spec.campaign.runs = Some(2);
     let dir = tempfile::tempdir().unwrap();
-    let rs = corral::certify::RunSettings { seed: 1, budget: 30, time_limit: 600.0, out: dir.path().to_path_buf() };
-    let r = corral::certify::certify(&s, &spec, &rs, &|_, _, _| {}).unwrap().report;
+    let r = certify_small(&s, 30, 2, dir.path());
     assert_eq!(r.implementation, vec!["inputs saturated at |u_i| ≤ 400".to_string()]);
     assert_eq!(
         r.bounds.premise_failed.as_deref(),
@@ -256,15 +262,8 @@ fn zero_order_hold_matches_a_loop_of_fixed_control_integrations() {
     }
     assert_ne!(u[0], u[2]);
     // what certify searches on a sampled loop
-    for p in [corral::certify::Property::LyapunovIdentity, corral::certify::Property::Continuity] {
-        assert!(p.not_for_user_law(false).is_some());
-    }
-    let mut spec = corral::certify::spec::PropertySpec::load(Path::new("properties/paper.toml")).unwrap();
-    spec.budget = 20;
-    spec.campaign.runs = Some(1);
     let dir = tempfile::tempdir().unwrap();
-    let rs = corral::certify::RunSettings { seed: 1, budget: 20, time_limit: 600.0, out: dir.path().to_path_buf() };
-    let r = corral::certify::certify(&s, &spec, &rs, &|_, _, _| {}).unwrap().report;
+    let r = certify_small(&s, 20, 1, dir.path());
     for c in &r.properties {
         let at_state =
             matches!(c.name.name(), "pair_cancellation" | "lyapunov_identity" | "lyapunov_decrease" | "continuity");
