@@ -61,6 +61,15 @@ fn interruptible<T: Send>(py: Python<'_>, f: impl FnOnce() -> T + Send) -> PyRes
     result.map_err(|_| PyRuntimeError::new_err("corral panicked (a bug: please report it)"))
 }
 
+/// The property spec of a `properties=` argument: that file, or the compiled-in default.
+fn spec_of(properties: Option<&std::path::Path>) -> PyResult<PropertySpec> {
+    match properties {
+        Some(p) => PropertySpec::load(p),
+        None => PropertySpec::parse(certify::spec::DEFAULT_SPEC),
+    }
+    .map_err(value_error)
+}
+
 /// A JSON text as the Python object `json.loads` makes of it.
 fn from_json<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
     py.import("json")?.call_method1("loads", (text,))
@@ -367,11 +376,7 @@ impl Scenario {
         out: Option<PathBuf>,
         time_limit: Option<f64>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let spec = match &properties {
-            Some(p) => PropertySpec::load(p),
-            None => PropertySpec::parse(certify::spec::DEFAULT_SPEC),
-        }
-        .map_err(value_error)?;
+        let spec = spec_of(properties.as_deref())?;
         let tmp;
         let dir = match &out {
             Some(d) => d.clone(),
@@ -443,11 +448,7 @@ fn versus<'py>(
     properties: Option<PathBuf>,
     time_limit: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let spec = match &properties {
-        Some(p) => PropertySpec::load(p),
-        None => PropertySpec::parse(certify::spec::DEFAULT_SPEC),
-    }
-    .map_err(value_error)?;
+    let spec = spec_of(properties.as_deref())?;
     let list: Vec<Sc> = scenarios.iter().map(|s| s.s.clone()).collect();
     let ov = certify::into_dir::Overrides { budget, seed, time_limit, resume: false, ..Default::default() };
     let done = interruptible(py, || {

@@ -187,11 +187,19 @@ fn integrate<M: Dynamics>(
         let mut f0 = vec![0.0; y0.len()];
         rhs(sys, initial.t, &y0, &mut f0);
         monitor.observe(sys, initial.t, &y0, &f0, &sys.distances(&initial.x));
+        if let Some(f) = monitor.undefined_v.take() {
+            let _ = halt.set(f.to_string());
+            let _ = failure.set(f);
+        }
     }
     let mut check = |t: f64, y: &[f64], f: &[f64]| {
         let pt = Point::from_state(layout, t, y);
         let d = sys.distances(&pt.x);
         monitor.observe(sys, t, y, f, &d);
+        if let Some(f) = monitor.undefined_v.take() {
+            let _ = halt.set(f.to_string());
+            let _ = failure.set(f);
+        }
         if d.max_neighbor >= sys.pot.big_r {
             let (i, j) = d.max_neighbor_agents;
             return Some(Breach::Neighbors { agents: [i + 1, j + 1], distance: d.max_neighbor });

@@ -95,6 +95,9 @@ pub(crate) struct Monitor {
     last: Option<StepEnd>,
     /// (V_m(0), the running minimum) when V_m is tracked
     v: Option<(f64, f64)>,
+    /// where a user law's own V was not a finite number (then the run stops there as a
+    /// failure of the law: an undefined V is never a V that did not rise)
+    pub(crate) undefined_v: Option<crate::controller::custom::LawFailure>,
 }
 
 /// The positions q_{i,1} and their time derivatives in an integrator vector and its field.
@@ -114,6 +117,7 @@ impl Monitor {
             },
             last: None,
             v: None,
+            undefined_v: None,
         }
     }
 
@@ -176,7 +180,23 @@ impl Monitor {
             let pt = Point::from_state(l, t, y);
             // the law's own V where a user's law states one, V_m otherwise
             let value = match &sys.custom {
-                Some(law) => law.0.lyapunov(sys, &pt, &y[l.state_len()..]).unwrap_or(f64::NAN),
+                // a law that states no V has nothing tracked (lyapunov_along_runs is then
+                // not_applicable); one that does must give a number at every state
+                Some(law) => match law.0.lyapunov(sys, &pt, &y[l.state_len()..]) {
+                    None => f64::NAN,
+                    Some(v) => {
+                        if !v.is_finite() && self.undefined_v.is_none() {
+                            self.undefined_v = Some(crate::controller::custom::LawFailure {
+                                law: law.name().to_string(),
+                                t,
+                                message: format!(
+                                    "its Lyapunov function is {v} here: V must be a finite number along the run"
+                                ),
+                            });
+                        }
+                        v
+                    }
+                },
                 None => lyapunov::lyapunov(sys, &sys.structure(&pt.x), &pt),
             };
             // V_m not finite: the state left the plant's or the potentials' domain, an

@@ -144,6 +144,25 @@ fn certify_checks_what_applies_to_a_user_law_and_its_witnesses_replay_with_it() 
             .to_string()
             .contains("the witness is of the law \"copy\""));
     }
+    // a V that is not a number along a run is the law's failure, never a V that did not rise
+    struct NanV;
+    impl ControlLaw<BuiltinModel> for NanV {
+        fn name(&self) -> &str {
+            "nan-v"
+        }
+        fn control(&self, sys: &System<BuiltinModel>, pt: &Point<f64>, s: &[f64]) -> Result<LawOutput, String> {
+            Copy { states_v: false }.control(sys, pt, s)
+        }
+        fn lyapunov(&self, _: &System<BuiltinModel>, pt: &Point<f64>, _: &[f64]) -> Option<f64> {
+            Some(if pt.t > 0.3 { f64::NAN } else { 1.0 })
+        }
+    }
+    let nan_v = s.with_law(UserLaw::new(NanV)).unwrap();
+    let run = corral::sim::simulate_monitored(&nan_v.system, &nan_v.initial, &nan_v.sim, None);
+    let f = run.failure.expect("an undefined V stops the run");
+    assert!(f.law == "nan-v" && f.t > 0.3 && f.message.contains("its Lyapunov function is NaN"), "{f:?}");
+    let rs = RunSettings { seed: 1, budget: spec.budget, time_limit: 600.0, out: dir.path().join("nan-v") };
+    assert!(matches!(certify::certify(&nan_v, &spec, &rs, &|_, _, _| {}), Err(CorralError::Law { .. })));
     let without_v = s.with_law(UserLaw::new(Copy { states_v: false })).unwrap();
     let r = certify_in(&without_v, "copy-no-v");
     let c = status(&r, Property::LyapunovAlongRuns);
