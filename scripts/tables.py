@@ -264,11 +264,110 @@ def lattice_table(ns):
         with tempfile.TemporaryDirectory() as d:
             f = os.path.join(d, "lattice.toml")
             corral("generate", "lattice", "--n", str(n), "--out", f)
-            s = json.loads(corral("simulate", "--scenario", f, "--out", os.path.join(d, "run"), "--compact"))
+            s = json.loads(corral("simulate", "--scenario", f, "--out", os.path.join(d, "run"), "--compact", ok=(0, 1)))
         wall, rhs = s["wall_seconds"], s["rhs_evaluations"]
         inside = "never" if s["all_inside_time"] is None else "%.1f s" % s["all_inside_time"]
         rows.append("| %d | {:,} | {:,} ({:,}) | %s | %s | %.2f | %.2f |".format(rhs, s["steps"], s["rejected_steps"])
                     % (n, inside, "%.2f" % wall if wall < 10 else "%.1f" % wall, wall / rhs / n * 1e6, wall / n / s["t_end"] * 1e3))
+    return rows
+
+
+# ---- margins to failure of README.md: `corral margin` per cell ------------------------
+
+MARGIN_ARGS = ["--runs", "12", "--steps", "3", "--p-max", "0.3", "--seed", "1"]
+# (the number varied, its range, the scenario text added to scenarios/paper.toml)
+MARGIN_KEYS = [
+    ("implementation.delay", "0..0.2", ""),
+    ("implementation.sample_period", "0.0001..0.02", ""),
+    ("implementation.noise", "0..0.01", "[implementation]\nsample_period = 0.0001\n"),
+    ("implementation.saturation", "10..100000", ""),
+]
+MARGIN_CLAIMS = ["collision_pair_avoidance", "connectivity"]
+FAST_MARGINS = [("implementation.saturation", "connectivity")]
+
+
+def margin_cell(key, span, extra, claim, pairs):
+    with tempfile.TemporaryDirectory() as d:
+        scenario = "scenarios/paper.toml"
+        if extra:
+            scenario = os.path.join(d, "paper.toml")
+            open(scenario, "w").write(open(os.path.join(ROOT, "scenarios/paper.toml")).read() + "\n" + extra)
+        out = os.path.join(d, "out")
+        corral("margin", "--scenario", scenario, "--collision-pairs", pairs, "--vary", "%s=%s" % (key, span),
+               "--claim", claim, *MARGIN_ARGS, "--out", out, ok=(0, 3))
+        m = json.load(open(os.path.join(out, "margin.json")))
+    f = m["finding"]
+    sign = "≥" if f.get("direction") == "decreasing" else "≤"
+    if f["kind"] == "bracketed":
+        cell = "%s %g (fails at %g)" % (sign, f["margin"], f["failing"])
+    elif f["kind"] == "both_pass":
+        cell = "no failure in %s" % span.replace("..", "–")
+    else:
+        cell = "neither end passes"
+    if m["non_monotone"]:
+        cell += " †"
+    return cell
+
+
+def margin_table(cells):
+    rows = ["| number varied | range | claim | neighbour pairs | sensed pairs |", "|---|---|---|---|---|"]
+    for key, span, extra in MARGIN_KEYS:
+        for claim in MARGIN_CLAIMS:
+            if cells is not None and (key, claim) not in cells:
+                continue
+            c = [margin_cell(key, span, extra, claim, k) for k in ("neighbors", "sensed")]
+            note = " (sample_period = 0.0001)" if extra else ""
+            rows.append("| `%s`%s | %s | %s | %s | %s |" % (key, note, span.replace("..", "–"), claim, c[0], c[1]))
+    return rows
+
+
+# ---- parameter drift under noise, docs/guide/beyond.md: `corral simulate` per row ------
+
+DRIFT_LAWS = [
+    ("tuning", '[adaptation]\nlaw = "tuning"\n'),
+    ("sigma (σ = 0.5)", '[adaptation]\nlaw = "sigma"\nsigma = 0.5\n'),
+    ("projection ([−1, 1]³)", '[adaptation]\nlaw = "projection"\nlower = [-1, -1, -1]\nupper = [1, 1, 1]\n'),
+]
+DRIFT_NOISE = ["0", "0.002", "0.005"]
+DRIFT_TIMES = [15, 30, 60, 120]
+FAST_DRIFT = [("tuning", "0.002")]
+
+
+def drift_row(law, extra, noise):
+    """noise None: the continuous loop (no [implementation])."""
+    base = open(os.path.join(ROOT, "scenarios/paper.toml")).read()
+    base = re.sub(r"(?ms)^\[simulation\].*?(?=^\[|\Z)", "", base)
+    text = base + ("\n[simulation]\nt_end = %d.0\nrtol = 1e-9\natol = 1e-9\noutput_dt = 0.1\n" % DRIFT_TIMES[-1]
+                   + ("" if noise is None else "[implementation]\nsample_period = 0.0002\nnoise = %s\n" % noise) + extra)
+    with tempfile.TemporaryDirectory() as d:
+        f = os.path.join(d, "drift.toml")
+        open(f, "w").write(text)
+        s = json.loads(corral("simulate", "--scenario", f, "--out", os.path.join(d, "run"), "--compact", ok=(0, 1)))
+        import csv
+        rows = list(csv.DictReader(open(os.path.join(d, "run", "trajectory.csv"))))
+    keys = [k for k in rows[0] if k.startswith("theta_hat")]
+    cells = []
+    for t in DRIFT_TIMES:
+        r = min(rows, key=lambda r: abs(float(r["t"]) - t))
+        cells.append("%.4f" % max(abs(float(r[k])) for k in keys) if abs(float(r["t"]) - t) < 0.05 else "—")
+    stop = s["stop"]["kind"].replace("_", " ")
+    if s["stop"]["kind"] != "reached_end":
+        stop += " at %.2f s" % s["stop"]["t"]
+        if "event" in s["stop"]:
+            stop += " (%s)" % s["stop"]["event"].get("breach", "")
+    loop = "continuous, —" if noise is None else "5 kHz, %s" % noise
+    return "| %s | %s | %s | %s |" % (law, loop, " | ".join(cells), stop)
+
+
+def drift_table(only):
+    rows = ["| adaptation law | loop, noise σ | " + " | ".join("max \\|θ̂\\| at %d s" % t for t in DRIFT_TIMES) + " | run |",
+            "|---|---|" + "---|" * len(DRIFT_TIMES) + "---|"]
+    if only is None:
+        rows.append(drift_row("tuning", DRIFT_LAWS[0][1], None))
+    for noise in DRIFT_NOISE:
+        for law, extra in DRIFT_LAWS:
+            if only is None or (law.split()[0], noise) in only:
+                rows.append(drift_row(law, extra, noise))
     return rows
 
 
@@ -289,6 +388,10 @@ TABLES = {
                  campaign_make),
     "sweep-sensed": ("docs/guide/campaigns.md", "corral sweep --collision-pairs sensed (into results/sweep-sensed)", sweep_make("sensed")),
     "sweep-neighbors": ("docs/guide/campaigns.md", "corral sweep --collision-pairs neighbors (into results/sweep-neighbors)", sweep_make("neighbors")),
+    "margins": ("README.md", "corral margin per cell (%s)" % " ".join(MARGIN_ARGS),
+                lambda fast: margin_table(FAST_MARGINS if fast else None)),
+    "drift": ("docs/guide/beyond.md", "corral simulate per row (scenarios/paper.toml, t_end = 120 s, sample_period = 0.0002 but on the continuous row, [adaptation] as named)",
+              lambda fast: drift_table(FAST_DRIFT if fast else None)),
     "lattice-runs": ("docs/guide/performance.md", "corral generate lattice --n N, then corral simulate, per row",
                      lambda fast: lattice_table(FAST_LATTICE if fast else LATTICE)),
 }
@@ -341,7 +444,7 @@ def check(names, everything):
             bad += 1
         for row in fresh[2:]:
             # the committed row with the same leading cells (the row's key)
-            width = (3 if name.startswith("verdicts") else 1 if name in ("campaign", "lattice-runs")
+            width = (3 if name.startswith("verdicts") or name == "margins" else 2 if name == "drift" else 1 if name in ("campaign", "lattice-runs")
                      else 2 if name.startswith("sweep") else 5)
             same = [c for c in committed[2:] if c[:width] == row[:width]]
             if row not in same:

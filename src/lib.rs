@@ -43,6 +43,7 @@ pub mod point;
 pub mod potential;
 pub mod proof;
 pub mod region;
+pub mod rng;
 pub mod scalar;
 pub mod scenario;
 pub mod sim;

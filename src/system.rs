@@ -74,27 +74,67 @@ impl Adaptation {
 
 /// How the loop departs from the theorem's (`[implementation]`, `[adaptation]`); the
 /// default is the ideal loop of Theorem 1.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Implementation {
     /// |u_i| ≤ saturation, by scaling u_i (Euclidean norm)
     pub saturation: Option<f64>,
     /// the controller evaluated every `sample_period` s, its outputs held between
     /// (zero-order hold; `crate::sim::sampled`)
     pub sample_period: Option<f64>,
+    /// s: every other agent's state reaches a controller this late (`crate::sim::perceived`)
+    pub delay: Option<f64>,
+    /// the standard deviation of the noise on every measured plant coordinate, per sample
+    pub noise: Option<f64>,
+    /// the probability that, at a sample, an agent receives no update from another
+    pub packet_loss: Option<f64>,
+    /// the seed of the noise and loss draws (with the run's initial state)
+    pub seed: u64,
     /// the update law of the estimates
     pub adaptation: Adaptation,
+}
+
+impl Default for Implementation {
+    fn default() -> Self {
+        Implementation {
+            saturation: None,
+            sample_period: None,
+            delay: None,
+            noise: None,
+            packet_loss: None,
+            seed: 1,
+            adaptation: Adaptation::Tuning,
+        }
+    }
 }
 
 impl Implementation {
     /// Whether this is the ideal loop.
     pub fn is_ideal(&self) -> bool {
-        *self == Implementation::default()
+        Implementation { seed: 1, ..self.clone() } == Implementation::default()
+    }
+    /// Whether the input at a time is a function of the state then (no sampling, no
+    /// delay): what the proof's steps taken at a state need.
+    pub fn is_state_feedback(&self) -> bool {
+        self.sample_period.is_none() && self.delay.is_none()
+    }
+    /// Whether the run is integrated in segments (`crate::sim::sampled`).
+    pub fn segmented(&self) -> bool {
+        !self.is_state_feedback()
     }
     /// What of the theorem's loop this one changes, for notes (empty for the ideal loop).
     pub fn departures(&self) -> Vec<String> {
         let mut out = Vec::new();
         if let Some(h) = self.sample_period {
             out.push(format!("the controller sampled every {h} s, its outputs held between samples"));
+        }
+        if let Some(d) = self.delay {
+            out.push(format!("every other agent's state read {d} s late"));
+        }
+        if let Some(n) = self.noise {
+            out.push(format!("measurements with Gaussian noise of standard deviation {n} (seed {})", self.seed));
+        }
+        if let Some(p) = self.packet_loss {
+            out.push(format!("each update lost with probability {p} (seed {})", self.seed));
         }
         if let Some(s) = self.saturation {
             out.push(format!("inputs saturated at |u_i| ≤ {s}"));

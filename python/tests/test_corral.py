@@ -343,3 +343,23 @@ def test_the_guide_callback_table_is_the_benchmark():
     for r in committed[2:] + fresh[2:]:
         per_call = (float(r[4]) - float(r[3])) / int(r[5]) * 1e6
         assert abs(float(r[6]) - per_call) <= 0.02 * abs(per_call) + 0.5, r
+
+
+def test_imperfect_links_reach_python_and_replay_the_command_line(tmp_path):
+    # a delay, noise and packet loss set in the scenario text: Python's run is the command
+    # line's, bit for bit, and the draws follow implementation.seed
+    base = open(scenario_file("paper")).read().replace("t_end = 20.0", "t_end = 2.0")
+    links = "\n[implementation]\nsample_period = 0.005\ndelay = 0.02\nnoise = 0.001\npacket_loss = 0.2\n"
+    f = tmp_path / "links.toml"
+    f.write_text(base + links)
+    out = tmp_path / "run"
+    p = cli("simulate", "--scenario", str(f), "--out", str(out), "--compact")
+    summary = json.loads(p.stdout)
+    assert summary["implementation"][0].startswith("the controller sampled every 0.005 s")
+    run = corral.Scenario.from_file(str(f)).simulate()
+    rows = list(csv.DictReader(open(out / "trajectory.csv")))
+    np.testing.assert_array_equal(run["q"][:, 0, 0, 0], np.array([float(r["q1_1_x"]) for r in rows]))
+    other = corral.Scenario.from_toml(base + links + "seed = 2\n").simulate()
+    assert not np.array_equal(run["q"], other["q"])
+    with pytest.raises(ValueError, match=r"implementation.noise = 0.001: needs implementation.sample_period"):
+        corral.Scenario.from_toml(base + "\n[implementation]\nnoise = 0.001\n")

@@ -127,8 +127,12 @@ pub fn certify_planned<M: Model>(
 pub(crate) fn user_law_skips<M: Model>(s: &Scenario<M>, p: Property) -> Option<&'static str> {
     let at_a_state =
         [Property::PairCancellation, Property::LyapunovIdentity, Property::LyapunovDecrease, Property::Continuity];
-    if s.system.implementation.sample_period.is_some() && at_a_state.contains(&p) {
+    let imp = &s.system.implementation;
+    if imp.sample_period.is_some() && at_a_state.contains(&p) {
         return Some("the loop is sampled (implementation.sample_period): the input at a state is the one held since the last sample, not a function of the state, so this step of the proof, taken at a state, does not describe the loop; the trajectory claims are measured on its runs");
+    }
+    if imp.delay.is_some() && at_a_state.contains(&p) {
+        return Some("the links are delayed (implementation.delay): the input at a state depends on the other agents' past, not on the state, so this step of the proof, taken at a state, does not describe the loop; the trajectory claims are measured on its runs");
     }
     let law = s.system.custom.as_ref()?;
     p.not_for_user_law(law.states_lyapunov(&s.system, &s.initial))

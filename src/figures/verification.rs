@@ -135,10 +135,14 @@ pub(super) fn fig_estimates<DB: DrawingBackend, M: Dynamics>(
 pub(super) fn fig_control<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB, Shift>, d: &FigureData<M>) -> DResult {
     let u = crate::sim::inputs(d.sys, d.run);
     let norm = |v: [f64; 2]| (v[0] * v[0] + v[1] * v[1]).sqrt();
+    // a sampled loop holds u between sample instants: drawn as steps, each output's input
+    // held until the next output time
+    let sampled = d.sys.implementation.sample_period.is_some();
     let mut series = Vec::new();
     for i in 0..d.sys.n {
         let label = agent_label(d.sys.n, i);
-        let pts = d.run.samples.iter().zip(&u).map(|(s, x)| (s.point.t, norm(x[i]))).collect();
+        let pts: Vec<(f64, f64)> = d.run.samples.iter().zip(&u).map(|(s, x)| (s.point.t, norm(x[i]))).collect();
+        let pts = if sampled { steps(&pts) } else { pts };
         series.push((label, color(i), pts, Look::Line));
     }
     let e = &d.summary.control_effort;
@@ -146,5 +150,22 @@ pub(super) fn fig_control<DB: DrawingBackend, M: Dynamics>(root: DrawingArea<DB,
         t: e.max_time,
         label: format!("max |u| = {} (agent {})", crate::numfmt::sig(e.max_norm, 3), e.max_agent),
     }];
-    panel(&root, "Control input |uᵢ(t)| per agent (at the output times)", "|u|", &series, true, &marks)
+    let title = if sampled {
+        "Control input |uᵢ(t)| per agent (held between samples: steps at the output times)"
+    } else {
+        "Control input |uᵢ(t)| per agent (at the output times)"
+    };
+    panel(&root, title, "|u|", &series, true, &marks)
+}
+
+/// A staircase through the points: each value held until the next point's time.
+fn steps(pts: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let mut out = Vec::with_capacity(2 * pts.len());
+    for (k, &(t, v)) in pts.iter().enumerate() {
+        if k > 0 {
+            out.push((t, pts[k - 1].1));
+        }
+        out.push((t, v));
+    }
+    out
 }

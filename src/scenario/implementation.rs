@@ -2,7 +2,7 @@
 //! key at its default is the ideal loop of Theorem 1, which then runs exactly as without
 //! the sections (no arithmetic is added to it).
 
-use super::rules::{params, positive};
+use super::rules::{nonnegative, params, positive};
 use super::schema::RawScenario;
 use crate::error::{CorralError, Result};
 use crate::gains::PerAgent;
@@ -36,6 +36,66 @@ pub(super) fn implementation(
         }
         None => None,
     };
+    let t_end = raw.simulation.t_end;
+    let delay = match raw.implementation.delay {
+        Some(d) => {
+            let d = nonnegative("implementation.delay", d)?;
+            if d >= t_end {
+                return Err(CorralError::invalid(
+                    "implementation.delay",
+                    d,
+                    format!("must be shorter than the horizon simulation.t_end = {t_end}"),
+                ));
+            }
+            if d > 0.0 && sample_period.is_none() && t_end / d > 1e7 {
+                return Err(CorralError::invalid(
+                    "implementation.delay",
+                    d,
+                    format!("gives more than 10⁷ steps of the method of steps in simulation.t_end = {t_end} (with a sample_period it may be that short)"),
+                ));
+            }
+            (d > 0.0).then_some(d)
+        }
+        None => None,
+    };
+    let needs_period = |key: &str, v: f64| -> Result<()> {
+        if sample_period.is_none() {
+            return Err(CorralError::invalid(
+                format!("implementation.{key}"),
+                v,
+                "needs implementation.sample_period (it is drawn afresh at every sample instant)",
+            ));
+        }
+        Ok(())
+    };
+    let noise = match raw.implementation.noise {
+        Some(n) => {
+            let n = nonnegative("implementation.noise", n)?;
+            if n > 0.0 {
+                needs_period("noise", n)?;
+            }
+            (n > 0.0).then_some(n)
+        }
+        None => None,
+    };
+    let packet_loss = match raw.implementation.packet_loss {
+        Some(p) => {
+            let p = nonnegative("implementation.packet_loss", p)?;
+            if p >= 1.0 {
+                return Err(CorralError::invalid(
+                    "implementation.packet_loss",
+                    p,
+                    "must be a probability below 1 (at 1 no update ever arrives)",
+                ));
+            }
+            if p > 0.0 {
+                needs_period("packet_loss", p)?;
+            }
+            (p > 0.0).then_some(p)
+        }
+        None => None,
+    };
+    let seed = raw.implementation.seed.unwrap_or(1);
     let a = &raw.adaptation;
     let only = |key: &str, law: &str| {
         CorralError::invalid(
@@ -112,5 +172,5 @@ pub(super) fn implementation(
             "a control law of the library's user computes its own Θ̂̇: leave [adaptation] out",
         ));
     }
-    Ok(Implementation { saturation, sample_period, adaptation })
+    Ok(Implementation { saturation, sample_period, delay, noise, packet_loss, seed, adaptation })
 }

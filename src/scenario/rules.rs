@@ -23,6 +23,16 @@ pub(super) fn positive(field: &str, v: f64) -> Result<f64> {
     }
 }
 
+/// A finite number ≥ 0.
+pub(super) fn nonnegative(field: &str, v: f64) -> Result<f64> {
+    finite(field, v)?;
+    if v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(CorralError::invalid(field, v, "must be ≥ 0"))
+    }
+}
+
 /// A list as a message shows it.
 pub(super) fn fmt_list(v: &[f64]) -> String {
     format!("{v:?}")

@@ -258,6 +258,18 @@ pub struct RawImplementation {
     /// [t_k, t_{k+1}) (zero-order hold)
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sample_period: Option<f64>,
+    /// s: agent i's controller sees every other agent's state as it was at t − delay
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delay: Option<f64>,
+    /// standard deviation of the Gaussian noise on every measured coordinate, per sample
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise: Option<f64>,
+    /// probability that at a sample agent i receives no update from agent j
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub packet_loss: Option<f64>,
+    /// the seed of the noise and loss draws (default 1)
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
 }
 
 impl RawImplementation {

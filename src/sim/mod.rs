@@ -4,6 +4,7 @@
 
 pub mod dop853;
 mod dop853_coeffs;
+pub mod perceived;
 pub mod rodas;
 pub mod run;
 pub mod sampled;
@@ -210,8 +211,8 @@ fn integrate<M: Dynamics>(
         None
     };
     let mut progress = progress;
-    let (sol, held, sampled_failure) = match sys.implementation.sample_period {
-        None => {
+    let (sol, held, sampled_failure) = match sys.implementation.segmented() {
+        false => {
             let sol = dop853::integrate_with(
                 set.method,
                 |t, y, dy| {
@@ -232,20 +233,10 @@ fn integrate<M: Dynamics>(
             );
             (sol, None, None)
         }
-        Some(h) => {
+        true => {
             let (t0, t1) = (initial.t, initial.t + set.t_end);
-            let (sol, inputs, failure) = sampled::integrate(
-                sys,
-                h,
-                set.method,
-                t0,
-                &y0,
-                t1,
-                set.output_dt,
-                &settings,
-                &mut check,
-                &mut progress,
-            );
+            let (sol, inputs, failure) =
+                sampled::integrate(sys, set.method, t0, &y0, t1, set.output_dt, &settings, &mut check, &mut progress);
             (sol, Some(inputs), failure)
         }
     };

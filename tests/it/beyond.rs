@@ -161,7 +161,7 @@ fn bad_implementation_and_adaptation_values_are_refused_naming_the_key() {
         ("[implementation]\nsaturation = -1.0", "implementation.saturation = -1: must be positive"),
         ("[implementation]\nsaturation = nan", "implementation.saturation = NaN: must be a finite number"),
         ("[implementation]\nsaturation = 0.0", "implementation.saturation = 0: must be positive"),
-        ("[implementation]\ndelay = 0.05", "unknown field `delay`"),
+        ("[implementation]\nlag = 0.05", "unknown field `lag`"),
         ("[implementation]\nsample_period = -0.01", "implementation.sample_period = -0.01: must be positive"),
         (
             "[implementation]\nsample_period = 1e-9",

@@ -21,6 +21,7 @@ mod hostile;
 mod laws;
 mod layout;
 mod legal;
+mod links;
 mod models;
 mod naive;
 mod paper_controller;

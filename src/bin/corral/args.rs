@@ -211,6 +211,51 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// The margin to failure of one number of the scenario file: by bisection with the same
+    /// campaign (seed, initial conditions, noise draws) at every value, the value up to which
+    /// --claim's violation probability has its Clopper–Pearson upper bound ≤ --p-max; write
+    /// DIR/margin.json and DIR/margin.md (the bracketing values with their intervals, the
+    /// monotonicity assumed and what the evaluated values say of it).
+    Margin {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        /// KEY=LO..HI — the number varied (e.g. implementation.delay=0..0.2); the end that
+        /// passes is taken as the safe one.
+        #[arg(long)]
+        vary: String,
+        /// The trajectory claim: collision_avoidance, collision_pair_avoidance, connectivity
+        /// or lyapunov_along_runs.
+        #[arg(long)]
+        claim: String,
+        /// The bound on the violation probability.
+        #[arg(long = "p-max")]
+        p_max: f64,
+        /// Sampled runs per value (overrides the spec's campaign.runs).
+        #[arg(long)]
+        runs: Option<usize>,
+        /// Confidence of the (two-sided) Clopper–Pearson interval.
+        #[arg(long, default_value_t = 0.95)]
+        confidence: f64,
+        /// Bisection steps after the two ends.
+        #[arg(long, default_value_t = 6)]
+        steps: usize,
+        /// Property spec (TOML; its [campaign] is the campaign at each value); default:
+        /// properties/paper.toml (compiled in).
+        #[arg(long)]
+        properties: Option<PathBuf>,
+        /// Seed (overrides the spec); the same at every value.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Wall-clock seconds per value's campaign (overrides the spec).
+        #[arg(long = "time-limit")]
+        time_limit: Option<f64>,
+        /// Worker threads (default: all cores). The outputs do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Run the campaign of the trajectory claims at every point of a grid over one or two
     /// numbers of the scenario file; write DIR/sweep.csv, DIR/sweep.md (per point: the
     /// violation probability of each trajectory claim with its 95 % interval, the smallest

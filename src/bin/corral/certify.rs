@@ -171,16 +171,7 @@ pub fn sweep(args: &ScenarioArgs, a: SweepArgs, out: &Path) -> Result<Outcome> {
             "must be collision_avoidance, collision_pair_avoidance, connectivity or lyapunov_along_runs",
         )
     })?;
-    let spec = match a.properties {
-        Some(p) => PropertySpec::load(p)?,
-        None => PropertySpec::parse(certify::spec::DEFAULT_SPEC)?,
-    };
-    let ov = certify::into_dir::Overrides { runs: a.runs, ..Default::default() };
-    let mut spec = certify::into_dir::apply(&spec, &ov)?;
-    if let Some(t) = a.time_limit {
-        certify::into_dir::check_time_limit(t)?;
-        spec.campaign.time_limit = Some(t);
-    }
+    let spec = campaign_spec(a.properties, a.runs, a.time_limit)?;
     set_threads(a.threads)?;
     // the scenario as given is read first: its own errors are said as such
     let s = args.load()?;
@@ -212,4 +203,69 @@ pub fn sweep(args: &ScenarioArgs, a: SweepArgs, out: &Path) -> Result<Outcome> {
         crate::say!("{}", certify::campaign::sweep::markdown(&set.varies, &points, &spec).trim_end());
     }
     Ok(Outcome::Success)
+}
+
+/// The flags of `corral margin`.
+pub struct MarginArgs<'a> {
+    pub vary: &'a str,
+    pub claim: &'a str,
+    pub p_max: f64,
+    pub runs: Option<usize>,
+    pub confidence: f64,
+    pub steps: usize,
+    pub properties: Option<&'a Path>,
+    pub seed: Option<u64>,
+    pub time_limit: Option<f64>,
+    pub threads: Option<usize>,
+}
+
+/// `corral margin`.
+pub fn margin(args: &ScenarioArgs, a: MarginArgs, out: &Path) -> Result<Outcome> {
+    use certify::campaign::failure_margin::{self as fm, MarginSettings};
+    let vary = fm::parse_vary(a.vary)?;
+    let spec = campaign_spec(a.properties, a.runs, a.time_limit)?;
+    let set = MarginSettings {
+        vary,
+        claim: a.claim.to_string(),
+        p_max: a.p_max,
+        confidence: a.confidence,
+        steps: a.steps,
+        seed: a.seed.unwrap_or(spec.seed),
+        time_limit: a.time_limit.unwrap_or(spec.campaign_time_limit(spec.time_limit)),
+    };
+    fm::check(&set)?;
+    set_threads(a.threads)?;
+    drop(args.load()?);
+    let text = corral::io::read_text(&args.scenario)?;
+    let pb = crate::progress::Progress::new();
+    let progress = |name: &str, done: usize, total: usize| pb.count(name, done, total, "values");
+    let m = fm::into_dir(&text, &args.overrides(), &spec, &set, out, &progress);
+    pb.finish();
+    let m = m?;
+    if corral::interrupt::requested() {
+        eprintln!(
+            "margin interrupted after {} values: nothing written (its outputs are all-or-nothing)",
+            m.evaluated.len()
+        );
+        eprintln!("{}", fm::markdown(&m).trim_end());
+        return Ok(Outcome::Undecided);
+    }
+    crate::say!("{}", fm::markdown(&m).trim_end());
+    Ok(if matches!(m.finding, fm::Finding::Bracketed { .. }) { Outcome::Success } else { Outcome::Undecided })
+}
+
+/// The spec of a campaign at every point (`sweep`, `margin`): `--properties` or the
+/// compiled-in one, with `--runs` and `--time-limit` applied.
+fn campaign_spec(properties: Option<&Path>, runs: Option<usize>, time_limit: Option<f64>) -> Result<PropertySpec> {
+    let spec = match properties {
+        Some(p) => PropertySpec::load(p)?,
+        None => PropertySpec::parse(certify::spec::DEFAULT_SPEC)?,
+    };
+    let ov = certify::into_dir::Overrides { runs, ..Default::default() };
+    let mut spec = certify::into_dir::apply(&spec, &ov)?;
+    if let Some(t) = time_limit {
+        certify::into_dir::check_time_limit(t)?;
+        spec.campaign.time_limit = Some(t);
+    }
+    Ok(spec)
 }

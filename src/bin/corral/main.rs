@@ -91,6 +91,35 @@ fn main() -> ExitCode {
             },
             out,
         ),
+        Command::Margin {
+            scenario,
+            vary,
+            claim,
+            p_max,
+            runs,
+            confidence,
+            steps,
+            properties,
+            seed,
+            time_limit,
+            threads,
+            out,
+        } => certify::margin(
+            scenario,
+            certify::MarginArgs {
+                vary,
+                claim,
+                p_max: *p_max,
+                runs: *runs,
+                confidence: *confidence,
+                steps: *steps,
+                properties: properties.as_deref(),
+                seed: *seed,
+                time_limit: *time_limit,
+                threads: *threads,
+            },
+            out,
+        ),
         Command::Compare { scenario, properties, property, seeds, budget, time_limit } => {
             compare::run(scenario, properties.as_deref(), property, *seeds, *budget, *time_limit)
         }

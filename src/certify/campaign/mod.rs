@@ -7,6 +7,7 @@
 
 pub mod checkpoint;
 pub mod decay;
+pub mod failure_margin;
 pub mod margins;
 pub mod outcomes;
 pub mod records;

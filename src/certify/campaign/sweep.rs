@@ -71,7 +71,7 @@ impl Vary {
 }
 
 /// What `--vary` reaches, for its messages.
-const REACH: &str = "PATH must name a number of the scenario file: a key of a table (ranges.danger, gains.target) or an entry of an array or table by 0-based indices (gains.kappa[2], gains.kappa[1][3], gains.collision[0][3], which sets [3][0] too and keeps the table symmetric)";
+const REACH: &str = "PATH must name a number of the scenario file (or of [implementation], which may be left out: implementation.delay): a key of a table (ranges.danger, gains.target) or an entry of an array or table by 0-based indices (gains.kappa[2], gains.kappa[1][3], gains.collision[0][3], which sets [3][0] too and keeps the table symmetric)";
 
 /// One dotted segment of a path: a key and its 0-based indices (`kappa[1][3]`).
 fn segment(p: &str) -> Option<(&str, Vec<usize>)> {
@@ -128,6 +128,15 @@ pub fn set_values(text: &str, varies: &[Vary], values: &[f64]) -> Result<String>
         let parts: Vec<(&str, Vec<usize>)> =
             v.path.split('.').map(segment).collect::<Option<_>>().ok_or_else(missing)?;
         let (last, inner) = parts.split_last().ok_or_else(missing)?;
+        // `[implementation]`'s numbers default to the ideal loop: a vary may set one the file
+        // leaves out (the scenario's checks then judge the key and its value)
+        let optional = inner.len() == 1 && inner[0].0 == "implementation" && inner[0].1.is_empty() && last.1.is_empty();
+        if optional {
+            let t = doc.entry("implementation").or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            if let Some(t) = t.as_table_mut() {
+                t.entry(last.0).or_insert(toml::Value::Float(0.0));
+            }
+        }
         let mut at: &mut toml::Table = &mut doc;
         for (key, idx) in inner {
             let mut node = at.get_mut(*key).ok_or_else(missing)?;
