@@ -8,6 +8,9 @@ use crate::error::{CorralError, Result};
 use crate::gains::PerAgent;
 use crate::system::{Adaptation, Implementation};
 
+/// The most agents a loop with a delay or packet loss may have.
+pub const MAX_VIEW_AGENTS: usize = 256;
+
 /// The loop's departures from the theorem's, from the schema; `user_law`: a law of the
 /// library's user closes the loop (it computes its own Θ̂̇, so only `tuning` fits it).
 pub(super) fn implementation(
@@ -95,6 +98,17 @@ pub(super) fn implementation(
         }
         None => None,
     };
+    // with a delay or lost packets each agent reads its own view: the controller runs once
+    // per agent (N² work per evaluation), and loss keeps N² received blocks
+    for (key, value) in [("delay", delay), ("packet_loss", packet_loss)] {
+        if let Some(v) = value.filter(|_| n > MAX_VIEW_AGENTS) {
+            return Err(CorralError::invalid(
+                format!("implementation.{key}"),
+                v,
+                format!("is simulated with one controller evaluation per agent and view: at most {MAX_VIEW_AGENTS} agents (this scenario has {n})"),
+            ));
+        }
+    }
     let seed = raw.implementation.seed.unwrap_or(1);
     let a = &raw.adaptation;
     let only = |key: &str, law: &str| {

@@ -303,3 +303,23 @@ fn margin_refuses_bad_flags_with_exit_2_and_writes_nothing() {
         assert!(!out.exists(), "{args:?} wrote {}", out.display());
     }
 }
+
+/// A delay or packet loss on a swarm above 256 agents is refused (one controller evaluation
+/// per agent and view: N² work), naming the key.
+#[test]
+fn views_are_refused_above_256_agents() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("lattice.toml");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_corral"))
+        .args(["generate", "lattice", "--n", "300", "--out"])
+        .arg(&f)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&f).unwrap();
+    let e = Scenario::parse(&format!("{text}\n[implementation]\ndelay = 0.01\n"), &Overrides::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("implementation.delay = 0.01: is simulated with one controller evaluation per agent"), "{e}");
+    assert!(e.contains("at most 256 agents (this scenario has 300)"), "{e}");
+}
