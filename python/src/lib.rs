@@ -460,6 +460,58 @@ fn versus<'py>(
     from_json(py, &text)
 }
 
+/// The margin to failure of one number of the scenario (as `corral margin`): by bisection
+/// with the same campaign at every value, the value up to which `claim`'s violation
+/// probability has its Clopper–Pearson upper bound ≤ `p_max`; writes margin.json and
+/// margin.md into `out` and returns the margin.json dict. `vary` is `KEY=LO..HI`.
+#[pyfunction]
+#[pyo3(signature = (scenario, vary, claim, p_max, out, runs=None, confidence=0.95, steps=6, seed=None, properties=None, time_limit=None))]
+#[allow(clippy::too_many_arguments)]
+fn margin<'py>(
+    py: Python<'py>,
+    scenario: &Scenario,
+    vary: &str,
+    claim: &str,
+    p_max: f64,
+    out: PathBuf,
+    runs: Option<usize>,
+    confidence: f64,
+    steps: usize,
+    seed: Option<u64>,
+    properties: Option<PathBuf>,
+    time_limit: Option<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use certify::campaign::failure_margin::{self as fm, MarginSettings};
+    if scenario.s.system.custom.is_some() {
+        return Err(PyValueError::new_err(format!(
+            "margin re-reads the scenario's file at every value; this scenario is closed by the callback {}, which a file cannot name",
+            scenario.s.system.law_name()
+        )));
+    }
+    let spec = spec_of(properties.as_deref())?;
+    let ov = certify::into_dir::Overrides { runs, ..Default::default() };
+    let mut spec = certify::into_dir::apply(&spec, &ov).map_err(value_error)?;
+    if let Some(t) = time_limit {
+        certify::into_dir::check_time_limit(t).map_err(value_error)?;
+        spec.campaign.time_limit = Some(t);
+    }
+    let set = MarginSettings {
+        vary: fm::parse_vary(vary).map_err(value_error)?,
+        claim: claim.into(),
+        p_max,
+        confidence,
+        steps,
+        seed: seed.unwrap_or(spec.seed),
+        time_limit: time_limit.unwrap_or(spec.campaign_time_limit(spec.time_limit)),
+    };
+    fm::check(&set).map_err(value_error)?;
+    let text = scenario.s.to_toml().map_err(value_error)?;
+    let m = interruptible(py, || fm::into_dir(&text, &Overrides::default(), &spec, &set, &out, &|_, _, _| {}))?
+        .map_err(value_error)?;
+    let text = serde_json::to_string(&m).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    from_json(py, &text)
+}
+
 /// Seconds per call of the Rust evaluation behind `Scenario.eval`, at the scenario's own
 /// initial state, over `calls` calls (for the binding's overhead, measured in the same
 /// process as the Python call).
@@ -481,6 +533,7 @@ fn _corral(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Scenario>()?;
     m.add_function(wrap_pyfunction!(replay, m)?)?;
     m.add_function(wrap_pyfunction!(versus, m)?)?;
+    m.add_function(wrap_pyfunction!(margin, m)?)?;
     m.add_function(wrap_pyfunction!(_bench_eval, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

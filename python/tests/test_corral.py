@@ -363,3 +363,18 @@ def test_imperfect_links_reach_python_and_replay_the_command_line(tmp_path):
     assert not np.array_equal(run["q"], other["q"])
     with pytest.raises(ValueError, match=r"implementation.noise = 0.001: needs implementation.sample_period"):
         corral.Scenario.from_toml(base + "\n[implementation]\nnoise = 0.001\n")
+
+
+def test_margin_is_the_command_line_s(tmp_path):
+    # the same search as `corral margin`, and its margin.json
+    s = corral.Scenario.from_file(scenario_file("paper"))
+    args = dict(runs=3, steps=1)
+    m = corral.margin(s, "implementation.delay=0..0.2", "connectivity", 0.75, out=str(tmp_path / "py"), **args)
+    cli("margin", "--scenario", scenario_file("paper"), "--vary", "implementation.delay=0..0.2", "--claim",
+        "connectivity", "--p-max", "0.75", "--runs", "3", "--steps", "1", "--out", str(tmp_path / "cli"))
+    assert m == json.load(open(tmp_path / "cli" / "margin.json"))
+    assert m == json.load(open(tmp_path / "py" / "margin.json"))
+    assert [e["value"] for e in m["evaluated"]] == [0.0, 0.2, 0.1]
+    with pytest.raises(ValueError, match=r"--p-max = 2: must be a probability"):
+        corral.margin(s, "implementation.delay=0..0.2", "connectivity", 2.0, out=str(tmp_path / "bad"))
+    assert not (tmp_path / "bad").exists()
