@@ -161,8 +161,8 @@ pub struct Perception {
 }
 
 impl Perception {
-    /// The links of a run from (t0, y0) whose field there is f0.
-    pub fn new<M: Dynamics>(sys: &System<M>, t0: f64, y0: &[f64], f0: &[f64]) -> Self {
+    /// The links of a run from (t0, y0).
+    pub fn new<M: Dynamics>(sys: &System<M>, t0: f64, y0: &[f64]) -> Self {
         let imp = &sys.implementation;
         let l = sys.layout();
         let base = l.state_len();
@@ -177,7 +177,9 @@ impl Perception {
             loss: imp.packet_loss,
             seed,
             blocks,
-            history: imp.delay.map(|d| History::new(t0, y0, f0, d)),
+            // the first point's derivative to the right is set where the first segment
+            // starts (`History::restart`); the one to its left is never read
+            history: imp.delay.map(|d| History::new(t0, y0, &vec![0.0; y0.len()], d)),
             received: Vec::new(),
             sample: 0,
         }
@@ -206,6 +208,10 @@ impl Perception {
     pub fn sample<M: Dynamics>(&mut self, sys: &System<M>, t: f64, y: &[f64]) -> Result<Held, LawFailure> {
         let k = self.sample;
         self.sample += 1;
+        if self.noise.is_none() && self.shared() {
+            // ideal links: every agent reads the state itself
+            return hold(sys, t, y);
+        }
         let b = self.blocks;
         let mut others = self.source(t, y);
         let mut own = y.to_vec();
@@ -239,7 +245,7 @@ impl Perception {
                     }
                 }
             }
-            let views: Vec<Vec<f64>> = self.received.clone();
+            let views = &self.received;
             return self.combine(sys, t, &own, |i| views[i].clone());
         }
         self.combine(sys, t, &own, |_| others.clone())

@@ -82,27 +82,16 @@ pub fn integrate<M: Dynamics>(
         stop
     };
     let no_input = || vec![vec![[f64::NAN; 2]; sys.n]];
-    // the field at the start, for the history's first point: the controller at t0 reads
-    // every agent's initial state
-    let mut held = match hold(sys, t, &y) {
+    let links = std::cell::RefCell::new(Perception::new(sys, t0, y0));
+    // the controller at t0: a sample instant, or the delayed field (every view the initial state)
+    let first = if sampled { links.borrow_mut().sample(sys, t, &y) } else { links.borrow().field(sys, t, &y) };
+    let mut held = match first {
         Ok(h) => h,
         Err(e) => {
             let stop = failed(t, e);
             return (Solution { t: out_t, y: out_y, stop, counts }, no_input(), failure.into_inner());
         }
     };
-    let mut f0 = vec![0.0; y0.len()];
-    held_field(sys, &held, t, &y, &mut f0);
-    let links = std::cell::RefCell::new(Perception::new(sys, t0, y0, &f0));
-    if sampled {
-        held = match links.borrow_mut().sample(sys, t, &y) {
-            Ok(h) => h,
-            Err(e) => {
-                let stop = failed(t, e);
-                return (Solution { t: out_t, y: out_y, stop, counts }, no_input(), failure.into_inner());
-            }
-        };
-    }
     let mut inputs = vec![held.u.clone()];
     let delayed_field = |t: f64, y: &[f64], dy: &mut [f64]| match links.borrow().field(sys, t, y) {
         Ok(h) => held_field(sys, &h, t, y, dy),
