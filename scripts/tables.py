@@ -333,12 +333,16 @@ DRIFT_TIMES = [15, 30, 60, 120]
 FAST_DRIFT = [("tuning", "0.002")]
 
 
-def drift_row(law, extra, noise):
-    """noise None: the continuous loop (no [implementation])."""
+def drift_text(noise):
+    """The paper scenario for 120 s; noise None: the continuous loop (no [implementation])."""
     base = open(os.path.join(ROOT, "scenarios/paper.toml")).read()
     base = re.sub(r"(?ms)^\[simulation\].*?(?=^\[|\Z)", "", base)
-    text = base + ("\n[simulation]\nt_end = %d.0\nrtol = 1e-9\natol = 1e-9\noutput_dt = 0.1\n" % DRIFT_TIMES[-1]
-                   + ("" if noise is None else "[implementation]\nsample_period = 0.0002\nnoise = %s\n" % noise) + extra)
+    return base + ("\n[simulation]\nt_end = %d.0\nrtol = 1e-9\natol = 1e-9\noutput_dt = 0.1\n" % DRIFT_TIMES[-1]
+                   + ("" if noise is None else "[implementation]\nsample_period = 0.0002\nnoise = %s\n" % noise))
+
+
+def drift_row(law, extra, noise):
+    text = drift_text(noise) + extra
     with tempfile.TemporaryDirectory() as d:
         f = os.path.join(d, "drift.toml")
         open(f, "w").write(text)
@@ -371,6 +375,44 @@ def drift_table(only):
     return rows
 
 
+# ---- the drift campaign of docs/guide/beyond.md: `corral drift` (into results/drift-noise) --
+
+DRIFT_ARGS = ["--sigma", "0.5", "--box=-1..1", "--runs", "8"]
+DRIFT_CAMPAIGN_NOISE = "0.002"
+KEEP_DRIFT = ("drift.json", "drift.csv", "drift.md", "drift.png")
+
+
+def drift_campaign_table(fresh):
+    with tempfile.TemporaryDirectory() as tmp:
+        d = os.path.join(tmp, "drift") if fresh else results("drift-noise")
+        if fresh:
+            run_drift(tmp, d)
+        lines = open(os.path.join(d, "drift.md")).read().strip().splitlines()
+    i = next(k for k, l in enumerate(lines) if l.startswith("|"))
+    n = next((k for k in range(i, len(lines)) if not lines[k].startswith("|")), len(lines))
+    return lines[i:n]
+
+
+def run_drift(tmp, into):
+    f = os.path.join(tmp, "paper-noisy.toml")
+    open(f, "w").write(drift_text(DRIFT_CAMPAIGN_NOISE))
+    corral("drift", "--scenario", f, *DRIFT_ARGS, "--out", into, ok=(3,))
+
+
+def drift_campaign_make(fast):
+    if not fast and CHECKING:
+        return drift_campaign_table(True)
+    if not fast:
+        d = results("drift-noise")
+        with tempfile.TemporaryDirectory() as tmp:
+            out = os.path.join(tmp, "out")
+            run_drift(tmp, out)
+            os.makedirs(d, exist_ok=True)
+            for f in KEEP_DRIFT:
+                open(os.path.join(d, f), "wb").write(open(os.path.join(out, f), "rb").read())
+    return drift_campaign_table(False)
+
+
 # ---- the tables ------------------------------------------------------------------------
 
 TABLES = {
@@ -392,6 +434,8 @@ TABLES = {
                 lambda fast: margin_table(FAST_MARGINS if fast else None)),
     "drift": ("docs/guide/beyond.md", "corral simulate per row (scenarios/paper.toml, t_end = 120 s, sample_period = 0.0002 but on the continuous row, [adaptation] as named)",
               lambda fast: drift_table(FAST_DRIFT if fast else None)),
+    "drift-campaign": ("docs/guide/beyond.md", "corral drift %s (the paper scenario for 120 s at 5 kHz with noise %s, into results/drift-noise)"
+                       % (" ".join(DRIFT_ARGS), DRIFT_CAMPAIGN_NOISE), drift_campaign_make),
     "lattice-runs": ("docs/guide/performance.md", "corral generate lattice --n N, then corral simulate, per row",
                      lambda fast: lattice_table(FAST_LATTICE if fast else LATTICE)),
 }
@@ -444,7 +488,7 @@ def check(names, everything):
             bad += 1
         for row in fresh[2:]:
             # the committed row with the same leading cells (the row's key)
-            width = (3 if name.startswith("verdicts") or name == "margins" else 2 if name == "drift" else 1 if name in ("campaign", "lattice-runs")
+            width = (3 if name.startswith("verdicts") or name == "margins" else 2 if name == "drift" else 1 if name in ("campaign", "lattice-runs", "drift-campaign")
                      else 2 if name.startswith("sweep") else 5)
             same = [c for c in committed[2:] if c[:width] == row[:width]]
             if row not in same:

@@ -9,11 +9,12 @@
     mine = s.with_controller(fn)               # fn(t, q, theta_hat) -> (u, theta_hat_dot)
     v = corral.versus([s, mine], out="out/vs") # side by side: the versus.json dict
     m = corral.margin(s, "implementation.delay=0..0.2", "connectivity", 0.3, out="out/m")
+    d = corral.drift(s, 0.5, (-1.0, 1.0), out="out/d")  # the three adaptation laws
 
 Bad input raises ValueError with the command line's one-line message; long calls release
 the GIL and stop on Ctrl-C (KeyboardInterrupt).
 """
 
-from ._corral import Scenario, replay, versus, margin, __version__, _bench_eval
+from ._corral import Scenario, replay, versus, margin, drift, __version__, _bench_eval
 
-__all__ = ["Scenario", "replay", "versus", "margin", "__version__"]
+__all__ = ["Scenario", "replay", "versus", "margin", "drift", "__version__"]

@@ -460,6 +460,23 @@ fn versus<'py>(
     from_json(py, &text)
 }
 
+/// The spec of a campaign at every value or law (`margin`, `drift`): `properties` or the
+/// compiled-in one, with `runs` and `time_limit` applied.
+fn campaign_spec(
+    properties: Option<&std::path::Path>,
+    runs: Option<usize>,
+    time_limit: Option<f64>,
+) -> PyResult<PropertySpec> {
+    let spec = spec_of(properties)?;
+    let ov = certify::into_dir::Overrides { runs, ..Default::default() };
+    let mut spec = certify::into_dir::apply(&spec, &ov).map_err(value_error)?;
+    if let Some(t) = time_limit {
+        certify::into_dir::check_time_limit(t).map_err(value_error)?;
+        spec.campaign.time_limit = Some(t);
+    }
+    Ok(spec)
+}
+
 /// The margin to failure of one number of the scenario (as `corral margin`): by bisection
 /// with the same campaign at every value, the value up to which `claim`'s violation
 /// probability has its Clopper–Pearson upper bound ≤ `p_max`; writes margin.json and
@@ -488,13 +505,7 @@ fn margin<'py>(
             scenario.s.system.law_name()
         )));
     }
-    let spec = spec_of(properties.as_deref())?;
-    let ov = certify::into_dir::Overrides { runs, ..Default::default() };
-    let mut spec = certify::into_dir::apply(&spec, &ov).map_err(value_error)?;
-    if let Some(t) = time_limit {
-        certify::into_dir::check_time_limit(t).map_err(value_error)?;
-        spec.campaign.time_limit = Some(t);
-    }
+    let spec = campaign_spec(properties.as_deref(), runs, time_limit)?;
     let set = MarginSettings {
         vary: fm::parse_vary(vary).map_err(value_error)?,
         claim: claim.into(),
@@ -509,6 +520,48 @@ fn margin<'py>(
     let m = interruptible(py, || fm::into_dir(&text, &Overrides::default(), &spec, &set, &out, &|_, _, _| {}))?
         .map_err(value_error)?;
     let text = serde_json::to_string(&m).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    from_json(py, &text)
+}
+
+/// The parameter drift of the three adaptation laws on the scenario's loop (as `corral
+/// drift`): the tuning-function law, σ-modification with `sigma` and projection onto `box` =
+/// (lo, hi), each law's own run and a campaign of bounded_estimates; writes drift.json,
+/// drift.csv, drift.md and drift.png into `out` and returns the drift.json dict.
+#[pyfunction]
+#[pyo3(signature = (scenario, sigma, r#box, out, runs=None, seed=None, properties=None, time_limit=None))]
+#[allow(clippy::too_many_arguments)]
+fn drift<'py>(
+    py: Python<'py>,
+    scenario: &Scenario,
+    sigma: f64,
+    r#box: (f64, f64),
+    out: PathBuf,
+    runs: Option<usize>,
+    seed: Option<u64>,
+    properties: Option<PathBuf>,
+    time_limit: Option<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use certify::campaign::drift::{self as dr, DriftSettings};
+    if scenario.s.system.custom.is_some() {
+        return Err(PyValueError::new_err(format!(
+            "drift sets the scenario's adaptation law; this scenario is closed by the callback {}, which computes its own",
+            scenario.s.system.law_name()
+        )));
+    }
+    let spec = campaign_spec(properties.as_deref(), runs, time_limit)?;
+    let set = DriftSettings {
+        sigma,
+        bounds: [r#box.0, r#box.1],
+        seed: seed.unwrap_or(spec.seed),
+        time_limit: time_limit.unwrap_or(spec.campaign_time_limit(spec.time_limit)),
+    };
+    dr::check(&set).map_err(value_error)?;
+    let text = scenario.s.to_toml().map_err(value_error)?;
+    let d = interruptible(py, || {
+        dr::into_dir(&text, &Overrides::default(), &spec, &set, &out, &corral::figures::drift::draw, &|_, _, _| {})
+    })?
+    .map_err(value_error)?;
+    let text = serde_json::to_string(&d).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     from_json(py, &text)
 }
 
@@ -534,6 +587,7 @@ fn _corral(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(replay, m)?)?;
     m.add_function(wrap_pyfunction!(versus, m)?)?;
     m.add_function(wrap_pyfunction!(margin, m)?)?;
+    m.add_function(wrap_pyfunction!(drift, m)?)?;
     m.add_function(wrap_pyfunction!(_bench_eval, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -378,3 +378,22 @@ def test_margin_is_the_command_line_s(tmp_path):
     with pytest.raises(ValueError, match=r"--p-max = 2: must be a probability"):
         corral.margin(s, "implementation.delay=0..0.2", "connectivity", 2.0, out=str(tmp_path / "bad"))
     assert not (tmp_path / "bad").exists()
+
+
+def test_drift_is_the_command_line_s(tmp_path):
+    # the same comparison as `corral drift`, and its drift.json
+    base = open(scenario_file("paper")).read()
+    short = base.replace("t_end = 20.0", "t_end = 1.0")
+    assert short != base
+    f = tmp_path / "short.toml"
+    f.write_text(short)
+    s = corral.Scenario.from_file(str(f))
+    d = corral.drift(s, 0.5, (-1.0, 1.0), out=str(tmp_path / "py"), runs=1)
+    p = cli("drift", "--scenario", str(f), "--sigma", "0.5", "--box=-1..1", "--runs", "1", "--out", str(tmp_path / "cli"))
+    assert p.returncode == 3, p.stderr
+    assert d == json.load(open(tmp_path / "cli" / "drift.json"))
+    assert [l["law"] for l in d["laws"]] == ["tuning", "sigma", "projection"]
+    assert open(tmp_path / "py" / "drift.csv").read() == open(tmp_path / "cli" / "drift.csv").read()
+    with pytest.raises(ValueError, match=r"--box = 1..-1: must be LO..HI"):
+        corral.drift(s, 0.5, (1.0, -1.0), out=str(tmp_path / "bad"))
+    assert not (tmp_path / "bad").exists()

@@ -34,7 +34,13 @@ macro_rules! dispatch {
 /// `[adaptation]`) every claim but the potentials' says so first: it is measured on the
 /// modified loop, whose departures break an assumption of Theorem 1's proof.
 pub fn search<M: Model>(p: Property, ctx: &Context<M>) -> Result<ClaimReport> {
-    let mut r = dispatch!(p, search(ctx))?;
+    Ok(on_the_loop(p, ctx, dispatch!(p, search(ctx))?))
+}
+
+/// Claim `p`'s report `r` with what the loop's departures from the theorem's mean for it
+/// said first (every claim's but the potentials'): what [`search`] returns, and what a
+/// merge that assembles a claim from its shards' parts must say too.
+pub fn on_the_loop<M: Model>(p: Property, ctx: &Context<M>, mut r: ClaimReport) -> ClaimReport {
     let d = ctx.scenario.system.implementation.departures();
     if !d.is_empty() && p != Property::PotentialProperties {
         let said = format!(
@@ -46,7 +52,7 @@ pub fn search<M: Model>(p: Property, ctx: &Context<M>) -> Result<ClaimReport> {
             None => said,
         });
     }
-    Ok(r)
+    r
 }
 
 /// Re-check a witness of claim `p`.

@@ -330,7 +330,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, progress: Progress, draw: Draw<Builti
                 let field = format!("{}/shard.json equilibria.witness", dir.display());
                 crate::io::staging::carry(&[w.clone(), png], dir, stage.path(), &field)?;
             }
-            region_report(&ctx, part)
+            registry::on_the_loop(p, &ctx, region_report(&ctx, part))
         } else if p.reads_runs() {
             registry::search(p, &ctx)?
         } else {

@@ -1,9 +1,11 @@
 //! The figures, as PNG and SVG (plotters): the paper's Figs. 1–3 (`paper`), the
-//! verification figures (`verification`) and the witness figures of `certify`
-//! ([`witness`]); what they share is in `style`.
+//! verification figures (`verification`), the witness figures of `certify`
+//! ([`witness`]), a sweep's heatmap ([`sweep`]) and the adaptation laws' [`drift`]; what
+//! they share is in `style`.
 
 pub mod animation;
 pub mod data;
+pub mod drift;
 mod paper;
 mod style;
 pub mod sweep;

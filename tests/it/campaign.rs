@@ -186,6 +186,48 @@ fn merged_shards_are_the_unsharded_certification() {
     let _ = std::fs::remove_dir_all(&base);
 }
 
+/// On a loop with sampling, noise and packet loss the shards draw what the unsharded run
+/// draws (each run's noise and loss are seeded by its initial state, not by the order the
+/// runs are done in): `certify --shard K/2` merged is the unsharded directory byte for byte.
+#[test]
+fn shards_of_a_noisy_lossy_loop_merge_into_the_unsharded_certification() {
+    let base = common::tmp("campaign-shards-links");
+    let spec = lean_spec(&base, 4, &POINTWISE);
+    let text = std::fs::read_to_string("scenarios/paper.toml").unwrap()
+        + "\n[implementation]\nsample_period = 0.001\nnoise = 0.001\npacket_loss = 0.1\nseed = 3\n";
+    let scenario = base.join("links.toml");
+    std::fs::write(&scenario, text).unwrap();
+    let run = |extra: &[&str], out: &Path| {
+        let mut a = vec!["certify", "--scenario", s(&scenario), "--properties", s(&spec)];
+        a.extend(extra);
+        a.extend(["--out", s(out)]);
+        let o = corral(&a);
+        assert!(matches!(o.status.code(), Some(0 | 1 | 3)), "{}", String::from_utf8_lossy(&o.stderr));
+        o.status.code()
+    };
+    let whole = base.join("whole");
+    let code = run(&[], &whole);
+    let r = report(&whole);
+    assert!(!r.time_limit_cut, "a cut search would make the comparison meaningless");
+    assert!(!r.implementation.is_empty(), "the report lists no departure");
+    let dirs: Vec<PathBuf> = (1..=2)
+        .map(|k| {
+            let d = base.join(format!("k{k}"));
+            run(&["--shard", &format!("{k}/2")], &d);
+            d
+        })
+        .collect();
+    let merged = base.join("merged");
+    let o = merge(&[&dirs[1], &dirs[0]], &merged);
+    assert_eq!(o.status.code(), code, "{}", String::from_utf8_lossy(&o.stderr));
+    let (got, expect) = (files(&merged), files(&whole));
+    assert_eq!(got.iter().map(|f| &f.0).collect::<Vec<_>>(), expect.iter().map(|f| &f.0).collect::<Vec<_>>());
+    for ((f, a), (_, b)) in got.iter().zip(&expect) {
+        assert!(a == b, "{f} differs from the unsharded run's");
+    }
+    let _ = std::fs::remove_dir_all(&base);
+}
+
 /// merge refuses shards that are not the N parts of one certification: another seed,
 /// another spec, a missing or repeated shard, an interrupted one, a run in the wrong
 /// shard; `--shard` itself is checked.

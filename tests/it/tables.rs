@@ -14,7 +14,16 @@ fn committed_tables_match_a_fresh_run() {
     let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
     assert!(out.status.success(), "{text}");
     // it compared rows, not nothing
-    for table in ["verdicts", "verdicts-hovercraft", "residuals", "compare", "lattice-runs", "margins", "drift"] {
+    for table in [
+        "verdicts",
+        "verdicts-hovercraft",
+        "residuals",
+        "compare",
+        "lattice-runs",
+        "margins",
+        "drift",
+        "drift-campaign",
+    ] {
         let line = text.lines().find(|l| l.starts_with(&format!("{table}: "))).unwrap_or_else(|| panic!("{text}"));
         let n: usize = line.split_whitespace().nth(1).and_then(|v| v.parse().ok()).unwrap_or(0);
         assert!(n > 0, "{line}");

@@ -256,6 +256,42 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// The parameter drift of the three adaptation laws on the scenario's loop (its sample
+    /// period, noise, delay… as the file has them): under the tuning-function law,
+    /// σ-modification (--sigma) and projection onto --box, the scenario's own run and a
+    /// campaign of bounded_estimates; write DIR/drift.json, DIR/drift.csv (max |θ̂| of the
+    /// own runs against time), DIR/drift.md and DIR/drift.png. Exit 3: bounded for all time
+    /// is inconclusive on a finite horizon.
+    Drift {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        /// σ of the σ-modification law (Θ̂̇ = Γ(τ − σΘ̂)).
+        #[arg(long)]
+        sigma: f64,
+        /// LO..HI — the projection's box, for every parameter of every agent.
+        #[arg(long = "box", allow_hyphen_values = true)]
+        bounds: String,
+        /// Sampled runs of each law's campaign (overrides the spec's campaign.runs; 0: the
+        /// scenario's own run only).
+        #[arg(long)]
+        runs: Option<usize>,
+        /// Property spec (TOML; its [campaign] is each law's campaign); default:
+        /// properties/paper.toml (compiled in).
+        #[arg(long)]
+        properties: Option<PathBuf>,
+        /// Seed (overrides the spec); the same under every law.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Wall-clock seconds per law's own run and per law's campaign (overrides the spec).
+        #[arg(long = "time-limit")]
+        time_limit: Option<f64>,
+        /// Worker threads (default: all cores). The outputs do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Run the campaign of the trajectory claims at every point of a grid over one or two
     /// numbers of the scenario file; write DIR/sweep.csv, DIR/sweep.md (per point: the
     /// violation probability of each trajectory claim with its 95 % interval, the smallest

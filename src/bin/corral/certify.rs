@@ -254,6 +254,45 @@ pub fn margin(args: &ScenarioArgs, a: MarginArgs, out: &Path) -> Result<Outcome>
     Ok(if matches!(m.finding, fm::Finding::Bracketed { .. }) { Outcome::Success } else { Outcome::Undecided })
 }
 
+/// The flags of `corral drift`.
+pub struct DriftArgs<'a> {
+    pub sigma: f64,
+    pub bounds: &'a str,
+    pub runs: Option<usize>,
+    pub properties: Option<&'a Path>,
+    pub seed: Option<u64>,
+    pub time_limit: Option<f64>,
+    pub threads: Option<usize>,
+}
+
+/// `corral drift`.
+pub fn drift(args: &ScenarioArgs, a: DriftArgs, out: &Path) -> Result<Outcome> {
+    use certify::campaign::drift::{self as dr, DriftSettings};
+    let spec = campaign_spec(a.properties, a.runs, a.time_limit)?;
+    let set = DriftSettings {
+        sigma: a.sigma,
+        bounds: dr::parse_box(a.bounds)?,
+        seed: a.seed.unwrap_or(spec.seed),
+        time_limit: a.time_limit.unwrap_or(spec.campaign_time_limit(spec.time_limit)),
+    };
+    dr::check(&set)?;
+    set_threads(a.threads)?;
+    drop(args.load()?);
+    let text = corral::io::read_text(&args.scenario)?;
+    let pb = crate::progress::Progress::new();
+    let progress = |name: &str, done: usize, total: usize| pb.count(name, done, total, "laws");
+    let d = dr::into_dir(&text, &args.overrides(), &spec, &set, out, &corral::figures::drift::draw, &progress);
+    pb.finish();
+    let d = d?;
+    if corral::interrupt::requested() {
+        eprintln!("drift interrupted after {} laws: nothing written (its outputs are all-or-nothing)", d.laws.len());
+        eprintln!("{}", dr::markdown(&d).trim_end());
+        return Ok(Outcome::Undecided);
+    }
+    crate::say!("{}", dr::markdown(&d).trim_end());
+    Ok(Outcome::Undecided)
+}
+
 /// The spec of a campaign at every point (`sweep`, `margin`): `--properties` or the
 /// compiled-in one, with `--runs` and `--time-limit` applied.
 fn campaign_spec(properties: Option<&Path>, runs: Option<usize>, time_limit: Option<f64>) -> Result<PropertySpec> {

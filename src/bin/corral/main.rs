@@ -120,6 +120,19 @@ fn main() -> ExitCode {
             },
             out,
         ),
+        Command::Drift { scenario, sigma, bounds, runs, properties, seed, time_limit, threads, out } => certify::drift(
+            scenario,
+            certify::DriftArgs {
+                sigma: *sigma,
+                bounds,
+                runs: *runs,
+                properties: properties.as_deref(),
+                seed: *seed,
+                time_limit: *time_limit,
+                threads: *threads,
+            },
+            out,
+        ),
         Command::Compare { scenario, properties, property, seeds, budget, time_limit } => {
             compare::run(scenario, properties.as_deref(), property, *seeds, *budget, *time_limit)
         }
