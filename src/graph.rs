@@ -5,7 +5,7 @@
 //! Jacobian products of the exact controller are taken with one seed per colour of a
 //! distance colouring (Curtis–Powell–Reid), not one per agent.
 
-use std::collections::HashMap;
+use crate::geometry::CellList;
 
 /// Neighbour sets G_i = { j ≠ i : |q_i(0) − q_j(0)| ≤ R }, eq. (3), as sorted lists.
 pub fn neighbors(positions: &[[f64; 2]], big_r: f64) -> Vec<Vec<usize>> {
@@ -21,35 +21,30 @@ pub fn neighbors(positions: &[[f64; 2]], big_r: f64) -> Vec<Vec<usize>> {
     adj
 }
 
-/// All unordered pairs (i < j) with |q_i − q_j| < radius (or ≤ with `inclusive`), found
-/// with a uniform grid of cell side `radius`: cost O(N + pairs), not O(N²).
+/// All unordered pairs (i < j) with |q_i − q_j| < radius (or ≤ with `inclusive`), sorted,
+/// found with a [`CellList`] of side `radius`: cost O(N + pairs), not O(N²) (every pair
+/// compared where a cell list could miss one: coordinates out of its reach).
 pub fn pairs_within(positions: &[[f64; 2]], radius: f64, inclusive: bool) -> Vec<(usize, usize)> {
     let mut out = Vec::new();
     if positions.len() < 2 || radius <= 0.0 {
         return out;
     }
-    let cell = |p: &[f64; 2]| -> (i64, i64) { ((p[0] / radius).floor() as i64, (p[1] / radius).floor() as i64) };
-    let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
-    for (i, p) in positions.iter().enumerate() {
-        grid.entry(cell(p)).or_default().push(i);
-    }
     let r2 = radius * radius;
-    for (i, p) in positions.iter().enumerate() {
-        let (cx, cy) = cell(p);
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                if let Some(bucket) = grid.get(&(cx + dx, cy + dy)) {
-                    for &j in bucket {
-                        if j <= i {
-                            continue;
-                        }
-                        let q = positions[j];
-                        let d2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
-                        if d2 < r2 || (inclusive && d2 <= r2) {
-                            out.push((i, j));
-                        }
-                    }
-                }
+    let mut keep = |i: usize, j: usize| {
+        let (p, q) = (positions[i], positions[j]);
+        let d2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2);
+        if d2 < r2 || (inclusive && d2 <= r2) {
+            out.push((i, j));
+        }
+        true
+    };
+    if CellList::reach(positions, radius) {
+        CellList::new(positions, radius).pairs(&mut keep);
+    } else {
+        let n = positions.len();
+        for i in 0..n {
+            for j in i + 1..n {
+                keep(i, j);
             }
         }
     }

@@ -124,21 +124,32 @@ pub fn draw_initial<M: Dynamics>(
         x[i * m][0] += rad * ang.cos();
         x[i * m][1] += rad * ang.sin();
     }
-    let keeps_graph = |x: &[[f64; 2]]| {
-        let pos: Vec<[f64; 2]> = x.iter().step_by(m).copied().collect();
-        geometry::keeps_graph(&pos, &sys.neighbors, sys.pot.big_r, dom.eps)
-    };
+    // only agent i's pairs change with its move: they are all that is checked (those within
+    // R + ε found in a cell list), with the outcome of checking every pair whenever the
+    // formation started keeping the graph; the final check refuses a draw that does not
+    let (big_r, eps, nb) = (sys.pot.big_r, dom.eps, &sys.neighbors);
+    let mut pos: Vec<[f64; 2]> = x.iter().step_by(m).copied().collect();
+    let mut cells = geometry::CellList::pays(&pos, big_r + eps).then(|| geometry::CellList::new(&pos, big_r + eps));
     for i in 0..sys.n {
         for _ in 0..16 {
-            let old = x[i * m];
-            x[i * m] = [old[0] + rng.range(-dom.jitter, dom.jitter), old[1] + rng.range(-dom.jitter, dom.jitter)];
-            if keeps_graph(&x) {
+            let old = pos[i];
+            pos[i] = [old[0] + rng.range(-dom.jitter, dom.jitter), old[1] + rng.range(-dom.jitter, dom.jitter)];
+            if let Some(c) = cells.as_mut() {
+                c.relocate(i, old, pos[i]);
+            }
+            if geometry::keeps_graph_at(cells.as_ref(), &pos, nb, i, big_r, eps) {
                 break;
             }
-            x[i * m] = old;
+            if let Some(c) = cells.as_mut() {
+                c.relocate(i, pos[i], old);
+            }
+            pos[i] = old;
         }
     }
-    keeps_graph(&x).then(|| Point { t: initial.t, x, th: initial.th.clone() })
+    for (i, p) in pos.iter().enumerate() {
+        x[i * m] = *p;
+    }
+    geometry::keeps_graph(&pos, nb, big_r, eps).then(|| Point { t: initial.t, x, th: initial.th.clone() })
 }
 
 impl Margins {

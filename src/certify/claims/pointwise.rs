@@ -8,7 +8,7 @@ use crate::certify::context::Context;
 use crate::certify::progress::elapsed_over;
 use crate::certify::report::verdict::{refuted_words, undefined_words, ClaimReport, Status};
 use crate::certify::report::witness::{Replay, View, Witness, WitnessPlot};
-use crate::certify::search::pointwise::{in_domain, margin_ok, recheck_v_dot, run_scp, violation, Pointwise};
+use crate::certify::search::pointwise::{draw_in_domain, in_domain, recheck_v_dot, run_scp, violation, Pointwise};
 use crate::certify::search::sampling::{self, SplitMix};
 use crate::certify::search::scp;
 use crate::error::Result;
@@ -77,10 +77,7 @@ fn search_pointwise<M: Model>(ctx: &Context<M>, claim: Pointwise) -> Result<Clai
             .into_par_iter()
             .map(|k| {
                 let mut rng = SplitMix::stream(run.seed ^ claim.name().len() as u64, k as u64);
-                let pt = sampling::draw(sys, &s.initial, dom, &mut rng)?;
-                if !margin_ok(sys, spec, &pt) {
-                    return None;
-                }
+                let pt = draw_in_domain(sys, spec, &s.initial, &mut rng)?;
                 let v = violation(sys, claim, &pt);
                 Some((k, pt.to_decision(), v))
             })

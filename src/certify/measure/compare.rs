@@ -6,8 +6,8 @@
 use crate::certify::campaign::margins;
 use crate::certify::progress::elapsed_over;
 use crate::certify::property::Property;
-use crate::certify::search::pointwise::{margin_ok, run_scp, violation, Pointwise};
-use crate::certify::search::sampling::{self, SplitMix};
+use crate::certify::search::pointwise::{draw_in_domain, run_scp, violation, Pointwise};
+use crate::certify::search::sampling::SplitMix;
 use crate::certify::search::scp;
 use crate::certify::spec::PropertySpec;
 use crate::error::{CorralError, Result};
@@ -89,11 +89,10 @@ pub fn compare<M: Model>(s: &Scenario<M>, spec: &PropertySpec, property: &str, b
         }
     };
     let sys = &s.system;
-    let dom = &spec.domain;
     let threshold = claim.threshold(spec);
     let draw = |seed: u64, k: usize| {
         let mut rng = SplitMix::stream(seed, k as u64);
-        sampling::draw(sys, &s.initial, dom, &mut rng).filter(|pt| margin_ok(sys, spec, pt))
+        draw_in_domain(sys, spec, &s.initial, &mut rng)
     };
     let random: Vec<Hit> = (1..=seeds)
         .into_par_iter()

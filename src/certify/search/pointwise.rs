@@ -167,6 +167,21 @@ pub fn in_domain<M: Dynamics>(sys: &System<M>, spec: &PropertySpec, pt: &Point<f
     Ok(())
 }
 
+/// A draw of the pointwise claims' domain: [`sampling::draw`], kept the spec's switching
+/// margin from the switching surfaces with the paper's potentials (the agents of a draw
+/// that comes too close have their jitter drawn again: [`sampling::draw_away`]); None when
+/// no admissible state far enough came of it.
+pub fn draw_in_domain<M: Dynamics>(
+    sys: &System<M>,
+    spec: &PropertySpec,
+    initial: &Point<f64>,
+    rng: &mut sampling::SplitMix,
+) -> Option<Point<f64>> {
+    let smooth = matches!(sys.pot.shape, crate::potential::Shape::Smooth { .. });
+    let margin = (!smooth).then_some(spec.domain.switching_margin);
+    sampling::draw_away(sys, initial, &spec.domain, margin, rng).filter(|pt| margin_ok(sys, spec, pt))
+}
+
 /// Whether a state is far enough from the switching surfaces for the smooth claims: always
 /// with the smooth potentials, else beyond the spec's `domain.switching_margin`.
 pub fn margin_ok<M: Dynamics>(sys: &System<M>, spec: &PropertySpec, pt: &Point<f64>) -> bool {
