@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # The test command of README.md. Stages, each timed on stderr, every one run even when an
 # earlier one failed (the exit status is 1 if any failed):
-#   rust    cargo test --release --workspace: the library's unit tests and the one
-#           integration-test binary tests/it (the fast suite; the slow end-to-end cases
-#           are #[ignore]d and .ci/run runs them); it also builds target/release/corral
+#   rust    cargo test --release --workspace --tests: the one integration-test binary
+#           tests/it (the fast suite, the library's own unit tests in tests/it/units; the
+#           slow end-to-end cases are #[ignore]d and .ci/run runs them), the binary's unit
+#           tests, then the doctests; it also builds target/release/corral. `--tests`
+#           leaves out the examples, which clippy --all-targets compiles and tests/it
+#           includes (two minutes of CPU built a second time otherwise)
 #   slurm   scripts/slurm/test.sh: a single-node SLURM cluster when slurm-wlm and munge
 #           are installed (.ci/run installs them), else the array script's commands by hand
 #   python  the binding's wheel built by maturin against the same target directory (the
@@ -26,7 +29,7 @@ stage() {
 }
 
 rust() {
-  cargo test --release --workspace
+  cargo test --release --workspace --tests && cargo test --release --doc
 }
 
 slurm() {

@@ -42,15 +42,3 @@ mod imp {
         false
     }
 }
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    #[cfg(all(target_os = "linux", target_env = "gnu"))]
-    fn glibc_takes_both_thresholds() {
-        assert!(super::keep_freed_memory());
-        // and the allocator still works afterwards, for small and large blocks
-        let big = vec![1u8; 64 << 20];
-        assert_eq!(big.iter().map(|&b| b as usize).sum::<usize>(), 64 << 20);
-    }
-}

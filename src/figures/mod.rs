@@ -6,8 +6,8 @@
 pub mod animation;
 pub mod data;
 pub mod drift;
-mod paper;
-mod style;
+pub mod paper;
+pub mod style;
 pub mod sweep;
 mod verification;
 pub mod witness;

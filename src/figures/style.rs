@@ -28,7 +28,8 @@ pub(super) enum Look {
     Points,
 }
 
-pub(super) fn color(i: usize) -> RGBColor {
+/// The colour of line `i` (agent i, …), cycling through eight.
+pub fn color(i: usize) -> RGBColor {
     const C: [RGBColor; 8] = [
         RGBColor(0, 114, 178),
         RGBColor(213, 94, 0),
@@ -151,7 +152,7 @@ pub(super) fn agent_label(n: usize, i: usize) -> String {
 
 /// How a legend entry is keyed.
 #[derive(Clone, Copy)]
-pub(super) enum Key {
+pub enum Key {
     /// a solid line of this width
     Line(RGBColor, u32),
     /// a dashed line
@@ -177,30 +178,32 @@ impl Key {
 
 /// One entry of a legend drawn outside the data (beside a chart of the plane, below a
 /// panel), so that it never covers a curve and never stretches an axis past the data.
-pub(super) struct Entry {
+pub struct Entry {
+    /// What the entry names.
     pub label: String,
+    /// How it is drawn.
     pub key: Key,
 }
 
 /// The legend's row height and key width at font `size` (px).
-fn legend_metrics(size: u32) -> (i32, i32) {
+pub fn legend_metrics(size: u32) -> (i32, i32) {
     (size as i32 + 9, 30)
 }
 
 /// The width of `text` at font `size` (px), from the font's own metrics.
-pub(super) fn text_width(text: &str, size: u32) -> u32 {
+pub fn text_width(text: &str, size: u32) -> u32 {
     register_font();
     font(size).font.box_size(text).map_or(size * text.chars().count() as u32 * 3 / 5, |b| b.0)
 }
 
 /// The width of a legend column holding `entries` (px).
-pub(super) fn legend_width(entries: &[Entry], size: u32) -> u32 {
+pub fn legend_width(entries: &[Entry], size: u32) -> u32 {
     let (_, key) = legend_metrics(size);
     entries.iter().map(|e| text_width(&e.label, size)).max().unwrap_or(0) + key as u32 + 24
 }
 
 /// The height the legend of `entries` takes below a panel `width` px wide (px).
-fn legend_height(entries: &[Entry], size: u32, width: u32) -> u32 {
+pub fn legend_height(entries: &[Entry], size: u32, width: u32) -> u32 {
     if entries.is_empty() {
         return 0;
     }
@@ -282,7 +285,7 @@ pub(super) fn with_legend_beside<DB: DrawingBackend>(
 
 /// What a series' legend label adds when some of its points are not drawn: every line
 /// that ends or breaks says why.
-fn gaps_note(pts: &[(f64, f64)], log: bool) -> &'static str {
+pub fn gaps_note(pts: &[(f64, f64)], log: bool) -> &'static str {
     if pts.iter().any(|p| !p.1.is_finite()) {
         " (undefined where not drawn)"
     } else if log && pts.iter().any(|p| p.1 <= 0.0) {
@@ -493,35 +496,4 @@ pub(super) fn plane_chart<'a, DB: DrawingBackend>(
 /// A series of a run's samples against time.
 pub(super) fn ts(run: &Run, f: impl Fn(&crate::sim::Sample) -> f64) -> Vec<(f64, f64)> {
     run.samples.iter().map(|s| (s.point.t, f(s))).collect()
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_line_that_breaks_says_why_in_its_legend() {
-        let ok = [(0.0, 1.0), (1.0, 2.0)];
-        assert_eq!(gaps_note(&ok, false), "");
-        assert_eq!(gaps_note(&ok, true), "");
-        assert_eq!(gaps_note(&[(0.0, 1.0), (1.0, f64::NAN)], false), " (undefined where not drawn)");
-        assert_eq!(gaps_note(&[(0.0, 1.0), (1.0, f64::INFINITY)], true), " (undefined where not drawn)");
-        // a zero on a logarithmic axis is not drawn; on a linear one it is
-        assert_eq!(gaps_note(&[(0.0, 1.0), (1.0, 0.0)], true), " (0 where not drawn)");
-        assert_eq!(gaps_note(&[(0.0, 1.0), (1.0, 0.0)], false), "");
-    }
-
-    #[test]
-    fn the_legend_takes_the_rows_its_entries_need() {
-        let e = |k: usize| -> Vec<Entry> {
-            (0..k).map(|i| Entry { label: format!("agent {i}"), key: Key::Line(color(i), 2) }).collect()
-        };
-        let (row, _) = legend_metrics(14);
-        let w = legend_width(&e(4), 14);
-        assert!(w > text_width("agent 3", 14) && text_width("agent 3", 14) > 0);
-        // four entries in one row of a wide panel, one per row in a narrow one
-        assert_eq!(legend_height(&e(4), 14, 20 + 4 * w), row as u32 + 12);
-        assert_eq!(legend_height(&e(4), 14, w), 4 * row as u32 + 12);
-        assert_eq!(legend_height(&e(0), 14, 1000), 0);
-    }
 }

@@ -66,7 +66,7 @@ pub fn check_toml_size(src: &str, what: &str) -> Result<()> {
 /// inside an array or inline table counts), and the key (`table.key`) holding the most.
 /// One pass over the bytes, no allocation per value; malformed text is counted as far as it
 /// goes (the parser then says what is wrong with it).
-fn toml_values(src: &str) -> (usize, String, usize) {
+pub fn toml_values(src: &str) -> (usize, String, usize) {
     let b = src.as_bytes();
     let (mut i, mut depth, mut in_value) = (0usize, 0usize, false);
     let (mut table, mut key) = (String::new(), String::new());
@@ -393,23 +393,5 @@ pub mod nonfinite {
             let P(a, b) = P::deserialize(d)?;
             Ok((a, b))
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::toml_values;
-
-    #[test]
-    fn values_are_counted_by_the_key_holding_them() {
-        let src = "name = \"a # b\" # c = [1, 2]\n[gains]\ncollision = [[1, 2],\n  [2, 1]] # 3\nbarrier = 0.1\n\
-                   [[dynamics.level]]\nphi = ['x]', \"\"\"y\n[z]\"\"\"]\n[[dynamics.level]]\nphi = ['w']\n";
-        let (total, key, most) = toml_values(src);
-        assert_eq!((total, key.as_str(), most), (9, "gains.collision", 4));
-        // an array of tables adds up over its tables
-        let (_, key, most) = toml_values("[[a]]\nx = [1, 2]\n[[a]]\nx = [3, 4]\ny = [1, 2, 3]\n");
-        assert_eq!((key.as_str(), most), ("a.x", 4));
-        assert_eq!(toml_values(""), (0, String::new(), 0));
-        assert_eq!(toml_values("x = [1, 2").0, 2, "unclosed text is counted as far as it goes");
     }
 }

@@ -1,5 +1,5 @@
 //! The house keeps its shape: no import circle (scripts/module-cycles.py), certify never
-//! imports figures, no file of src/ above 600 lines, every internal link of the documents
+//! imports figures, no file of src/ above 600 lines, no unit test left in the library, every internal link of the documents
 //! resolves (to a file, and to a heading where it names one), and README's layout table
 //! names what the tree holds.
 
@@ -49,6 +49,25 @@ fn no_source_file_is_longer_than_600_lines() {
         })
         .collect();
     assert!(long.is_empty(), "{long:?}");
+}
+
+/// The library is not compiled as a unit-test binary (`[lib] test = false`): a test module
+/// in src/ outside the binary would never run. Its tests live in tests/it/units.
+#[test]
+fn the_library_holds_no_unit_test_that_would_never_run() {
+    let mut rs = Vec::new();
+    files(Path::new("src"), ".rs", &mut rs);
+    let manifest = std::fs::read_to_string("Cargo.toml").unwrap();
+    assert!(manifest.contains("[lib]\ntest = false"), "Cargo.toml no longer says [lib] test = false");
+    let stray: Vec<String> = rs
+        .iter()
+        .filter(|p| !p.starts_with("src/bin"))
+        .filter(|p| {
+            std::fs::read_to_string(p).unwrap().lines().any(|l| l.trim() == "#[cfg(test)]" || l.trim() == "#[test]")
+        })
+        .map(|p| p.display().to_string())
+        .collect();
+    assert!(stray.is_empty(), "unit tests in the library, which cargo test never runs: {stray:?}");
 }
 
 /// GitHub's anchor of a heading: lower case, punctuation dropped, spaces as hyphens.

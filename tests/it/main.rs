@@ -36,3 +36,4 @@ mod scenario;
 mod simulation;
 mod standalone;
 mod tables;
+mod units;

@@ -53,20 +53,22 @@ fn flat(g: &[[f64; 2]]) -> Vec<f64> {
     g.iter().flat_map(|a| [a[0], a[1]]).collect()
 }
 
-/// The symmetric Hessian by its non-zero columns.
-struct SparseSym {
+/// The symmetric Hessian by its non-zero columns (what the step takes above
+/// `SPARSE_FROM` coordinates).
+pub struct SparseSym {
     cols: Vec<Vec<(usize, f64)>>,
 }
 
 impl SparseSym {
-    fn from_dense(h: &DMatrix<f64>) -> Self {
+    /// The non-zero entries of H, column by column.
+    pub fn from_dense(h: &DMatrix<f64>) -> Self {
         let cols = (0..h.ncols())
             .map(|c| h.column(c).iter().enumerate().filter(|(_, v)| **v != 0.0).map(|(r, v)| (r, *v)).collect())
             .collect();
         SparseSym { cols }
     }
     /// H v.
-    fn mul(&self, v: &[f64]) -> Vec<f64> {
+    pub fn mul(&self, v: &[f64]) -> Vec<f64> {
         let mut out = vec![0.0; v.len()];
         for (c, col) in self.cols.iter().enumerate() {
             for &(r, h) in col {
@@ -77,7 +79,7 @@ impl SparseSym {
     }
     /// The upper triangle (r ≤ c) of H² + μI as triplets, and its largest |entry|.
     /// (H²)_{rc} = Σ_k H_kr H_kc, as H is symmetric.
-    fn square_plus(&self, mu: f64) -> (Vec<(usize, usize, f64)>, f64) {
+    pub fn square_plus(&self, mu: f64) -> (Vec<(usize, usize, f64)>, f64) {
         let n = self.cols.len();
         let mut acc = vec![0.0; n];
         let mut touched: Vec<usize> = Vec::new();
@@ -116,7 +118,7 @@ impl SparseSym {
     /// |x| for (H² + μI) x = b, by conjugate gradients to a relative residual of 1e-8 (at
     /// most 4·dim iterations): the length of the free LM step, which only scales the
     /// trust region.
-    fn solve_norm(&self, mu: f64, b: &[f64]) -> Option<f64> {
+    pub fn solve_norm(&self, mu: f64, b: &[f64]) -> Option<f64> {
         let apply = |v: &[f64]| -> Vec<f64> {
             let hv = self.mul(v);
             self.mul(&hv).iter().zip(v).map(|(a, x)| a + mu * x).collect()
@@ -377,56 +379,4 @@ pub fn search<M: Dynamics + Clone>(sys: &System<M>, start: &[[f64; 2]], set: &Eq
         out.found = Some(e);
     }
     out
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// A symmetric, sparse H with the pattern of a ring's Hessian (2×2 blocks on the
-    /// diagonal and next to it), indefinite, 300 coordinates.
-    fn ring_like(n2: usize) -> DMatrix<f64> {
-        let mut h = DMatrix::zeros(n2, n2);
-        for r in 0..n2 {
-            for c in 0..n2 {
-                let (a, b) = (r / 2, c / 2);
-                let near = a == b || a.abs_diff(b) == 1 || a.abs_diff(b) == n2 / 2 - 1;
-                if near && r <= c {
-                    let v = ((r * 31 + c * 17) % 23) as f64 / 7.0 - 1.5;
-                    h[(r, c)] = v;
-                    h[(c, r)] = v;
-                }
-            }
-        }
-        h
-    }
-
-    #[test]
-    fn the_sparse_step_matrices_equal_the_dense_ones() {
-        let h = ring_like(300);
-        let mu = 0.37;
-        let sp = SparseSym::from_dense(&h);
-        let mut pm = &h * &h;
-        for j in 0..300 {
-            pm[(j, j)] += mu;
-        }
-        let (upper, amax) = sp.square_plus(mu);
-        let mut back = DMatrix::zeros(300, 300);
-        for &(r, c, v) in &upper {
-            assert!(r <= c);
-            back[(r, c)] = v;
-            back[(c, r)] = v;
-        }
-        let scale = pm.amax();
-        assert!((&back - &pm).amax() <= 1e-13 * scale, "{}", (&back - &pm).amax());
-        assert!((amax - scale).abs() <= 1e-13 * scale);
-        let v: Vec<f64> = (0..300).map(|k| (k as f64 * 0.7).sin()).collect();
-        let dense = &h * nalgebra::DVector::from_column_slice(&v);
-        let hv = sp.mul(&v);
-        assert!(hv.iter().zip(dense.iter()).all(|(a, b)| (a - b).abs() <= 1e-13 * (1.0 + b.abs())));
-        // the free step's length: CG against the Cholesky solve
-        let x = pm.clone().cholesky().unwrap().solve(&nalgebra::DVector::from_column_slice(&v)).norm();
-        let y = sp.solve_norm(mu, &v).unwrap();
-        assert!((x - y).abs() <= 1e-6 * x, "{x} vs {y}");
-    }
 }
