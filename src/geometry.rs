@@ -29,12 +29,46 @@ pub fn graph_pairs(neighbors: &[Vec<usize>]) -> Vec<(usize, usize)> {
 /// (`cargo run --release --example sampling`).
 pub const CELLS_ABOVE: usize = 64;
 
-/// Points bucketed into square cells of side `h`: every pair closer than h lies in one
-/// cell or two adjacent ones, so the close pairs are found in O(N + close pairs) instead of
-/// O(N²). Only occupied cells are stored.
+/// Points bucketed into square cells of side `h`, which points can move between
+/// ([`relocate`](Self::relocate)): every point closer than h to a query lies in its cell or
+/// the eight around it ([`near`](Self::near)), O(1) per query instead of O(N). Only
+/// occupied cells are stored. The close pairs of a fixed set of points are
+/// [`close_pairs`]'s.
 pub struct CellList {
     h: f64,
-    cells: std::collections::HashMap<(i64, i64), Vec<usize>>,
+    cells: Cells,
+}
+
+/// The occupied cells by their integer coordinates.
+type Cells = std::collections::HashMap<(i64, i64), Vec<usize>, std::hash::BuildHasherDefault<CellHasher>>;
+
+/// The hash of a cell's coordinates: one rotate, xor and multiply per word (the hash rustc
+/// uses for its own tables, FxHash). Std's default SipHash resists flooding by chosen keys,
+/// which coordinates computed from a state cannot mount, at several times the cost (a sixth
+/// of a 1024-agent run's time, `perf record` on `corral simulate`, when the per-state pair
+/// sets still came from this list), and it is seeded per process where this is not.
+#[derive(Default, Clone, Copy)]
+struct CellHasher(u64);
+
+impl CellHasher {
+    #[inline]
+    fn add(&mut self, w: u64) {
+        self.0 = (self.0.rotate_left(5) ^ w).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+}
+
+impl std::hash::Hasher for CellHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        bytes.iter().for_each(|&b| self.add(b as u64));
+    }
+    #[inline]
+    fn write_i64(&mut self, w: i64) {
+        self.add(w as u64);
+    }
+    #[inline]
+    fn finish(&self) -> u64 {
+        self.0
+    }
 }
 
 impl CellList {
@@ -44,7 +78,7 @@ impl CellList {
         // a hair wider than h: a pair just closer than h whose quotients by h round apart
         // still lands in adjacent cells (coordinates below 10⁹·h; `reach` checks)
         let h = h * (1.0 + 1e-6);
-        let mut cells: std::collections::HashMap<(i64, i64), Vec<usize>> = std::collections::HashMap::new();
+        let mut cells = Cells::default();
         for (i, p) in pos.iter().enumerate() {
             cells.entry(Self::key(*p, h)).or_default().push(i);
         }
@@ -82,32 +116,6 @@ impl CellList {
         // `as` saturates (NaN to 0): a point out of reach lands in some cell, found or not
         ((p[0] / h).floor() as i64, (p[1] / h).floor() as i64)
     }
-    /// Every unordered pair (i < j) closer than `h` (and possibly some pairs up to 2√2·h
-    /// apart), each once, in no promised order; `f` returns false to stop.
-    pub fn pairs(&self, mut f: impl FnMut(usize, usize) -> bool) -> bool {
-        const HALF: [(i64, i64); 4] = [(1, 0), (-1, 1), (0, 1), (1, 1)];
-        for (&(cx, cy), here) in &self.cells {
-            for (a, &i) in here.iter().enumerate() {
-                for &j in &here[a + 1..] {
-                    if !f(i.min(j), i.max(j)) {
-                        return false;
-                    }
-                }
-            }
-            for (dx, dy) in HALF {
-                if let Some(there) = self.cells.get(&(cx.saturating_add(dx), cy.saturating_add(dy))) {
-                    for &i in here {
-                        for &j in there {
-                            if !f(i.min(j), i.max(j)) {
-                                return false;
-                            }
-                        }
-                    }
-                }
-            }
-        }
-        true
-    }
     /// The points in q's cell and the eight around it: every point closer than h to q.
     pub fn near(&self, q: [f64; 2]) -> impl Iterator<Item = usize> + '_ {
         let (cx, cy) = Self::key(q, self.h);
@@ -117,6 +125,124 @@ impl CellList {
             })
         })
     }
+}
+
+/// Every unordered pair (i < j) of `pos` closer than `h` (and possibly some pairs up to
+/// 2√2·h apart), each once, in an order fixed by the positions; `f` returns false to stop
+/// (then so does this). For positions where [`CellList::reach`] holds.
+///
+/// Every pair of adjacent cells is visited once, from the earlier of the two in the order
+/// of (column, row): a cell's pairs with itself and with (c, r+1), (c+1, r−1), (c+1, r) and
+/// (c+1, r+1). Where the cells spanned by the points number at most 4N + 64 (a swarm, not
+/// a few far-flung points) they are a dense grid filled by a counting sort, O(N + pairs);
+/// else the points are sorted by cell, O(N log N + pairs). No hashing and no list per cell:
+/// this is the scan of the per-state pair sets (`graph::pairs_within`, once per
+/// right-hand side with sensed collision pairs), where a hashed [`CellList`] cost a third
+/// of a 1024-agent run and a comparison sort a tenth of a 10⁴-agent one.
+pub fn close_pairs(pos: &[[f64; 2]], h: f64, mut f: impl FnMut(usize, usize) -> bool) -> bool {
+    let h = h * (1.0 + 1e-6);
+    let keys: Vec<(i64, i64)> = pos.iter().map(|&p| CellList::key(p, h)).collect();
+    let (mut lo, mut hi) = ((i64::MAX, i64::MAX), (i64::MIN, i64::MIN));
+    for k in &keys {
+        (lo.0, lo.1, hi.0, hi.1) = (lo.0.min(k.0), lo.1.min(k.1), hi.0.max(k.0), hi.1.max(k.1));
+    }
+    let span = |a: i64, b: i64| b as i128 - a as i128 + 1;
+    if !keys.is_empty() && span(lo.0, hi.0) * span(lo.1, hi.1) <= 4 * keys.len() as i128 + 64 {
+        return grid_pairs(&keys, lo, (span(lo.0, hi.0) as usize, span(lo.1, hi.1) as usize), f);
+    }
+    let mut keyed: Vec<((i64, i64), usize)> = keys.into_iter().zip(0..).collect();
+    keyed.sort_unstable();
+    // each occupied cell: its key and where its points start in `keyed`
+    let mut cells: Vec<((i64, i64), usize)> = Vec::new();
+    for (k, &(key, _)) in keyed.iter().enumerate() {
+        if cells.last().is_none_or(|c| c.0 != key) {
+            cells.push((key, k));
+        }
+    }
+    let run = |c: usize| &keyed[cells[c].1..cells.get(c + 1).map_or(keyed.len(), |next| next.1)];
+    type Run<'a> = &'a [((i64, i64), usize)];
+    fn across(f: &mut impl FnMut(usize, usize) -> bool, a: Run, b: Run) -> bool {
+        a.iter().all(|&(_, i)| b.iter().all(|&(_, j)| f(i.min(j), i.max(j))))
+    }
+    let mut first = 0;
+    for c in 0..cells.len() {
+        let (cx, cy) = cells[c].0;
+        let here = run(c);
+        // within the cell: sorted by index, so i < j
+        for (a, &(_, i)) in here.iter().enumerate() {
+            if !here[a + 1..].iter().all(|&(_, j)| f(i, j)) {
+                return false;
+            }
+        }
+        if c + 1 < cells.len() && cells[c + 1].0 == (cx, cy.saturating_add(1)) && !across(&mut f, here, run(c + 1)) {
+            return false;
+        }
+        let (lo, hi) = ((cx.saturating_add(1), cy.saturating_sub(1)), (cx.saturating_add(1), cy.saturating_add(1)));
+        while first < cells.len() && cells[first].0 < lo {
+            first += 1;
+        }
+        let mut d = first;
+        while d < cells.len() && cells[d].0 <= hi {
+            // d == c only where the column saturated (a coordinate out of reach)
+            if d != c && !across(&mut f, here, run(d)) {
+                return false;
+            }
+            d += 1;
+        }
+    }
+    true
+}
+
+/// [`close_pairs`] on a dense grid of `size` = (columns, rows) cells from `lo`: the points
+/// ordered by cell by a counting sort (by index within a cell, so i < j there).
+fn grid_pairs(
+    keys: &[(i64, i64)],
+    lo: (i64, i64),
+    size: (usize, usize),
+    mut f: impl FnMut(usize, usize) -> bool,
+) -> bool {
+    let (cols, rows) = size;
+    let cell = |k: (i64, i64)| (k.0 - lo.0) as usize * rows + (k.1 - lo.1) as usize;
+    let mut start = vec![0usize; cols * rows + 1];
+    for &k in keys {
+        start[cell(k) + 1] += 1;
+    }
+    for c in 0..cols * rows {
+        start[c + 1] += start[c];
+    }
+    let mut order = vec![0usize; keys.len()];
+    let mut next = start.clone();
+    for (i, &k) in keys.iter().enumerate() {
+        let c = cell(k);
+        order[next[c]] = i;
+        next[c] += 1;
+    }
+    let points = |c: usize| &order[start[c]..start[c + 1]];
+    let mut across = |a: &[usize], b: &[usize]| a.iter().all(|&i| b.iter().all(|&j| f(i.min(j), i.max(j))));
+    for x in 0..cols {
+        for y in 0..rows {
+            let here = points(x * rows + y);
+            if here.is_empty() {
+                continue;
+            }
+            for (a, &i) in here.iter().enumerate() {
+                if !here[a + 1..].iter().all(|&j| across(&[i], &[j])) {
+                    return false;
+                }
+            }
+            if y + 1 < rows && !across(here, points(x * rows + y + 1)) {
+                return false;
+            }
+            if x + 1 < cols {
+                for yy in y.saturating_sub(1)..(y + 2).min(rows) {
+                    if !across(here, points((x + 1) * rows + yy)) {
+                        return false;
+                    }
+                }
+            }
+        }
+    }
+    true
 }
 
 /// Whether positions keep the graph `nb` with margin ε: neighbour pairs closer than R − ε,
@@ -153,7 +279,7 @@ fn close_pairs_ok(pos: &[[f64; 2]], h: f64, ok: impl Fn(usize, usize) -> bool) -
         let n = pos.len();
         return (0..n).all(|i| (i + 1..n).all(|j| ok(i, j)));
     }
-    CellList::new(pos, h).pairs(ok)
+    close_pairs(pos, h, ok)
 }
 
 /// The rule of [`keeps_graph`] for agent i's pairs. With `cells` a [`CellList`] of `pos`

@@ -5,7 +5,7 @@
 //! Jacobian products of the exact controller are taken with one seed per colour of a
 //! distance colouring (Curtis–Powell–Reid), not one per agent.
 
-use crate::geometry::CellList;
+use crate::geometry::{close_pairs, CellList};
 
 /// Neighbour sets G_i = { j ≠ i : |q_i(0) − q_j(0)| ≤ R }, eq. (3), as sorted lists.
 pub fn neighbors(positions: &[[f64; 2]], big_r: f64) -> Vec<Vec<usize>> {
@@ -22,8 +22,8 @@ pub fn neighbors(positions: &[[f64; 2]], big_r: f64) -> Vec<Vec<usize>> {
 }
 
 /// All unordered pairs (i < j) with |q_i − q_j| < radius (or ≤ with `inclusive`), sorted,
-/// found with a [`CellList`] of side `radius`: cost O(N + pairs), not O(N²) (every pair
-/// compared where a cell list could miss one: coordinates out of its reach).
+/// found by [`close_pairs`] in cells of side `radius`: cost O(N + pairs), not O(N²) (every
+/// pair compared where cells could miss one: coordinates out of [`CellList::reach`]).
 pub fn pairs_within(positions: &[[f64; 2]], radius: f64, inclusive: bool) -> Vec<(usize, usize)> {
     let mut out = Vec::new();
     if positions.len() < 2 || radius <= 0.0 {
@@ -39,7 +39,7 @@ pub fn pairs_within(positions: &[[f64; 2]], radius: f64, inclusive: bool) -> Vec
         true
     };
     if CellList::reach(positions, radius) {
-        CellList::new(positions, radius).pairs(&mut keep);
+        close_pairs(positions, radius, &mut keep);
     } else {
         let n = positions.len();
         for i in 0..n {

@@ -221,8 +221,27 @@ pub struct Interactions {
     pub barrier: Vec<(usize, usize)>,
     /// Pairs closer than r that carry a collision potential.
     pub collision: Vec<(usize, usize)>,
-    /// Adjacency of the union of both: whose position enters whose g.
-    pub adj: Vec<Vec<usize>>,
+    /// Adjacency of the union of both, built when first asked for ([`Interactions::adj`]).
+    adj: std::sync::OnceLock<Vec<Vec<usize>>>,
+    n: usize,
+}
+
+impl Interactions {
+    /// The pair sets of `n` agents.
+    pub fn new(n: usize, barrier: Vec<(usize, usize)>, collision: Vec<(usize, usize)>) -> Interactions {
+        Interactions { barrier, collision, adj: std::sync::OnceLock::new(), n }
+    }
+    /// Adjacency of the union of both pair sets, sorted: whose position enters whose g. Built
+    /// on first use: a right-hand side of a matched plant never asks for it (it is for the
+    /// colourings of the products and the footprints), and building it took 8 % of a
+    /// 1024-agent run.
+    pub fn adj(&self) -> &[Vec<usize>] {
+        self.adj.get_or_init(|| {
+            let mut all = self.barrier.clone();
+            all.extend_from_slice(&self.collision);
+            graph::adjacency(self.n, &all)
+        })
+    }
 }
 
 impl<M: Dynamics> System<M> {
@@ -305,10 +324,7 @@ impl<M: Dynamics> System<M> {
             CollisionPairs::Neighbors => barrier.iter().copied().filter(close).collect(),
             CollisionPairs::Sensed => graph::pairs_within(&pos, self.pot.r, false),
         };
-        let mut all = barrier.clone();
-        all.extend_from_slice(&collision);
-        let adj = graph::adjacency(self.n, &all);
-        Interactions { barrier, collision, adj }
+        Interactions::new(self.n, barrier, collision)
     }
 
     /// True when α_ρ does not depend on Θ̂ (Φ_1 … Φ_ρ all vanish); ρ = 0 is always true.

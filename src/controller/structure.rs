@@ -62,8 +62,8 @@ impl<M: Dynamics> System<M> {
                     JacobianMode::Colored => {
                         let h = h_alpha[rho - 2];
                         let mut search = graph::BallSearch::new(self.n);
-                        let balls: Vec<Vec<usize>> = (0..self.n).map(|j| search.ball(&inter.adj, j, h)).collect();
-                        Coloring::new(&inter.adj, &balls, h)
+                        let balls: Vec<Vec<usize>> = (0..self.n).map(|j| search.ball(inter.adj(), j, h)).collect();
+                        Coloring::new(inter.adj(), &balls, h)
                     }
                 });
             }
@@ -76,6 +76,6 @@ impl<M: Dynamics> System<M> {
     /// bound (for the vessel, h_α(2) = 3 where a direct count gives 2), never too small.
     pub fn footprint(&self, x: &[P2<f64>], i: usize) -> Vec<usize> {
         let s = self.structure(x);
-        graph::ball(&s.inter.adj, i, s.h_alpha[self.m() - 1])
+        graph::ball(s.inter.adj(), i, s.h_alpha[self.m() - 1])
     }
 }

@@ -79,15 +79,28 @@ proptest! {
         }
     }
 
-    /// A cell list of side h finds every pair closer than h, each once.
+    /// The sorted cells of side h find every pair closer than h, each once (i < j), and a
+    /// cell list's neighbourhood of a point every point closer than h to it.
     #[test]
-    fn a_cell_list_finds_every_close_pair_once((pos, _nb) in formation(), h in 0.01f64..2.0) {
+    fn sorted_cells_find_every_close_pair_once((pos, _nb) in formation(), h in 0.01f64..2.0) {
         let mut found = std::collections::BTreeMap::new();
-        CellList::new(&pos, h).pairs(|i, j| {
+        geometry::close_pairs(&pos, h, |i, j| {
             *found.entry((i, j)).or_insert(0) += 1;
             true
         });
-        prop_assert!(found.values().all(|&c| c == 1));
+        prop_assert!(found.iter().all(|(&(i, j), &c)| c == 1 && i < j), "{:?}", found.iter().find(|x| *x.1 != 1));
+        // a scan stopped at its third pair visits three pairs and says it stopped
+        let mut k = 0;
+        let done = geometry::close_pairs(&pos, h, |_, _| {
+            k += 1;
+            k < 3
+        });
+        prop_assert_eq!((done, k), (found.len() < 3, found.len().min(3)));
+        let cells = CellList::new(&pos, h);
+        for i in (0..pos.len()).step_by(5) {
+            let near: std::collections::BTreeSet<usize> = cells.near(pos[i]).collect();
+            prop_assert!((0..pos.len()).all(|j| dist(pos[i], pos[j]) >= h || near.contains(&j)));
+        }
         for i in 0..pos.len() {
             for j in i + 1..pos.len() {
                 if dist(pos[i], pos[j]) < h {

@@ -130,8 +130,8 @@ pub fn hessian<M: Dynamics>(sys: &System<M>, p: &[[f64; 2]]) -> DMatrix<f64> {
         // evaluation per colour of a distance-2 colouring and coordinate gives every
         // column of that colour (Curtis–Powell–Reid), 2C evaluations instead of 2N
         let mut search = graph::BallSearch::new(n);
-        let balls: Vec<Vec<usize>> = (0..n).map(|j| search.ball(&inter.adj, j, 1)).collect();
-        let col = graph::Coloring::new(&inter.adj, &balls, 1);
+        let balls: Vec<Vec<usize>> = (0..n).map(|j| search.ball(inter.adj(), j, 1)).collect();
+        let col = graph::Coloring::new(inter.adj(), &balls, 1);
         for (c, members) in col.members.iter().enumerate() {
             for a in 0..2 {
                 let pd: Vec<P2<L1>> = p
@@ -242,7 +242,7 @@ pub fn classify<M: Dynamics>(sys: &System<M>, p: &[[f64; 2]]) -> Equilibrium {
     let inter = sys.interactions(&x);
     for i in 0..n {
         let inside = dist(p[i], [0.0; 2]) < sys.pot.r0;
-        let partners: Vec<usize> = inter.adj[i].clone();
+        let partners: Vec<usize> = inter.adj()[i].clone();
         if inside && partners.len() == 1 {
             let j = partners[0];
             let mut v = nalgebra::DVector::zeros(2 * n);

@@ -153,7 +153,7 @@ fn near_switching<M: Dynamics>(sys: &System<M>, t: f64, pos: &[[f64; 2]], mu: f6
         true
     };
     if CellList::pays(pos, r + mu) {
-        CellList::new(pos, r + mu).pairs(&mut mark);
+        geometry::close_pairs(pos, r + mu, &mut mark);
     } else {
         for i in 0..pos.len() {
             for j in i + 1..pos.len() {
@@ -198,7 +198,7 @@ pub fn distance_to_switching<M: Dynamics>(sys: &System<M>, pt: &Point<f64>) -> f
         true
     };
     if CellList::pays(&pos, 2.0 * r) {
-        CellList::new(&pos, 2.0 * r).pairs(&mut pair);
+        geometry::close_pairs(&pos, 2.0 * r, &mut pair);
     } else {
         for i in 0..pos.len() {
             for j in i + 1..pos.len() {
