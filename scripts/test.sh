@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # The test command of README.md. Stages, each timed on stderr, every one run even when an
 # earlier one failed (the exit status is 1 if any failed):
-#   rust    cargo test --release --workspace --tests: the one integration-test binary
-#           tests/it (the fast suite, the library's own unit tests in tests/it/units; the
-#           slow end-to-end cases are #[ignore]d and .ci/run runs them), the binary's unit
-#           tests, then the doctests; it also builds target/release/corral. `--tests`
-#           leaves out the examples, which clippy --all-targets compiles and tests/it
-#           includes (two minutes of CPU built a second time otherwise)
+#   rust    cargo test --release --workspace: the one integration-test binary tests/it (the
+#           fast suite, the library's own unit tests and its documentation's example in
+#           tests/it/units; the slow end-to-end cases are #[ignore]d and .ci/run runs
+#           them) and the binary's unit tests; it also builds target/release/corral and the
+#           Python binding's crate that the python stage reuses (with `--tests` and the
+#           doctests apart, a fresh clone's python stage took 80 s longer and the doctests
+#           built the library again, 100 s)
 #   slurm   scripts/slurm/test.sh: a single-node SLURM cluster when slurm-wlm and munge
 #           are installed (.ci/run installs them), else the array script's commands by hand
 #   python  the binding's wheel built by maturin against the same target directory (the
@@ -29,7 +30,7 @@ stage() {
 }
 
 rust() {
-  cargo test --release --workspace --tests && cargo test --release --doc
+  cargo test --release --workspace
 }
 
 slurm() {

@@ -15,7 +15,8 @@
 //! [`figures`] write the results.
 //!
 //! ```
-//! use corral::{lyapunov, scenario::{Overrides, Scenario}};
+//! use corral::lyapunov;
+//! use corral::scenario::{Overrides, Scenario};
 //! let s = Scenario::parse(include_str!("../scenarios/paper.toml"), &Overrides::default()).unwrap();
 //! let ev = lyapunov::evaluate(&s.system, &s.initial);
 //! // V̇ computed by differentiating V_m agrees with eq. (17)

@@ -10,6 +10,7 @@ mod figures_style;
 mod files;
 mod generate;
 mod interval;
+mod lib_example;
 mod lm;
 mod margins;
 mod numfmt;
