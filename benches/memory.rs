@@ -6,6 +6,7 @@
 //! docs/guide/performance.md ("Memory") are these rows.
 
 use corral::scenario::{generate, Scenario};
+use corral::system::CollisionPairs;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
 
@@ -36,7 +37,7 @@ static A: Counting = Counting;
 
 /// The lattice of `n` agents with its `collision = …` line replaced by `table`.
 fn with_table(n: usize, table: &str) -> String {
-    let s = generate::lattice(n, 0.8).expect("a lattice");
+    let s = generate::lattice(n, 0.8, CollisionPairs::Sensed).expect("a lattice");
     let line = s.lines().find(|l| l.starts_with("collision =")).expect("a collision gain").to_string();
     s.replace(&line, table)
 }

@@ -57,19 +57,26 @@ fn bench_simulate(c: &mut Criterion) {
 /// 1 s of the generated lattice (`corral generate lattice --n N`) at N = 64 and 1024, side
 /// by side: criterion's throughput is agents × simulated seconds per second, so the ratio
 /// of the two is the growth of the cost per agent and simulated second.
+/// The same with neighbour-only collision pairs (`corral generate lattice --pairs
+/// neighbors`): the group `simulate_lattice_neighbors`.
 fn bench_simulate_lattice(c: &mut Criterion) {
     use corral::scenario::{generate, Overrides, Scenario};
-    let mut g = c.benchmark_group("simulate_lattice");
-    g.sample_size(10);
-    for n in [64usize, 1024] {
-        let text = generate::lattice(n, 0.8).unwrap().replace("t_end = 20.0", "t_end = 1.0");
-        let s = Scenario::parse(&text, &Overrides::default()).unwrap();
-        g.throughput(Throughput::Elements(n as u64));
-        g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
-            b.iter(|| sim::simulate(&s.system, &s.initial, &s.sim, |_| {}))
-        });
+    use corral::system::CollisionPairs;
+    for (group, pairs) in
+        [("simulate_lattice", CollisionPairs::Sensed), ("simulate_lattice_neighbors", CollisionPairs::Neighbors)]
+    {
+        let mut g = c.benchmark_group(group);
+        g.sample_size(10);
+        for n in [64usize, 1024] {
+            let text = generate::lattice(n, 0.8, pairs).unwrap().replace("t_end = 20.0", "t_end = 1.0");
+            let s = Scenario::parse(&text, &Overrides::default()).unwrap();
+            g.throughput(Throughput::Elements(n as u64));
+            g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, _| {
+                b.iter(|| sim::simulate(&s.system, &s.initial, &s.sim, |_| {}))
+            });
+        }
+        g.finish();
     }
-    g.finish();
 }
 
 fn bench_equilibrium(c: &mut Criterion) {

@@ -7,6 +7,7 @@
 
 use crate::error::{CorralError, Result};
 use crate::scenario::check::MAX_AGENTS;
+use crate::system::CollisionPairs;
 
 /// The danger range r and communication range R of the generated scenarios (m).
 pub const LATTICE_RANGES: (f64, f64) = (0.5, 1.0);
@@ -30,12 +31,14 @@ pub const CORNER_TARGET_FUNCTION: f64 = 12.0;
 ///   lattice was still not all inside at 20 s). It moves as in the paper, q_0(t) = c +
 ///   (t, sin t). It is at least 2R = 2 m, as the scenario rules ask r_0 > R (Assumption
 ///   2.2).
-/// - Smooth potentials, the exact controller, every pair within r protected
-///   (`collision_pairs = "sensed"`), rtol = atol = 1e-7, 20 s with samples every 0.1 s.
+/// - Smooth potentials, the exact controller, rtol = atol = 1e-7, 20 s with samples every
+///   0.1 s; `pairs` the collision pairs (`options.collision_pairs`): every pair within r
+///   (`Sensed`, what `corral generate` writes unless told `--pairs neighbors`) or, as the
+///   paper, only neighbours closer than r (`Neighbors`).
 ///
 /// Refuses N = 0, N above the scenario limit, a spacing outside (r, R), and a spacing whose
 /// scenario the checks would refuse (one that rounds a pair to distance R).
-pub fn lattice(n: usize, spacing: f64) -> Result<String> {
+pub fn lattice(n: usize, spacing: f64, pairs: CollisionPairs) -> Result<String> {
     let (r, big_r) = LATTICE_RANGES;
     if n == 0 || n > MAX_AGENTS {
         return Err(CorralError::invalid("--n", n, format!("must be from 1 to {MAX_AGENTS}")));
@@ -72,7 +75,7 @@ pub fn lattice(n: usize, spacing: f64) -> Result<String> {
         r#"# {n} agents of the paper's model on a {side} × {rows} lattice, {spacing} m apart, herded into a
 # disc of radius {radius} m about the lattice's centre c (the corners start at most at
 # f = |q − q_0|² − r_0² = 12 m², as the paper's agents do) that moves as in the paper's example, q_0(t) = c + (t, sin t).
-# Written by `corral generate lattice --n {n} --spacing {spacing}`; the generator and its
+# Written by `corral generate lattice --n {n} --spacing {spacing}{pairs_flag}`; the generator and its
 # choices: docs/formats.md, "Generated scenarios".
 name = "lattice-{n}"
 
@@ -104,7 +107,7 @@ gamma = 5.0
 [options]
 controller = "exact"
 potentials = "smooth"
-collision_pairs = "sensed"
+collision_pairs = "{pairs}"
 
 [simulation]
 t_end = 20.0
@@ -117,6 +120,8 @@ output_dt = 0.1
         cy = num(centre[1]),
         rr = num(r),
         rbig = num(big_r),
+        pairs = pairs.name(),
+        pairs_flag = if pairs == CollisionPairs::Sensed { String::new() } else { format!(" --pairs {}", pairs.name()) },
     );
     // what is written must be a scenario every command reads: a spacing a hair below R
     // rounds to pairs at R (an infinite barrier), which the checks refuse

@@ -157,6 +157,10 @@ pub fn integrate<E>(
 
 /// [`integrate`] with a choice of method; `jac(t, y, J, ft)` writes J = ∂f/∂y and
 /// ft = ∂f/∂t (exact) for RODAS4 steps.
+///
+/// The driver below is not generic: the closures reach it as trait objects, so it is
+/// compiled once, in this crate, rather than again for every closure type in every crate
+/// that integrates (the test binary held 75 copies of it).
 #[allow(clippy::too_many_arguments)]
 pub fn integrate_with<E>(
     method: Method,
@@ -170,6 +174,47 @@ pub fn integrate_with<E>(
     mut check: impl FnMut(f64, &[f64], &[f64]) -> Option<E>,
     mut progress: impl FnMut(f64),
 ) -> Solution<E> {
+    let mut event = None;
+    let mut stop_here = |t: f64, y: &[f64], dy: &[f64]| {
+        event = check(t, y, dy);
+        event.is_some()
+    };
+    let sol = drive(method, &mut f, &mut jac, t0, y0, t_end, dt, s, &mut stop_here, &mut progress);
+    let stop = match sol.stop {
+        Stop::Event { t, event: () } => {
+            Stop::Event { t, event: event.expect("the check stopped the run with an event") }
+        }
+        Stop::ReachedEnd => Stop::ReachedEnd,
+        Stop::Deadline { t } => Stop::Deadline { t },
+        Stop::NonFinite { t } => Stop::NonFinite { t },
+        Stop::StepSizeCollapsed { t, h } => Stop::StepSizeCollapsed { t, h },
+        Stop::Failed { t, message } => Stop::Failed { t, message },
+        Stop::StepLimit { t, steps } => Stop::StepLimit { t, steps },
+    };
+    Solution { t: sol.t, y: sol.y, stop, counts: sol.counts }
+}
+
+/// A right-hand side `f(t, y, dy)` as the driver takes it.
+pub type Field<'a> = dyn FnMut(f64, &[f64], &mut [f64]) + 'a;
+/// `jac(t, y, J, ft)`: J = ∂f/∂y and ft = ∂f/∂t.
+pub type Jacobian<'a> = dyn FnMut(f64, &[f64], &mut DMatrix<f64>, &mut [f64]) + 'a;
+/// The check after an accepted step, true to stop with an event.
+type StopHere<'a> = dyn FnMut(f64, &[f64], &[f64]) -> bool + 'a;
+
+/// [`integrate_with`] over trait objects; `check` returns true to stop with an event.
+#[allow(clippy::too_many_arguments)]
+fn drive(
+    method: Method,
+    f: &mut Field<'_>,
+    jac: &mut Jacobian<'_>,
+    t0: f64,
+    y0: &[f64],
+    t_end: f64,
+    dt: f64,
+    s: &Settings,
+    check: &mut StopHere<'_>,
+    progress: &mut dyn FnMut(f64),
+) -> Solution<()> {
     let n = y0.len();
     let auto = method == Method::Auto && n <= AUTO_MAX_STATES;
     let mut implicit = method == Method::Rodas4;
@@ -292,7 +337,7 @@ pub fn integrate_with<E>(
                 }
             }
             let event = check(t, &y, &k[0]);
-            if landing || event.is_some() {
+            if landing || event {
                 out_t.push(t);
                 out_y.push(y.clone());
                 if landing {
@@ -300,8 +345,8 @@ pub fn integrate_with<E>(
                     progress(t);
                 }
             }
-            if let Some(event) = event {
-                break Stop::Event { t, event };
+            if event {
+                break Stop::Event { t, event: () };
             }
             if landing && target >= t_end {
                 break Stop::ReachedEnd;

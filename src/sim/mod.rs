@@ -126,9 +126,9 @@ pub fn simulate_until<M: Dynamics>(
     initial: &Point<f64>,
     set: &SimSettings,
     deadline: Option<std::time::Instant>,
-    progress: impl FnMut(f64),
+    mut progress: impl FnMut(f64),
 ) -> Run {
-    integrate(sys, initial, set, deadline, false, progress)
+    integrate(sys, initial, set, deadline, false, &mut progress)
 }
 
 /// [`simulate_until`], tracking V_m at every accepted step too ([`Extremes::v_rise`]): what
@@ -139,7 +139,7 @@ pub fn simulate_monitored<M: Dynamics>(
     set: &SimSettings,
     deadline: Option<std::time::Instant>,
 ) -> Run {
-    integrate(sys, initial, set, deadline, true, |_| {})
+    integrate(sys, initial, set, deadline, true, &mut |_| {})
 }
 
 /// The largest step of an integration (s), whatever the output interval: what a run
@@ -152,7 +152,7 @@ fn integrate<M: Dynamics>(
     set: &SimSettings,
     deadline: Option<std::time::Instant>,
     track_v: bool,
-    progress: impl FnMut(f64),
+    progress: &mut dyn FnMut(f64),
 ) -> Run {
     let start = std::time::Instant::now();
     let halt = std::sync::Arc::new(std::sync::OnceLock::new());
@@ -210,7 +210,6 @@ fn integrate<M: Dynamics>(
         }
         None
     };
-    let mut progress = progress;
     let (sol, held, sampled_failure) = match sys.implementation.segmented() {
         false => {
             let sol = dop853::integrate_with(
@@ -229,14 +228,14 @@ fn integrate<M: Dynamics>(
                 set.output_dt,
                 &settings,
                 &mut check,
-                &mut progress,
+                progress,
             );
             (sol, None, None)
         }
         true => {
             let (t0, t1) = (initial.t, initial.t + set.t_end);
             let (sol, inputs, failure) =
-                sampled::integrate(sys, set.method, t0, &y0, t1, set.output_dt, &settings, &mut check, &mut progress);
+                sampled::integrate(sys, set.method, t0, &y0, t1, set.output_dt, &settings, &mut check, progress);
             (sol, Some(inputs), failure)
         }
     };

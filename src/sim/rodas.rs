@@ -56,7 +56,7 @@ impl Scratch {
 /// `None` when E is singular (the caller shrinks h).
 #[allow(clippy::too_many_arguments)]
 pub fn step(
-    f: &mut impl FnMut(f64, &[f64], &mut [f64]),
+    f: &mut super::dop853::Field<'_>,
     jac: &DMatrix<f64>,
     ft: &[f64],
     t: f64,

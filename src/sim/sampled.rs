@@ -39,6 +39,9 @@ pub type Sampled = (Solution<Breach>, Vec<Vec<[f64; 2]>>, Option<LawFailure>);
 /// The fewest steps a delayed run takes per delay.
 pub const STEPS_PER_DELAY: f64 = 20.0;
 
+/// The check after every accepted step: a breach stops the run.
+pub type BreachCheck<'a> = dyn FnMut(f64, &[f64], &[f64]) -> Option<Breach> + 'a;
+
 /// Integrate the loop segment by segment from (t0, y0) to t_end, writing at t0 + j·dt:
 /// sampled (`implementation.sample_period`), its outputs held between sample instants, or
 /// continuous with a delay, segments ending on every multiple of the delay (the method of
@@ -53,8 +56,8 @@ pub fn integrate<M: Dynamics>(
     t_end: f64,
     dt: f64,
     s: &Settings,
-    check: &mut impl FnMut(f64, &[f64], &[f64]) -> Option<Breach>,
-    progress: &mut impl FnMut(f64),
+    check: &mut BreachCheck<'_>,
+    progress: &mut dyn FnMut(f64),
 ) -> Sampled {
     let imp = &sys.implementation;
     let (period, sampled) = match (imp.sample_period, imp.delay) {

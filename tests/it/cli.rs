@@ -92,7 +92,8 @@ fn the_template_is_a_valid_scenario_with_every_key() {
 }
 
 /// `generate lattice` writes a scenario that `simulate` reads; it never overwrites a file,
-/// and a size or spacing outside the rules is one line naming the flag, exit 2.
+/// `--pairs neighbors` changes only the collision pairs, and a size, spacing or pair set
+/// outside the rules is one line naming the flag, exit 2.
 #[test]
 fn generate_lattice_writes_a_scenario_that_runs() {
     let dir = std::env::temp_dir().join(format!("corral-generate-{}", std::process::id()));
@@ -118,9 +119,21 @@ fn generate_lattice_writes_a_scenario_that_runs() {
     let v: serde_json::Value = serde_json::from_str(&summary).unwrap();
     assert_eq!(v["scenario"], "lattice-9");
     assert_eq!(v["stop"]["kind"], "reached_end");
-    for (args, field) in [(["--n", "0"], "--n"), (["--n", "100001"], "--n"), (["--spacing", "1.0"], "--spacing")] {
+    // --pairs neighbors: the paper's collision pairs, and the comment says how it was made
+    let (code, neighbors, _) = corral(&["generate", "lattice", "--n", "9", "--pairs", "neighbors"]);
+    assert_eq!(code, 0);
+    assert_eq!(neighbors.matches("collision_pairs = ").count(), 1, "{neighbors}");
+    assert!(neighbors.contains("collision_pairs = \"neighbors\""), "{neighbors}");
+    assert!(neighbors.contains("--n 9 --spacing 0.8 --pairs neighbors`"), "{neighbors}");
+    assert_eq!(neighbors.replace("\"neighbors\"", "\"sensed\"").replace(" --pairs neighbors", ""), text);
+    for (args, field) in [
+        (["--n", "0"], "--n"),
+        (["--n", "100001"], "--n"),
+        (["--spacing", "1.0"], "--spacing"),
+        (["--pairs", "every"], "--pairs"),
+    ] {
         let mut a = vec!["generate", "lattice"];
-        if field == "--spacing" {
+        if field == "--spacing" || field == "--pairs" {
             a.extend(["--n", "4"]);
         }
         a.extend(args);

@@ -258,10 +258,13 @@ fn an_interrupted_run_reports_what_it_finished() {
     let spec_dir = common::tmp("interrupted-spec");
     std::fs::create_dir_all(&spec_dir).unwrap();
     let spec = spec_dir.join("spec.toml");
-    // many slow runs: the trajectory claims are still going when the signal comes
+    // many runs: the trajectory claims are still going when the signal comes. (With the
+    // paper-literal law and sensed pairs, as this test once ran, the scenario's own run
+    // creeps towards a step-size collapse at t = 17.8 s for over two minutes, and the first
+    // checkpoint waited for the claim's 120 s limit to cut it.)
     std::fs::write(&spec, spec_with("time_limit = 120.0", "time_limit = 120.0\ntrajectories = 400")).unwrap();
     let child = Command::new(env!("CARGO_BIN_EXE_corral"))
-        .args(["certify", "--scenario", "scenarios/paper.toml", "--controller", "paper", "--collision-pairs", "sensed"])
+        .args(["certify", "--scenario", "scenarios/paper.toml"])
         .arg("--properties")
         .arg(&spec)
         .arg("--out")

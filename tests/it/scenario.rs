@@ -2,6 +2,7 @@
 //! names the field, the value and the rule, and exit status 2.
 
 use crate::common;
+use corral::system::CollisionPairs;
 
 use std::process::Command;
 
@@ -345,7 +346,8 @@ fn a_sparse_pair_table_is_its_dense_table() {
     refused(&table("{ default = 0.3, pair = [] }"), &["gains.collision", "pair"]);
     refused(&table("{ default = 0.3, pairs = [[1, 2]] }"), &["gains.collision.pairs[0]"]);
     // past 1000 agents a dense table is refused before it is checked entry by entry
-    let mut raw = RawScenario::parse(&corral::scenario::generate::lattice(1001, 0.8).unwrap()).unwrap();
+    let mut raw =
+        RawScenario::parse(&corral::scenario::generate::lattice(1001, 0.8, CollisionPairs::Sensed).unwrap()).unwrap();
     raw.gains.collision = PairGain::Table(vec![vec![0.3; 1001]; 1001]);
     let e = Scenario::from_schema(raw, &Default::default()).unwrap_err().to_string();
     assert!(e.contains("gains.collision") && e.contains("N = 1001") && e.contains("sparse form"), "{e}");

@@ -62,6 +62,25 @@ pub enum Generated {
     Lattice,
 }
 
+/// The collision pairs a generated scenario names (`options.collision_pairs`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Pairs {
+    /// Every agent within r.
+    Sensed,
+    /// Neighbours closer than r, as the paper.
+    Neighbors,
+}
+
+impl Pairs {
+    /// The library's name for the choice.
+    pub fn pairs(self) -> corral::system::CollisionPairs {
+        match self {
+            Pairs::Sensed => corral::system::CollisionPairs::Sensed,
+            Pairs::Neighbors => corral::system::CollisionPairs::Neighbors,
+        }
+    }
+}
+
 #[derive(Subcommand)]
 pub enum Command {
     /// Print a commented scenario to start from (scenarios/template.toml), or write it to
@@ -84,6 +103,10 @@ pub enum Command {
         /// Distance between lattice rows and columns (m), strictly between r = 0.5 and R = 1.
         #[arg(long, default_value_t = 0.8)]
         spacing: f64,
+        /// The collision pairs written (`options.collision_pairs`): every pair within r
+        /// (`sensed`), or as the paper only neighbours closer than r (`neighbors`).
+        #[arg(long, value_enum, default_value_t = Pairs::Sensed)]
+        pairs: Pairs,
         /// Write here instead of stdout.
         #[arg(long)]
         out: Option<PathBuf>,

@@ -33,8 +33,9 @@ fn main() -> ExitCode {
     });
     let result = match &cli.command {
         Command::Template { out } => template(out.as_deref()),
-        Command::Generate { kind: args::Generated::Lattice, n, spacing, out } => {
-            corral::scenario::generate::lattice(*n, *spacing).and_then(|text| write_new(out.as_deref(), &text))
+        Command::Generate { kind: args::Generated::Lattice, n, spacing, pairs, out } => {
+            corral::scenario::generate::lattice(*n, *spacing, pairs.pairs())
+                .and_then(|text| write_new(out.as_deref(), &text))
         }
         Command::Eval { scenario, state, compact } => eval::run(scenario, state, *compact),
         Command::Simulate { scenario, out, compact } => simulate::run(scenario, out, *compact),

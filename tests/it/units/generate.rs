@@ -4,13 +4,18 @@
 use corral::scenario::check::MAX_AGENTS;
 use corral::scenario::generate::*;
 use corral::scenario::{Overrides, Scenario};
+use corral::system::CollisionPairs;
 
 #[test]
 fn every_size_reads_back_as_a_valid_connected_scenario() {
-    for n in [1usize, 2, 3, 7, 64, 100, 1024] {
-        let text = lattice(n, 0.8).unwrap();
+    for (n, pairs) in [1usize, 2, 3, 7, 64, 100, 1024]
+        .into_iter()
+        .flat_map(|n| [(n, CollisionPairs::Sensed), (n, CollisionPairs::Neighbors)])
+    {
+        let text = lattice(n, 0.8, pairs).unwrap();
         let s = Scenario::parse(&text, &Overrides::default()).unwrap_or_else(|e| panic!("N = {n}: {e}"));
         assert_eq!(s.system.n, n);
+        assert_eq!(s.system.collision_pairs, pairs, "N = {n}");
         // four lattice neighbours at most, and the interior ones have all four
         let deg: Vec<usize> = s.system.neighbors.iter().map(|g| g.len()).collect();
         assert!(deg.iter().all(|&d| d <= 4), "N = {n}: {deg:?}");
@@ -22,7 +27,7 @@ fn every_size_reads_back_as_a_valid_connected_scenario() {
 
 #[test]
 fn the_corners_start_outside_and_the_centre_inside() {
-    let s = Scenario::parse(&lattice(1024, 0.8).unwrap(), &Overrides::default()).unwrap();
+    let s = Scenario::parse(&lattice(1024, 0.8, CollisionPairs::Sensed).unwrap(), &Overrides::default()).unwrap();
     let c = s.system.region.centre::<f64>(0.0);
     let r0 = s.system.pot.r0;
     let d = |q: [f64; 2]| ((q[0] - c[0]).powi(2) + (q[1] - c[1]).powi(2)).sqrt();
@@ -42,7 +47,7 @@ fn refuses_sizes_and_spacings_outside_the_rules() {
         // rounds to pairs at R: what is written must be readable
         (4, 0.9999999999, "--spacing"),
     ] {
-        let e = lattice(n, sp).unwrap_err().to_string();
+        let e = lattice(n, sp, CollisionPairs::Sensed).unwrap_err().to_string();
         assert!(e.contains(field), "{e}");
     }
 }
