@@ -12,6 +12,7 @@
 
 use super::dop853_coeffs::{A, B, BHH, C, E};
 use super::rodas;
+pub use super::rodas::Field;
 use nalgebra::DMatrix;
 
 /// The integration method (`simulation.method`).
@@ -194,8 +195,6 @@ pub fn integrate_with<E>(
     Solution { t: sol.t, y: sol.y, stop, counts: sol.counts }
 }
 
-/// A right-hand side `f(t, y, dy)` as the driver takes it.
-pub type Field<'a> = dyn FnMut(f64, &[f64], &mut [f64]) + 'a;
 /// `jac(t, y, J, ft)`: J = ∂f/∂y and ft = ∂f/∂t.
 pub type Jacobian<'a> = dyn FnMut(f64, &[f64], &mut DMatrix<f64>, &mut [f64]) + 'a;
 /// The check after an accepted step, true to stop with an event.

@@ -51,12 +51,16 @@ impl Scratch {
     }
 }
 
+/// A right-hand side `f(t, y, dy)` as the integrators' driver takes it (a trait object: the
+/// driver is compiled once, whatever closure it is given).
+pub type Field<'a> = dyn FnMut(f64, &[f64], &mut [f64]) + 'a;
+
 /// One RODAS4 step of size h from (t, y), with f0 = f(t, y), J = ∂f/∂y and ft = ∂f/∂t
 /// there: writes y_new and returns the scaled RMS norm of the error estimate k_6, or
 /// `None` when E is singular (the caller shrinks h).
 #[allow(clippy::too_many_arguments)]
 pub fn step(
-    f: &mut super::dop853::Field<'_>,
+    f: &mut Field<'_>,
     jac: &DMatrix<f64>,
     ft: &[f64],
     t: f64,
