@@ -271,13 +271,20 @@ def test_certify_runs_a_callback_and_says_what_does_not_apply(tmp_path):
         return s.eval(t, q, theta_hat)["V"]
 
     mine = s.with_controller(base, V=V, name="pylaw")
-    rep = mine.certify(budget=30, seed=1, out=str(tmp_path / "out"))
+    # four runs, not the default eight (every right-hand side of the callback's runs calls
+    # Python: the test took 68 s with eight); the fourth, seed 1, passes within the safety
+    # distance, the witness replayed below
+    with open(os.path.join(ROOT, "properties", "paper.toml")) as f:
+        text = f.read()
+    spec = tmp_path / "four-runs.toml"
+    spec.write_text("trajectories = 4\n" + text)
+    rep = mine.certify(budget=30, seed=1, properties=str(spec), out=str(tmp_path / "out"))
     assert rep["controller"] == "pylaw"
     by = {p["name"]: p for p in rep["properties"]}
     for c in ["pair_cancellation", "lyapunov_identity", "lyapunov_decrease", "continuity"]:
         assert by[c]["status"] == "not_applicable" and "library's user" in by[c]["note"]
     # V given: checked along the runs, as for the exact controller on the same runs
-    exact = {p["name"]: p for p in s.certify(budget=30, seed=1)["properties"]}
+    exact = {p["name"]: p for p in s.certify(budget=30, seed=1, properties=str(spec))["properties"]}
     for c in ["lyapunov_along_runs", "collision_avoidance", "connectivity"]:
         assert (by[c]["status"], by[c]["checked"]) == (exact[c]["status"], exact[c]["checked"]), c
     # its witnesses replay with the callback's scenario, not from the file alone
@@ -288,7 +295,7 @@ def test_certify_runs_a_callback_and_says_what_does_not_apply(tmp_path):
     with pytest.raises(ValueError, match=r"is not a registered law"):
         corral.replay(str(w))
     # side by side with the exact controller, by name
-    v = corral.versus([s, mine], out=str(tmp_path / "vs"), budget=30, seed=1)
+    v = corral.versus([s, mine], out=str(tmp_path / "vs"), budget=30, seed=1, properties=str(spec))
     assert v["controllers"] == ["exact", "pylaw"]
     assert (tmp_path / "vs" / "pylaw" / "report.json").exists() and (tmp_path / "vs" / "versus.md").exists()
     with pytest.raises(ValueError, match=r"is named twice"):
