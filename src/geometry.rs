@@ -75,9 +75,7 @@ impl CellList {
     /// Bucket `pos` into cells of side `h` (> 0); [`reach`](Self::reach) says when every
     /// pair closer than h is then found.
     pub fn new(pos: &[[f64; 2]], h: f64) -> CellList {
-        // a hair wider than h: a pair just closer than h whose quotients by h round apart
-        // still lands in adjacent cells (coordinates below 10⁹·h; `reach` checks)
-        let h = h * (1.0 + 1e-6);
+        let h = Self::side(h);
         let mut cells = Cells::default();
         for (i, p) in pos.iter().enumerate() {
             cells.entry(Self::key(*p, h)).or_default().push(i);
@@ -116,6 +114,12 @@ impl CellList {
         // `as` saturates (NaN to 0): a point out of reach lands in some cell, found or not
         ((p[0] / h).floor() as i64, (p[1] / h).floor() as i64)
     }
+    /// The side of the cells for pairs closer than h: a hair wider than h, so that a pair
+    /// just closer than h whose quotients by h round apart still lands in adjacent cells
+    /// (coordinates below 10⁹·h; [`reach`](Self::reach) checks). Shared by [`close_pairs`].
+    fn side(h: f64) -> f64 {
+        h * (1.0 + 1e-6)
+    }
     /// The points in q's cell and the eight around it: every point closer than h to q.
     pub fn near(&self, q: [f64; 2]) -> impl Iterator<Item = usize> + '_ {
         let (cx, cy) = Self::key(q, self.h);
@@ -140,7 +144,7 @@ impl CellList {
 /// right-hand side with sensed collision pairs), where a hashed [`CellList`] cost a third
 /// of a 1024-agent run and a comparison sort a tenth of a 10⁴-agent one.
 pub fn close_pairs(pos: &[[f64; 2]], h: f64, mut f: impl FnMut(usize, usize) -> bool) -> bool {
-    let h = h * (1.0 + 1e-6);
+    let h = CellList::side(h);
     let keys: Vec<(i64, i64)> = pos.iter().map(|&p| CellList::key(p, h)).collect();
     let (mut lo, mut hi) = ((i64::MAX, i64::MAX), (i64::MIN, i64::MIN));
     for k in &keys {
