@@ -1,7 +1,7 @@
 //! The interval proofs' cost (proofs/interval-arithmetic.md): one equilibrium proof on the
 //! 16-agent ring (smooth potentials: a strict local minimum; the paper's: a saddle of
 //! index 9) and on the 48-agent ring of scenarios/ring48.toml, side by side with one
-//! floating-point classification of the same equilibrium (the num-dual Hessian and its
+//! floating-point classification of the same equilibrium (the dual-number Hessian and its
 //! eigenvalues), and the proof of Properties 1–3.
 
 #[path = "../tests/it/common/mod.rs"]

@@ -67,21 +67,22 @@ pub fn claimed_terms<M: Dynamics, D: Scalar>(sys: &System<M>, c: &Control<D>) ->
     terms
 }
 
-/// Everything `corral eval` reports at one state.
+/// Everything `corral eval` reports at one state (over `f64`), or encloses over a box of
+/// states (over [`crate::scalar::Interval`]).
 #[derive(Debug, Clone)]
-pub struct Evaluation {
+pub struct Evaluation<D = f64> {
     /// Controller output.
-    pub control: Control<f64>,
+    pub control: Control<D>,
     /// V_m
-    pub v: f64,
+    pub v: D,
     /// ∇V_m · (true closed-loop field), by automatic differentiation of V_m.
-    pub v_dot: f64,
+    pub v_dot: D,
     /// V̇_m of eq. (17).
-    pub v_dot_claimed: f64,
+    pub v_dot_claimed: D,
     /// The scale the identity residual is measured on: 1 + Σ |terms of (17)|.
-    pub scale: f64,
+    pub scale: D,
     /// The parts of U.
-    pub parts: PotentialParts<f64>,
+    pub parts: PotentialParts<D>,
 }
 
 impl Evaluation {
@@ -93,14 +94,20 @@ impl Evaluation {
 
 /// Evaluate controller, V_m, V̇_m and (17) at a state.
 pub fn evaluate<M: Dynamics>(sys: &System<M>, pt: &Point<f64>) -> Evaluation {
+    evaluate_over(sys, pt)
+}
+
+/// [`evaluate`] over any scalar: over intervals, every field encloses its value at every
+/// state of the box `pt` stands for (`corral eval --radius`).
+pub fn evaluate_over<M: Dynamics, D: Scalar>(sys: &System<M>, pt: &Point<D>) -> Evaluation<D> {
     let st = sys.structure(&pt.x);
     let control = controller::control(sys, &st, pt);
     let field = closed_loop_field(sys, pt, &control);
     let v_lift = lyapunov(sys, &st, &pt.seed(&field));
-    let (v, v_dot) = f64::split(v_lift);
+    let (v, v_dot) = D::split(v_lift);
     let terms = claimed_terms(sys, &control);
-    let scale = 1.0 + terms.iter().sum::<f64>();
-    let v_dot_claimed = -terms.iter().sum::<f64>();
+    let scale = terms.iter().copied().sum::<D>() + 1.0;
+    let v_dot_claimed = -terms.iter().copied().sum::<D>();
     let parts = field::potential(sys, &st.inter, &pt.x, sys.region.centre(pt.t));
     Evaluation { control, v, v_dot, v_dot_claimed, scale, parts }
 }

@@ -8,7 +8,7 @@
 //! - the decision vector of the pointwise searches ([`Point::to_decision`]): t, then the
 //!   integrator's vector ([`Layout::decision_q`], [`Layout::decision_theta`]).
 
-use crate::scalar::{v2, Scalar, P2};
+use crate::scalar::{v2, Interval, Scalar, P2};
 
 /// The sizes of a state: N agents of order m with p parameters each.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -104,6 +104,16 @@ impl<D: Scalar> Point<D> {
 }
 
 impl Point<f64> {
+    /// The box of states within `rho` of this one in every coordinate (positions, higher
+    /// states, estimates; t exact), as intervals rounded outwards.
+    pub fn within(&self, rho: f64) -> Point<Interval> {
+        let b = |c: f64| Interval::around(c, rho);
+        Point {
+            t: Interval::point(self.t),
+            x: self.x.iter().map(|q| [b(q[0]), b(q[1])]).collect(),
+            th: self.th.iter().map(|&a| b(a)).collect(),
+        }
+    }
     /// Constants over any scalar.
     pub fn lift<D: Scalar>(&self) -> Point<D> {
         Point {

@@ -21,7 +21,7 @@
 //! (tests/it/potentials.rs).
 
 use crate::gains::{PairGains, PerAgent};
-use crate::scalar::{v2, Scalar, P2};
+use crate::scalar::{select, select2, v2, Scalar, P2};
 
 /// The shape φ of the target and collision potentials (docs/maths.md §2).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -54,6 +54,16 @@ impl Shape {
                 let mf = m as f64;
                 (s / (D::one() + s)).powi(m as i32) * (s * D::c(2.0) + D::c(mf + 1.0))
             }
+        }
+    }
+    /// The order k to which the potentials built on φ are continuously differentiable
+    /// across their switching surfaces (φ vanishes to order k + 1 at 0): 1 for the paper's
+    /// s², m for φ_m.
+    #[inline]
+    pub fn smoothness(&self) -> i32 {
+        match *self {
+            Shape::Paper => 1,
+            Shape::Smooth { m } => m as i32,
         }
     }
     /// φ⁻¹(x) for x ≥ 0 (φ is increasing on [0, ∞)); used by the bounds from V_m(0) (§5).
@@ -146,31 +156,21 @@ impl Potentials {
     #[inline]
     pub fn target_with<D: Scalar>(&self, c: f64, d: P2<D>) -> D {
         let f = self.target_function(d);
-        if f.val() <= 0.0 {
-            return D::zero();
-        }
-        self.shape.phi(f) * D::c(0.5 * c)
+        select(f.is_le(0.0), self.shape.smoothness(), D::zero, || self.shape.phi(f) * D::c(0.5 * c))
     }
 
     /// Its gradient with gain C.
     #[inline]
     pub fn target_grad_with<D: Scalar>(&self, c: f64, d: P2<D>) -> P2<D> {
         let f = self.target_function(d);
-        if f.val() <= 0.0 {
-            return v2::zero();
-        }
-        // (C/2) φ'(f) · 2 d
-        v2::scale(self.shape.dphi(f) * D::c(c), d)
+        // (C/2) φ'(f) · 2 d; the gradient is one order less smooth than the potential
+        select2(f.is_le(0.0), self.shape.smoothness() - 1, v2::zero, || v2::scale(self.shape.dphi(f) * D::c(c), d))
     }
 
-    /// s = ln(r²/d²) for a pair closer than r (the argument of φ in eq. (7)), else None.
+    /// s = ln(r²/d²), the argument of φ in eq. (7), for a pair at squared distance d².
     #[inline]
-    fn collision_s<D: Scalar>(&self, d2: D) -> Option<D> {
-        if d2.val() >= self.r * self.r {
-            None
-        } else {
-            Some((D::c(self.r * self.r) / d2).ln())
-        }
+    fn collision_s<D: Scalar>(&self, d2: D) -> D {
+        (D::c(self.r * self.r) / d2).ln()
     }
 
     /// Pair (i, j)'s collision potential P_{i,j}, eq. (7); `qt` = q_{i,1} − q_{j,1}.
@@ -186,21 +186,27 @@ impl Potentials {
     /// The collision potential (7) with gain C.
     #[inline]
     pub fn collision_with<D: Scalar>(&self, c: f64, qt: P2<D>) -> D {
-        match self.collision_s(v2::norm2(qt)) {
-            Some(s) => self.shape.phi(s) * D::c(0.5 * c),
-            None => D::zero(),
-        }
+        let d2 = v2::norm2(qt);
+        // zero from d = r on (s ≤ 0)
+        select(
+            d2.is_lt(self.r * self.r),
+            self.shape.smoothness(),
+            || self.shape.phi(self.collision_s(d2)) * D::c(0.5 * c),
+            D::zero,
+        )
     }
 
     /// Its gradient in q_{i,1} with gain C.
     #[inline]
     pub fn collision_grad_with<D: Scalar>(&self, c: f64, qt: P2<D>) -> P2<D> {
         let d2 = v2::norm2(qt);
-        match self.collision_s(d2) {
-            // (C/2) φ'(s) · ∂s/∂q, ∂s/∂q = −2 q̃ / d²
-            Some(s) => v2::scale(-(self.shape.dphi(s) * D::c(c)) / d2, qt),
-            None => v2::zero(),
-        }
+        // (C/2) φ'(s) · ∂s/∂q, ∂s/∂q = −2 q̃ / d²
+        select2(
+            d2.is_lt(self.r * self.r),
+            self.shape.smoothness() - 1,
+            || v2::scale(-(self.shape.dphi(self.collision_s(d2)) * D::c(c)) / d2, qt),
+            v2::zero,
+        )
     }
 
     /// The barrier potential (8) with gain C'.

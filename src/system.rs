@@ -8,7 +8,7 @@ use crate::model::Dynamics;
 use crate::point::Layout;
 use crate::potential::Potentials;
 use crate::region::Region;
-use crate::scalar::{v2, Scalar, P2};
+use crate::scalar::{select, select2, v2, Branch, Scalar, P2};
 
 pub use crate::point::Point;
 
@@ -153,9 +153,9 @@ impl Implementation {
         if let Some(s) = self.saturation {
             for ui in u.iter_mut() {
                 let norm = v2::norm2(*ui).sqrt();
-                if norm.val() > s {
-                    *ui = v2::scale(D::c(s) / norm, *ui);
-                }
+                let u = *ui;
+                // continuous across |u| = s, not differentiable there
+                *ui = select2(norm.is_le(s), 0, || u, || v2::scale(D::c(s) / norm, u));
             }
         }
     }
@@ -170,10 +170,11 @@ impl Implementation {
     pub fn project<D: Scalar>(&self, th: &[D], th_dot: &mut [D]) {
         if let Adaptation::Projection { lower, upper } = &self.adaptation {
             for (k, d) in th_dot.iter_mut().enumerate() {
-                let (x, v) = (th[k].val(), d.val());
-                if (x >= upper[k] && v > 0.0) || (x <= lower[k] && v < 0.0) {
-                    *d = D::zero();
-                }
+                // (θ̂ ≥ upper and θ̂̇ > 0) or (θ̂ ≤ lower and θ̂̇ < 0): a jump, values only
+                // (x ≥ a written −x ≤ −a: false at NaN, as the comparison is)
+                let (x, v) = (th[k], *d);
+                let out = (-x).is_le(-upper[k]).and((-v).is_lt(0.0)).or(x.is_le(lower[k]).and(v.is_lt(0.0)));
+                *d = select(out, 0, D::zero, || v);
             }
         }
     }
@@ -316,13 +317,24 @@ impl<M: Dynamics> System<M> {
         let pos = self.positions(x);
         let barrier = crate::geometry::graph_pairs(&self.neighbors);
         let r2 = self.pot.r * self.pot.r;
+        // over a box of states (intervals), every pair that can be closer than r somewhere in
+        // it: a pair beyond r contributes exactly 0, so a superset changes no value
+        let m = self.m();
+        let spread = (0..self.n).flat_map(|i| x[i * m]).map(|c| c.half_width()).fold(0.0_f64, f64::max);
         let close = |&(i, j): &(usize, usize)| {
-            let (a, b) = (pos[i], pos[j]);
-            (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) < r2
+            if spread == 0.0 {
+                let (a, b) = (pos[i], pos[j]);
+                (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) < r2
+            } else {
+                v2::norm2(v2::sub(x[i * m], x[j * m])).is_lt(r2) != Branch::No
+            }
         };
         let collision: Vec<(usize, usize)> = match self.collision_pairs {
             CollisionPairs::Neighbors => barrier.iter().copied().filter(close).collect(),
-            CollisionPairs::Sensed => graph::pairs_within(&pos, self.pot.r, false),
+            CollisionPairs::Sensed if spread == 0.0 => graph::pairs_within(&pos, self.pot.r, false),
+            CollisionPairs::Sensed => {
+                graph::pairs_within(&pos, self.pot.r + 3.0 * spread, false).into_iter().filter(close).collect()
+            }
         };
         Interactions::new(self.n, barrier, collision)
     }

@@ -272,13 +272,18 @@ impl Scenario {
     }
 
     /// u, θ̂̇, V, V̇, V̇ claimed by (17) and the rest at one state, as `corral eval` prints
-    /// them: q is (N, m, 2), theta_hat (N, p).
+    /// them: q is (N, m, 2), theta_hat (N, p). With `radius` ρ (as `corral eval --radius`),
+    /// each value is enclosed over the box of states within ρ of this one in every
+    /// coordinate (t exact): every array gains a last axis [lo, hi] (±inf: an end the
+    /// arithmetic could not bound).
+    #[pyo3(signature = (t, q, theta_hat, radius=None))]
     fn eval<'py>(
         &self,
         py: Python<'py>,
         t: f64,
         q: &Bound<'py, PyAny>,
         theta_hat: &Bound<'py, PyAny>,
+        radius: Option<f64>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let sys = &self.s.system;
         if sys.custom.is_some() {
@@ -289,6 +294,9 @@ impl Scenario {
         }
         let state = corral::io::StateFile { t, q: nested(py, q, "q")?, theta_hat: nested(py, theta_hat, "theta_hat")? };
         let pt = state.to_point(sys).map_err(value_error)?;
+        if let Some(rho) = radius {
+            return enclose(py, sys, &pt, rho);
+        }
         let ev = corral::lyapunov::evaluate(sys, &pt);
         let l = sys.layout();
         let c = &ev.control;
@@ -591,4 +599,36 @@ fn _corral(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_bench_eval, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
+}
+
+/// `Scenario.eval(..., radius=ρ)`: the enclosures of `corral eval --radius`, each value an
+/// array [lo, hi] along a last axis.
+fn enclose<'py, M: corral::Dynamics>(
+    py: Python<'py>,
+    sys: &corral::System<M>,
+    pt: &corral::Point<f64>,
+    rho: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    use corral::scalar::{abs, Interval};
+    if !(rho.is_finite() && rho >= 0.0) {
+        return Err(PyValueError::new_err(format!("radius = {rho}: must be a finite number ≥ 0")));
+    }
+    let ev = corral::lyapunov::evaluate_over(sys, &pt.within(rho));
+    let l = sys.layout();
+    let c = &ev.control;
+    let ends = |v: &mut dyn Iterator<Item = Interval>| v.flat_map(|x| [x.lo, x.hi]).collect::<Vec<f64>>();
+    let d = PyDict::new(py);
+    d.set_item("u", array(py, ends(&mut c.u.iter().flatten().copied()), &[l.n, 2, 2])?)?;
+    d.set_item("theta_hat_dot", array(py, ends(&mut c.theta_hat_dot.iter().copied()), &[l.n, l.p, 2])?)?;
+    d.set_item("V", array(py, ends(&mut [ev.v].into_iter()), &[2])?)?;
+    d.set_item("V_dot", array(py, ends(&mut [ev.v_dot].into_iter()), &[2])?)?;
+    d.set_item("V_dot_claimed", array(py, ends(&mut [ev.v_dot_claimed].into_iter()), &[2])?)?;
+    d.set_item("g", array(py, ends(&mut c.g.iter().flatten().copied()), &[l.n, 2, 2])?)?;
+    let z = ends(&mut c.z.iter().flatten().flatten().copied());
+    d.set_item("z", array(py, z, &[c.z.len(), l.n, 2, 2])?)?;
+    let residual = abs(ev.v_dot - ev.v_dot_claimed) / ev.scale;
+    d.set_item("identity_residual", array(py, ends(&mut [residual].into_iter()), &[2])?)?;
+    d.set_item("identity_scale", array(py, ends(&mut [ev.scale].into_iter()), &[2])?)?;
+    d.set_item("radius", rho)?;
+    Ok(d)
 }

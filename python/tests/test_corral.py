@@ -57,6 +57,25 @@ def test_eval_equals_the_command_line(state, scenario):
         assert got[k] == want[k], k
 
 
+def test_eval_with_a_radius_encloses_the_command_line_and_the_points_inside():
+    path = os.path.join(STATES, "paper-moving.json")
+    want = json.loads(cli("eval", "--scenario", scenario_file("paper"), "--state", path, "--radius", "1e-6").stdout)
+    st = json.load(open(path))
+    s = corral.Scenario.from_file(scenario_file("paper"))
+    q, th = np.array(st["q"]), np.array(st["theta_hat"])
+    got = s.eval(t=st["t"], q=q, theta_hat=th, radius=1e-6)
+    assert got["u"].shape == (s.n, 2, 2) and got["z"].shape == (s.order - 1, s.n, 2, 2)
+    # the same enclosures as the command line, to the last bit
+    np.testing.assert_array_equal(got["u"], np.array(want["u"]))
+    np.testing.assert_array_equal(got["V_dot"], np.array(want["V_dot"]))
+    # and they hold the point evaluation at a corner of the box
+    at = s.eval(t=st["t"], q=q + 1e-6, theta_hat=th - 1e-6)
+    assert np.all(got["u"][..., 0] <= at["u"]) and np.all(at["u"] <= got["u"][..., 1])
+    assert got["V"][0] <= at["V"] <= got["V"][1]
+    with pytest.raises(ValueError, match="radius"):
+        s.eval(t=st["t"], q=q, theta_hat=th, radius=-1.0)
+
+
 def test_simulate_equals_trajectory_csv(tmp_path):
     out = tmp_path / "run"
     p = cli("simulate", "--scenario", scenario_file("paper"), "--out", str(out), "--compact")

@@ -74,7 +74,7 @@ impl<M: Dynamics> System<M> {
     /// The information footprint of u_i at a state: the agents whose states (or
     /// estimates) can enter u_i, sorted. A structural superset: the hop radius is an upper
     /// bound (for the vessel, h_α(2) = 3 where a direct count gives 2), never too small.
-    pub fn footprint(&self, x: &[P2<f64>], i: usize) -> Vec<usize> {
+    pub fn footprint<D: Scalar>(&self, x: &[P2<D>], i: usize) -> Vec<usize> {
         let s = self.structure(x);
         graph::ball(s.inter.adj(), i, s.h_alpha[self.m() - 1])
     }

@@ -149,7 +149,7 @@ pub(crate) fn phi_column_products<R: Recursion, M: Dynamics, D: Scalar>(
             }
             // Φ_k e_l ≡ 0 for every k < ρ (e.g. a parameter entering only higher orders):
             // the product vanishes, skip it
-            if d.x.iter().all(|q| q[0] == D::zero() && q[1] == D::zero()) {
+            if d.x.iter().all(|q| q[0].is_exact_zero() && q[1].is_exact_zero()) {
                 continue;
             }
             let jv = jvp(law, sys, st, pt, &d, rho - 1);

@@ -30,7 +30,7 @@
 use super::equilibrium::{ibox, point_times, times_point, Held, Symmetry};
 pub use super::equilibrium::{Basin, BASIN_NORM};
 use super::field::{IMatrix, Landscape};
-use super::interval::Interval;
+use crate::scalar::Interval;
 use nalgebra::SymmetricEigen;
 
 /// A proved lower bound on every eigenvalue of every symmetric matrix in `m`, when it is
@@ -56,10 +56,10 @@ pub fn lowest_eigenvalue(m: &IMatrix) -> Result<f64, String> {
         for j in 0..n {
             let mut dot = Interval::ZERO;
             for k in 0..n {
-                dot = dot + Interval::point(q[(k, i)]) * Interval::point(q[(k, j)]);
+                dot += Interval::point(q[(k, i)]) * Interval::point(q[(k, j)]);
             }
             let dev = if i == j { dot - Interval::ONE } else { dot };
-            row = row + Interval::point(dev.mag());
+            row += Interval::point(dev.mag());
         }
         e = Interval::new(e.lo.max(row.lo), e.hi.max(row.hi));
     }
@@ -101,7 +101,7 @@ fn dominating(
         let mut acc = Interval::ZERO;
         for r in 0..2 {
             for c in 0..2 {
-                acc = acc + d[r][c] * Interval::point(x[r]) * Interval::point(y[c]);
+                acc += d[r][c] * Interval::point(x[r]) * Interval::point(y[c]);
             }
         }
         acc

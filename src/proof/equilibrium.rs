@@ -14,8 +14,8 @@
 //! bounds away from 0 over the box, so g_F = 0 too: the zero is an equilibrium of U.
 
 use super::field::{IMatrix, Landscape};
-use super::interval::Interval;
 use crate::field::Kind;
+use crate::scalar::Interval;
 use nalgebra::{DMatrix, SymmetricEigen};
 use serde::{Deserialize, Serialize};
 
@@ -229,7 +229,7 @@ pub(super) fn point_times(a: &DMatrix<f64>, b: &IMatrix) -> IMatrix {
                 continue;
             }
             for j in 0..n {
-                out.a[i * n + j] = out.a[i * n + j] + b.at(k, j) * aik;
+                out.a[i * n + j] += b.at(k, j) * aik;
             }
         }
     }
@@ -246,7 +246,7 @@ pub(super) fn times_point(b: &IMatrix, a: &DMatrix<f64>) -> IMatrix {
             for j in 0..n {
                 let akj = a[(k, j)];
                 if akj != 0.0 {
-                    out.a[i * n + j] = out.a[i * n + j] + bik * akj;
+                    out.a[i * n + j] += bik * akj;
                 }
             }
         }
@@ -353,7 +353,7 @@ pub fn verify(land: &Landscape, center: &[[f64; 2]], radius: f64, held: &[Held])
             let cij = if r == c { Interval::ONE - yj.at(r, c) } else { -yj.at(r, c) };
             // X − x̃, rounded outwards like X itself
             let dx = x[kc / 2][kc % 2] - Interval::point(center[kc / 2][kc % 2]);
-            acc = acc + cij * dx;
+            acc += cij * dx;
         }
         let xk = x[k / 2][k % 2];
         let kk = acc + center[k / 2][k % 2];

@@ -12,8 +12,8 @@
 //! m ≥ 2) that is an enclosure of a C² function; with the paper's shape (φ'' jumps from 2 to 0)
 //! U is not C² there, and the evaluation names the term instead ([`Obstacle::NotTwiceDifferentiable`]).
 
-use super::interval::Interval;
 use crate::potential::{Potentials, Shape};
+use crate::scalar::Interval;
 
 /// A square matrix of intervals, row-major.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,7 +37,7 @@ impl IMatrix {
     #[inline]
     pub(super) fn add_to(&mut self, i: usize, j: usize, v: Interval) {
         let k = i * self.n + j;
-        self.a[k] = self.a[k] + v;
+        self.a[k] += v;
     }
     /// The matrix with the rows and columns in `keep`, in that order.
     pub fn select(&self, keep: &[usize]) -> IMatrix {
@@ -243,9 +243,9 @@ impl<'a> Landscape<'a> {
         let mut g = vec![Interval::ZERO; 2 * self.n];
         for (i, j, t) in self.terms(p)? {
             for c in 0..2 {
-                g[2 * i + c] = g[2 * i + c] + t.grad[c];
+                g[2 * i + c] += t.grad[c];
                 if let Some(j) = j {
-                    g[2 * j + c] = g[2 * j + c] - t.grad[c];
+                    g[2 * j + c] -= t.grad[c];
                 }
             }
         }

@@ -1,5 +1,5 @@
 //! Computer-assisted proofs in outward-rounded interval arithmetic
-//! (proofs/interval-arithmetic.md): [`interval`] is the arithmetic, [`field`] encloses U's
+//! (proofs/interval-arithmetic.md): [`Interval`] (`crate::scalar::interval`) is the arithmetic, [`field`] encloses U's
 //! gradient and Hessian over a box of positions, [`equilibrium`] proves equilibria of U
 //! and their type, [`potentials`] proves Properties 1–3 of the potentials over their
 //! whole domains.
@@ -7,13 +7,13 @@
 pub mod basin;
 pub mod equilibrium;
 pub mod field;
-pub mod interval;
 pub mod potentials;
 
+/// The interval arithmetic the proofs use (it lives with the other scalars).
+pub use crate::scalar::Interval;
 pub use basin::{prove_basin, verify_basin, Basin};
 pub use equilibrium::{prove, verify, EquilibriumProof, Held, Symmetry};
 pub use field::{IMatrix, Landscape, Obstacle};
-pub use interval::Interval;
 
 use crate::model::Dynamics;
 use crate::system::{CollisionPairs, System};

@@ -9,8 +9,8 @@
 //! The properties follow from: ψ > 0 on [0, ∞), φ(0) = 0, φ(s) → ∞, and for the barrier
 //! C'/(R² − d²) > 0 on [0, R).
 
-use super::interval::Interval;
 use crate::potential::{Potentials, Shape};
+use crate::scalar::Interval;
 use serde::{Deserialize, Serialize};
 
 /// One inequality proved by branch and bound.

@@ -15,6 +15,7 @@ mod certify;
 mod cli;
 mod controller;
 mod drift;
+mod enclosures;
 mod equilibrium;
 mod faults;
 mod fuzz;

@@ -46,13 +46,13 @@ fn naive_u<M: Dynamics, D: Scalar>(sys: &System<M>, inter: &Interactions, pos: &
     let mut u = D::zero();
     for (i, &q) in pos.iter().enumerate() {
         let f = sq(q, y0) - D::c(pot.r0 * pot.r0);
-        if f.re() > 0.0 {
+        if f.val() > 0.0 {
             u += naive_phi(pot.shape, f) * D::c(0.5 * pot.c_target.of(i)[0]);
         }
     }
     for &(i, j) in &inter.collision {
         let d2 = sq(pos[i], pos[j]);
-        if d2.re() < pot.r * pot.r {
+        if d2.val() < pot.r * pot.r {
             let s = (D::c(pot.r * pot.r) / d2).ln();
             u += naive_phi(pot.shape, s) * D::c(pot.c_collision.of(i, j));
         }

@@ -8,7 +8,6 @@ use corral::field;
 use corral::gains::{PairGains, PerAgent};
 use corral::potential::{Potentials, Shape};
 use corral::scalar::{Scalar, L1};
-use num_dual::Dual64;
 use proptest::prelude::*;
 
 /// A potential evaluated over duals, the same over reals, and its hand-written gradient.
@@ -32,8 +31,8 @@ fn shapes() -> impl Strategy<Value = Shape> {
 
 /// ∂f/∂q_c by AD.
 fn ad_grad(f: impl Fn([L1; 2]) -> L1, q: [f64; 2]) -> [f64; 2] {
-    let d0 = f([Dual64::new(q[0], 1.0), Dual64::from_re(q[1])]).eps;
-    let d1 = f([Dual64::from_re(q[0]), Dual64::new(q[1], 1.0)]).eps;
+    let d0 = f([L1::new(q[0], 1.0), L1::from_re(q[1])]).eps;
+    let d1 = f([L1::from_re(q[0]), L1::new(q[1], 1.0)]).eps;
     [d0, d1]
 }
 
@@ -107,7 +106,7 @@ proptest! {
     /// φ' against AD of φ, for both shapes.
     #[test]
     fn dphi_matches_ad(shape in shapes(), s in 0.0..20.0f64) {
-        let ad = shape.phi(Dual64::new(s, 1.0)).eps;
+        let ad = shape.phi(L1::new(s, 1.0)).eps;
         assert_relative_eq!(shape.dphi(s), ad, max_relative = 1e-12, epsilon = 1e-300);
         // φ⁻¹ inverts φ
         let x = shape.phi(s);

@@ -15,8 +15,8 @@ use corral::certify::spec::EqSettings;
 use corral::certify::{self, Property, Status};
 use corral::field::Kind;
 use corral::proof::{self, potentials, Interval};
+use corral::scalar::L1;
 use corral::scenario::Scenario;
-use num_dual::Dual64;
 use std::f64::consts::PI;
 
 fn ring_equilibrium(s: &Scenario) -> Vec<[f64; 2]> {
@@ -104,8 +104,8 @@ fn the_second_derivative_of_the_shapes_is_the_derivative_of_the_first() {
         for k in 0..200 {
             let s = 0.013 + k as f64 * 0.07;
             let (d1, d2) = proof::field::phi_derivatives(shape, Interval::point(s));
-            let ad1 = shape.phi(Dual64::new(s, 1.0)).eps;
-            let ad2 = shape.dphi(Dual64::new(s, 1.0)).eps;
+            let ad1 = shape.phi(L1::new(s, 1.0)).eps;
+            let ad2 = shape.dphi(L1::new(s, 1.0)).eps;
             assert!(
                 outside_by(d1, ad1) < 1e-13 && outside_by(d2, ad2) < 1e-13,
                 "{shape:?} at {s}: {d1:?} {ad1}, {d2:?} {ad2}"
@@ -122,7 +122,7 @@ fn ring_eigenvalues(s: &Scenario, rho: f64) -> Vec<f64> {
     let n = s.system.n;
     let (c, cij, cb) = (pot.c_target.of(0)[0], pot.c_collision.of(0, 1), pot.c_barrier.of(0, 1));
     let dphi = |x: f64| pot.shape.dphi(x);
-    let ddphi = |x: f64| pot.shape.dphi(Dual64::new(x, 1.0)).eps;
+    let ddphi = |x: f64| pot.shape.dphi(L1::new(x, 1.0)).eps;
     let delta = 2.0 * PI / n as f64;
     // agent 0 at (ρ, 0), agent 1 at ρ(cos Δ, sin Δ); q̃ = p_0 − p_1
     let q = [rho * (1.0 - delta.cos()), -rho * delta.sin()];

@@ -417,6 +417,11 @@ pub enum Command {
         /// θ̂[agent][parameter]}; docs/formats.md, examples in scenarios/states/.
         #[arg(long)]
         state: PathBuf,
+        /// Enclose every field over the box of states within this distance of the state
+        /// file's in every coordinate (positions, higher states, estimates; t exact): each
+        /// field is printed as [lo, hi], in outward-rounded interval arithmetic.
+        #[arg(long)]
+        radius: Option<f64>,
         /// Print one line of JSON (default: indented).
         #[arg(long)]
         compact: bool,

@@ -5,6 +5,7 @@ use crate::Outcome;
 use corral::error::{CorralError, Result};
 use corral::io::StateFile;
 use corral::lyapunov;
+use corral::scalar::{abs, Interval, P2};
 use serde_json::json;
 use std::path::Path;
 
@@ -46,6 +47,74 @@ pub fn run(args: &ScenarioArgs, state: &Path, compact: bool) -> Result<Outcome> 
         "identity_residual": ev.identity_residual(),
         "identity_scale": ev.scale,
         "footprint": (0..l.n).map(|i| sys.footprint(&pt.x, i).iter().map(|j| j + 1).collect::<Vec<_>>()).collect::<Vec<_>>(),
+    });
+    let text = if compact { serde_json::to_string(&out) } else { serde_json::to_string_pretty(&out) };
+    crate::say!("{}", text.map_err(|e| CorralError::output("eval", e.to_string()))?);
+    Ok(Outcome::Success)
+}
+
+/// One enclosure as JSON: [lo, hi], an end the arithmetic could not bound written null.
+fn ends(x: Interval) -> serde_json::Value {
+    let end = |v: f64| if v.is_finite() { json!(v) } else { serde_json::Value::Null };
+    json!([end(x.lo), end(x.hi)])
+}
+
+fn plane(v: &[P2<Interval>]) -> Vec<serde_json::Value> {
+    v.iter().map(|a| json!([ends(a[0]), ends(a[1])])).collect()
+}
+
+/// `corral eval --radius ρ`: every field of `eval` enclosed over the box of states within ρ
+/// of the state file's in every coordinate (t exact).
+pub fn enclose(args: &ScenarioArgs, state: &Path, radius: f64, compact: bool) -> Result<Outcome> {
+    if !(radius.is_finite() && radius >= 0.0) {
+        return Err(CorralError::invalid(
+            "--radius",
+            radius,
+            "must be a finite number ≥ 0 (metres, and units of each estimate)",
+        ));
+    }
+    let s = args.load()?;
+    let sys = &s.system;
+    if sys.custom.is_some() {
+        return Err(CorralError::invalid(
+            "--radius",
+            radius,
+            "needs the scenario's own law: a user's law is evaluated at points only",
+        ));
+    }
+    let pt = StateFile::load(state)?.to_point(sys)?;
+    let boxed = pt.within(radius);
+    let ev = lyapunov::evaluate_over(sys, &boxed);
+    let l = sys.layout();
+    let c = &ev.control;
+    let unbounded: Vec<&str> = [
+        ("u", c.u.iter().flatten().copied().collect::<Vec<_>>()),
+        ("theta_hat_dot", c.theta_hat_dot.clone()),
+        ("V", vec![ev.v]),
+        ("V_dot", vec![ev.v_dot]),
+        ("V_dot_claimed", vec![ev.v_dot_claimed]),
+        ("g", c.g.iter().flatten().copied().collect()),
+        ("z", c.z.iter().flatten().flatten().copied().collect()),
+    ]
+    .into_iter()
+    .filter(|(_, v)| v.iter().any(|x| !x.is_finite()))
+    .map(|(name, _)| name)
+    .collect();
+    let residual = abs(ev.v_dot - ev.v_dot_claimed) / ev.scale;
+    let out = json!({
+        "radius": radius,
+        "encloses": "each [lo, hi] contains the field's exact value at every state whose every coordinate (positions, higher states, estimates) lies within radius of the state file's, t exact; null: an end the arithmetic could not bound",
+        "unbounded": unbounded,
+        "u": plane(&c.u),
+        "theta_hat_dot": (0..l.n).map(|i| c.theta_hat_dot[l.theta_range(i)].iter().map(|&x| ends(x)).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "V": ends(ev.v),
+        "V_dot": ends(ev.v_dot),
+        "V_dot_claimed": ends(ev.v_dot_claimed),
+        "g": plane(&c.g),
+        "z": (0..l.n).map(|i| c.z.iter().map(|zk| json!([ends(zk[i][0]), ends(zk[i][1])])).collect::<Vec<_>>()).collect::<Vec<_>>(),
+        "identity_residual": ends(residual),
+        "identity_scale": ends(ev.scale),
+        "footprint": (0..l.n).map(|i| sys.footprint(&boxed.x, i).iter().map(|j| j + 1).collect::<Vec<_>>()).collect::<Vec<_>>(),
     });
     let text = if compact { serde_json::to_string(&out) } else { serde_json::to_string_pretty(&out) };
     crate::say!("{}", text.map_err(|e| CorralError::output("eval", e.to_string()))?);

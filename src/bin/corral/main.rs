@@ -37,7 +37,10 @@ fn main() -> ExitCode {
             corral::scenario::generate::lattice(*n, *spacing, pairs.pairs())
                 .and_then(|text| write_new(out.as_deref(), &text))
         }
-        Command::Eval { scenario, state, compact } => eval::run(scenario, state, *compact),
+        Command::Eval { scenario, state, radius, compact } => match radius {
+            None => eval::run(scenario, state, *compact),
+            Some(r) => eval::enclose(scenario, state, *r, *compact),
+        },
         Command::Simulate { scenario, out, compact } => simulate::run(scenario, out, *compact),
         Command::Figures { scenario, out } => figures::run(scenario, out),
         Command::Certify { scenario, properties, budget, seed, time_limit, threads, out, resume, runs, shard } => {

@@ -1,4 +1,4 @@
-//! What an equilibrium of U is: the exact Hessian (num-dual), its eigenvalues with the
+//! What an equilibrium of U is: the exact Hessian (dual numbers), its eigenvalues with the
 //! zero modes that exact symmetries explain, and the closed-loop state on the
 //! equilibrium's trajectory, simulated to show that it is one.
 //!
@@ -14,11 +14,10 @@ use crate::geometry::dist;
 use crate::graph;
 use crate::model::Dynamics;
 use crate::point::Point;
-use crate::scalar::{v2, L1, P2};
+use crate::scalar::{v2, Dual, L1, P2};
 use crate::sim::SimSettings;
 use crate::system::System;
 use nalgebra::{DMatrix, SymmetricEigen};
-use num_dual::Dual;
 use serde::{Deserialize, Serialize};
 
 pub use crate::field::Kind;

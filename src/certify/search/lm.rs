@@ -3,7 +3,7 @@
 //! relative to q_0. Each step is one Clarabel QP,
 //!
 //! ```text
-//!   min_δ ½|g + Hδ|² + ½μ|δ|²   (H = ∂g/∂p, the Hessian of U, exact by num-dual)
+//!   min_δ ½|g + Hδ|² + ½μ|δ|²   (H = ∂g/∂p, the Hessian of U, exact by dual numbers)
 //!   s.t.  p̂_kᵀ(p_k + δ_k) ≥ r_0 + margin           agent k stays outside (linearised)
 //!         ‖p̃_ij + δ_i − δ_j‖ ≤ R − ε               neighbour pairs (second-order cones)
 //!         n̂_ijᵀ(p̃_ij + δ_i − δ_j) ≥ R + ε          other pairs stay out of range (linearised)

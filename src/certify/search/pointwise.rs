@@ -12,7 +12,7 @@ use crate::error::Result;
 use crate::lyapunov;
 use crate::model::Dynamics;
 use crate::point::Point;
-use crate::scalar::{v2, Scalar};
+use crate::scalar::{abs, v2, Scalar};
 use crate::system::{JacobianMode, System};
 
 /// Which pointwise claim.
@@ -67,7 +67,7 @@ pub fn violation<M: Dynamics, D: Scalar>(sys: &System<M>, claim: Pointwise, pt: 
     match claim {
         Pointwise::Identity => {
             let (vd, cl, sc) = lyapunov::v_dot_parts(sys, &st, pt);
-            (vd - cl).abs() / sc
+            abs(vd - cl) / sc
         }
         Pointwise::Decrease => {
             let (vd, _, sc) = lyapunov::v_dot_parts(sys, &st, pt);
@@ -82,9 +82,9 @@ pub fn violation<M: Dynamics, D: Scalar>(sys: &System<M>, claim: Pointwise, pt: 
             for i in 0..sys.n {
                 let t = sys.pot.target_grad(i, v2::sub(pt.x[l.pos(i)], c));
                 s = v2::add(s, v2::sub(g[i], t));
-                scale += g[i][0].abs() + g[i][1].abs();
+                scale += abs(g[i][0]) + abs(g[i][1]);
             }
-            (s[0].abs() + s[1].abs()) / scale
+            (abs(s[0]) + abs(s[1])) / scale
         }
     }
 }

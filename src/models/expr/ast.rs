@@ -2,7 +2,7 @@
 //! ([`Expr`]), evaluated over any [`Scalar`] so that every derivative of a model written in
 //! it is exact.
 
-use crate::scalar::{Scalar, P2};
+use crate::scalar::{self, Scalar, P2};
 
 /// A function of the expression language.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -60,13 +60,7 @@ impl Func {
             Func::Sinh => v.sinh(),
             Func::Cosh => v.cosh(),
             // the derivative of |v| is sign(v), and 1 at 0 (one-sided)
-            Func::Abs => {
-                if v.val() < 0.0 {
-                    -v
-                } else {
-                    v
-                }
-            }
+            Func::Abs => scalar::abs(v),
             Func::Min | Func::Max => unreachable!("min and max take two arguments"),
         }
     }
@@ -124,14 +118,9 @@ impl Expr {
             Expr::Call(f, a) => f.apply(a.eval(q)),
             Expr::Call2(f, a, b) => {
                 let (x, y) = (a.eval(q), b.eval(q));
-                let first = match f {
-                    Func::Min => x.val() <= y.val(),
-                    _ => x.val() >= y.val(),
-                };
-                if first {
-                    x
-                } else {
-                    y
+                match f {
+                    Func::Min => scalar::min(x, y),
+                    _ => scalar::max(x, y),
                 }
             }
         }

@@ -1,7 +1,7 @@
-//! `corral::proof::interval`, tested from outside the library (moved from its source file: the
+//! `corral::scalar::interval`, tested from outside the library (moved from its source file: the
 //! library is compiled once for the tests).
 
-use corral::proof::interval::*;
+use corral::scalar::interval::*;
 
 /// The exact rounding error of a·b and a + b (error-free transformations): the
 /// interval must contain fl(op) + err, checked as lo − fl ≤ err ≤ hi − fl, where both

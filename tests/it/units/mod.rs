@@ -16,6 +16,7 @@ mod margins;
 mod numfmt;
 mod proof_potentials;
 mod rodas;
+mod scalar;
 mod stats;
 mod summary;
 mod sweep;

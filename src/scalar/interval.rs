@@ -16,7 +16,8 @@
 //! proof that meets it fails rather than concludes.
 
 use serde::{Deserialize, Serialize};
-use std::ops::{Add, Div, Mul, Neg, Sub};
+use std::iter::Sum;
+use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
 
 /// A closed interval [lo, hi] of reals (lo ≤ hi; both may be infinite).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -171,15 +172,25 @@ impl From<f64> for Interval {
     }
 }
 
-/// The four rounded endpoint products (or quotients) widened outwards; (−∞, ∞) if one is NaN.
+/// The four rounded endpoint products (or quotients) widened outwards; (−∞, ∞) if one is
+/// NaN. A corner whose first factor (the numerator) is 0 and whose result is 0 is exact
+/// (a finite product or quotient with the factor 0 is 0: no rounding), and is not widened.
 #[inline]
-fn corners(p: [f64; 4]) -> Interval {
-    if p.iter().any(|x| x.is_nan()) {
-        return Interval::ENTIRE;
+fn corners(p: [(f64, f64); 4]) -> Interval {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (v, first) in p {
+        if v.is_nan() {
+            return Interval::ENTIRE;
+        }
+        if first == 0.0 && v == 0.0 {
+            lo = lo.min(0.0);
+            hi = hi.max(0.0);
+        } else {
+            lo = lo.min(down(v));
+            hi = hi.max(up(v));
+        }
     }
-    let lo = p.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = p.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    Interval::new(down(lo), up(hi))
+    Interval::new(lo, hi)
 }
 
 impl Add for Interval {
@@ -219,7 +230,9 @@ impl Mul for Interval {
             return Interval::ZERO;
         }
         // 0 × ∞ is NaN: the ends are then not a real interval
-        corners([self.lo * o.lo, self.lo * o.hi, self.hi * o.lo, self.hi * o.hi])
+        // the factor 0 on either side: order each product so that a zero factor comes first
+        let c = |a: f64, b: f64| if b == 0.0 { (a * b, b) } else { (a * b, a) };
+        corners([c(self.lo, o.lo), c(self.lo, o.hi), c(self.hi, o.lo), c(self.hi, o.hi)])
     }
 }
 impl Div for Interval {
@@ -232,7 +245,12 @@ impl Div for Interval {
         if self == Interval::ZERO {
             return Interval::ZERO;
         }
-        corners([self.lo / o.lo, self.lo / o.hi, self.hi / o.lo, self.hi / o.hi])
+        corners([
+            (self.lo / o.lo, self.lo),
+            (self.lo / o.hi, self.lo),
+            (self.hi / o.lo, self.hi),
+            (self.hi / o.hi, self.hi),
+        ])
     }
 }
 impl Mul<f64> for Interval {
@@ -322,4 +340,39 @@ pub fn ln_point(a: f64) -> Interval {
         steps *= 8;
     }
     Interval::ENTIRE
+}
+
+impl Sub<f64> for Interval {
+    type Output = Interval;
+    #[inline]
+    fn sub(self, o: f64) -> Interval {
+        self - Interval::point(o)
+    }
+}
+impl Div<f64> for Interval {
+    type Output = Interval;
+    #[inline]
+    fn div(self, o: f64) -> Interval {
+        self / Interval::point(o)
+    }
+}
+
+macro_rules! assign {
+    ($($tr:ident $f:ident $op:tt $rhs:ty),*) => {$(
+        impl $tr<$rhs> for Interval {
+            #[inline]
+            fn $f(&mut self, o: $rhs) {
+                *self = *self $op o;
+            }
+        }
+    )*};
+}
+assign!(AddAssign add_assign + Interval, SubAssign sub_assign - Interval, MulAssign mul_assign * Interval,
+    DivAssign div_assign / Interval, AddAssign add_assign + f64, SubAssign sub_assign - f64,
+    MulAssign mul_assign * f64, DivAssign div_assign / f64);
+
+impl Sum for Interval {
+    fn sum<I: Iterator<Item = Interval>>(iter: I) -> Interval {
+        iter.fold(Interval::ZERO, |a, b| a + b)
+    }
 }
