@@ -180,6 +180,40 @@ fn json_is_indented_unless_compact() {
 }
 
 #[test]
+fn eval_with_a_radius_prints_enclosures_of_the_point_values_and_refuses_a_bad_radius() {
+    let args =
+        ["eval", "--scenario", "scenarios/vessel.toml", "--state", "scenarios/states/vessel-moving.json", "--compact"];
+    let (code, point, err) = corral(&args);
+    assert_eq!(code, 0, "{err}");
+    let point: serde_json::Value = serde_json::from_str(&point).unwrap();
+    for r in ["0", "1e-6"] {
+        let (code, out, err) = corral(&[&args[..], &["--radius", r]].concat());
+        assert_eq!(code, 0, "{err}");
+        let enc: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert_eq!(enc["radius"].as_f64(), r.parse().ok());
+        assert_eq!(enc["unbounded"], serde_json::json!([]));
+        // every number of the point evaluation lies in its enclosure
+        let holds = |e: &serde_json::Value, v: &serde_json::Value| {
+            let (lo, hi, x) = (e[0].as_f64().unwrap(), e[1].as_f64().unwrap(), v.as_f64().unwrap());
+            lo <= x && x <= hi
+        };
+        for k in ["V", "V_dot", "V_dot_claimed"] {
+            assert!(holds(&enc[k], &point[k]), "{k} at ρ = {r}: {} not in {}", point[k], enc[k]);
+        }
+        for (i, agent) in point["u"].as_array().unwrap().iter().enumerate() {
+            for c in 0..2 {
+                assert!(holds(&enc["u"][i][c], &agent[c]), "u[{i}][{c}] at ρ = {r}");
+            }
+        }
+    }
+    for bad in ["-1", "NaN", "inf"] {
+        let (code, _, err) = corral(&[&args[..], &[&format!("--radius={bad}")]].concat());
+        assert_eq!(code, 2, "--radius={bad}");
+        assert!(err.contains("--radius") && err.lines().count() == 1, "{err}");
+    }
+}
+
+#[test]
 fn every_help_points_to_the_formats() {
     for cmd in ["simulate", "figures", "certify", "compare", "replay", "eval", "residuals", "template"] {
         let (code, text, _) = corral(&[cmd, "--help"]);

@@ -15,7 +15,7 @@ use corral::certify::spec::EqSettings;
 use corral::certify::{self, Property, Status};
 use corral::field::Kind;
 use corral::proof::{self, potentials, Interval};
-use corral::scalar::L1;
+use corral::scalar::{I1, I2, L1, L2};
 use corral::scenario::Scenario;
 use std::f64::consts::PI;
 
@@ -39,6 +39,92 @@ fn outside_by(i: Interval, x: f64) -> f64 {
 
 fn boxed(p: &[[f64; 2]], r: f64) -> Vec<[Interval; 2]> {
     p.iter().map(|q| [Interval::around(q[0], r), Interval::around(q[1], r)]).collect()
+}
+
+/// The Hessian of `f` over the box `v` by the shared code: the potential itself over
+/// second-order interval duals (as `corral eval --radius` evaluates it).
+fn shared_hessian(f: impl Fn([I2; 2]) -> I2, v: [Interval; 2], scale: f64) -> [[Interval; 2]; 2] {
+    let unit = |on: bool| if on { Interval::ONE } else { Interval::ZERO };
+    let h = |a: usize, b: usize| {
+        let x: [I2; 2] =
+            std::array::from_fn(|k| I2::new(I1::new(v[k], unit(k == a)), I1::new(unit(k == b), Interval::ZERO)));
+        f(x).eps.eps * Interval::point(scale)
+    };
+    let off = h(0, 1);
+    [[h(0, 0), off], [off, h(1, 1)]]
+}
+
+#[test]
+fn the_closed_forms_and_the_shared_potentials_enclose_the_same_hessians() {
+    // src/proof/field.rs writes each term's Hessian by hand; the potentials of
+    // src/potential.rs run over interval duals too. Over random boxes of each term's
+    // argument (radius 1e-4 and 1e-2, switching surfaces inside some) both enclosures hold
+    // the f64 dual Hessian at sampled points, and so they overlap.
+    let mut rng = corral::certify::sampling::SplitMix(29);
+    for pot in ["smooth", "paper"] {
+        let s = common::shipped("ring", None, Some(pot), Some("sensed"));
+        let sys = &s.system;
+        let land = proof::landscape(sys);
+        let p = &sys.pot;
+        let (ct, cc, cb) = (p.c_target.of(0)[0], p.c_collision.of(0, 1), p.c_barrier.of(0, 1));
+        let mut compared = 0;
+        for k in 0..300 {
+            let radius = if k % 2 == 0 { 1e-4 } else { 1e-2 };
+            // 0: target, 1: collision, 2: barrier; centres around their switches
+            let kind = k % 3;
+            let len = match kind {
+                0 => p.r0 * rng.range(0.9, 1.3),
+                1 => p.r * rng.range(0.5, 1.2),
+                _ => p.big_r * rng.range(0.2, 0.9),
+            };
+            let ang = rng.range(0.0, 2.0 * PI);
+            let c = [len * ang.cos(), len * ang.sin()];
+            let v = [Interval::around(c[0], radius), Interval::around(c[1], radius)];
+            let hand = match kind {
+                0 => land.term_hessian(0, None, false, v),
+                1 => land.term_hessian(0, Some(1), false, v),
+                _ => land.term_hessian(0, Some(1), true, v),
+            };
+            let Ok(Some(hand)) = hand else { continue };
+            let shared = match kind {
+                0 => shared_hessian(|x| p.target_with(ct, x), v, 1.0),
+                1 => shared_hessian(|x| p.collision_with(cc, x), v, 2.0),
+                _ => shared_hessian(|x| p.barrier_with(cb, x), v, 2.0),
+            };
+            for _ in 0..5 {
+                let q = [c[0] + rng.range(-radius, radius), c[1] + rng.range(-radius, radius)];
+                let at = |a: usize, b: usize| {
+                    let x: [L2; 2] = std::array::from_fn(|j| {
+                        L2::new(
+                            L1::new(q[j], if j == a { 1.0 } else { 0.0 }),
+                            L1::new(if j == b { 1.0 } else { 0.0 }, 0.0),
+                        )
+                    });
+                    let y = match kind {
+                        0 => p.target_with(ct, x),
+                        1 => p.collision_with(cc, x) * 2.0,
+                        _ => p.barrier_with(cb, x) * 2.0,
+                    };
+                    y.eps.eps
+                };
+                for (a, b) in [(0, 0), (0, 1), (1, 1)] {
+                    let v = at(a, b);
+                    assert!(
+                        outside_by(hand[a][b], v) < 1e-9,
+                        "{pot}, term {kind}: H[{a}{b}] = {v} not in the closed form's {:?}",
+                        hand[a][b]
+                    );
+                    assert!(
+                        outside_by(shared[a][b], v) < 1e-9,
+                        "{pot}, term {kind}: H[{a}{b}] = {v} not in the shared code's {:?}",
+                        shared[a][b]
+                    );
+                }
+            }
+            compared += 1;
+        }
+        assert!(compared > 100, "{pot}: only {compared} boxes compared");
+    }
 }
 
 #[test]
