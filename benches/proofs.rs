@@ -2,7 +2,9 @@
 //! 16-agent ring (smooth potentials: a strict local minimum; the paper's: a saddle of
 //! index 9) and on the 48-agent ring of scenarios/ring48.toml, side by side with one
 //! floating-point classification of the same equilibrium (the dual-number Hessian and its
-//! eigenvalues), and the proof of Properties 1–3.
+//! eigenvalues), and the proof of Properties 1–3; one validated step of the tube
+//! (proofs/validated-integration.md) on the paper scenario from a point and from a box, side
+//! by side with one interval evaluation of the field and its Jacobian over the box.
 
 #[path = "../tests/it/common/mod.rs"]
 mod common;
@@ -39,5 +41,26 @@ fn bench_proofs(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_proofs);
+fn bench_tube(c: &mut Criterion) {
+    use corral::proof::tube::{self, Field};
+    use corral::scalar::Interval;
+    let mut g = c.benchmark_group("tube");
+    g.sample_size(10);
+    let s = shipped("paper", None, Some("smooth"), Some("sensed"));
+    let f = tube::ClosedLoop::new(&s.system).expect("the scenario's own law");
+    let y = s.initial.to_state();
+    for rho in [0.0, 1e-6] {
+        let set = tube::Set::from_box(0.0, &y, rho);
+        g.bench_function(format!("step/paper-smooth-sensed/rho={rho:e}"), |b| {
+            b.iter(|| tube::step::step(&f, black_box(&set), 1e-4).expect("a step of 1e-4 is validated"))
+        });
+    }
+    let boxed: Vec<Interval> = y.iter().map(|&c| Interval::around(c, 1e-6)).collect();
+    let tt = Interval::new(0.0, 1e-4);
+    g.bench_function("field/paper-smooth-sensed", |b| b.iter(|| f.value(tt, black_box(&boxed))));
+    g.bench_function("jacobian/paper-smooth-sensed", |b| b.iter(|| f.jacobian(tt, black_box(&boxed))));
+    g.finish();
+}
+
+criterion_group!(benches, bench_proofs, bench_tube);
 criterion_main!(benches);

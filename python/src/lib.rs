@@ -295,7 +295,7 @@ impl Scenario {
         let state = corral::io::StateFile { t, q: nested(py, q, "q")?, theta_hat: nested(py, theta_hat, "theta_hat")? };
         let pt = state.to_point(sys).map_err(value_error)?;
         if let Some(rho) = radius {
-            return enclose(py, sys, &pt, rho);
+            return enclosures(py, sys, &pt, rho);
         }
         let ev = corral::lyapunov::evaluate(sys, &pt);
         let l = sys.layout();
@@ -313,6 +313,30 @@ impl Scenario {
         d.set_item("identity_residual", ev.identity_residual())?;
         d.set_item("identity_scale", ev.scale)?;
         Ok(d)
+    }
+
+    /// A tube holding every trajectory of the closed loop from the box of initial states
+    /// within `radius` of the scenario's own in every coordinate, over [0, t_end] (as
+    /// `corral enclose`, writing nothing): the tube.json dict (docs/formats.md §9).
+    /// `t_end` defaults to, and may not exceed, the scenario's simulation.t_end; `tol` sets
+    /// the step size (the width and the cost, never the soundness). Bad settings raise
+    /// ValueError naming them.
+    #[pyo3(signature = (radius=0.0, t_end=None, tol=None))]
+    fn enclose<'py>(
+        &self,
+        py: Python<'py>,
+        radius: f64,
+        t_end: Option<f64>,
+        tol: Option<f64>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        use corral::proof::tube::{self, request};
+        let s = &self.s;
+        let set = request::settings(s, radius, t_end, tol, request::Names::KEYWORDS).map_err(value_error)?;
+        let tb = interruptible(py, || tube::enclose(&s.system, &s.initial, &set, |_| {}))?
+            .ok_or_else(|| PyValueError::new_err("enclose needs the scenario's own law"))?;
+        let doc = tube::tube_json(&s.name, &s.system, &s.initial, &tb, s.sim.output_dt);
+        let text = serde_json::to_string(&doc).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        from_json(py, &text)
     }
 
     /// Simulate the closed loop (as `corral simulate`, writing nothing): t (T,),
@@ -603,7 +627,7 @@ fn _corral(m: &Bound<'_, PyModule>) -> PyResult<()> {
 
 /// `Scenario.eval(..., radius=ρ)`: the enclosures of `corral eval --radius`, each value an
 /// array [lo, hi] along a last axis.
-fn enclose<'py, M: corral::Dynamics>(
+fn enclosures<'py, M: corral::Dynamics>(
     py: Python<'py>,
     sys: &corral::System<M>,
     pt: &corral::Point<f64>,

@@ -76,6 +76,30 @@ def test_eval_with_a_radius_encloses_the_command_line_and_the_points_inside():
         s.eval(t=st["t"], q=q, theta_hat=th, radius=-1.0)
 
 
+def test_enclose_equals_the_command_line_and_holds_the_run(tmp_path):
+    out = tmp_path / "tube"
+    cli("enclose", "--scenario", scenario_file("paper"), "--potentials", "smooth", "--t-end", "0.01", "--tol", "1e-5", "--out", str(out))
+    want = json.load(open(out / "tube.json"))
+    s = corral.Scenario.from_file(scenario_file("paper")).with_options(potentials="smooth")
+    got = s.enclose(t_end=0.01, tol=1e-5)
+    # the same document as tube.json, to the last bit
+    assert got == want
+    assert got["complete"] and got["proves"]["no_collision"] == "proved"
+    # the run from the scenario's state lies in the box of every segment at its ends
+    run = s.simulate(t_end=0.01)
+    first, last = got["segments"][0]["box"], got["end"]["box"]
+    q0, q1 = run["q"][0], run["q"][-1]
+    for i in range(s.n):
+        for k in range(s.order):
+            for c, axis in enumerate("xy"):
+                name = f"q{i + 1}_{k + 1}_{axis}"
+                assert first[name][0] <= q0[i, k, c] <= first[name][1], name
+                assert abs(q1[i, k, c] - min(max(q1[i, k, c], last[name][0]), last[name][1])) <= 1e-7, name
+    for bad in [dict(radius=-1.0), dict(t_end=0.0), dict(t_end=1e9), dict(tol=float("nan"))]:
+        with pytest.raises(ValueError, match=list(bad)[0]):
+            s.enclose(**bad)
+
+
 def test_simulate_equals_trajectory_csv(tmp_path):
     out = tmp_path / "run"
     p = cli("simulate", "--scenario", scenario_file("paper"), "--out", str(out), "--compact")

@@ -1,7 +1,7 @@
 //! The figures, as PNG and SVG (plotters): the paper's Figs. 1–3 (`paper`), the
 //! verification figures (`verification`), the witness figures of `certify`
-//! ([`witness`]), a sweep's heatmap ([`sweep`]) and the adaptation laws' [`drift`]; what
-//! they share is in `style`.
+//! ([`witness`]), a sweep's heatmap ([`sweep`]), the adaptation laws' [`drift`] and a tube's
+//! widths ([`tube`]); what they share is in `style`.
 
 pub mod animation;
 pub mod data;
@@ -9,6 +9,7 @@ pub mod drift;
 pub mod paper;
 pub mod style;
 pub mod sweep;
+pub mod tube;
 mod verification;
 pub mod witness;
 

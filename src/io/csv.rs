@@ -6,10 +6,11 @@ use crate::model::Dynamics;
 use crate::sim::Run;
 use crate::system::System;
 
-/// trajectory.csv of a run.
-pub fn trajectory<M: Dynamics>(sys: &System<M>, run: &Run) -> String {
+/// The names of the integrator's coordinates (X then Θ̂), as trajectory.csv's columns
+/// after t: q{i}_{k}_x, q{i}_{k}_y agent-major, then theta_hat{i}_{j}.
+pub fn state_columns<M: Dynamics>(sys: &System<M>) -> Vec<String> {
     let (n, m, p) = (sys.n, sys.m(), sys.p());
-    let mut h = vec!["t".to_string()];
+    let mut h = Vec::with_capacity(sys.layout().state_len());
     for i in 1..=n {
         for k in 1..=m {
             h.push(format!("q{i}_{k}_x"));
@@ -21,6 +22,14 @@ pub fn trajectory<M: Dynamics>(sys: &System<M>, run: &Run) -> String {
             h.push(format!("theta_hat{i}_{j}"));
         }
     }
+    h
+}
+
+/// trajectory.csv of a run.
+pub fn trajectory<M: Dynamics>(sys: &System<M>, run: &Run) -> String {
+    let n = sys.n;
+    let mut h = vec!["t".to_string()];
+    h.extend(state_columns(sys));
     for c in ["V", "sum_target_potential", "sum_collision_potential", "min_pair_distance", "max_neighbor_distance"] {
         h.push(c.to_string());
     }

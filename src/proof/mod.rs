@@ -8,6 +8,7 @@ pub mod basin;
 pub mod equilibrium;
 pub mod field;
 pub mod potentials;
+pub mod tube;
 
 /// The interval arithmetic the proofs use (it lives with the other scalars).
 pub use crate::scalar::Interval;

@@ -57,8 +57,10 @@ pub fn field<M: Dynamics>(sys: &System<M>, t: f64, y: &[f64], dy: &mut [f64]) ->
     Ok(())
 }
 
-/// The closed-loop field at a point over any scalar, written as a state vector.
-fn closed_loop<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, dy: &mut [D]) {
+/// The closed-loop field (the scenario's own law) at a point over any scalar, written as a
+/// state vector: what [`rhs`] computes in `f64`, and what the validated integrator of
+/// [`crate::proof::tube`] encloses over boxes.
+pub fn closed_loop<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt: &Point<D>, dy: &mut [D]) {
     let c = controller::control(sys, st, pt);
     let xd = sys.plant_field(&pt.x, &c.u);
     for (k, v) in xd.iter().enumerate() {

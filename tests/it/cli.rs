@@ -215,7 +215,7 @@ fn eval_with_a_radius_prints_enclosures_of_the_point_values_and_refuses_a_bad_ra
 
 #[test]
 fn every_help_points_to_the_formats() {
-    for cmd in ["simulate", "figures", "certify", "compare", "replay", "eval", "residuals", "template"] {
+    for cmd in ["simulate", "figures", "certify", "compare", "replay", "eval", "enclose", "residuals", "template"] {
         let (code, text, _) = corral(&[cmd, "--help"]);
         assert_eq!(code, 0);
         assert!(text.contains("docs/formats.md"), "{cmd}");
@@ -385,4 +385,78 @@ fn versus_puts_the_controllers_side_by_side() {
         assert!(err.lines().count() == 1 && err.contains("--controllers") && err.contains(says), "{list}: {err}");
         assert!(!bad.exists(), "nothing written for {list}");
     }
+}
+
+#[test]
+fn enclose_writes_a_tube_named_as_the_trajectory_and_refuses_bad_settings() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("tube");
+    let sim = dir.path().join("sim");
+    let scenario = ["--scenario", "scenarios/paper.toml", "--potentials", "smooth"];
+    let (code, _, err) = corral(&[&["simulate"], &scenario[..], &["--out", sim.to_str().unwrap()]].concat());
+    assert_eq!(code, 0, "{err}");
+    let csv = std::fs::read_to_string(sim.join("trajectory.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let args =
+        [&["enclose"], &scenario[..], &["--t-end", "0.0005", "--radius", "1e-9", "--out", out.to_str().unwrap()]]
+            .concat();
+    // twice into the same directory: the second run replaces the first
+    for _ in 0..2 {
+        let (code, stdout, err) = corral(&args);
+        assert_eq!(code, 0, "{err}");
+        let summary: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+        assert_eq!(summary["complete"], true);
+    }
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("tube.json")).unwrap()).unwrap();
+    let columns: Vec<&str> = doc["columns"].as_array().unwrap().iter().map(|c| c.as_str().unwrap()).collect();
+    assert_eq!(columns[..], header[1..1 + columns.len()], "the state's columns of trajectory.csv, in order");
+    assert!(header[1 + columns.len()] == "V", "and nothing of the state left out");
+    let segs = doc["segments"].as_array().unwrap();
+    assert!(!segs.is_empty());
+    let mut t = 0.0;
+    for s in segs {
+        assert_eq!(s["t"][0].as_f64(), Some(t), "consecutive segments");
+        t = s["t"][1].as_f64().unwrap();
+        for c in &columns {
+            let b = &s["box"][*c];
+            assert!(b[0].as_f64().unwrap() <= b[1].as_f64().unwrap(), "{c}");
+        }
+    }
+    assert_eq!(t, 0.0005, "the segments cover [0, T]");
+    assert_eq!(doc["proves"]["no_collision"], "proved");
+    let names: Vec<String> =
+        std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    let mut names = names;
+    names.sort();
+    assert_eq!(names, ["manifest.json", "tube.json", "tube.png"], "nothing else");
+
+    let bad: [(&str, &str); 9] = [
+        ("--radius", "-1"),
+        ("--radius", "NaN"),
+        ("--radius", "inf"),
+        ("--t-end", "0"),
+        ("--t-end", "-1"),
+        ("--t-end", "NaN"),
+        ("--t-end", "1e9"),
+        ("--tol", "0"),
+        ("--tol", "NaN"),
+    ];
+    let fresh = dir.path().join("refused");
+    for (flag, value) in bad {
+        let (code, _, err) = corral(
+            &[&["enclose"], &scenario[..], &[&format!("{flag}={value}"), "--out", fresh.to_str().unwrap()]].concat(),
+        );
+        assert_eq!(code, 2, "{flag}={value}");
+        assert!(err.contains(flag) && err.lines().count() == 1, "{flag}={value}: {err}");
+        assert!(!fresh.exists(), "a refused run writes nothing");
+    }
+    // a loop the theorem does not cover (sampled control) is not the continuous closed loop
+    let sampled = dir.path().join("sampled.toml");
+    let text = std::fs::read_to_string("scenarios/paper.toml").unwrap() + "\n[implementation]\nsample_period = 0.01\n";
+    std::fs::write(&sampled, text).unwrap();
+    let (code, _, err) =
+        corral(&["enclose", "--scenario", sampled.to_str().unwrap(), "--out", fresh.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("implementation") && err.contains("sampled") && err.lines().count() == 1, "{err}");
 }

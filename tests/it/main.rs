@@ -37,4 +37,5 @@ mod scenario;
 mod simulation;
 mod standalone;
 mod tables;
+mod tube;
 mod units;

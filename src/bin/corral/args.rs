@@ -123,6 +123,29 @@ pub enum Command {
         #[arg(long)]
         compact: bool,
     },
+    /// Enclose every trajectory of the closed loop from a box of initial states over [0, T]
+    /// in validated interval arithmetic (Lohner's method); write DIR/tube.json
+    /// (docs/formats.md) and print what the tube proves. Exit 0 when the tube reaches T,
+    /// 1 when it stops before (tube.json says why and holds what was reached).
+    Enclose {
+        #[command(flatten)]
+        scenario: ScenarioArgs,
+        /// Every coordinate of the initial state (positions, higher states, estimates)
+        /// within this distance of the scenario's; 0 encloses the one run.
+        #[arg(long, default_value_t = 0.0)]
+        radius: f64,
+        /// The horizon T (s), at most the scenario's simulation.t_end (its default).
+        #[arg(long = "t-end")]
+        t_end: Option<f64>,
+        /// Step size control: the centre's Taylor remainder at most tol·h per step
+        /// (default 1e-8, so about 1e-8 of width per simulated second).
+        /// It sets the width and the cost, never the soundness.
+        #[arg(long)]
+        tol: Option<f64>,
+        /// Output directory (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Reproduce the paper: simulate, then write Figs. 1–3 and the verification figures
     /// (PNG and SVG) with trajectory.csv and summary.json into DIR.
     Figures {

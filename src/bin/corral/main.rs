@@ -3,6 +3,7 @@
 mod args;
 mod certify;
 mod compare;
+mod enclose;
 mod eval;
 mod figures;
 mod output;
@@ -41,6 +42,7 @@ fn main() -> ExitCode {
             None => eval::run(scenario, state, *compact),
             Some(r) => eval::enclose(scenario, state, *r, *compact),
         },
+        Command::Enclose { scenario, radius, t_end, tol, out } => enclose::run(scenario, *radius, *t_end, *tol, out),
         Command::Simulate { scenario, out, compact } => simulate::run(scenario, out, *compact),
         Command::Figures { scenario, out } => figures::run(scenario, out),
         Command::Certify { scenario, properties, budget, seed, time_limit, threads, out, resume, runs, shard } => {

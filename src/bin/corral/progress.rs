@@ -170,9 +170,11 @@ impl Progress {
         }
     }
 
-    /// Simulated time `t` of `t_end`.
+    /// Simulated time `t` of `t_end`, with the decimals a short horizon needs (a tenth
+    /// of a second for t_end ≥ 1 s, three significant digits of t_end below).
     pub fn time(&self, label: &str, t: f64, t_end: f64) {
-        self.set(label, || format!("t = {t:.1}/{t_end:.1} s"), t / t_end);
+        let digits = if t_end >= 1.0 || t_end <= 0.0 { 1 } else { (2.0 - t_end.log10().floor()) as usize };
+        self.set(label, || format!("t = {t:.digits$}/{t_end:.digits$} s"), t / t_end);
     }
 
     /// `done` of `total` items named `unit` ("runs", "states").
