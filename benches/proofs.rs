@@ -52,6 +52,7 @@ fn bench_tube(c: &mut Criterion) {
     for rho in [0.0, 1e-6] {
         let set = tube::Set::from_box(0.0, &y, rho);
         g.bench_function(format!("step/paper-smooth-sensed/rho={rho:e}"), |b| {
+            // a step of 1e-4 s from t = 0
             b.iter(|| tube::step::step(&f, black_box(&set), 1e-4).expect("a step of 1e-4 is validated"))
         });
     }

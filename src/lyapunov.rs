@@ -22,7 +22,7 @@ use crate::controller::{self, Control};
 use crate::field::{self, PotentialParts};
 use crate::model::Dynamics;
 use crate::point::Point;
-use crate::scalar::{v2, Scalar, P2};
+use crate::scalar::{v2, Interval, Scalar, P2};
 use crate::system::System;
 
 /// V_m = U + ½ Θ̃ᵀ Γ⁻¹ Θ̃ + Σ_{ρ=2}^{m} ½ |z_ρ|², Θ̃ = Θ̂ − Θ, eq. (9).
@@ -90,6 +90,12 @@ impl Evaluation {
     pub fn identity_residual(&self) -> f64 {
         (self.v_dot - self.v_dot_claimed).abs() / self.scale
     }
+}
+
+/// An enclosure of V_m at a state, in outward-rounded interval arithmetic.
+pub fn enclose_v<M: Dynamics>(sys: &System<M>, pt: &Point<f64>) -> Interval {
+    let b = pt.within(0.0);
+    lyapunov(sys, &sys.structure(&b.x), &b)
 }
 
 /// Evaluate controller, V_m, V̇_m and (17) at a state.

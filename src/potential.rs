@@ -21,7 +21,7 @@
 //! (tests/it/potentials.rs).
 
 use crate::gains::{PairGains, PerAgent};
-use crate::scalar::{select, select2, v2, Scalar, P2};
+use crate::scalar::{select, select2, v2, Interval, Scalar, P2};
 
 /// The shape φ of the target and collision potentials (docs/maths.md §2).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,6 +65,22 @@ impl Shape {
             Shape::Paper => 1,
             Shape::Smooth { m } => m as i32,
         }
+    }
+    /// A proved upper bound on φ⁻¹(x) for x ≥ 0: the smallest s found above the
+    /// floating-point inverse at which φ(s) ≥ x is shown in interval arithmetic (φ is
+    /// increasing on [0, ∞)); ∞ if none is found.
+    pub fn phi_inv_above(&self, x: f64) -> f64 {
+        if x <= 0.0 {
+            return 0.0;
+        }
+        let mut s = self.phi_inv(x);
+        for _ in 0..200 {
+            if s.is_finite() && self.phi(Interval::point(s)).lo >= x {
+                return s;
+            }
+            s = (s + (s * 1e-14).max(f64::MIN_POSITIVE)).next_up();
+        }
+        f64::INFINITY
     }
     /// φ⁻¹(x) for x ≥ 0 (φ is increasing on [0, ∞)); used by the bounds from V_m(0) (§5).
     pub fn phi_inv(&self, x: f64) -> f64 {
@@ -244,5 +260,22 @@ impl Potentials {
     /// R · √(1 − exp(−c / C'_ij)), with the smallest C'_ij (the bound rises as C'_ij falls).
     pub fn max_neighbor_distance_bound(&self, c: f64) -> f64 {
         self.big_r * (1.0 - (-c / self.c_barrier.min()).exp()).sqrt()
+    }
+
+    /// [`Potentials::min_separation_bound`] for every V_m ≤ c, proved: evaluated in
+    /// outward-rounded interval arithmetic with a proved upper bound on φ⁻¹
+    /// ([`Shape::phi_inv_above`]), and rounded down.
+    pub fn proved_min_separation_bound(&self, c: f64) -> f64 {
+        let x = (Interval::point(c.max(0.0)) / self.c_collision.min()).hi;
+        let s = self.shape.phi_inv_above(x);
+        (Interval::point(self.r) * Interval::point(-0.5 * s).exp()).lo.max(0.0)
+    }
+
+    /// [`Potentials::max_neighbor_distance_bound`] for every V_m ≤ c, proved: evaluated in
+    /// outward-rounded interval arithmetic and rounded up (and capped at R).
+    pub fn proved_max_neighbor_distance_bound(&self, c: f64) -> f64 {
+        let e = -(Interval::point(c.max(0.0)) / self.c_barrier.min());
+        // at most R, which the exact bound never exceeds (√(1 − e^{−x}) < 1)
+        (Interval::point(self.big_r) * (Interval::ONE - e.exp()).sqrt()).hi.min(self.big_r)
     }
 }

@@ -142,23 +142,19 @@ pub(crate) fn user_law_skips<M: Model>(s: &Scenario<M>, p: Property) -> Option<&
 pub(crate) fn assemble<M: Model>(ctx: Context<M>, props: Vec<ClaimReport>, inputs: String) -> Result<Certification<M>> {
     let (s, spec, run) = (ctx.scenario, ctx.spec, ctx.run);
     let sys = &s.system;
-    // the bounds of docs/maths.md §5 at the initial state; conditional only when every
-    // check of their premise held (sampled, not proved)
+    // the bounds of docs/maths.md §5 at the initial state: proved when the written proof's
+    // premise holds (the exact controller in the theorem's loop, potentials C^m) and no
+    // search of its steps falsified it; else observed
     let failed: Vec<String> =
         [Property::LyapunovIdentity, Property::LyapunovDecrease, Property::Continuity, Property::LyapunovAlongRuns]
             .iter()
             .filter_map(|&p| {
                 let c = props.iter().find(|c| c.name == p)?;
-                (!c.status.established()).then(|| format!("{p} is {}", c.status))
+                (c.status == crate::certify::report::verdict::Status::Falsified).then(|| format!("{p} is {}", c.status))
             })
             .collect();
-    let premise_failed = if !s.system.runs(crate::laws::Controller::Exact) {
-        Some(format!("the controller is {}, not the exact one", s.system.law_name()))
-    } else if !s.system.implementation.is_ideal() {
-        Some(format!("the loop departs from the theorem's: {}", s.system.implementation.departures().join("; ")))
-    } else {
-        (!failed.is_empty()).then(|| failed.join(", "))
-    };
+    let premise_failed =
+        crate::sim::summary::written_premise(sys).or_else(|| (!failed.is_empty()).then(|| failed.join(", ")));
     // what the premise was checked on: each premise claim's verdict and its count of checks
     let premise =
         [Property::LyapunovIdentity, Property::LyapunovDecrease, Property::Continuity, Property::LyapunovAlongRuns]
@@ -170,16 +166,17 @@ pub(crate) fn assemble<M: Model>(ctx: Context<M>, props: Vec<ClaimReport>, input
             .collect::<Vec<_>>()
             .join("; ");
     let v0 = crate::lyapunov::lyapunov(sys, &sys.structure(&s.initial.x), &s.initial);
+    let v0_hi = crate::lyapunov::enclose_v(sys, &s.initial).hi;
     let bounds = Bounds {
         v0,
-        min_collision_pair_distance: sys.pot.min_separation_bound(v0),
-        max_neighbor_distance: sys.pot.max_neighbor_distance_bound(v0),
+        min_collision_pair_distance: sys.pot.proved_min_separation_bound(v0_hi),
+        max_neighbor_distance: sys.pot.proved_max_neighbor_distance_bound(v0_hi),
         note: format!(
             "from V_m(t) ≤ V_m(0); the separation bound covers collision pairs ({}), the distance bound neighbour pairs; other pairs get no bound",
             s.options.collision_pairs.name()
         ),
         status: if premise_failed.is_none() {
-            crate::sim::summary::BoundsStatus::Conditional
+            crate::sim::summary::BoundsStatus::Proved
         } else {
             crate::sim::summary::BoundsStatus::Observed
         },

@@ -55,12 +55,12 @@ pub struct Summary {
     pub max_neighbor_distance_bound: f64,
     /// did every sample respect the bounds
     pub bounds_respected: bool,
-    /// "conditional" when the bounds' premise V_m(t) ≤ V_m(0) was checked on this run's
-    /// samples and held — the exact controller, smooth enough potentials (the smooth shape,
-    /// or m = 1), the identity (17) at every sample to 1e-8 and V_m never rising between
-    /// samples by more than 1e-6·V0: sampled, not proved between samples — else "observed":
-    /// the bounds are then only numbers the run happened to respect. ("proved" is kept for a
-    /// premise proved on the whole horizon, which a simulation never gives.)
+    /// "proved" when the bounds' premise V_m(t) ≤ V_m(0) rests on the written proof of (17)
+    /// — the exact controller in the theorem's loop, smooth enough potentials (the smooth
+    /// shape, or m = 1) — with V_m(0) and the bounds in interval arithmetic, and this run
+    /// agrees (the identity (17) at every sample to 1e-8, V_m never rising between samples by
+    /// more than 1e-6·V0, t_end reached); else "observed": the bounds are then only numbers
+    /// the run happened to respect.
     pub bounds_status: BoundsStatus,
     /// what the premise V_m(t) ≤ V_m(0) was checked on
     pub bounds_premise: String,
@@ -135,18 +135,21 @@ pub fn close_approaches<M: Dynamics>(sys: &System<M>, run: &Run) -> Vec<CloseApp
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum BoundsStatus {
-    /// the premise V_m(t) ≤ V_m(0) proved on the whole horizon (a validated enclosure of
-    /// the run; no command of corral produces it yet)
+    /// the premise V_m(t) ≤ V_m(0) proved for all t: by the written proof of (17), V_m(0)
+    /// and the bounds in interval arithmetic
     Proved,
-    /// the premise checked on samples and held there: the bounds hold if V_m does not rise
-    /// between the samples either
+    /// the premise checked on samples only and held there: the bounds hold if V_m does not
+    /// rise between the samples either (read in reports of earlier versions; corral now
+    /// says `proved` or `observed`)
     Conditional,
     /// the premise failed or was not checked: the bounds are numbers the run respected
     Observed,
 }
 
-/// The first premise of the bounds of docs/maths.md §5 that fails on a run, if any.
-pub fn bounds_premise<M: Dynamics>(sys: &System<M>, run: &Run) -> Option<String> {
+/// The premise of the written proof behind the bounds of docs/maths.md §5 — V̇_m ≤ 0 by
+/// (17) for the exact controller, the theorem's loop and potentials C^m (proofs/exact-controller.md)
+/// — or what of it a system does not meet.
+pub fn written_premise<M: Dynamics>(sys: &System<M>) -> Option<String> {
     if !sys.runs(crate::laws::Controller::Exact) {
         return Some(format!("the controller is {}, not the exact one: (17) is not its identity", sys.law_name()));
     }
@@ -155,6 +158,15 @@ pub fn bounds_premise<M: Dynamics>(sys: &System<M>, run: &Run) -> Option<String>
     }
     if sys.pot.shape == crate::potential::Shape::Paper && sys.m() >= 2 {
         return Some("the paper's potentials are only C¹: V_m and u jump where an agent crosses ∂Ω or r".into());
+    }
+    None
+}
+
+/// The first premise of the bounds of docs/maths.md §5 that fails on a run, if any: the
+/// written proof's ([`written_premise`]), then the run's agreement with it.
+pub fn bounds_premise<M: Dynamics>(sys: &System<M>, run: &Run) -> Option<String> {
+    if let Some(w) = written_premise(sys) {
+        return Some(w);
     }
     let v0 = run.samples.first()?.v;
     for w in run.samples.windows(2) {
@@ -257,8 +269,11 @@ pub fn summarize<M: Dynamics>(name: &str, sys: &System<M>, run: &Run) -> Summary
     let min_cp = run.samples.iter().map(|x| x.dist.min_collision_pair).fold(f64::INFINITY, f64::min);
     let max_nb = run.samples.iter().map(|x| x.dist.max_neighbor).fold(0.0, f64::max);
     let premise = bounds_premise(sys, run);
-    let sep = sys.pot.min_separation_bound(v0);
-    let nbd = sys.pot.max_neighbor_distance_bound(v0);
+    // the bounds for every V_m at most the enclosure's upper end of V_m(0), in interval
+    // arithmetic: proved values, whatever the premise's status
+    let v0_hi = crate::lyapunov::enclose_v(sys, &first.point).hi;
+    let sep = sys.pot.proved_min_separation_bound(v0_hi);
+    let nbd = sys.pot.proved_max_neighbor_distance_bound(v0_hi);
     Summary {
         scenario: name.into(),
         controller: sys.law_name().into(),
@@ -281,9 +296,9 @@ pub fn summarize<M: Dynamics>(name: &str, sys: &System<M>, run: &Run) -> Summary
         min_separation_bound: sep,
         max_neighbor_distance_bound: nbd,
         bounds_respected: min_cp >= sep && max_nb <= nbd,
-        bounds_status: if premise.is_none() { BoundsStatus::Conditional } else { BoundsStatus::Observed },
+        bounds_status: if premise.is_none() { BoundsStatus::Proved } else { BoundsStatus::Observed },
         bounds_premise: format!(
-            "V_m and the identity (17) at the run's {} samples (a rise between samples by more than 1e-6·max(1, V0), or (17) off by more than 1e-8, fails it); not proved between samples",
+            "V_m(t) ≤ V_m(0) for all t, since V̇_m = −Σ κ|z|² ≤ 0 by (17) for the exact controller in the theorem's loop with potentials C^m (written proof: proofs/exact-controller.md); V_m(0) enclosed at the initial state and the bounds evaluated in outward-rounded interval arithmetic (machine-checked); this run's {} samples agree (V_m never rising by more than 1e-6·max(1, V0), (17) to 1e-8, t_end reached), else the bounds are only observed",
             run.samples.len()
         ),
         bounds_premise_failed: premise,

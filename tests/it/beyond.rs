@@ -140,7 +140,7 @@ fn a_modified_loop_is_named_in_every_output() {
     assert_eq!(r.implementation, vec!["inputs saturated at |u_i| ≤ 400".to_string()]);
     assert_eq!(
         r.bounds.premise_failed.as_deref(),
-        Some("the loop departs from the theorem's: inputs saturated at |u_i| ≤ 400")
+        Some("the loop departs from the theorem's (inputs saturated at |u_i| ≤ 400): (17) is not its identity")
     );
     for c in &r.properties {
         let said = c

@@ -129,7 +129,10 @@ fn certify_checks_what_applies_to_a_user_law_and_its_witnesses_replay_with_it() 
     assert_eq!((a.status, a.checked, a.worst), (b.status, b.checked, b.worst));
     assert!(b.checked > 0);
     assert_eq!(mine.controller, "copy");
-    assert_eq!(mine.bounds.premise_failed.as_deref(), Some("the controller is copy, not the exact one"));
+    assert_eq!(
+        mine.bounds.premise_failed.as_deref(),
+        Some("the controller is copy, not the exact one: (17) is not its identity")
+    );
     // its witness: refused by the text-only replay, confirmed with the law
     if let Some(file) = &b.witness {
         let text = corral::io::read_text(&dir.path().join("copy").join(file)).unwrap();

@@ -127,7 +127,10 @@ pub fn markdown(r: &Report) -> String {
         r.bounds.max_neighbor_distance,
         r.bounds.note,
         match &r.bounds.premise_failed {
-            None => format!("conditional: their premise V_m(t) ≤ V_m(0) was sampled, not proved ({})", r.bounds.premise),
+            None => format!(
+                "proved: their premise V_m(t) ≤ V_m(0) rests on the written proof of (17) (proofs/exact-controller.md: the exact controller in the theorem's loop, potentials C^m), V_m(0) and the bounds are evaluated in outward-rounded interval arithmetic, and no search of the proof's steps falsified it ({})",
+                r.bounds.premise
+            ),
             Some(why) => format!("observed: their premise is not established ({why})"),
         }
     ));

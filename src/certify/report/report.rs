@@ -124,10 +124,10 @@ pub struct Bounds {
     pub max_neighbor_distance: f64,
     /// which pairs the bounds cover
     pub note: String,
-    /// "conditional" when every check this certification made of their premise held (the
-    /// exact controller, and the identity, the decrease, continuity and V_m along runs all
-    /// searched and holding: sampled, not proved), else "observed"; "proved" is kept for a
-    /// premise proved on the whole horizon, which no certification gives yet
+    /// "proved" when their premise V_m(t) ≤ V_m(0) rests on the written proof of (17) (the
+    /// exact controller in the theorem's loop, potentials C^m) and no search of the proof's
+    /// steps (the identity, the decrease, continuity, V_m along runs) falsified it — V_m(0)
+    /// and the bounds in interval arithmetic; else "observed"
     #[serde(default = "observed")]
     pub status: crate::sim::summary::BoundsStatus,
     /// what the premise V_m(t) ≤ V_m(0) was checked on

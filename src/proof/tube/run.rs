@@ -99,10 +99,10 @@ pub fn enclose_field<F: Field>(f: &F, t0: f64, initial: &[f64], set: &Settings, 
         }
         let remaining = t_end - s.t;
         // the last step lands on t_end exactly; a step just short of it is stretched
-        let hk = if h >= remaining * 0.999_999 { remaining } else { h };
-        match step(f, &s, hk) {
+        let t1 = if h >= remaining * 0.999_999 { t_end } else { s.t + h };
+        let hk = t1 - s.t;
+        match step(f, &s, t1) {
             Ok(adv) => {
-                let t1 = adv.set.t.min(t_end);
                 pieces.push(Piece { t: [s.t, t1], hull: adv.segment, end: adv.set.hull.clone() });
                 let grow = if adv.remainder > 0.0 {
                     (0.9 * (set.tol * hk / adv.remainder).powf(1.0 / 3.0)).clamp(0.2, 2.0)
@@ -111,9 +111,6 @@ pub fn enclose_field<F: Field>(f: &F, t0: f64, initial: &[f64], set: &Settings, 
                 };
                 h = (hk * grow).min(set.max_step);
                 s = adv.set;
-                if t1 >= t_end {
-                    s.t = t_end;
-                }
                 progress(s.t);
             }
             Err(e) => {

@@ -193,10 +193,14 @@ fn variational(jm: &IMatrix, h: Interval) -> Result<IMatrix, Failure> {
     Ok(v)
 }
 
-/// One step of size h from the set `s` (the step ends at the double t + h).
-pub fn step<F: Field>(f: &F, s: &Set, h: f64) -> Result<Advanced, Failure> {
+/// One step from the set `s` at its time t0 to the time t1 > t0 (both doubles, exact; the
+/// step h = t1 − t0 enclosed).
+pub fn step<F: Field>(f: &F, s: &Set, t1: f64) -> Result<Advanced, Failure> {
     let n = f.dim();
-    let (t0, t1) = (s.t, s.t + h);
+    let t0 = s.t;
+    if !(t1 > t0 && t1.is_finite()) {
+        return Err(Failure::APriori);
+    }
     let tt = Interval::new(t0, t1);
     let hi = Interval::point(t1) - Interval::point(t0);
     // 1. every trajectory from the set stays in `segment` over [t0, t1]; `jm` encloses
