@@ -266,7 +266,7 @@ impl Potentials {
     /// outward-rounded interval arithmetic with a proved upper bound on φ⁻¹
     /// ([`Shape::phi_inv_above`]), and rounded down.
     pub fn proved_min_separation_bound(&self, c: f64) -> f64 {
-        let x = (Interval::point(c.max(0.0)) / self.c_collision.min()).hi;
+        let x = (Interval::point(at_least_zero(c)) / self.c_collision.min()).hi;
         let s = self.shape.phi_inv_above(x);
         (Interval::point(self.r) * Interval::point(-0.5 * s).exp()).lo.max(0.0)
     }
@@ -274,8 +274,18 @@ impl Potentials {
     /// [`Potentials::max_neighbor_distance_bound`] for every V_m ≤ c, proved: evaluated in
     /// outward-rounded interval arithmetic and rounded up (and capped at R).
     pub fn proved_max_neighbor_distance_bound(&self, c: f64) -> f64 {
-        let e = -(Interval::point(c.max(0.0)) / self.c_barrier.min());
+        let e = -(Interval::point(at_least_zero(c)) / self.c_barrier.min());
         // at most R, which the exact bound never exceeds (√(1 − e^{−x}) < 1)
         (Interval::point(self.big_r) * (Interval::ONE - e.exp()).sqrt()).hi.min(self.big_r)
+    }
+}
+
+/// c for a bound that holds while V_m ≤ c: 0 below 0, and ∞ for NaN (an undefined V_m(0)
+/// bounds nothing; `f64::max` would make it 0).
+fn at_least_zero(c: f64) -> f64 {
+    if c.is_nan() {
+        f64::INFINITY
+    } else {
+        c.max(0.0)
     }
 }

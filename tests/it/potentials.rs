@@ -202,3 +202,38 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(common::cases(256))]
+    /// The proved bounds of docs/maths.md §5 lie on the safe side of the floating-point ones
+    /// (below for the separation, above for the neighbour distance) and within 1e-10 relative of
+    /// them; the upper bound on φ⁻¹ is one: φ of it is at least x in interval arithmetic.
+    #[test]
+    fn the_proved_bounds_from_v0_are_on_the_safe_side(shape in shapes(), c in 1e-6f64..1e4) {
+        let p = pot(shape);
+        let (sep, sep_f) = (p.proved_min_separation_bound(c), p.min_separation_bound(c));
+        prop_assert!(sep <= sep_f && sep >= sep_f * (1.0 - 1e-10), "{sep:e} against {sep_f:e}");
+        let (nb, nb_f) = (p.proved_max_neighbor_distance_bound(c), p.max_neighbor_distance_bound(c));
+        prop_assert!(nb >= nb_f.min(p.big_r) && nb <= nb_f * (1.0 + 1e-10) && nb <= p.big_r, "{nb:e} against {nb_f:e}");
+        let x = c / 3.0;
+        let s = shape.phi_inv_above(x);
+        prop_assert!(shape.phi(corral::scalar::Interval::point(s)).lo >= x);
+        prop_assert!(s <= shape.phi_inv(x) * (1.0 + 1e-10) + 1e-300);
+    }
+}
+
+#[test]
+fn an_undefined_v0_bounds_nothing() {
+    for shape in [Shape::Paper, Shape::Smooth { m: 3 }] {
+        let p = pot(shape);
+        assert_eq!(p.proved_min_separation_bound(f64::NAN), 0.0);
+        assert_eq!(p.proved_max_neighbor_distance_bound(f64::NAN), p.big_r);
+        assert_eq!(p.proved_min_separation_bound(f64::INFINITY), 0.0);
+        // below 0, as at 0: the separation r, the neighbour distance near 0 (e⁰'s
+        // enclosure is a few ulps wide, so its square root is about 1e-8)
+        assert_eq!(p.proved_max_neighbor_distance_bound(-1.0), p.proved_max_neighbor_distance_bound(0.0));
+        assert!(p.proved_max_neighbor_distance_bound(0.0) < 1e-7);
+        assert_eq!(p.proved_min_separation_bound(-1.0), p.proved_min_separation_bound(0.0));
+        assert!(p.proved_min_separation_bound(0.0) <= p.r && p.proved_min_separation_bound(0.0) > 0.999 * p.r);
+    }
+}
