@@ -24,19 +24,7 @@ fn numbers<D: Copy>(e: &Evaluation<D>) -> Vec<D> {
 /// A point of the box of radius `rho` around `pt`: each coordinate at an end (corner) or
 /// uniformly inside.
 fn inside(pt: &Point<f64>, rho: f64, rng: &mut SplitMix, corner: bool) -> Point<f64> {
-    let mut move_by = |c: f64| {
-        let u = rng.uniform();
-        let s = if corner {
-            if u < 0.5 {
-                -1.0
-            } else {
-                1.0
-            }
-        } else {
-            2.0 * u - 1.0
-        };
-        c + s * rho
-    };
+    let mut move_by = |c: f64| common::in_box(c, rho, rng, corner);
     Point {
         t: pt.t,
         x: pt.x.iter().map(|q| [move_by(q[0]), move_by(q[1])]).collect(),

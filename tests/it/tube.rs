@@ -75,25 +75,7 @@ fn rk4<F: Field>(f: &F, t0: f64, y0: &[f64], t1: f64, steps: usize) -> Vec<f64> 
 /// uniform inside.
 fn points(y: &[f64], rho: f64, count: usize, seed: u64) -> Vec<Vec<f64>> {
     let mut rng = SplitMix::stream(seed, 0);
-    (0..count)
-        .map(|k| {
-            y.iter()
-                .map(|&c| {
-                    let u = rng.uniform();
-                    let s = if k % 2 == 0 {
-                        if u < 0.5 {
-                            -1.0
-                        } else {
-                            1.0
-                        }
-                    } else {
-                        2.0 * u - 1.0
-                    };
-                    c + s * rho
-                })
-                .collect()
-        })
-        .collect()
+    (0..count).map(|k| y.iter().map(|&c| common::in_box(c, rho, &mut rng, k % 2 == 0)).collect()).collect()
 }
 
 fn width(b: &[Interval]) -> f64 {

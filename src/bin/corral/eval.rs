@@ -5,6 +5,7 @@ use crate::Outcome;
 use corral::error::{CorralError, Result};
 use corral::io::StateFile;
 use corral::lyapunov;
+use corral::proof::tube::report::ends;
 use corral::scalar::{abs, Interval, P2};
 use serde_json::json;
 use std::path::Path;
@@ -51,12 +52,6 @@ pub fn run(args: &ScenarioArgs, state: &Path, compact: bool) -> Result<Outcome> 
     let text = if compact { serde_json::to_string(&out) } else { serde_json::to_string_pretty(&out) };
     crate::say!("{}", text.map_err(|e| CorralError::output("eval", e.to_string()))?);
     Ok(Outcome::Success)
-}
-
-/// One enclosure as JSON: [lo, hi], an end the arithmetic could not bound written null.
-fn ends(x: Interval) -> serde_json::Value {
-    let end = |v: f64| if v.is_finite() { json!(v) } else { serde_json::Value::Null };
-    json!([end(x.lo), end(x.hi)])
 }
 
 fn plane(v: &[P2<Interval>]) -> Vec<serde_json::Value> {

@@ -15,8 +15,11 @@ pub fn identity(n: usize) -> IMatrix {
     m
 }
 
-/// A · B, both interval matrices.
-pub fn mul(a: &IMatrix, b: &IMatrix) -> IMatrix {
+/// A · B, B given entry by entry (`b(k, j)`, an interval or an exact float).
+fn product<T: Copy>(a: &IMatrix, b: impl Fn(usize, usize) -> T) -> IMatrix
+where
+    Interval: std::ops::Mul<T, Output = Interval>,
+{
     let n = a.n;
     let mut c = IMatrix::zeros(n);
     for i in 0..n {
@@ -26,29 +29,21 @@ pub fn mul(a: &IMatrix, b: &IMatrix) -> IMatrix {
                 continue;
             }
             for j in 0..n {
-                c.a[i * n + j] += aik * b.a[k * n + j];
+                c.a[i * n + j] += aik * b(k, j);
             }
         }
     }
     c
 }
 
+/// A · B, both interval matrices.
+pub fn mul(a: &IMatrix, b: &IMatrix) -> IMatrix {
+    product(a, |k, j| b.a[k * b.n + j])
+}
+
 /// A · B, B a float matrix (its entries exact reals).
 pub fn mul_float(a: &IMatrix, b: &DMatrix<f64>) -> IMatrix {
-    let n = a.n;
-    let mut c = IMatrix::zeros(n);
-    for i in 0..n {
-        for k in 0..n {
-            let aik = a.a[i * n + k];
-            if aik.lo == 0.0 && aik.hi == 0.0 {
-                continue;
-            }
-            for j in 0..n {
-                c.a[i * n + j] += aik * b[(k, j)];
-            }
-        }
-    }
-    c
+    product(a, |k, j| b[(k, j)])
 }
 
 /// A · v.

@@ -348,3 +348,19 @@ pub fn assert_refusal(code: i32, err: &str, expect: &[&str]) {
         assert!(err.contains(e), "expected {e:?} in {err:?}");
     }
 }
+
+/// A coordinate of the box of radius `rho` around `c`: at one of its two ends (a corner's
+/// coordinate, the end drawn at random) or uniformly inside.
+pub fn in_box(c: f64, rho: f64, rng: &mut corral::certify::sampling::SplitMix, corner: bool) -> f64 {
+    let u = rng.uniform();
+    let s = if corner {
+        if u < 0.5 {
+            -1.0
+        } else {
+            1.0
+        }
+    } else {
+        2.0 * u - 1.0
+    };
+    c + s * rho
+}
