@@ -41,6 +41,7 @@ pub struct Context<'a, M: Model = BuiltinModel> {
     /// progress callback
     pub progress: Progress<'a>,
     pub(crate) runs: OnceLock<Runs>,
+    tube: OnceLock<Option<crate::certify::claims::tube::TubeRun>>,
     plan: Plan,
     pub(crate) plots: Mutex<Vec<WitnessPlot<M>>>,
 }
@@ -78,6 +79,7 @@ impl<'a, M: Model> Context<'a, M> {
             run,
             progress,
             runs: OnceLock::new(),
+            tube: OnceLock::new(),
             plan: Plan::default(),
             plots: Mutex::new(Vec::new()),
         }
@@ -111,6 +113,18 @@ impl<'a, M: Model> Context<'a, M> {
                 checkpoint.as_ref(),
             )
         })
+    }
+    /// The tube of the spec's `[proof]` (None without one), computed on first use within
+    /// the spec's per-claim time limit (the settings were checked when the certification
+    /// began).
+    pub fn tube(&self) -> Option<&crate::certify::claims::tube::TubeRun> {
+        use crate::certify::claims::tube;
+        self.tube
+            .get_or_init(|| {
+                let set = tube::settings_of(self.scenario, self.spec).ok().flatten()?;
+                tube::compute(self.scenario, set, self.run.time_limit)
+            })
+            .as_ref()
     }
     /// Ask for a witness figure.
     pub fn plot(&self, p: WitnessPlot<M>) {

@@ -9,6 +9,7 @@ use super::campaign::records::{Runs, Shard};
 use super::context::{inputs_checksum, Plan, RunSettings};
 use super::progress::Progress;
 use super::report::report::Report;
+use super::report::verdict::ClaimReport;
 use super::report::witness::{Draw, WitnessPlot};
 use super::run::{certify_planned, CAMPAIGN_FILE};
 use super::shard::{certify_shard, files_of, read_shard, ShardFile, SHARD_FILE};
@@ -107,6 +108,8 @@ impl Start {
             crate::io::staging::no_link(out, Path::new(name))?;
         }
         let spec = apply(spec, ov)?;
+        // a tube the loop cannot have is refused before anything is written
+        crate::certify::claims::tube::settings_of(s, &spec)?;
         let inputs = inputs_checksum(s, &spec, &settings(&spec, ov, out))?;
         Ok(Start { spec, inputs, checkpoint: out.join(CHECKPOINT_FILE) })
     }
@@ -192,7 +195,7 @@ pub fn into_dir<M: Model>(job: &Job<M>, progress: Progress, draw: Draw<M>) -> Re
     start.verify(s, spec, ov, earlier_runs.as_ref())?;
     let stage = crate::io::staging::Staging::new(out, "certify", &["counterexamples"])?;
     if let Some(e) = &earlier {
-        carry_finished(e, out, stage.path())?;
+        carry_finished(e, spec, out, stage.path())?;
     }
     let run = settings(spec, ov, stage.path());
     let plan = Plan { shard: None, earlier_runs, checkpoint: Some(start.checkpoint.clone()) };
@@ -293,8 +296,9 @@ fn interrupted_report(dir: &Path) -> Result<Report> {
 /// Copy the files of the claims `earlier` finished (their witnesses, the witnesses' figures
 /// and their other figures) from `dir` into the staging directory, so that the resumed run
 /// lists them as its own.
-fn carry_finished(earlier: &Report, dir: &Path, stage: &Path) -> Result<()> {
-    for c in earlier.properties.iter().filter(|c| !c.interrupted) {
+fn carry_finished(earlier: &Report, spec: &PropertySpec, dir: &Path, stage: &Path) -> Result<()> {
+    let again = |c: &ClaimReport| crate::certify::claims::tube::searched_again(spec, c.name);
+    for c in earlier.properties.iter().filter(|c| !c.interrupted && !again(c)) {
         let field = format!("--resume: {}.witness", c.name.name());
         crate::io::staging::carry(&files_of(c), dir, stage, &field)?;
     }

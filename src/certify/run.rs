@@ -88,13 +88,16 @@ pub fn certify_planned<M: Model>(
     // the settings actually used, in the spec every witness embeds
     let spec = &spec.with_settings(run.seed, run.budget, run.time_limit);
     let inputs = inputs_checksum(s, spec, run)?;
+    crate::certify::claims::tube::settings_of(s, spec)?;
     if let Some(e) = earlier {
         check_resume(s, e, run, &inputs)?;
     }
     let ctx = Context::new(s, spec, run, progress).planned(Plan { shard: None, ..plan });
     let mut props = Vec::new();
     for &p in Property::ALL {
-        let finished = earlier.and_then(|e| e.properties.iter().find(|c| c.name == p && !c.interrupted));
+        let finished = earlier
+            .filter(|_| !crate::certify::claims::tube::searched_again(spec, p))
+            .and_then(|e| e.properties.iter().find(|c| c.name == p && !c.interrupted));
         props.push(if let Some(c) = finished {
             c.clone()
         } else if spec.skips(p) {

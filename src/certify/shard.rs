@@ -93,6 +93,7 @@ pub fn certify_shard<M: Model>(
     // the settings actually used, in the spec every witness embeds
     let spec = &spec.with_settings(run.seed, run.budget, run.time_limit);
     let inputs = inputs_checksum(s, spec, run)?;
+    crate::certify::claims::tube::settings_of(s, spec)?;
     if let Some(e) = earlier {
         same_part(SHARD_FILE, &e.inputs, e.shard, &inputs, shard)?;
     }
@@ -179,6 +180,9 @@ pub fn read_shard(dir: &Path) -> Result<ShardFile> {
 /// figure, and its other figures), relative to the output directory.
 pub fn files_of(c: &ClaimReport) -> Vec<String> {
     let mut files = c.figures.clone();
+    if let Some(t) = c.proof.as_ref().and_then(|p| p.tube.as_ref()) {
+        files.push(t.file.clone());
+    }
     // the claim's witness and the witness of each class of violations, each with its figure
     let witnesses = c.witness.iter().chain(c.outcomes.iter().filter_map(|o| o.witness.as_ref()));
     for w in witnesses {
@@ -267,6 +271,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, progress: Progress, draw: Draw<Builti
     };
     let s = Scenario::parse(&first.scenario_source, &ov)?;
     let spec = first.spec.clone();
+    crate::certify::claims::tube::settings_of(&s, &spec)?;
     let stage = crate::io::staging::Staging::new(out, "merge", &["counterexamples"])?;
     let run = RunSettings {
         seed: first.seed,

@@ -161,6 +161,27 @@ pub struct PropertySpec {
     /// the campaign of the trajectory claims: how many sampled runs, from which law
     #[serde(default, skip_serializing_if = "Campaign::is_default")]
     pub campaign: Campaign,
+    /// a tube (validated integration) from a box about the scenario's initial state, whose
+    /// enclosures may prove the trajectory claims on its horizon
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub proof: Option<ProofSpec>,
+}
+
+/// `[proof]`: the tube of `corral enclose` computed for the trajectory claims
+/// (collision_avoidance, collision_pair_avoidance, connectivity): over [0, horizon] from
+/// every initial condition within `radius` of the scenario's initial state in every
+/// coordinate.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProofSpec {
+    /// the tube's horizon T (s), at most the scenario's simulation.t_end
+    pub horizon: f64,
+    /// the initial box's radius ρ (m, and units of each higher state and estimate)
+    #[serde(default)]
+    pub radius: f64,
+    /// the tube's step control (`corral enclose --tol`); default 1e-8
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tol: Option<f64>,
 }
 
 /// How a campaign draws an initial condition. Both move the scenario's formation by one
@@ -474,6 +495,19 @@ impl PropertySpec {
                 if !(v > 0.0 && v < 0.5) {
                     return Err(CorralError::invalid(f, v, "must be an error rate strictly between 0 and 0.5"));
                 }
+            }
+        }
+        if let Some(p) = &s.proof {
+            pos("proof.horizon", p.horizon)?;
+            if !(p.radius.is_finite() && p.radius >= 0.0) {
+                return Err(CorralError::invalid(
+                    "proof.radius",
+                    p.radius,
+                    "must be a finite number ≥ 0 (metres, and units of each estimate)",
+                ));
+            }
+            if let Some(t) = p.tol {
+                pos("proof.tol", t)?;
             }
         }
         for k in &s.skip {

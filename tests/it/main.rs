@@ -38,4 +38,5 @@ mod simulation;
 mod standalone;
 mod tables;
 mod tube;
+mod tube_claims;
 mod units;

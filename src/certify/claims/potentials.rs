@@ -105,6 +105,7 @@ fn search_potentials<M: Model>(ctx: &Context<M>) -> Result<ClaimReport> {
                     statement: format!("Properties 1–3 of the {} potentials over {}", pp.shape, pp.over),
                     equilibrium: None,
                     potentials: Some(pp),
+                    tube: None,
                 });
                 format!("{note}. {line}")
             }

@@ -257,6 +257,7 @@ pub fn proof_record<M: crate::model::Dynamics>(
         statement: format!("{}; {conclusion}", pr.statement),
         equilibrium: Some(pr.clone()),
         potentials: None,
+        tube: None,
     }
 }
 

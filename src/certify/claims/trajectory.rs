@@ -45,7 +45,7 @@ macro_rules! run_claim {
             fn search<M: Model>(ctx: &Context<M>) -> Result<ClaimReport> {
                 // the scenario's own run is not a random draw: the others are
                 let sampled = ctx.campaign().sampled().count();
-                Ok(claim_report(ctx, $p)?.settle(sampled))
+                Ok(super::tube::with_tube(ctx, $p, claim_report(ctx, $p)?)?.settle(sampled))
             }
             fn replay<M: Model>(s: &Scenario<M>, w: &Witness) -> Result<Replay> {
                 // the embedded spec's time limit bounds the re-simulation as it bounded the search

@@ -51,6 +51,9 @@ pub struct ProofRecord {
     /// a proof of Properties 1–3: the inequalities proved by branch and bound, the steps argued
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub potentials: Option<crate::proof::potentials::PotentialProof>,
+    /// a trajectory claim decided by a tube: its horizon, box and margin enclosure
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tube: Option<crate::certify::claims::tube::TubeProof>,
 }
 
 /// What n independent random draws without a violation say: under the stated sampling
@@ -169,6 +172,23 @@ impl ClaimReport {
             (Status::Holds, Some(n), crate::certify::property::Kind::Trajectory) if n > 0 => match self.upper95 {
                 Some(x) => format!("not falsified in {n} runs (p ≤ {x:.2e} at 95 %)"),
                 None => format!("not falsified in {n} runs (no bound after the sequential stop)"),
+            },
+            (Status::Proved, _, _) => match self.proof.as_ref().and_then(|p| p.tube.as_ref()) {
+                Some(t) if !t.covers_campaign => {
+                    let beyond = match (self.runs, self.upper95) {
+                        (Some(n), Some(x)) if n > 0 => format!("not falsified in {n} runs (p ≤ {x:.2e} at 95 %)"),
+                        (Some(n), None) if n > 0 => format!("not falsified in {n} runs"),
+                        _ => "not searched".to_string(),
+                    };
+                    format!(
+                        "proved on [{}, {}] s for the box of ρ = {:?}; beyond it {beyond}",
+                        t.t0, t.reached, t.radius
+                    )
+                }
+                Some(t) => {
+                    format!("proved on [{}, {}] s for every initial condition the campaign draws", t.t0, t.reached)
+                }
+                None => self.verdict(),
             },
             _ => self.verdict(),
         }

@@ -77,6 +77,7 @@ pub fn tube_json<M: Dynamics>(name: &str, sys: &System<M>, initial: &Point<f64>,
     let stop = match &tube.end {
         End::Reached => Value::Null,
         End::Interrupted => json!("interrupted by a signal: the segments up to reached hold"),
+        End::TimeLimit => json!("stopped by the time limit: the segments up to reached hold"),
         End::Stuck(f) => json!(format!("no step from t = {} could be validated: {}", tube.reached(), f.describe())),
     };
     let v0 = crate::lyapunov::evaluate_over(sys, &initial.within(set.radius)).v;

@@ -27,6 +27,8 @@ impl Names {
     pub const FLAGS: Names = Names { radius: "--radius", t_end: "--t-end", tol: "--tol" };
     /// The Python keywords.
     pub const KEYWORDS: Names = Names { radius: "radius", t_end: "t_end", tol: "tol" };
+    /// The property spec's `[proof]` table.
+    pub const SPEC: Names = Names { radius: "proof.radius", t_end: "proof.horizon", tol: "proof.tol" };
 }
 
 /// The settings of a tube of `s` from the box of `radius` over [0, t_end] (default: the

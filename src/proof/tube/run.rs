@@ -23,12 +23,14 @@ pub struct Settings {
     pub first_step: f64,
     /// the largest step (s)
     pub max_step: f64,
+    /// a wall-clock limit: the tube stops at the first step after it ([`End::TimeLimit`])
+    pub deadline: Option<std::time::Instant>,
 }
 
 impl Settings {
     /// The defaults for a horizon and a radius.
     pub fn new(radius: f64, t_end: f64) -> Settings {
-        Settings { radius, t_end, tol: 1e-8, first_step: 1e-4, max_step: 0.05 }
+        Settings { radius, t_end, tol: 1e-8, first_step: 1e-4, max_step: 0.05, deadline: None }
     }
     /// The smallest step tried before the tube stops.
     pub fn min_step(&self) -> f64 {
@@ -55,6 +57,8 @@ pub enum End {
     Reached,
     /// a signal asked it to stop
     Interrupted,
+    /// the wall-clock limit of its settings passed
+    TimeLimit,
     /// no step down to the smallest could be validated
     Stuck(Failure),
 }
@@ -96,6 +100,9 @@ pub fn enclose_field<F: Field>(f: &F, t0: f64, initial: &[f64], set: &Settings, 
         }
         if crate::interrupt::requested() {
             break End::Interrupted;
+        }
+        if set.deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+            break End::TimeLimit;
         }
         let remaining = t_end - s.t;
         // the last step lands on t_end exactly; a step just short of it is stretched
