@@ -334,7 +334,7 @@ impl Scenario {
         let set = request::settings(s, radius, t_end, tol, request::Names::KEYWORDS).map_err(value_error)?;
         let tb = interruptible(py, || tube::enclose(&s.system, &s.initial, &set, |_| {}))?
             .ok_or_else(|| PyValueError::new_err("enclose needs the scenario's own law"))?;
-        let doc = tube::tube_json(&s.name, &s.system, &s.initial, &tb, s.sim.output_dt);
+        let doc = tube::document(s, &tb).map_err(value_error)?;
         let text = serde_json::to_string(&doc).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
         from_json(py, &text)
     }
@@ -634,9 +634,7 @@ fn enclosures<'py, M: corral::Dynamics>(
     rho: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     use corral::scalar::{abs, Interval};
-    if !(rho.is_finite() && rho >= 0.0) {
-        return Err(PyValueError::new_err(format!("radius = {rho}: must be a finite number ≥ 0")));
-    }
+    corral::proof::tube::request::radius("radius", rho).map_err(value_error)?;
     let ev = corral::lyapunov::evaluate_over(sys, &pt.within(rho));
     let l = sys.layout();
     let c = &ev.control;

@@ -41,7 +41,7 @@ pub struct Context<'a, M: Model = BuiltinModel> {
     /// progress callback
     pub progress: Progress<'a>,
     pub(crate) runs: OnceLock<Runs>,
-    tube: OnceLock<Option<crate::certify::claims::tube::TubeRun>>,
+    tube: OnceLock<Option<crate::certify::campaign::tube::TubeRun>>,
     plan: Plan,
     pub(crate) plots: Mutex<Vec<WitnessPlot<M>>>,
 }
@@ -117,8 +117,8 @@ impl<'a, M: Model> Context<'a, M> {
     /// The tube of the spec's `[proof]` (None without one), computed on first use within
     /// the spec's per-claim time limit (the settings were checked when the certification
     /// began).
-    pub fn tube(&self) -> Option<&crate::certify::claims::tube::TubeRun> {
-        use crate::certify::claims::tube;
+    pub fn tube(&self) -> Option<&crate::certify::campaign::tube::TubeRun> {
+        use crate::certify::campaign::tube;
         self.tube
             .get_or_init(|| {
                 let set = tube::settings_of(self.scenario, self.spec).ok().flatten()?;

@@ -109,7 +109,7 @@ impl Start {
         }
         let spec = apply(spec, ov)?;
         // a tube the loop cannot have is refused before anything is written
-        crate::certify::claims::tube::settings_of(s, &spec)?;
+        crate::certify::campaign::tube::settings_of(s, &spec)?;
         let inputs = inputs_checksum(s, &spec, &settings(&spec, ov, out))?;
         Ok(Start { spec, inputs, checkpoint: out.join(CHECKPOINT_FILE) })
     }
@@ -297,7 +297,7 @@ fn interrupted_report(dir: &Path) -> Result<Report> {
 /// and their other figures) from `dir` into the staging directory, so that the resumed run
 /// lists them as its own.
 fn carry_finished(earlier: &Report, spec: &PropertySpec, dir: &Path, stage: &Path) -> Result<()> {
-    let again = |c: &ClaimReport| crate::certify::claims::tube::searched_again(spec, c.name);
+    let again = |c: &ClaimReport| crate::certify::campaign::tube::searched_again(spec, c.name);
     for c in earlier.properties.iter().filter(|c| !c.interrupted && !again(c)) {
         let field = format!("--resume: {}.witness", c.name.name());
         crate::io::staging::carry(&files_of(c), dir, stage, &field)?;

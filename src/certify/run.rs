@@ -88,7 +88,7 @@ pub fn certify_planned<M: Model>(
     // the settings actually used, in the spec every witness embeds
     let spec = &spec.with_settings(run.seed, run.budget, run.time_limit);
     let inputs = inputs_checksum(s, spec, run)?;
-    crate::certify::claims::tube::settings_of(s, spec)?;
+    crate::certify::campaign::tube::settings_of(s, spec)?;
     if let Some(e) = earlier {
         check_resume(s, e, run, &inputs)?;
     }
@@ -96,7 +96,7 @@ pub fn certify_planned<M: Model>(
     let mut props = Vec::new();
     for &p in Property::ALL {
         let finished = earlier
-            .filter(|_| !crate::certify::claims::tube::searched_again(spec, p))
+            .filter(|_| !crate::certify::campaign::tube::searched_again(spec, p))
             .and_then(|e| e.properties.iter().find(|c| c.name == p && !c.interrupted));
         props.push(if let Some(c) = finished {
             c.clone()

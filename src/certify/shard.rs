@@ -93,7 +93,7 @@ pub fn certify_shard<M: Model>(
     // the settings actually used, in the spec every witness embeds
     let spec = &spec.with_settings(run.seed, run.budget, run.time_limit);
     let inputs = inputs_checksum(s, spec, run)?;
-    crate::certify::claims::tube::settings_of(s, spec)?;
+    crate::certify::campaign::tube::settings_of(s, spec)?;
     if let Some(e) = earlier {
         same_part(SHARD_FILE, &e.inputs, e.shard, &inputs, shard)?;
     }
@@ -271,7 +271,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, progress: Progress, draw: Draw<Builti
     };
     let s = Scenario::parse(&first.scenario_source, &ov)?;
     let spec = first.spec.clone();
-    crate::certify::claims::tube::settings_of(&s, &spec)?;
+    crate::certify::campaign::tube::settings_of(&s, &spec)?;
     let stage = crate::io::staging::Staging::new(out, "merge", &["counterexamples"])?;
     let run = RunSettings {
         seed: first.seed,

@@ -499,13 +499,7 @@ impl PropertySpec {
         }
         if let Some(p) = &s.proof {
             pos("proof.horizon", p.horizon)?;
-            if !(p.radius.is_finite() && p.radius >= 0.0) {
-                return Err(CorralError::invalid(
-                    "proof.radius",
-                    p.radius,
-                    "must be a finite number ≥ 0 (metres, and units of each estimate)",
-                ));
-            }
+            crate::proof::tube::request::radius("proof.radius", p.radius)?;
             if let Some(t) = p.tol {
                 pos("proof.tol", t)?;
             }

@@ -460,3 +460,63 @@ fn enclose_writes_a_tube_named_as_the_trajectory_and_refuses_bad_settings() {
     assert_eq!(code, 2);
     assert!(err.contains("implementation") && err.contains("sampled") && err.lines().count() == 1, "{err}");
 }
+
+#[test]
+fn replay_rechecks_a_tube_from_its_file_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("tube");
+    let (code, _, err) = corral(&[
+        "enclose",
+        "--scenario",
+        "scenarios/paper.toml",
+        "--potentials",
+        "smooth",
+        "--t-end",
+        "0.0005",
+        "--radius",
+        "1e-9",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let file = out.join("tube.json");
+    let (code, stdout, err) = corral(&["replay", file.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stdout}{err}");
+    assert!(stdout.starts_with("tube: confirmed"), "{stdout}");
+    let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    let forged = dir.path().join("forged.json");
+    let replay = |d: &serde_json::Value| {
+        std::fs::write(&forged, serde_json::to_string(d).unwrap()).unwrap();
+        corral(&["replay", forged.to_str().unwrap()])
+    };
+    // a bound moved inward by one ulp, a word made stronger, a horizon claimed that was not
+    // reached: each is recomputed and not confirmed (exit 1), naming what differs
+    let mut d = doc.clone();
+    let lo = d["segments"][0]["box"]["q1_1_x"][0].as_f64().unwrap();
+    d["segments"][0]["box"]["q1_1_x"][0] = serde_json::json!(f64::from_bits(lo.to_bits() - 1));
+    let (code, stdout, _) = replay(&d);
+    assert_eq!(code, 1, "{stdout}");
+    assert!(stdout.contains("NOT confirmed") && stdout.contains("segment 0") && stdout.contains("q1_1_x"), "{stdout}");
+    let mut d = doc.clone();
+    d["proves"]["max_neighbor_distance"][1] = serde_json::json!(0.5);
+    let (code, stdout, _) = replay(&d);
+    assert_eq!(code, 1, "{stdout}");
+    assert!(stdout.contains("proves.max_neighbor_distance"), "{stdout}");
+    let mut d = doc.clone();
+    d["reached"] = serde_json::json!(0.0004);
+    let (code, stdout, _) = replay(&d);
+    assert_eq!(code, 1, "{stdout}");
+    assert!(stdout.contains("reached"), "{stdout}");
+    // malformed or refused settings: one line naming the field, exit 2
+    for (path, value, name) in [
+        ("/scenario_source", serde_json::Value::Null, "tube.scenario_source"),
+        ("/t_end", serde_json::json!(1e9), "tube.t_end"),
+        ("/radius", serde_json::json!(-1.0), "tube.radius"),
+        ("/settings/max_step", serde_json::json!(0.0), "tube.settings.max_step"),
+    ] {
+        let mut d = doc.clone();
+        *d.pointer_mut(path).unwrap() = value;
+        let (code, _, err) = replay(&d);
+        crate::common::assert_refusal(code, &err, &[name]);
+    }
+}

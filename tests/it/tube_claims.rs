@@ -5,7 +5,7 @@
 //! `corral enclose` computes; bad `[proof]` settings are refused naming the field.
 
 use crate::common;
-use corral::certify::claims::tube::TubeProof;
+use corral::certify::report::verdict::TubeProof;
 use corral::certify::spec::{ProofSpec, PropertySpec};
 use corral::certify::{Property, Status};
 use corral::proof::tube;
@@ -48,10 +48,13 @@ fn a_tube_proves_the_trajectory_claims_on_its_box_and_horizon() {
     // tube.json is the tube `corral enclose` writes for the same box and horizon, to the bit
     let set = tube::Settings::new(radius, horizon);
     let tb = tube::enclose(&s.system, &s.initial, &set, |_| {}).unwrap();
-    let doc = tube::tube_json(&s.name, &s.system, &s.initial, &tb, s.sim.output_dt);
+    let doc = tube::document(&s, &tb).unwrap();
     let written: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("tube.json")).unwrap()).unwrap();
     assert_eq!(written, doc);
+    // and it re-checks from its contents alone
+    let again = tube::replay::replay(&written, None).unwrap();
+    assert!(again.confirmed, "{}", again.detail);
     let pr = tube::proves(&s.system, &tb);
     let safety = 0.1 * s.system.pot.r;
     for p in TUBE_CLAIMS {

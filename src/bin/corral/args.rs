@@ -420,11 +420,12 @@ pub enum Command {
         time_limit: Option<f64>,
     },
     /// Re-check one counterexample from its witness file alone, recomputing every number
-    /// that decides it from the scenario and spec it embeds: exit 0 confirmed, 1 not
-    /// confirmed, 3 undecided (a re-simulation cut by the time limit or a signal), 2
-    /// refused (malformed, or inconsistent with its own spec).
+    /// that decides it from the scenario and spec it embeds — or a tube.json (of enclose,
+    /// or beside a certify report), recomputing the tube from the scenario and settings it
+    /// carries: exit 0 confirmed, 1 not confirmed, 3 undecided (a re-simulation cut by the
+    /// time limit or a signal), 2 refused (malformed, or inconsistent with its own spec).
     Replay {
-        /// Witness file (JSON) written by certify.
+        /// Witness file (JSON) written by certify, or a tube.json.
         witness: PathBuf,
         /// Wall-clock seconds for the re-simulation (default: the embedded spec's
         /// time_limit). More time can only decide more: it never changes what a confirmed

@@ -16,7 +16,7 @@ pub fn run(args: &ScenarioArgs, radius: f64, t_end: Option<f64>, tol: Option<f64
     let tb = tube::enclose(&s.system, &s.initial, &set, |t| p.time("enclose", t, set.t_end))
         .expect("settings() refuses a user's law");
     p.finish();
-    let doc = tube::tube_json(&s.name, &s.system, &s.initial, &tb, s.sim.output_dt);
+    let doc = tube::document(&s, &tb)?;
     // an interrupted tube is written too: what it reached holds, and it says where it stopped
     io::write_json(&stage.path().join("tube.json"), &doc)?;
     let widths = tube::report::widths(&s.system, &tb);

@@ -61,13 +61,7 @@ fn plane(v: &[P2<Interval>]) -> Vec<serde_json::Value> {
 /// `corral eval --radius ρ`: every field of `eval` enclosed over the box of states within ρ
 /// of the state file's in every coordinate (t exact).
 pub fn enclose(args: &ScenarioArgs, state: &Path, radius: f64, compact: bool) -> Result<Outcome> {
-    if !(radius.is_finite() && radius >= 0.0) {
-        return Err(CorralError::invalid(
-            "--radius",
-            radius,
-            "must be a finite number ≥ 0 (metres, and units of each estimate)",
-        ));
-    }
+    corral::proof::tube::request::radius("--radius", radius)?;
     let s = args.load()?;
     let sys = &s.system;
     if sys.custom.is_some() {

@@ -3,7 +3,7 @@
 //! their [`checkpoint`], statistics ([`stats`]), Wald's [`sequential`] test, outcome
 //! classes ([`outcomes`]), decay fits ([`decay`]), gain sweeps ([`sweep`],
 //! [`sweep_files`]), margins to failure ([`failure_margin`]) and the adaptation laws' drift
-//! ([`drift`]). A certification's shards and their merge, which split the claims as
+//! ([`drift`]), and the tube of a `[proof]` table ([`tube`]). A certification's shards and their merge, which split the claims as
 //! well as the runs, are [`super::shard`]'s.
 
 pub mod checkpoint;
@@ -18,3 +18,4 @@ pub mod sequential;
 pub mod stats;
 pub mod sweep;
 pub mod sweep_files;
+pub mod tube;

@@ -103,9 +103,8 @@ fn search_potentials<M: Model>(ctx: &Context<M>) -> Result<ClaimReport> {
                 report.proved = true;
                 report.proof = Some(ProofRecord {
                     statement: format!("Properties 1–3 of the {} potentials over {}", pp.shape, pp.over),
-                    equilibrium: None,
                     potentials: Some(pp),
-                    tube: None,
+                    ..ProofRecord::default()
                 });
                 format!("{note}. {line}")
             }

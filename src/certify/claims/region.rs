@@ -256,8 +256,7 @@ pub fn proof_record<M: crate::model::Dynamics>(
     ProofRecord {
         statement: format!("{}; {conclusion}", pr.statement),
         equilibrium: Some(pr.clone()),
-        potentials: None,
-        tube: None,
+        ..ProofRecord::default()
     }
 }
 

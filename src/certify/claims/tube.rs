@@ -15,84 +15,16 @@
 use crate::certify::campaign::margins::threshold;
 use crate::certify::context::Context;
 use crate::certify::property::Property;
-use crate::certify::report::verdict::{ClaimReport, ProofRecord, Status};
+use crate::certify::report::verdict::{ClaimReport, ProofRecord, Status, TubeProof};
 use crate::certify::spec::PropertySpec;
 use crate::error::Result;
 use crate::model::Model;
-use crate::proof::tube::{self, request, End, Proves, Settings, Tube};
+use crate::proof::tube::End;
 use crate::scalar::Interval;
 use crate::scenario::Scenario;
-use serde::{Deserialize, Serialize};
 
 /// The name of the tube's file in a certification's output directory.
 pub const TUBE_FILE: &str = "tube.json";
-
-/// What the tube says about one claim, in its `proof` record.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct TubeProof {
-    /// the initial time t0 (the scenario's)
-    pub t0: f64,
-    /// the horizon T asked for (s): the claim is decided on [t0, t0 + T]
-    pub horizon: f64,
-    /// the time the tube reached (s)
-    pub reached: f64,
-    /// the initial box's radius ρ, in every coordinate
-    pub radius: f64,
-    /// validated steps
-    pub steps: usize,
-    /// an enclosure of the claim's margin (docs/formats.md: the same margin as the runs')
-    /// over every time of [t0, reached] and every trajectory from the box; absent when no
-    /// pair is measured
-    pub margin: Option<[f64; 2]>,
-    /// whether the proved set holds the claim as the campaign searched it: the tube reached
-    /// simulation.t_end and the box holds every initial condition the campaign's law can
-    /// draw (radius ≥ offset + jitter, with rounding)
-    pub covers_campaign: bool,
-    /// the tube, relative to the report
-    pub file: String,
-}
-
-/// Whether a tube decides claim `p`.
-pub fn decides(p: Property) -> bool {
-    matches!(p, Property::CollisionAvoidance | Property::CollisionPairAvoidance | Property::Connectivity)
-}
-
-/// Whether a resumed run searches claim `p` again rather than carry its finished report
-/// over: a claim a tube decides, when the spec asks for one, since its verdict rests on
-/// the tube and an interrupted run's tube.json is not evidence until recomputed (the runs
-/// it also reads are re-derived in part before they are continued).
-pub fn searched_again(spec: &PropertySpec, p: Property) -> bool {
-    spec.proof.is_some() && decides(p)
-}
-
-/// The tube's settings for the spec's `[proof]` on `s` (None without one), or why `s`
-/// cannot have that tube: one line naming the field (`proof.horizon` beyond the
-/// scenario's horizon, a loop a tube does not hold).
-pub fn settings_of<M: Model>(s: &Scenario<M>, spec: &PropertySpec) -> Result<Option<Settings>> {
-    let Some(p) = &spec.proof else { return Ok(None) };
-    request::settings(s, p.radius, Some(p.horizon), p.tol, request::Names::SPEC).map(Some)
-}
-
-/// A certification's tube, computed once for the claims that read it.
-#[derive(Debug, Clone)]
-pub struct TubeRun {
-    /// the tube
-    pub tube: Tube,
-    /// its enclosures of the distances
-    pub proves: Proves,
-    /// tube.json
-    pub doc: serde_json::Value,
-}
-
-/// The tube of `s` under `set`, stopped by the wall-clock limit `time_limit` (s).
-pub(crate) fn compute<M: Model>(s: &Scenario<M>, set: Settings, time_limit: f64) -> Option<TubeRun> {
-    let set =
-        Settings { deadline: Some(std::time::Instant::now() + std::time::Duration::from_secs_f64(time_limit)), ..set };
-    let tb = tube::enclose(&s.system, &s.initial, &set, |_| {})?;
-    let proves = tube::proves(&s.system, &tb);
-    let doc = tube::tube_json(&s.name, &s.system, &s.initial, &tb, s.sim.output_dt);
-    Some(TubeRun { tube: tb, proves, doc })
-}
 
 /// Whether a box of `radius` about the scenario's initial state holds every initial
 /// condition the campaign's law draws: each position moves by at most offset + jitter per
@@ -109,7 +41,7 @@ fn covers_law<M: Model>(s: &Scenario<M>, spec: &PropertySpec, radius: f64) -> bo
 
 /// `r`, the sampled verdict on claim `p`, with what the certification's tube says of it.
 pub(crate) fn with_tube<M: Model>(ctx: &Context<M>, p: Property, mut r: ClaimReport) -> Result<ClaimReport> {
-    if !decides(p) {
+    if !crate::certify::campaign::tube::decides(p) {
         return Ok(r);
     }
     let Some(run) = ctx.tube() else { return Ok(r) };
@@ -170,9 +102,8 @@ pub(crate) fn with_tube<M: Model>(ctx: &Context<M>, p: Property, mut r: ClaimRep
                 statement: format!(
                     "violated {span}: {enclosure}, below 0, so every trajectory from the box violates it, the scenario's own run included; by {method}"
                 ),
-                equilibrium: None,
-                potentials: None,
                 tube: Some(record),
+                ..ProofRecord::default()
             });
             format!("falsified (proved) by the tube {span}: {enclosure}")
         } else {
@@ -196,9 +127,8 @@ pub(crate) fn with_tube<M: Model>(ctx: &Context<M>, p: Property, mut r: ClaimRep
             };
             r.proof = Some(ProofRecord {
                 statement: format!("holds {span}: {enclosure}, above 0; by {method}{scope}"),
-                equilibrium: None,
-                potentials: None,
                 tube: Some(record),
+                ..ProofRecord::default()
             });
             format!("proved by the tube {span}: {enclosure}{scope}")
         }

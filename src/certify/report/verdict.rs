@@ -40,7 +40,7 @@ impl Status {
 /// A computer-assisted proof attached to a claim (proofs/interval-arithmetic.md): what it
 /// shows, in words, and its numbers (no wall-clock time: the same seed gives the same
 /// report; `cargo bench --bench proofs` times the proofs).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct ProofRecord {
     /// what was proved, and from what
     pub statement: String,
@@ -53,7 +53,32 @@ pub struct ProofRecord {
     pub potentials: Option<crate::proof::potentials::PotentialProof>,
     /// a trajectory claim decided by a tube: its horizon, box and margin enclosure
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub tube: Option<crate::certify::claims::tube::TubeProof>,
+    pub tube: Option<TubeProof>,
+}
+
+/// What the tube says about one claim, in its `proof` record.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TubeProof {
+    /// the initial time t0 (the scenario's)
+    pub t0: f64,
+    /// the horizon T asked for (s): the claim is decided on [t0, t0 + T]
+    pub horizon: f64,
+    /// the time the tube reached (s)
+    pub reached: f64,
+    /// the initial box's radius ρ, in every coordinate
+    pub radius: f64,
+    /// validated steps
+    pub steps: usize,
+    /// an enclosure of the claim's margin (docs/formats.md: the same margin as the runs')
+    /// over every time of [t0, reached] and every trajectory from the box; absent when no
+    /// pair is measured
+    pub margin: Option<[f64; 2]>,
+    /// whether the proved set holds the claim as the campaign searched it: the tube reached
+    /// simulation.t_end and the box holds every initial condition the campaign's law can
+    /// draw (radius ≥ offset + jitter, with rounding)
+    pub covers_campaign: bool,
+    /// the tube, relative to the report
+    pub file: String,
 }
 
 /// What n independent random draws without a violation say: under the stated sampling

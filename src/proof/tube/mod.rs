@@ -11,12 +11,14 @@
 
 pub mod flow;
 pub mod matrix;
+pub mod replay;
 pub mod report;
 pub mod request;
 pub mod run;
 pub mod step;
 
 pub use flow::{ClosedLoop, Field};
+pub use replay::{document, TubeReplay};
 pub use report::tube_json;
 pub use run::{enclose, enclose_field, proves, verify_field, End, Piece, Proves, Settings, Tube};
 pub use step::{Failure, Set};

@@ -31,6 +31,16 @@ impl Names {
     pub const SPEC: Names = Names { radius: "proof.radius", t_end: "proof.horizon", tol: "proof.tol" };
 }
 
+/// The rule of a box's radius, wherever it is given (`eval --radius`, `enclose --radius`,
+/// `[proof] radius`, Python's `radius`): a finite number ≥ 0, or one line naming `name`.
+pub fn radius(name: &str, radius: f64) -> Result<()> {
+    if radius.is_finite() && radius >= 0.0 {
+        Ok(())
+    } else {
+        Err(CorralError::invalid(name, radius, "must be a finite number ≥ 0 (metres, and units of each estimate)"))
+    }
+}
+
 /// The settings of a tube of `s` from the box of `radius` over [0, t_end] (default: the
 /// scenario's simulation.t_end, which bounds it), or why not.
 pub fn settings<M: Model>(
@@ -40,13 +50,7 @@ pub fn settings<M: Model>(
     tol: Option<f64>,
     names: Names,
 ) -> Result<Settings> {
-    if !(radius.is_finite() && radius >= 0.0) {
-        return Err(CorralError::invalid(
-            names.radius,
-            radius,
-            "must be a finite number ≥ 0 (metres, and units of each estimate)",
-        ));
-    }
+    self::radius(names.radius, radius)?;
     let horizon = s.sim.t_end;
     let t_end = t_end.unwrap_or(horizon);
     if !(t_end.is_finite() && t_end > 0.0 && t_end <= horizon) {
