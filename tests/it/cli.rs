@@ -431,7 +431,7 @@ fn enclose_writes_a_tube_named_as_the_trajectory_and_refuses_bad_settings() {
     names.sort();
     assert_eq!(names, ["manifest.json", "tube.json", "tube.png"], "nothing else");
 
-    let bad: [(&str, &str); 9] = [
+    let bad: [(&str, &str); 10] = [
         ("--radius", "-1"),
         ("--radius", "NaN"),
         ("--radius", "inf"),
@@ -440,6 +440,7 @@ fn enclose_writes_a_tube_named_as_the_trajectory_and_refuses_bad_settings() {
         ("--t-end", "NaN"),
         ("--t-end", "1e9"),
         ("--tol", "0"),
+        ("--tol", "1e-300"),
         ("--tol", "NaN"),
     ];
     let fresh = dir.path().join("refused");

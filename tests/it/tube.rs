@@ -242,3 +242,25 @@ fn the_committed_tube_is_what_its_command_writes() {
         assert!(now == kept, "results/tube-paper/{f} is stale: regenerate it with the command above");
     }
 }
+
+#[test]
+fn a_tube_stops_at_its_memory_budget_and_its_steps_never_vanish() {
+    // a budget of 10 pieces of the 2-D rotation: the tube stops there, saying so, and what it
+    // reached holds the exact flow
+    let set = Settings { max_intervals: 10 * 2 * 2, ..Settings::new(1e-6, 10.0) };
+    let tb = tube::enclose_field(&Rotation, 0.0, &[1.0, 0.0], &set, |_| {});
+    assert_eq!(tb.end, End::Budget);
+    assert_eq!(tb.pieces.len(), 10);
+    let t = tb.reached();
+    assert!(t > 0.0 && t < 10.0);
+    let exact = [t.cos(), -t.sin()];
+    assert!(tb.end_set.hull.iter().zip(exact).all(|(b, x)| b.lo <= x && x <= b.hi), "{:?}", tb.end_set.hull);
+    // a tolerance far below what the field allows: the steps shrink to the smallest step,
+    // not below it, so the tube still advances
+    let set = Settings { tol: 1e-300, max_intervals: 200 * 2 * 2, ..Settings::new(0.0, 1.0) };
+    let tb = tube::enclose_field(&ForcedVanDerPol, 0.0, &[1.0, 0.0], &set, |_| {});
+    assert_eq!(tb.end, End::Budget);
+    let h_min = tb.pieces.iter().map(|p| p.t[1] - p.t[0]).fold(f64::INFINITY, f64::min);
+    // (a step's length is t1 − t0 of doubles near t: the smallest step to a few ulps of t)
+    assert!(h_min >= set.min_step() * (1.0 - 1e-6), "{h_min:e}");
+}

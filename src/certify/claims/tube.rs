@@ -91,6 +91,7 @@ pub(crate) fn with_tube<M: Model>(ctx: &Context<M>, p: Property, mut r: ClaimRep
         End::Reached => String::new(),
         End::Interrupted => " (interrupted by a signal)".into(),
         End::TimeLimit => " (stopped by the time limit)".into(),
+        End::Budget => " (stopped at the budget of intervals held in memory)".into(),
         End::Stuck(f) => format!(" (no step from there could be validated: {})", f.describe()),
     };
     let method = "a tube of validated integration (proofs/validated-integration.md): every operation in outward-rounded interval arithmetic, the existence and enclosure of each step by Schauder's theorem and the Taylor, mean-value and Grönwall bounds of the written proof";
@@ -105,7 +106,9 @@ pub(crate) fn with_tube<M: Model>(ctx: &Context<M>, p: Property, mut r: ClaimRep
                 tube: Some(record),
                 ..ProofRecord::default()
             });
-            format!("falsified (proved) by the tube {span}: {enclosure}")
+            format!(
+                "falsified (proved) by the tube {span}: {enclosure} (the proved counterexamples are the box's initial conditions, the scenario's own among them; the witness file is the worst sampled run that replays)"
+            )
         } else {
             r.status = Status::Inconclusive;
             format!(

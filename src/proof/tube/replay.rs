@@ -107,6 +107,15 @@ pub fn replay(doc: &Value, time_limit: Option<f64>) -> Result<TubeReplay> {
         }
         *v = x;
     }
+    let budget = number(doc, "settings.max_intervals")?;
+    if !(budget >= 1.0 && budget <= super::run::MAX_INTERVALS as f64 && budget.fract() == 0.0) {
+        return Err(CorralError::invalid(
+            "tube.settings.max_intervals",
+            budget,
+            format!("must be a whole number from 1 to {}", super::run::MAX_INTERVALS),
+        ));
+    }
+    set.max_intervals = budget as usize;
     let reached = number(doc, "reached")?;
     let set = Settings {
         deadline: time_limit.map(|t| std::time::Instant::now() + std::time::Duration::from_secs_f64(t)),

@@ -7,6 +7,9 @@ use crate::error::{CorralError, Result};
 use crate::model::Model;
 use crate::scenario::Scenario;
 
+/// The smallest tolerance a tube may be asked for.
+pub const MIN_TOL: f64 = 1e-15;
+
 /// The most numbers tube.json may hold (segments × coordinates × 2).
 pub const MAX_NUMBERS: f64 = 2e7;
 
@@ -62,8 +65,12 @@ pub fn settings<M: Model>(
     }
     let mut set = Settings::new(radius, t_end);
     if let Some(tol) = tol {
-        if !(tol.is_finite() && tol > 0.0) {
-            return Err(CorralError::invalid(names.tol, tol, "must be a positive finite number"));
+        if !(tol.is_finite() && tol >= MIN_TOL) {
+            return Err(CorralError::invalid(
+                names.tol,
+                tol,
+                format!("must be a finite number ≥ {MIN_TOL:e}: below it the steps shrink for a width double precision cannot give"),
+            ));
         }
         set.tol = tol;
     }

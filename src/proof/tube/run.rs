@@ -25,12 +25,26 @@ pub struct Settings {
     pub max_step: f64,
     /// a wall-clock limit: the tube stops at the first step after it ([`End::TimeLimit`])
     pub deadline: Option<std::time::Instant>,
+    /// the most intervals the pieces may hold (pieces × 2 × dimension): the tube stops
+    /// there ([`End::Budget`]), so that memory stays bounded whatever T and tol
+    pub max_intervals: usize,
 }
+
+/// The default [`Settings::max_intervals`]: 5·10⁷ intervals, 800 MB.
+pub const MAX_INTERVALS: usize = 50_000_000;
 
 impl Settings {
     /// The defaults for a horizon and a radius.
     pub fn new(radius: f64, t_end: f64) -> Settings {
-        Settings { radius, t_end, tol: 1e-8, first_step: 1e-4, max_step: 0.05, deadline: None }
+        Settings {
+            radius,
+            t_end,
+            tol: 1e-8,
+            first_step: 1e-4,
+            max_step: 0.05,
+            deadline: None,
+            max_intervals: MAX_INTERVALS,
+        }
     }
     /// The smallest step tried before the tube stops.
     pub fn min_step(&self) -> f64 {
@@ -59,6 +73,8 @@ pub enum End {
     Interrupted,
     /// the wall-clock limit of its settings passed
     TimeLimit,
+    /// its pieces reached the budget of its settings (`max_intervals`)
+    Budget,
     /// no step down to the smallest could be validated
     Stuck(Failure),
 }
@@ -104,6 +120,9 @@ pub fn enclose_field<F: Field>(f: &F, t0: f64, initial: &[f64], set: &Settings, 
         if set.deadline.is_some_and(|d| std::time::Instant::now() >= d) {
             break End::TimeLimit;
         }
+        if (pieces.len() + 1) * 2 * initial.len() > set.max_intervals {
+            break End::Budget;
+        }
         let remaining = t_end - s.t;
         // the last step lands on t_end exactly; a step just short of it is stretched
         let t1 = if h >= remaining * 0.999_999 { t_end } else { s.t + h };
@@ -116,7 +135,9 @@ pub fn enclose_field<F: Field>(f: &F, t0: f64, initial: &[f64], set: &Settings, 
                 } else {
                     2.0
                 };
-                h = (hk * grow).min(set.max_step);
+                // never below the smallest step: a tol too small for the field only widens
+                // the tube there, it does not make the steps vanish
+                h = (hk * grow).clamp(set.min_step(), set.max_step);
                 s = adv.set;
                 progress(s.t);
             }
