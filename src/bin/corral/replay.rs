@@ -40,13 +40,7 @@ pub fn run(path: &Path, time_limit: Option<f64>) -> Result<Outcome> {
         w.threshold,
         r.detail.map(|d| format!("; {d}")).unwrap_or_default()
     );
-    Ok(if r.confirmed {
-        Outcome::Success
-    } else if r.cut {
-        Outcome::Undecided
-    } else {
-        Outcome::Fails
-    })
+    Ok(outcome(r.confirmed, r.cut))
 }
 
 /// A tube.json recomputed from the scenario and settings it carries.
@@ -63,11 +57,16 @@ fn tube(doc: &serde_json::Value, time_limit: Option<f64>) -> Result<Outcome> {
         },
         r.detail
     );
-    Ok(if r.confirmed {
+    Ok(outcome(r.confirmed, r.cut))
+}
+
+/// The exit of a replay: confirmed, undecided (cut by the time limit), or not confirmed.
+fn outcome(confirmed: bool, cut: bool) -> Outcome {
+    if confirmed {
         Outcome::Success
-    } else if r.cut {
+    } else if cut {
         Outcome::Undecided
     } else {
         Outcome::Fails
-    })
+    }
 }
