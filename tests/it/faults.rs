@@ -43,7 +43,14 @@ fn contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
 /// ignored so that the write fails with EFBIG instead of killing the process.
 fn with_file_limit(blocks: u32, args: &[&str]) -> (i32, String) {
     let script = format!("trap '' XFSZ; ulimit -f {blocks}; exec \"$0\" \"$@\"");
-    run(Command::new("sh").arg("-c").arg(script).arg(env!("CARGO_BIN_EXE_corral")).args(args))
+    // no checkpoint on the clock's schedule: whether one was due before the write failed
+    // would depend on the machine's speed (a campaign's checkpoint is kept for --resume)
+    run(Command::new("sh")
+        .arg("-c")
+        .arg(script)
+        .arg(env!("CARGO_BIN_EXE_corral"))
+        .args(args)
+        .env("CORRAL_CHECKPOINT_EVERY", "86400"))
 }
 
 /// A disk that fills during the run: the run fails with exit 2 and one line naming the
