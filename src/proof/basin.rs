@@ -5,29 +5,26 @@
 //! W = {p : min_φ ‖R_φ p − c‖₂ ≤ ρ}, c the proof box's centre (positions relative to q_0,
 //! stacked, 2N coordinates). At the rotation φ that attains the minimum, δ = R_φ p − c is
 //! orthogonal to ξ = Ac (A the rotation's generator), so on ∂W, U(p) = U(c + δ) with
-//! ‖δ‖₂ = ρ and δ ⊥ ξ. Taylor's theorem with the integral remainder along the segment:
+//! ‖δ‖₂ = ρ and δ ⊥ ξ. Every term of U is F_t(x) of the squared length x of one 2-vector
+//! a_t (p_i, or q̃_ij = p_i − p_j), which moves by e = D_tδ; with y = 2a_t·e, w = |e|² and
+//! z = y + w, exactly
 //!
-//!   U(c + δ) = U(c) + g(c)ᵀδ + ½ δᵀH(c)δ + ∫₀¹ (1 − s) δᵀ(H(c + sδ) − H(c))δ ds.
+//!   U(c + δ) = U(c) + g(c)ᵀδ + ½ δᵀH(c)δ + Σ_t r_t,  r_t = F_t(x + z) − F_t(x) − F_t′z − ½F_t″(x) y²,
 //!
-//! Each term of U is a function of one 2-vector (p_i, or q̃_ij = p_i − p_j); for s in the
-//! piece [k/K, (k+1)/K] its argument lies within (k+1)/K of c's in a box of half-width ρ
-//! (p_i) or √2ρ (q̃_ij: |δ_i − δ_j| ≤ √2ρ when ‖δ‖₂ ≤ ρ), over which its Hessian differs from
-//! its value at c by at most a 2×2 matrix E_tk (an interval enclosure, dominated in the
-//! term's radial/tangential frame with weight κ: see `dominating`). Hence the remainder is
-//! at least −½ δᵀLδ with L = Σ_t Σ_k ((1 − k/K)² − (1 − (k+1)/K)²) E_tk ⊗ (the term's
-//! Laplacian: e_ie_iᵀ or (e_i − e_j)(e_i − e_j)ᵀ), and for δ ⊥ ξ, δᵀ(H(c) − L)δ = δᵀMδ with
-//! M = H(c) − L + μ ξξᵀ/|ξ|² (any μ: it lifts the rotation's zero mode). A proved lower bound
-//! λ₀ > 0 on M's eigenvalues (a congruence by the midpoint's eigenvectors Q and Gershgorin's
-//! discs, divided by a proved bound on ‖Q‖₂² since Q is orthogonal only in floating point)
-//! gives, on ∂W,
+//! and r_t is bounded below by a quadratic form in e from one-variable enclosures of F″ and
+//! F‴ over the range of x + z (`remainder_matrix`): −A_t (a_t·e)² − B_t |e|². The sphere is
+//! cut into bands of its energy δᵀH(c)δ; on each, proved bounds |e| ≤ σ_t √e_max and
+//! |a_t·e| ≤ τ_t √e_max (from the congruence of H(c) by its eigenvectors) shrink the ranges,
+//! so that the soft directions — which move every term little in its stiff direction — pay
+//! little; an S-procedure with a proved eigenvalue bound then gives U − U(c) − gᵀδ ≥ ½λ₀ρ² on
+//! the band. With U(q*) ≤ U(c) + Σ_k sup|g_k| over the Krawczyk box × its radius:
 //!
-//!   U ≥ U(c) − |g(c)| ρ + ½ λ₀ ρ²,
+//!   U ≥ U(q*) + E on ∂W,  E = ½λ₀ρ² − |g(c)|ρ − (U(q*) − U(c)),
 //!
-//! and U(q*) ≤ U(c) + Σ_k sup|g_k| over the Krawczyk box × its radius. Every number is an
-//! outward-rounded enclosure; what rests on a written argument (V_m non-increasing by (17),
-//! the first exit from W) is said by the report.
+//! every number an outward-rounded enclosure; what rests on a written argument (V_m
+//! non-increasing by (17), the first exit from W) is said by the report.
 
-use super::equilibrium::{ibox, point_times, times_point, Held, Symmetry};
+use super::equilibrium::{ibox, Held, Symmetry};
 pub use super::equilibrium::{Basin, BASIN_NORM};
 use super::field::{IMatrix, Landscape};
 use crate::scalar::Interval;
@@ -38,101 +35,59 @@ use nalgebra::SymmetricEigen;
 /// end of its Gershgorin discs l, divided by 1 + e where e bounds ‖QᵀQ − I‖₂ (Gershgorin
 /// again): for x = Qy, xᵀAx = yᵀ(QᵀAQ)y ≥ l|y|² ≥ l|x|²/‖Q‖₂².
 pub fn lowest_eigenvalue(m: &IMatrix) -> Result<f64, String> {
-    let n = m.n;
-    let q = SymmetricEigen::new(m.mid()).eigenvectors;
-    let b = point_times(&q.transpose(), &times_point(m, &q));
-    let mut low = f64::INFINITY;
-    for i in 0..n {
-        let r = (0..n).filter(|&j| j != i).fold(Interval::ZERO, |acc, j| acc + Interval::point(b.at(i, j).mag()));
-        low = low.min((b.at(i, i) - r).lo);
-    }
-    if low.is_nan() || low <= 0.0 {
+    let low = eigenvalue_floor(m)?;
+    if low <= 0.0 {
         return Err(format!("the Gershgorin discs of QᵀMQ reach {low:.3e} ≤ 0"));
     }
-    // e ≥ ‖QᵀQ − I‖₂: the largest absolute row sum of an enclosure of QᵀQ − I
-    let mut e = Interval::ZERO;
-    for i in 0..n {
-        let mut row = Interval::ZERO;
-        for j in 0..n {
-            let mut dot = Interval::ZERO;
-            for k in 0..n {
-                dot += Interval::point(q[(k, i)]) * Interval::point(q[(k, j)]);
-            }
-            let dev = if i == j { dot - Interval::ONE } else { dot };
-            row += Interval::point(dev.mag());
-        }
-        e = Interval::new(e.lo.max(row.lo), e.hi.max(row.hi));
-    }
-    if e.hi.is_nan() || e.hi >= 1.0 {
-        return Err(format!("the eigenvectors are too far from orthonormal (‖QᵀQ − I‖ ≤ {:.1e})", e.hi));
-    }
-    Ok((Interval::point(low) / (Interval::ONE + Interval::point(e.hi))).lo)
+    Ok(low)
 }
 
-/// A 2×2 matrix E ⪰ H(ζ) − H(a) for every Hessian in the enclosure `over` minus every one
-/// in `at`: in the frame of the term's argument `arg` (radial u, tangential w) the
-/// deviation's entries are bounded by e_uu, e_ww, e_uw, and 2|xy| e_uw ≤ e_uw (κx² + y²/κ)
-/// gives E = e_uu + κ e_uw along u and e_ww + e_uw/κ along w: the cross term charged to the
-/// stiff radial direction, so the soft tangential one loses little. E is returned in the
-/// original coordinates with E − (over − at) proved positive semi-definite entry by entry
-/// (a ≥ 0, c ≥ 0, ac ≥ b² on the enclosure).
-fn dominating(
-    over: &[[Interval; 2]; 2],
-    at: &[[Interval; 2]; 2],
-    arg: [f64; 2],
-    kappa: f64,
-) -> Option<[[Interval; 2]; 2]> {
-    let len = (arg[0] * arg[0] + arg[1] * arg[1]).sqrt();
-    let (u, w) = if len > 0.0 {
-        ([arg[0] / len, arg[1] / len], [-arg[1] / len, arg[0] / len])
+/// A proved lower bound, of either sign, on every eigenvalue of every symmetric matrix in
+/// `m` (as [`lowest_eigenvalue`]; a negative l is divided by 1 − e, since
+/// |x|² ≥ (1 − e)|y|²).
+pub fn eigenvalue_floor(m: &IMatrix) -> Result<f64, String> {
+    let q = SymmetricEigen::new(m.mid()).eigenvectors;
+    let (rows, _) = congruence_rows(m, &q);
+    let low = rows.iter().copied().fold(f64::INFINITY, f64::min);
+    let e = orthonormality_defect(&q)?;
+    if low.is_nan() {
+        return Err("the Gershgorin discs of QᵀMQ are not finite".into());
+    }
+    let floor = if low >= 0.0 {
+        Interval::point(low) / (Interval::ONE + Interval::point(e))
     } else {
-        ([1.0, 0.0], [0.0, 1.0])
+        Interval::point(low) / (Interval::ONE - Interval::point(e))
     };
-    let mut d = [[Interval::ZERO; 2]; 2];
-    for r in 0..2 {
-        for c in 0..2 {
-            d[r][c] = over[r][c] - at[r][c];
-        }
+    Ok(floor.lo)
+}
+
+/// The lower ends l_k of the Gershgorin discs of B = QᵀmQ (B − diag(l) is diagonally
+/// dominant with a non-negative diagonal, hence B ⪰ diag(l) for every matrix in `m`), and B.
+fn congruence_rows(m: &IMatrix, q: &nalgebra::DMatrix<f64>) -> (Vec<f64>, IMatrix) {
+    let n = m.n;
+    let b = super::midrad::congruence(m, q);
+    let rows = (0..n)
+        .map(|i| {
+            let r = (0..n).filter(|&j| j != i).fold(Interval::ZERO, |acc, j| acc + Interval::point(b.at(i, j).mag()));
+            (b.at(i, i) - r).lo
+        })
+        .collect();
+    (rows, b)
+}
+
+/// e ≥ ‖QᵀQ − I‖₂ ([`super::midrad::orthonormality_defect`]); an error when e ≥ 1 (Q might
+/// be singular).
+fn orthonormality_defect(q: &nalgebra::DMatrix<f64>) -> Result<f64, String> {
+    let e = super::midrad::orthonormality_defect(q);
+    if e.is_nan() || e >= 1.0 {
+        return Err(format!("the eigenvectors are too far from orthonormal (‖QᵀQ − I‖ ≤ {e:.1e})"));
     }
-    let off = d[0][1].hull(d[1][0]);
-    d[0][1] = off;
-    d[1][0] = off;
-    let quad = |x: [f64; 2], y: [f64; 2]| {
-        let mut acc = Interval::ZERO;
-        for r in 0..2 {
-            for c in 0..2 {
-                acc += d[r][c] * Interval::point(x[r]) * Interval::point(y[c]);
-            }
-        }
-        acc
-    };
-    let (euu, eww, euw) = (quad(u, u).mag(), quad(w, w).mag(), quad(u, w).mag());
-    let mut alpha = euu + kappa * euw;
-    let mut beta = eww + euw / kappa;
-    for _ in 0..8 {
-        // E = α uuᵀ + β wwᵀ, in intervals
-        let mut e = [[Interval::ZERO; 2]; 2];
-        for r in 0..2 {
-            for c in 0..2 {
-                e[r][c] = Interval::point(alpha) * Interval::point(u[r]) * Interval::point(u[c])
-                    + Interval::point(beta) * Interval::point(w[r]) * Interval::point(w[c]);
-            }
-        }
-        let (a, b, c) = (e[0][0] - d[0][0], (e[0][1] - d[0][1]).hull(e[1][0] - d[1][0]), e[1][1] - d[1][1]);
-        if a.lo >= 0.0 && c.lo >= 0.0 && (a * c - b.sqr()).lo >= 0.0 && alpha.is_finite() && beta.is_finite() {
-            return Some(e);
-        }
-        // rounding (u, w not exactly orthonormal): widen and try again
-        let slack = 1e-12 * (alpha.abs() + beta.abs()) + f64::MIN_POSITIVE;
-        alpha = alpha * 1.01 + slack;
-        beta = beta * 1.01 + slack;
-    }
-    None
+    Ok(e)
 }
 
 /// One term of U: its agent, its partner (None: the target potential), whether it is a
-/// barrier, its argument at the centre and its Hessian there.
-type Term = (usize, Option<usize>, bool, [Interval; 2], [[Interval; 2]; 2]);
+/// barrier, and its argument at the centre.
+type Term = (usize, Option<usize>, bool, [Interval; 2]);
 
 /// What a basin's proof needs at the centre whatever ρ and κ: computed once for every
 /// (ρ, κ) that [`prove_basin`] tries.
@@ -151,6 +106,11 @@ struct AtCentre {
     gnorm: f64,
     /// U(q*) − U(c) ≤ du: Σ_k sup|g_k| over the Krawczyk box × its radius
     du: Interval,
+    /// [σ_t², τ_t²] for each term: |D_t δ|² ≤ σ_t² δᵀH(c)δ and (a_t·D_t δ)² ≤ τ_t² δᵀH(c)δ
+    /// for every δ ⊥ ξ (D_t δ the change of the term's argument a_t: δ_i, or δ_i − δ_j)
+    sigma2: Vec<[Interval; 2]>,
+    /// λ_H: δᵀH(c)δ ≥ λ_H |δ|² for every δ ⊥ ξ
+    lam_h: f64,
 }
 
 impl AtCentre {
@@ -166,11 +126,10 @@ impl AtCentre {
             return Err("the centre must be N finite positions".into());
         }
         let pt = |v: [f64; 2]| [Interval::point(v[0]), Interval::point(v[1])];
-        let zero = [[Interval::ZERO; 2]; 2];
         let mut terms: Vec<(usize, Option<usize>, bool)> = (0..n).map(|i| (i, None, false)).collect();
         terms.extend(land.collision.iter().map(|&(i, j)| (i, Some(j), false)));
         terms.extend(land.graph.iter().map(|&(i, j)| (i, Some(j), true)));
-        let terms = terms
+        let terms: Vec<Term> = terms
             .into_iter()
             .map(|(i, j, barrier)| {
                 let at = match j {
@@ -180,11 +139,9 @@ impl AtCentre {
                         Interval::point(center[i][1]) - Interval::point(center[j][1]),
                     ],
                 };
-                let h_at =
-                    land.term_hessian(i, j, barrier, at).map_err(|e| format!("at the centre: {e}"))?.unwrap_or(zero);
-                Ok((i, j, barrier, at, h_at))
+                (i, j, barrier, at)
             })
-            .collect::<Result<Vec<Term>, String>>()?;
+            .collect();
         let cbox: Vec<[Interval; 2]> = center.iter().map(|&c| pt(c)).collect();
         let hc = land.hessian(&cbox).map_err(|e| format!("at the centre: {e}"))?;
         let xi: Vec<f64> = center.iter().flat_map(|q| [-q[1], q[0]]).collect();
@@ -197,7 +154,8 @@ impl AtCentre {
         let gk = land.gradient(&kbox).map_err(|e| format!("over the proof's box: {e}"))?;
         let free = (0..2 * n).filter(|&k| !held.iter().any(|h| 2 * h.agent + h.axis == k));
         let du = free.fold(Interval::ZERO, |a, k| a + Interval::point(gk[k].mag()) * box_radius);
-        Ok(AtCentre { terms, hc, xi, norm2, mu, gnorm, du })
+        let (sigma2, lam_h) = energy_reach(&lifted(&hc, &xi, norm2, mu, Interval::ONE), &terms)?;
+        Ok(AtCentre { terms, hc, xi, norm2, mu, gnorm, du, sigma2, lam_h })
     }
 }
 
@@ -216,9 +174,270 @@ pub fn verify_basin(
     basin_at(land, center, &at, rho, kappa)
 }
 
-/// The basin of radius `rho` with weight `kappa`, from what [`AtCentre`] holds.
-fn basin_at(land: &Landscape, center: &[[f64; 2]], at: &AtCentre, rho: f64, kappa: f64) -> Result<Basin, String> {
+/// P = s·H + μ ξξᵀ/|ξ|² (for δ ⊥ ξ, δᵀPδ = s·δᵀHδ: the lift removes the rotation's zero
+/// mode and changes nothing on the slice).
+fn lifted(h: &IMatrix, xi: &[f64], norm2: Interval, mu: f64, s: Interval) -> IMatrix {
+    let n = h.n;
+    let mut m = IMatrix::zeros(n);
+    for r in 0..n {
+        for c in 0..n {
+            let lift = Interval::point(xi[r]) * Interval::point(xi[c]) / norm2 * mu;
+            m.a[r * n + c] = h.at(r, c) * s + lift;
+        }
+    }
+    m
+}
+
+/// σ_t² for every term and λ_H (see [`AtCentre`]), from P = H + μξξᵀ/|ξ|²: with Q P's
+/// floating-point eigenvectors and δ = Qy, δᵀPδ = yᵀ(QᵀPQ)y ≥ Σ_k l_k y_k² (the Gershgorin
+/// lower ends, all positive), and D_t δ = W y with W = D_t Q, so
+/// |D_t δ|² ≤ λ_max(W diag(l)⁻¹ Wᵀ) Σ_k l_k y_k²; |δ|² ≤ (1 + e)|y|² gives λ_H = min l/(1 + e).
+fn energy_reach(p: &IMatrix, terms: &[Term]) -> Result<(Vec<[Interval; 2]>, f64), String> {
+    let q = SymmetricEigen::new(p.mid()).eigenvectors;
+    let (l, _) = congruence_rows(p, &q);
+    let low = l.iter().copied().fold(f64::INFINITY, f64::min);
+    if low.is_nan() || low <= 0.0 {
+        return Err(format!("U's Hessian at the centre is not proved positive on the slice (Gershgorin {low:.3e})"));
+    }
+    let e = orthonormality_defect(&q)?;
+    let lam_h = (Interval::point(low) / (Interval::ONE + Interval::point(e))).lo;
+    let n = p.n;
+    let reach = terms
+        .iter()
+        .map(|&(i, j, _, a)| {
+            let w = |c: usize, k: usize| match j {
+                None => Interval::point(q[(2 * i + c, k)]),
+                Some(j) => Interval::point(q[(2 * i + c, k)]) - Interval::point(q[(2 * j + c, k)]),
+            };
+            let mut s = [[Interval::ZERO; 2]; 2];
+            let mut along = Interval::ZERO;
+            for k in 0..n {
+                let (w0, w1, lk) = (w(0, k), w(1, k), Interval::point(l[k]));
+                s[0][0] += w0.sqr() / lk;
+                s[1][1] += w1.sqr() / lk;
+                s[0][1] += w0 * w1 / lk;
+                along += (a[0] * w0 + a[1] * w1).sqr() / lk;
+            }
+            // the larger eigenvalue of the symmetric 2×2 s
+            let half = (s[0][0] - s[1][1]) * 0.5;
+            [(s[0][0] + s[1][1]) * 0.5 + (half.sqr() + s[0][1].sqr()).sqrt(), along]
+        })
+        .collect::<Vec<[Interval; 2]>>();
+    if reach.iter().flatten().any(|v| !v.is_finite()) {
+        return Err("a term's reach per unit of δᵀHδ has no finite bound".into());
+    }
+    Ok((reach, lam_h))
+}
+
+/// Enclosures of F″_t, and of F‴_t when F″_t is Lipschitz there, over `x`: the hulls over
+/// SUB equal pieces of it.
+fn curvatures_over(
+    land: &Landscape,
+    term: (usize, Option<usize>, bool),
+    x: Interval,
+) -> Result<(Interval, Option<Interval>), String> {
+    let mut f2: Option<Interval> = None;
+    let mut f3 = Some(None::<Interval>);
+    for piece in pieces(x) {
+        let (v2, v3) = land.term_curvatures(term.0, term.1, term.2, piece).map_err(|e| format!("over W: {e}"))?;
+        f2 = Some(f2.map_or(v2, |h| h.hull(v2)));
+        f3 = match (f3, v3) {
+            (Some(h), Some(v)) => Some(Some(h.map_or(v, |h| h.hull(v)))),
+            _ => None,
+        };
+    }
+    Ok((f2.ok_or("no piece")?, f3.flatten()))
+}
+
+/// SUB pieces covering `x`.
+fn pieces(x: Interval) -> impl Iterator<Item = Interval> {
+    let step = (Interval::point(x.hi) - Interval::point(x.lo)) / Interval::point(SUB as f64);
+    (0..SUB).map(move |k| {
+        let lo = if k == 0 { x.lo } else { (Interval::point(x.lo) + step * (k as f64)).lo.max(x.lo) };
+        let hi = if k + 1 == SUB { x.hi } else { (Interval::point(x.lo) + step * ((k + 1) as f64)).hi.min(x.hi) };
+        Interval::new(lo, hi)
+    })
+}
+
+/// The pieces the range of a term's squared length is cut into (see [`curvatures_over`]).
+const SUB: usize = 32;
+
+/// The ε tried for the split z² ≤ (1 + ε)y² + (1 + 1/ε)w² (see [`remainder_matrix`]).
+const SPLITS: [f64; 6] = [0.03, 0.06, 0.12, 0.25, 0.5, 1.0];
+
+/// What one band needs of a term, whatever κ: the bounds r ≥ |e| and h ≥ |a·e| on its
+/// argument's change, F″ at the centre (f0) and over x + z (f), and when F″ is Lipschitz
+/// there the rate D ≥ 0 at which it can fall away from x (f3).
+#[derive(Clone, Copy)]
+struct Reach {
+    r: Interval,
+    h: Interval,
+    f0: Interval,
+    f: Interval,
+    f3: Option<f64>,
+}
+
+/// [`Reach`] of every term for the band's bounds `reach` ([r, h] per term); `None` for a
+/// term that vanishes on the whole band.
+fn band_reach(land: &Landscape, at: &AtCentre, reach: &[[Interval; 2]]) -> Result<Vec<Option<Reach>>, String> {
+    at.terms
+        .iter()
+        .zip(reach)
+        .map(|(&(i, j, barrier, a), &[r, h])| {
+            let x = a[0].sqr() + a[1].sqr();
+            let (r, h) = (Interval::point(r.hi), Interval::point(h.hi));
+            // x + z, z = 2a·e + |e|² ∈ [−2h, 2h + r²]: inwards and outwards of x
+            let inner = Interval::new((x - h * 2.0).lo, x.hi);
+            let outer = Interval::new(x.lo, (x + h * 2.0 + r.sqr()).hi);
+            let f0 = land.term_curvatures(i, j, barrier, x).map_err(|e| format!("at the centre: {e}"))?.0;
+            let (f_in, f3_in) = curvatures_over(land, (i, j, barrier), inner)?;
+            let (f_out, f3_out) = curvatures_over(land, (i, j, barrier), outer)?;
+            let f = f_in.hull(f_out);
+            if f == Interval::ZERO && f0 == Interval::ZERO {
+                return Ok(None);
+            }
+            // the rate at which F″ can fall from F″₀ moving away from x: F‴ > 0 inwards,
+            // F‴ < 0 outwards
+            let f3 = f3_in.zip(f3_out).map(|(a, b)| a.hi.max(0.0).max((-b.lo).max(0.0)));
+            Ok(Some(Reach { r, h, f0, f, f3 }))
+        })
+        .collect()
+}
+
+/// 2L for one band: Σ_t 2E_t ⊗ (the term's Laplacian: e_ieᵢᵀ, or (e_i − e_j)(e_i − e_j)ᵀ),
+/// with r_t(e) ≥ −eᵀE_t e for every change e of the term's argument a with |e| ≤ `reach[t]`
+/// (see [`basin_at`]); and the largest eigenvalue of an E_t (upper bound).
+fn remainder_matrix(
+    land: &Landscape,
+    at: &AtCentre,
+    band: &[Option<Reach>],
+    kappa: f64,
+) -> Result<(IMatrix, f64), String> {
     let n = land.n;
+    let mut lap = IMatrix::zeros(2 * n);
+    let mut worst = 0.0_f64;
+    for (t, &(i, j, _, a)) in at.terms.iter().enumerate() {
+        let Some(Reach { r, h, f0, f, f3 }) = band[t] else { continue };
+        let x = a[0].sqr() + a[1].sqr();
+        let [s2, t2] = at.sigma2[t];
+        // κ_t = κ σ_t/τ_t: any positive weight is sound; this one balances the energy that
+        // (a·e)² and |e|² cost (τ_t² and σ_t² per unit of δᵀHδ)
+        let kt = Interval::point(kappa) * Interval::point((s2 / t2).sqrt().mid().max(f64::MIN_POSITIVE));
+        // (A) F″ bounded: r_t = ½(F″(ζ) − F″₀)y² + F″(ζ)yw + ½F″(ζ)w², with
+        //     2|a·e||e|² ≤ r(κ_t(a·e)² + |e|²/κ_t)
+        let drop = Interval::point((f0.hi - f.lo).max(0.0));
+        let big = Interval::point(f.mag());
+        let neg = Interval::point((-f.lo).max(0.0));
+        let form_a = (drop * 2.0 + big * r * kt, big * r / kt + neg * r.sqr() * 0.5);
+        // (B) F″ Lipschitz: with D the rate at which F″ can fall (F‴'s upper bound inwards of
+        //     x, minus its lower bound outwards, each clipped at 0), F(x + z) − F(x) − F′z −
+        //     ½F″₀z² = ∫₀^z (z − t)(F″(x + t) − F″(x)) dt ≥ −D|z|³/6, so
+        //     r_t ≥ −D|z|³/6 + F″₀yw + ½F″₀w², and |z|³ ≤ Z z² ≤ Z((1 + ε)y² + (1 + 1/ε)w²),
+        //     Z = 2h + r² ≥ |z|
+        let cost = |(ca, cb): (Interval, Interval)| (ca * t2 + cb * s2).hi;
+        let form_b = f3.map(|f3| {
+            let c3 = Interval::point(f3) * (h * 2.0 + r.sqr()) / 6.0;
+            let (f0m, f0neg) = (Interval::point(f0.mag()), Interval::point((-f0.lo).max(0.0)));
+            let with = |eps: f64| {
+                (
+                    c3 * (4.0 * (1.0 + eps)) + f0m * r * kt,
+                    c3 * (1.0 + 1.0 / eps) * r.sqr() + f0m * r / kt + f0neg * r.sqr() * 0.5,
+                )
+            };
+            SPLITS.iter().map(|&eps| with(eps)).min_by(|x, y| cost(*x).total_cmp(&cost(*y))).unwrap_or(with(1.0))
+        });
+        let (coef_a, coef_b) = match form_b {
+            Some(b) if cost(b) <= cost(form_a) => b,
+            _ => form_a,
+        };
+        let (ca, cb) = (Interval::point(coef_a.hi), Interval::point(coef_b.hi));
+        worst = worst.max((ca * x + cb).hi);
+        for p in 0..2 {
+            for q in 0..2 {
+                let mut v = ca * a[p] * a[q];
+                if p == q {
+                    v += cb;
+                }
+                let v = v * 2.0;
+                lap.add_to(2 * i + p, 2 * i + q, v);
+                if let Some(j) = j {
+                    lap.add_to(2 * j + p, 2 * j + q, v);
+                    lap.add_to(2 * i + p, 2 * j + q, -v);
+                    lap.add_to(2 * j + p, 2 * i + q, -v);
+                }
+            }
+        }
+    }
+    Ok((lap, worst))
+}
+
+/// The band's bound max over α ∈ [0, 1) of α e_lo + β(α) ρ², β(α) a proved lower bound on
+/// the eigenvalues of (1 − α)H − 2L + μξξᵀ/|ξ|²: α chosen by a golden-section search on
+/// the midpoint matrix's smallest eigenvalue (v is concave in α), then proved at the α
+/// found (every α is sound; the search only picks one). The error of the proof when it has
+/// no finite bound.
+fn band_bound(at: &AtCentre, lap: &IMatrix, e_lo: Interval, r1: Interval) -> (f64, Option<String>) {
+    let matrix = |alpha: f64| {
+        let mut m = lifted(&at.hc, &at.xi, at.norm2, at.mu, Interval::ONE - Interval::point(alpha));
+        for (v, l) in m.a.iter_mut().zip(&lap.a) {
+            *v -= *l;
+        }
+        m
+    };
+    // the search in floating point: (1 − α)H_c + lift − 2L at the midpoints
+    let (h_mid, rest) = (at.hc.mid(), lifted(&at.hc, &at.xi, at.norm2, at.mu, Interval::ZERO).mid() - lap.mid());
+    let float = |alpha: f64| {
+        let ev = (&h_mid * (1.0 - alpha) + &rest).symmetric_eigenvalues();
+        alpha * e_lo.mid() + ev.iter().copied().fold(f64::INFINITY, f64::min) * r1.mid() * r1.mid()
+    };
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = (0.0, ALPHA_MAX);
+    let (mut c, mut d) = (b - g * (b - a), a + g * (b - a));
+    let (mut fc, mut fd) = (float(c), float(d));
+    for _ in 0..GOLDEN_STEPS {
+        if fc >= fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - g * (b - a);
+            fc = float(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + g * (b - a);
+            fd = float(d);
+        }
+    }
+    let mut best = f64::NEG_INFINITY;
+    let mut why = None;
+    for alpha in [0.5 * (a + b)] {
+        match eigenvalue_floor(&matrix(alpha)) {
+            Ok(beta) => best = best.max((Interval::point(alpha) * e_lo + Interval::point(beta) * r1.sqr()).lo),
+            Err(e) => why = Some(e),
+        }
+    }
+    if best.is_finite() {
+        why = None;
+    }
+    (best, why)
+}
+
+/// The largest α the search tries, and its steps (see [`band_bound`]).
+const ALPHA_MAX: f64 = 0.995;
+const GOLDEN_STEPS: usize = 14;
+
+/// The basin of radius `rho` with weight `kappa`, from what [`AtCentre`] holds.
+///
+/// The sphere |δ| = ρ, δ ⊥ ξ is cut into bands of its energy e = δᵀH(c)δ, from
+/// e₀ = λ_H ρ² up by factors of BAND; on the band [e_k, e_{k+1}] each term's argument moves
+/// by at most min(cap_t, σ_t √e_{k+1}) (cap_t = ρ for a target term, √2ρ for a pair), so its
+/// own L_k is smaller than the whole sphere's where e is small — the soft directions, which
+/// move every pair little. On the band, for any α ∈ [0, 1),
+/// δᵀ(H − L_k)δ = α δᵀHδ + δᵀ((1 − α)H − L_k)δ ≥ α e_k + β ρ², β a proved lower bound on
+/// the eigenvalues of (1 − α)H − L_k + μξξᵀ/|ξ|²; the last band, where every reach is its
+/// cap, runs to ∞. The band's bound, the best over ALPHAS, must exceed 2(|g(c)|ρ + du).
+fn basin_at(land: &Landscape, center: &[[f64; 2]], at: &AtCentre, rho: f64, kappa: f64) -> Result<Basin, String> {
     if !(kappa.is_finite() && kappa > 0.0) {
         return Err(format!("the weight κ = {kappa} must be finite and positive"));
     }
@@ -226,61 +445,64 @@ fn basin_at(land: &Landscape, center: &[[f64; 2]], at: &AtCentre, rho: f64, kapp
         return Err(format!("radius {rho} must be finite, positive and at most 1 m"));
     }
     let r1 = Interval::point(rho);
-    let r2 = Interval::point(rho) * Interval::point(2.0).sqrt();
-    let widen = |v: [Interval; 2], r: Interval| [v[0] + Interval::new(-r.hi, r.hi), v[1] + Interval::new(-r.hi, r.hi)];
-    // each term's Hessian over W against its value at c
-    let mut lap = IMatrix::zeros(2 * n);
+    let caps: Vec<Interval> =
+        at.terms.iter().map(|t| if t.1.is_none() { r1 } else { r1 * Interval::point(2.0).sqrt() }).collect();
+    let need = (Interval::point(at.gnorm) * r1 + at.du) * 2.0;
+    let mut e_lo = Interval::point(at.lam_h) * r1.sqr();
+    let mut lambda = f64::INFINITY;
     let mut worst = 0.0_f64;
-    for &(i, j, barrier, at_c, h_at) in &at.terms {
-        let reach = if j.is_none() { r1 } else { r2 };
-        let arg = [at_c[0].mid(), at_c[1].mid()];
-        // piece k of the segment, s ∈ [k/K, (k+1)/K]: the term's argument lies within
-        // (k+1)/K of the full reach; its weight is 2∫(1 − s) ds over the piece
-        for k in 0..PIECES {
-            let (s0, s1) = (
-                Interval::point(k as f64) / Interval::point(PIECES as f64),
-                Interval::point((k + 1) as f64) / Interval::point(PIECES as f64),
-            );
-            let weight = ((Interval::ONE - s0).sqr() - (Interval::ONE - s1).sqr()).hi;
-            let over = widen(at_c, reach * s1);
-            let h_over = match land.term_hessian(i, j, barrier, over).map_err(|e| format!("over W: {e}"))? {
-                Some(h) => h,
-                None => continue,
-            };
-            let e = dominating(&h_over, &h_at, arg, kappa).ok_or("a term's Hessian has no finite enclosure over W")?;
-            worst = worst.max(e[0][0].hi.max(e[1][1].hi));
-            for a in 0..2 {
-                for b in 0..2 {
-                    let v = e[a][b] * weight;
-                    lap.add_to(2 * i + a, 2 * i + b, v);
-                    if let Some(j) = j {
-                        lap.add_to(2 * j + a, 2 * j + b, v);
-                        lap.add_to(2 * i + a, 2 * j + b, -v);
-                        lap.add_to(2 * j + a, 2 * i + b, -v);
-                    }
-                }
+    loop {
+        let e_hi = e_lo * BAND;
+        // [|e| ≤ R_t, |a_t·e| ≤ h_t] on the band
+        let mut last = true;
+        let reach: Vec<[Interval; 2]> = caps
+            .iter()
+            .zip(&at.sigma2)
+            .zip(&at.terms)
+            .map(|((&cap, &[s2, t2]), term)| {
+                let len = (term.3[0].sqr() + term.3[1].sqr()).sqrt();
+                let (r, h) = ((s2 * e_hi).sqrt(), (t2 * e_hi).sqrt());
+                let r = if r.hi < cap.hi { r } else { cap };
+                let h_cap = len * r;
+                let h = if h.hi < h_cap.hi { h } else { h_cap };
+                last &= r.hi >= cap.hi && h.hi >= h_cap.hi;
+                [r, h]
+            })
+            .collect();
+        // each band's bound stands alone: its weight is the best of κ·BAND_KAPPAS
+        let mut best = f64::NEG_INFINITY;
+        let mut why = None;
+        let band = band_reach(land, at, &reach)?;
+        for k in BAND_KAPPAS {
+            let (lap, w) = remainder_matrix(land, at, &band, kappa * k)?;
+            let (b, y) = band_bound(at, &lap, e_lo, r1);
+            if b > best || (best == f64::NEG_INFINITY && why.is_none()) {
+                best = b.max(best);
+                why = y;
+                worst = worst.max(w);
+            }
+            if best > need.hi && b == best {
+                break;
             }
         }
-    }
-    // M = H(c) − L + μ ξξᵀ/|ξ|², ξ = A c the rotation's direction
-    let mut m = IMatrix::zeros(2 * n);
-    for r in 0..2 * n {
-        for c in 0..2 * n {
-            let lift = Interval::point(at.xi[r]) * Interval::point(at.xi[c]) / at.norm2 * at.mu;
-            m.a[r * 2 * n + c] = at.hc.at(r, c) - lap.at(r, c) + lift;
+        if best.is_nan() || best <= need.hi {
+            let bound = why.unwrap_or_else(|| format!("{best:.3e}"));
+            return Err(format!(
+                "U − U(c) is not proved above |g(c)|ρ + the proof box's U range on the band δᵀHδ ∈ [{:.3e}, {}] of ∂W: twice the quadratic bound {bound} against {:.3e}",
+                e_lo.lo,
+                if last { "∞)".to_string() } else { format!("{:.3e}]", e_hi.hi) },
+                need.hi
+            ));
         }
+        lambda = lambda.min((Interval::point(best) / r1.sqr()).lo);
+        if last {
+            break;
+        }
+        e_lo = Interval::new(e_hi.lo, e_hi.lo);
     }
-    let lambda = lowest_eigenvalue(&m)
-        .map_err(|e| format!("U's Hessian over W is not proved positive across the orbit: {e}"))?;
-    let gnorm = at.gnorm;
-    let du = at.du;
-    let energy = Interval::point(lambda) * r1.sqr() * 0.5 - Interval::point(gnorm) * r1 - du;
+    let energy = Interval::point(lambda) * r1.sqr() * 0.5 - Interval::point(at.gnorm) * r1 - at.du;
     if energy.lo.is_nan() || energy.lo <= 0.0 {
-        return Err(format!(
-            "½λ₀ρ² = {:.3e} does not exceed |g(c)|ρ + the proof box's U range ({:.3e})",
-            (Interval::point(lambda) * r1.sqr() * 0.5).lo,
-            (Interval::point(gnorm) * r1 + du).hi
-        ));
+        return Err(format!("the proved energy {:.3e} is not positive", energy.lo));
     }
     // |R_φ p_k| = |p_k| ≥ |c_k| − ρ on W: the agents outside on the whole of W
     let r0 = Interval::point(land.pot.r0);
@@ -301,22 +523,25 @@ fn basin_at(land: &Landscape, center: &[[f64; 2]], at: &AtCentre, rho: f64, kapp
         norm: BASIN_NORM.into(),
         min_eigenvalue: lambda,
         hessian_change: worst,
-        gradient_norm: gnorm,
+        gradient_norm: at.gnorm,
         outside,
         kappa,
     })
 }
 
-/// The pieces the segment from c to c + δ is cut into for the integral remainder.
-const PIECES: usize = 8;
+/// The factor between the ends of an energy band.
+const BAND: f64 = 1.15;
 
 /// The weights κ tried for charging each term's cross deviation (see `dominating`).
-const KAPPAS: [f64; 4] = [1.0, 10.0, 100.0, 1000.0];
+const KAPPAS: [f64; 2] = [1.0, 10.0];
+
+/// The multiples of κ each band tries (see [`basin_at`]).
+const BAND_KAPPAS: [f64; 3] = [1.0, 0.3, 3.0];
 
 /// The largest basin [`verify_basin`] proves: radii from 0.95 of the largest distance of
 /// an agent outside Ω at the centre (beyond it W would let every agent in), down by
-/// factors of 0.8 to 10⁻⁹ m, each with the weights κ = 1, 10, 100, 1000; the reason of
-/// the last failure otherwise.
+/// factors of 0.8 to 10⁻⁹ m, each with the weights κ of KAPPAS, then REFINE bisections
+/// towards the radius that failed; the reason of the last failure otherwise.
 pub fn prove_basin(land: &Landscape, center: &[[f64; 2]], box_radius: f64, held: &[Held]) -> Result<Basin, String> {
     let r0 = land.pot.r0;
     let margin = center.iter().map(|c| (c[0] * c[0] + c[1] * c[1]).sqrt() - r0).fold(f64::NEG_INFINITY, f64::max);
@@ -327,14 +552,43 @@ pub fn prove_basin(land: &Landscape, center: &[[f64; 2]], box_radius: f64, held:
     let at = AtCentre::new(land, center, box_radius, held)?;
     let mut rho = 0.95 * margin;
     let mut last = String::from("no radius tried");
-    while rho >= 1e-9 {
+    let attempt = |rho: f64| {
+        let mut last = Err(String::from("no weight tried"));
         for kappa in KAPPAS {
-            match basin_at(land, center, &at, rho, kappa) {
-                Ok(b) => return Ok(b),
-                Err(e) => last = format!("{e} (at ρ = {rho:.3e} m)"),
+            last = basin_at(land, center, &at, rho, kappa);
+            if last.is_ok() {
+                break;
             }
+        }
+        last
+    };
+    while rho >= 1e-9 {
+        match attempt(rho) {
+            Ok(mut b) => {
+                // the largest radius below the one that failed (and 0.95 of the margin):
+                // bisection in ln ρ
+                let (mut lo, mut hi) = (rho, (rho / 0.8).min(0.95 * margin));
+                for _ in 0..REFINE {
+                    if hi <= lo * (1.0 + 1e-9) {
+                        break;
+                    }
+                    let mid = (lo * hi).sqrt();
+                    match attempt(mid) {
+                        Ok(better) => {
+                            b = better;
+                            lo = mid;
+                        }
+                        Err(_) => hi = mid,
+                    }
+                }
+                return Ok(b);
+            }
+            Err(e) => last = format!("{e} (at ρ = {rho:.3e} m)"),
         }
         rho *= 0.8;
     }
     Err(last)
 }
+
+/// The bisection steps of [`prove_basin`] after its first proved radius.
+const REFINE: usize = 4;

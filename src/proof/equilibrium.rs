@@ -59,17 +59,19 @@ pub struct Basin {
     pub energy: f64,
     /// the norm of `radius`
     pub norm: String,
-    /// λ₀: a proved lower bound on δᵀH(ζ)δ / |δ|² over δ ⊥ ξ and ζ in the box c ± ρ
+    /// λ₀: 2(U(c + δ) − U(c) − g(c)ᵀδ) ≥ λ₀ρ² for every δ ⊥ ξ with |δ| = ρ (proved; the
+    /// smallest over the energy bands of ∂W)
     pub min_eigenvalue: f64,
-    /// the largest weight w_t of L: how much one term's Hessian changes over W (proved bound)
+    /// the largest eigenvalue of a term's charge A_t a_taᵀ_t + B_t I over the bands: how much
+    /// curvature one term can lose on W (proved bound)
     pub hessian_change: f64,
     /// a proved upper bound on |g(c)|₂
     pub gradient_norm: f64,
     /// agents outside Ω on the whole of W (0-based), with a proved lower bound on their
     /// distance outside (m)
     pub outside: Vec<(usize, f64)>,
-    /// κ: the weight the cross deviations of each term's Hessian were charged with (the
-    /// proof is re-checked with it)
+    /// κ: the weight with which each term's cross term y·|e|² is charged to its stiff
+    /// direction (each energy band also tries 0.3κ and 3κ; the proof is re-checked with it)
     pub kappa: f64,
 }
 

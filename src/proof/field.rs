@@ -119,6 +119,26 @@ pub fn phi_derivatives(shape: Shape, s: Interval) -> (Interval, Interval) {
     }
 }
 
+/// φ‴(s) over s ∩ [0, ∞) (0 for the paper's s², whose φ‴ is 0 for s > 0): for the smooth
+/// shape, with u = 1 + s and t = s/u, φ″ = t^{m−1} A with A = m(2s + m + 1)/u² + 2t, so
+/// φ‴ = (m − 1) t^{m−2} A/u² + t^{m−1} A′, A′ = (2m + 2)/u² − 2m(2s + m + 1)/u³.
+pub fn phi_third(shape: Shape, s: Interval) -> Interval {
+    let s = Interval::new(s.lo.max(0.0), s.hi.max(0.0));
+    match shape {
+        Shape::Paper => Interval::ZERO,
+        Shape::Smooth { m } => {
+            let mf = m as f64;
+            let u = s + 1.0;
+            let t = s / u;
+            let lin = s * 2.0 + (mf + 1.0);
+            let a = lin * mf / u.sqr() + t * 2.0;
+            let da = Interval::point(2.0 * mf + 2.0) / u.sqr() - lin * (2.0 * mf) / (u.sqr() * u);
+            let first = if m >= 2 { t.powi(m as u32 - 2) * a * (mf - 1.0) / u.sqr() } else { Interval::ZERO };
+            first + t.powi(m as u32 - 1) * da
+        }
+    }
+}
+
 /// ∇ and ∇² of one term in its 2-vector argument v: c·(α v, β I + γ v vᵀ) for the
 /// scalars (α, β, γ) the term gives.
 struct Term {
@@ -216,6 +236,71 @@ impl<'a> Landscape<'a> {
             (Some(j), true) => Some(self.barrier(i, j, arg)?),
         };
         Ok(t.map(|t| t.hess))
+    }
+
+    /// Every term of U is F(x) of the squared length x of its argument (x = |p_i|² for a
+    /// target term, |q̃_ij|² for a pair's). Enclosures over `x` of F″, and of F‴ when F″ is
+    /// Lipschitz on `x` (sup |F‴| is then its constant), for proofs/interval-arithmetic.md
+    /// §4's basin; the same constants as the Hessians above (∇²U_t = 2F′I + 4F″vvᵀ):
+    ///
+    /// - target, F = (C/2) φ(x − r_0²): F″ = (C/2) φ″, F‴ = (C/2) φ‴ at x − r_0²;
+    /// - collision, F = C φ(s), s = ln(r²/x): F″ = C (φ″ + φ′)/x², F‴ = −C (φ‴ + 3φ″ + 2φ′)/x³;
+    /// - barrier, F = −C′ ln(R² − x): F″ = C′/(R² − x)², F‴ = 2C′/(R² − x)³.
+    ///
+    /// Each is 0 where the switching variable is below 0, the hull with 0 where it can be on
+    /// both sides: F′ is Lipschitz for every shape, which is all the integral form of
+    /// Taylor's remainder asks of F″; F‴ is `None` there when φ″ jumps at 0 (the paper's
+    /// shape, the smooth one with m = 1).
+    pub fn term_curvatures(
+        &self,
+        i: usize,
+        j: Option<usize>,
+        barrier: bool,
+        x: Interval,
+    ) -> Result<(Interval, Option<Interval>), Obstacle> {
+        let pot = self.pot;
+        let jumps = matches!(pot.shape, Shape::Paper | Shape::Smooth { m: 1 });
+        let with_zero = |(v2, v3): (Interval, Interval), switch: Interval| {
+            if switch.hi <= 0.0 {
+                (Interval::ZERO, Some(Interval::ZERO))
+            } else if switch.lo <= 0.0 {
+                (v2.hull(Interval::ZERO), (!jumps).then(|| v3.hull(Interval::ZERO)))
+            } else {
+                (v2, Some(v3))
+            }
+        };
+        let (v2, v3) = match (j, barrier) {
+            (None, _) => {
+                let f = x - Interval::point(pot.r0).sqr();
+                let (_, d2) = phi_derivatives(pot.shape, f);
+                let half = Interval::point(pot.c_target.of(i)[0]) * 0.5;
+                with_zero((half * d2, half * phi_third(pot.shape, f)), f)
+            }
+            (Some(j), false) => {
+                if x.lo <= 0.0 {
+                    return Err(Obstacle::Coincident(i, j));
+                }
+                let s = (Interval::point(pot.r).sqr() / x).ln();
+                let (d1, d2) = phi_derivatives(pot.shape, s);
+                let d3 = phi_third(pot.shape, s);
+                let c = Interval::point(pot.c_collision.of(i, j));
+                let x2 = x.sqr();
+                with_zero((c * (d2 + d1) / x2, -(c * (d3 + d2 * 3.0 + d1 * 2.0) / (x2 * x))), s)
+            }
+            (Some(j), true) => {
+                let gap = Interval::point(pot.big_r).sqr() - x;
+                if gap.lo <= 0.0 {
+                    return Err(Obstacle::BarrierDomain(i, j));
+                }
+                let c = Interval::point(pot.c_barrier.of(i, j));
+                (c / gap.sqr(), Some(c * 2.0 / (gap.sqr() * gap)))
+            }
+        };
+        if v2.is_finite() && v3.is_none_or(|v| v.is_finite()) {
+            Ok((v2, v3))
+        } else {
+            Err(Obstacle::NotFinite)
+        }
     }
 
     /// Every term of U over the box `p` (positions relative to q_0), with the agents it acts on.

@@ -1,12 +1,14 @@
 //! Computer-assisted proofs in outward-rounded interval arithmetic
 //! (proofs/interval-arithmetic.md): [`Interval`] (`crate::scalar::interval`) is the arithmetic, [`field`] encloses U's
 //! gradient and Hessian over a box of positions, [`equilibrium`] proves equilibria of U
-//! and their type, [`potentials`] proves Properties 1–3 of the potentials over their
-//! whole domains.
+//! and their type, [`basin`] proves the basin of a strict local minimum, [`midrad`] encloses
+//! matrix products in floating point, [`potentials`] proves Properties 1–3 of the
+//! potentials over their whole domains, [`tube`] encloses trajectories.
 
 pub mod basin;
 pub mod equilibrium;
 pub mod field;
+pub mod midrad;
 pub mod potentials;
 pub mod tube;
 

@@ -9,6 +9,7 @@
 
 mod common;
 
+mod basin;
 mod beyond;
 mod campaign;
 mod certify;

@@ -492,11 +492,11 @@ fn u_at<M: corral::model::Dynamics>(sys: &corral::system::System<M>, p: &[[f64; 
     corral::field::potential(sys, &sys.interactions(&x), &x, [0.0, 0.0]).total()
 }
 
-/// The proved basin of the smooth rings (proofs/interval-arithmetic.md §4): certify states
-/// it in report.json and in words, replay proves it again from its radius alone, a forged
-/// one does not replay, and 20 runs started inside it (positions within the radius of the
-/// equilibrium, z = 0, Θ̂ = Θ, U below U(q*) + ½E) keep every agent outside Ω at every
-/// sample.
+/// The proved basin of the smooth rings (proofs/interval-arithmetic.md §4): at least 1 cm
+/// about the orbit on both, certify states it in report.json and in words, replay proves
+/// it again from its radius alone, a forged one does not replay, and 20 runs started inside
+/// it (positions within the radius of the equilibrium, z = 0, Θ̂ = Θ, U below U(q*) + ½E)
+/// keep every agent outside Ω at every sample.
 #[test]
 fn runs_started_in_the_proved_basin_never_enter_the_region() {
     for (name, pot) in [("ring", Some("smooth")), ("ring48", None)] {
@@ -507,8 +507,8 @@ fn runs_started_in_the_proved_basin_never_enter_the_region() {
         let rec = rc.proof.as_ref().unwrap_or_else(|| panic!("{name}: {:?}", rc.note));
         let pr = rec.equilibrium.as_ref().unwrap();
         let b = pr.basin.as_ref().unwrap_or_else(|| panic!("{name}: {:?}", pr.basin_unproved));
-        // proved well beyond the Krawczyk box, with every agent outside on all of W
-        assert!(b.radius > 1e3 * pr.radius && b.energy > 0.0, "{name}: {b:?}");
+        // a centimetre about the orbit (issue 30's target), with every agent outside on all of W
+        assert!(b.radius >= 1e-2 && b.energy > 0.0, "{name}: {b:?}");
         assert_eq!(b.outside.len(), s.system.n, "{name}");
         assert!(
             rec.statement.contains("proved basin") && rec.statement.contains(&format!("{:.3e} m", b.radius)),
