@@ -451,9 +451,10 @@ fn basin_at(land: &Landscape, center: &[[f64; 2]], at: &AtCentre, rho: f64, kapp
     let mut e_lo = Interval::point(at.lam_h) * r1.sqr();
     let mut lambda = f64::INFINITY;
     let mut worst = 0.0_f64;
-    loop {
+    for count in 1.. {
         let e_hi = e_lo * BAND;
-        // [|e| ≤ R_t, |a_t·e| ≤ h_t] on the band
+        // [|e| ≤ R_t, |a_t·e| ≤ h_t] on the band; after MAX_BANDS bands the caps, to ∞
+        let capped = count >= MAX_BANDS;
         let mut last = true;
         let reach: Vec<[Interval; 2]> = caps
             .iter()
@@ -462,9 +463,9 @@ fn basin_at(land: &Landscape, center: &[[f64; 2]], at: &AtCentre, rho: f64, kapp
             .map(|((&cap, &[s2, t2]), term)| {
                 let len = (term.3[0].sqr() + term.3[1].sqr()).sqrt();
                 let (r, h) = ((s2 * e_hi).sqrt(), (t2 * e_hi).sqrt());
-                let r = if r.hi < cap.hi { r } else { cap };
+                let r = if r.hi < cap.hi && !capped { r } else { cap };
                 let h_cap = len * r;
-                let h = if h.hi < h_cap.hi { h } else { h_cap };
+                let h = if h.hi < h_cap.hi && !capped { h } else { h_cap };
                 last &= r.hi >= cap.hi && h.hi >= h_cap.hi;
                 [r, h]
             })
@@ -528,6 +529,9 @@ fn basin_at(land: &Landscape, center: &[[f64; 2]], at: &AtCentre, rho: f64, kapp
         kappa,
     })
 }
+
+/// The most energy bands of one radius (the last runs to ∞ with every reach at its cap).
+const MAX_BANDS: usize = 400;
 
 /// The factor between the ends of an energy band.
 const BAND: f64 = 1.15;
