@@ -374,9 +374,8 @@ fn remainder_matrix(
 /// The band's bound max over α ∈ [0, 1) of α e_lo + β(α) ρ², β(α) a proved lower bound on
 /// the eigenvalues of (1 − α)H − 2L + μξξᵀ/|ξ|²: α chosen by a golden-section search on
 /// the midpoint matrix's smallest eigenvalue (v is concave in α), then proved at the α
-/// found (every α is sound; the search only picks one). The error of the proof when it has
-/// no finite bound.
-fn band_bound(at: &AtCentre, lap: &IMatrix, e_lo: Interval, r1: Interval) -> (f64, Option<String>) {
+/// found (every α is sound; the search only picks one); the proof's error otherwise.
+fn band_bound(at: &AtCentre, lap: &IMatrix, e_lo: Interval, r1: Interval) -> Result<f64, String> {
     let matrix = |alpha: f64| {
         let mut m = lifted(&at.hc, &at.xi, at.norm2, at.mu, Interval::ONE - Interval::point(alpha));
         for (v, l) in m.a.iter_mut().zip(&lap.a) {
@@ -409,18 +408,9 @@ fn band_bound(at: &AtCentre, lap: &IMatrix, e_lo: Interval, r1: Interval) -> (f6
             fd = float(d);
         }
     }
-    let mut best = f64::NEG_INFINITY;
-    let mut why = None;
-    for alpha in [0.5 * (a + b)] {
-        match eigenvalue_floor(&matrix(alpha)) {
-            Ok(beta) => best = best.max((Interval::point(alpha) * e_lo + Interval::point(beta) * r1.sqr()).lo),
-            Err(e) => why = Some(e),
-        }
-    }
-    if best.is_finite() {
-        why = None;
-    }
-    (best, why)
+    let alpha = 0.5 * (a + b);
+    let beta = eigenvalue_floor(&matrix(alpha))?;
+    Ok((Interval::point(alpha) * e_lo + Interval::point(beta) * r1.sqr()).lo)
 }
 
 /// The largest α the search tries, and its steps (see [`band_bound`]).
@@ -471,21 +461,26 @@ fn basin_at(land: &Landscape, center: &[[f64; 2]], at: &AtCentre, rho: f64, kapp
             })
             .collect();
         // each band's bound stands alone: its weight is the best of κ·BAND_KAPPAS
-        let mut best = f64::NEG_INFINITY;
-        let mut why = None;
         let band = band_reach(land, at, &reach)?;
+        let mut best: Result<(f64, f64), String> = Err("no weight tried".into());
         for k in BAND_KAPPAS {
             let (lap, w) = remainder_matrix(land, at, &band, kappa * k)?;
-            let (b, y) = band_bound(at, &lap, e_lo, r1);
-            if b > best || (best == f64::NEG_INFINITY && why.is_none()) {
-                best = b.max(best);
-                why = y;
-                worst = worst.max(w);
+            match band_bound(at, &lap, e_lo, r1) {
+                Ok(b) if best.as_ref().map_or(true, |&(x, _)| b > x) => best = Ok((b, w)),
+                Err(e) if best.is_err() => best = Err(e),
+                _ => {}
             }
-            if best > need.hi && b == best {
+            if matches!(best, Ok((x, _)) if x > need.hi) {
                 break;
             }
         }
+        let (best, why) = match best {
+            Ok((b, w)) => {
+                worst = worst.max(w);
+                (b, None)
+            }
+            Err(e) => (f64::NEG_INFINITY, Some(e)),
+        };
         if best.is_nan() || best <= need.hi {
             let bound = why.unwrap_or_else(|| format!("{best:.3e}"));
             return Err(format!(
