@@ -1,6 +1,7 @@
 //! Right-hand-side and simulation cost: the paper scenario, the vessel (compiled and as
 //! expressions), the hovercraft, and lattice
-//! swarms of N = 4 … 1000 triple integrators (cost per agent must stay flat in N); 1 s of
+//! swarms of N = 4 … 1000 triple integrators (cost per agent must stay flat in N); the 20 s
+//! runs of the paper scenario and the vessel; 1 s of
 //! the generated lattice at N = 64 and 1024; one step of the equilibrium search on rings
 //! of N = 16, 50, 256 and 1024 agents.
 
@@ -46,11 +47,14 @@ fn bench_rhs(c: &mut Criterion) {
     g.finish();
 }
 
+/// The 20 s runs of scenarios/paper.toml and scenarios/vessel.toml side by side (the
+/// vessel's close-approach transient against the paper's run: README's "Speed and scale").
 fn bench_simulate(c: &mut Criterion) {
-    let s = common::paper();
     let mut g = c.benchmark_group("simulate");
     g.sample_size(10);
-    g.bench_function("paper", |b| b.iter(|| sim::simulate(&s.system, &s.initial, &s.sim, |_| {})));
+    for (name, s) in [("paper", common::paper()), ("vessel", common::vessel())] {
+        g.bench_function(name, |b| b.iter(|| sim::simulate(&s.system, &s.initial, &s.sim, |_| {})));
+    }
     g.finish();
 }
 

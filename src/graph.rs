@@ -179,7 +179,7 @@ pub fn adjacency(n: usize, pairs: &[(usize, usize)]) -> Vec<Vec<usize>> {
 /// agents get different colours whenever some agent's footprint contains both (they are
 /// at most 2h hops apart). `members[c]` lists the pairs (j, i) with i ∈ ball(j, h) and
 /// colour(i) = c, so a product seeded on colour c is split back per source agent i.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Coloring {
     /// colour of each agent
     pub color: Vec<usize>,

@@ -27,6 +27,45 @@ pub trait Dynamics: Send + Sync {
     fn phi<D: Scalar>(&self, k: usize, qbar: &[P2<D>], cols: &mut [P2<D>]);
     /// G_{i,k}(q̄_{i,k}) ∈ R^{2×2}, stored by rows; must be invertible.
     fn gain<D: Scalar>(&self, k: usize, qbar: &[P2<D>]) -> [[D; 2]; 2];
+    /// True when G_k is the identity at every state (a structural fact, like
+    /// [`Dynamics::phi_vanishes`]): the controller's solves with G_k are then skipped. The
+    /// default, false, is always correct.
+    fn gain_is_identity(&self, _k: usize) -> bool {
+        false
+    }
+    /// G_{i,k} a (a itself where G_k is the identity).
+    fn gain_mul<D: Scalar>(&self, k: usize, qbar: &[P2<D>], a: P2<D>) -> P2<D> {
+        if self.gain_is_identity(k) {
+            a
+        } else {
+            v2::mat(&self.gain(k, qbar), a)
+        }
+    }
+    /// G_{i,k}ᵀ a (a itself where G_k is the identity).
+    fn gain_tr_mul<D: Scalar>(&self, k: usize, qbar: &[P2<D>], a: P2<D>) -> P2<D> {
+        if self.gain_is_identity(k) {
+            a
+        } else {
+            v2::mat_t(&self.gain(k, qbar), a)
+        }
+    }
+    /// G_{i,k}⁻¹ a (a itself where G_k is the identity).
+    fn gain_solve<D: Scalar>(&self, k: usize, qbar: &[P2<D>], a: P2<D>) -> P2<D> {
+        if self.gain_is_identity(k) {
+            a
+        } else {
+            v2::solve(&self.gain(k, qbar), a)
+        }
+    }
+    /// G_{i,k}⁻ᵀ a (a itself where G_k is the identity).
+    fn gain_tr_solve<D: Scalar>(&self, k: usize, qbar: &[P2<D>], a: P2<D>) -> P2<D> {
+        if self.gain_is_identity(k) {
+            a
+        } else {
+            let g = self.gain(k, qbar);
+            v2::solve(&[[g[0][0], g[1][0]], [g[0][1], g[1][1]]], a)
+        }
+    }
 
     /// Φ_{i,k} v. Override for speed; the default builds the columns.
     fn phi_mul<D: Scalar>(&self, k: usize, qbar: &[P2<D>], v: &[D]) -> P2<D> {

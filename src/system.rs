@@ -291,7 +291,8 @@ impl<M: Dynamics> System<M> {
         for (i, (o, vi)) in out.chunks_mut(p).zip(v.chunks(p)).enumerate() {
             let mat = blocks.of(i);
             for (a, oa) in o.iter_mut().enumerate() {
-                for (b, &vb) in vi.iter().enumerate() {
+                // a zero entry adds nothing (a diagonal Γ is the common case)
+                for (b, &vb) in vi.iter().enumerate().filter(|&(b, _)| mat[a * p + b] != 0.0) {
                     *oa += vb * mat[a * p + b];
                 }
             }
@@ -359,8 +360,7 @@ impl<M: Dynamics> System<M> {
             for k in 1..=m {
                 let qb = self.qbar(x, i, k);
                 let next = if k < m { x[i * m + k] } else { u[i] };
-                let gk = self.model.gain(k, qb);
-                out[i * m + k - 1] = v2::add(self.model.phi_mul(k, qb, th), v2::mat(&gk, next));
+                out[i * m + k - 1] = v2::add(self.model.phi_mul(k, qb, th), self.model.gain_mul(k, qb, next));
             }
         }
         out

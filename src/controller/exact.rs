@@ -106,8 +106,8 @@ impl Recursion for Terms {
         for i in 0..n {
             for k in 1..rho {
                 let qb = sys.qbar(&pt.x, i, k);
-                let gk = sys.model.gain(k, qb);
-                dir.x[l.q(i, k)] = v2::add(sys.model.phi_mul(k, qb, th_i(i)), v2::mat(&gk, pt.x[l.q(i, k + 1)]));
+                dir.x[l.q(i, k)] =
+                    v2::add(sys.model.phi_mul(k, qb, th_i(i)), sys.model.gain_mul(k, qb, pt.x[l.q(i, k + 1)]));
             }
         }
         let (low, drift) = Tower::<D>::split(self.tower::<M, D::Lift>(sys, st, &pt.seed(&dir), rho - 1));

@@ -72,10 +72,9 @@ impl Recursion for Paper {
                 for a in std::iter::once(i).chain(sys.neighbors[i].iter().copied()) {
                     for k in 1..rho {
                         let qb = sys.qbar(&pt.x, a, k);
-                        let gk = sys.model.gain(k, qb);
                         d.x[l.q(a, k)] = v2::add(
                             sys.model.phi_mul(k, qb, &th_corr[l.theta_range(a)]),
-                            v2::mat(&gk, pt.x[l.q(a, k + 1)]),
+                            sys.model.gain_mul(k, qb, pt.x[l.q(a, k + 1)]),
                         );
                     }
                 }

@@ -6,8 +6,9 @@
 use crate::graph::Coloring;
 use crate::model::Dynamics;
 use crate::point::Point;
-use crate::scalar::{v2, Scalar, P2};
+use crate::scalar::{v2, Multi, Scalar, LANES, P2};
 use crate::system::System;
+use std::any::Any;
 
 use super::structure::Structure;
 
@@ -43,6 +44,13 @@ impl<D: Scalar> Tower<D> {
         (tower, eps)
     }
 
+    /// The ε part of the top α of a tower computed one level up, and nothing else of it
+    /// (what a directional derivative keeps).
+    pub(crate) fn top_eps(t: Tower<D::Lift>) -> Vec<P2<D>> {
+        let eps = |v: &P2<D::Lift>| [D::split(v[0]).1, D::split(v[1]).1];
+        t.alpha.last().map(|a| a.iter().map(eps).collect()).unwrap_or_default()
+    }
+
     /// The tower one level higher: α_ρ, z_ρ, τ_ρ and β_ρ appended to this one.
     pub(crate) fn push(mut self, alpha: Vec<P2<D>>, z: Vec<P2<D>>, tau: Vec<D>, beta: Vec<D>) -> Tower<D> {
         self.alpha.push(alpha);
@@ -69,7 +77,7 @@ pub(crate) fn jvp<R: Recursion, M: Dynamics, D: Scalar>(
     dir: &Point<D>,
     rho: usize,
 ) -> Vec<P2<D>> {
-    Tower::<D>::split(law.tower::<M, D::Lift>(sys, st, &pt.seed(dir), rho)).1
+    Tower::<D>::top_eps(law.tower::<M, D::Lift>(sys, st, &pt.seed(dir), rho))
 }
 
 /// The tower at level 1 (step 1) when `rho` is 1, else None; the recursions of every law
@@ -112,7 +120,7 @@ pub(crate) fn step1<M: Dynamics, D: Scalar>(sys: &System<M>, st: &Structure, pt:
                 *o += v2::dot(*c, g[i]);
             }
         }
-        alpha.push(v2::solve(&sys.model.gain(1, qb), rhs));
+        alpha.push(sys.model.gain_solve(1, qb, rhs));
     }
     Tower { alpha: vec![alpha], e: vec![g], tau, beta: vec![D::zero(); n * p] }
 }
@@ -136,26 +144,107 @@ pub(crate) fn phi_column_products<R: Recursion, M: Dynamics, D: Scalar>(
     rho: usize,
     mut take: impl FnMut(usize, usize, &[P2<D>]),
 ) {
+    // at a point (f64), the products go [`LANES`] at a time through one evaluation in
+    // `Multi`, bit for bit the same as one `Dual<f64>` evaluation each; α_{ρ−1} needs
+    // nesting levels up to ρ − 1 over `Multi`, which has MULTI_LEVEL of them
+    let in_lanes = (pt as &dyn Any).downcast_ref::<Point<f64>>().filter(|_| rho - 1 <= crate::scalar::MULTI_LEVEL);
+    if let Some(p64) = in_lanes {
+        return column_products_in_lanes(law, sys, st, p64, col, rho, |c, par, jv| {
+            let jv = (jv as &dyn Any).downcast_ref::<Vec<P2<D>>>().expect("the scalar is f64");
+            take(c, par, jv)
+        });
+    }
     let l = sys.layout();
     let mut cols = vec![v2::zero(); l.p];
+    // one direction, its class's entries written before each product and cleared after
+    let mut d = Point::zeros(l);
     for (c, class) in col.classes.iter().enumerate() {
+        // Φ_k's columns of the class's agents, once per class: (agent, k) → columns
+        let mut phis = Vec::with_capacity(class.len() * (rho - 1));
+        for &i in class {
+            for k in 1..rho {
+                sys.model.phi(k, sys.qbar(&pt.x, i, k), &mut cols);
+                phis.push(cols.clone());
+            }
+        }
         for par in 0..l.p {
-            let mut d = Point::zeros(l);
-            for &i in class {
-                for k in 1..rho {
-                    sys.model.phi(k, sys.qbar(&pt.x, i, k), &mut cols);
-                    d.x[l.q(i, k)] = cols[par];
-                }
+            let entries = class.iter().flat_map(|&i| (1..rho).map(move |k| l.q(i, k)));
+            for (at, cs) in entries.clone().zip(&phis) {
+                d.x[at] = cs[par];
             }
             // Φ_k e_l ≡ 0 for every k < ρ (e.g. a parameter entering only higher orders):
             // the product vanishes, skip it
-            if d.x.iter().all(|q| q[0].is_exact_zero() && q[1].is_exact_zero()) {
-                continue;
+            let vanishes = phis.iter().all(|cs| cs[par][0].is_exact_zero() && cs[par][1].is_exact_zero());
+            if !vanishes {
+                let jv = jvp(law, sys, st, pt, &d, rho - 1);
+                take(c, par, &jv);
             }
-            let jv = jvp(law, sys, st, pt, &d, rho - 1);
-            take(c, par, &jv);
+            for at in entries {
+                d.x[at] = v2::zero();
+            }
         }
     }
+}
+
+/// [`phi_column_products`] at a point: the same directions in the same order, each a lane
+/// of a [`Multi`] evaluation of α_{ρ−1}, [`LANES`] per evaluation.
+fn column_products_in_lanes<R: Recursion, M: Dynamics>(
+    law: &R,
+    sys: &System<M>,
+    st: &Structure,
+    pt: &Point<f64>,
+    col: &Coloring,
+    rho: usize,
+    mut take: impl FnMut(usize, usize, &Vec<P2<f64>>),
+) {
+    let l = sys.layout();
+    let lift = |p: &Point<f64>| Point {
+        t: Multi::from_re(p.t),
+        x: p.x.iter().map(|q| [Multi::from_re(q[0]), Multi::from_re(q[1])]).collect(),
+        th: p.th.iter().map(|&a| Multi::from_re(a)).collect(),
+    };
+    let mut lanes: Point<Multi> = lift(pt);
+    let mut pending: Vec<(usize, usize)> = Vec::with_capacity(LANES);
+    let mut flush = |lanes: &mut Point<Multi>, pending: &mut Vec<(usize, usize)>| {
+        if pending.is_empty() {
+            return;
+        }
+        let t = law.tower::<M, Multi>(sys, st, lanes, rho - 1);
+        let top = t.alpha.last().expect("a tower has a level");
+        for (k, &(c, par)) in pending.iter().enumerate() {
+            let jv: Vec<P2<f64>> = top.iter().map(|a| [a[0].eps[k], a[1].eps[k]]).collect();
+            take(c, par, &jv);
+        }
+        pending.clear();
+        *lanes = lift(pt);
+    };
+    let mut cols = vec![v2::zero::<f64>(); l.p];
+    for (c, class) in col.classes.iter().enumerate() {
+        let mut phis = Vec::with_capacity(class.len() * (rho - 1));
+        for &i in class {
+            for k in 1..rho {
+                sys.model.phi(k, sys.qbar(&pt.x, i, k), &mut cols);
+                phis.push(cols.clone());
+            }
+        }
+        for par in 0..l.p {
+            // Φ_k e_l ≡ 0 for every k < ρ: the product vanishes, skip it (as one at a time)
+            if phis.iter().all(|cs| cs[par][0] == 0.0 && cs[par][1] == 0.0) {
+                continue;
+            }
+            let lane = pending.len();
+            let entries = class.iter().flat_map(|&i| (1..rho).map(move |k| l.q(i, k)));
+            for (at, cs) in entries.zip(&phis) {
+                lanes.x[at][0].eps[lane] = cs[par][0];
+                lanes.x[at][1].eps[lane] = cs[par][1];
+            }
+            pending.push((c, par));
+            if pending.len() == LANES {
+                flush(&mut lanes, &mut pending);
+            }
+        }
+    }
+    flush(&mut lanes, &mut pending);
 }
 
 /// The products along unit Θ̂-directions: for each colour class c and parameter l, the
@@ -172,13 +261,16 @@ pub(crate) fn theta_unit_products<R: Recursion, M: Dynamics, D: Scalar>(
     mut take: impl FnMut(usize, &[P2<D>]),
 ) {
     let l = sys.layout();
+    let mut d = Point::zeros(l);
     for par in 0..l.p {
-        let mut d = Point::zeros(l);
         for &i in &classes[c] {
             d.th[l.theta(i, par)] = D::one();
         }
         let jv = jvp(law, sys, st, pt, &d, rho - 1);
         take(par, &jv);
+        for &i in &classes[c] {
+            d.th[l.theta(i, par)] = D::zero();
+        }
     }
 }
 
@@ -199,14 +291,13 @@ pub(crate) fn assemble_alpha<M: Dynamics, D: Scalar>(
     (0..sys.n)
         .map(|i| {
             let qb = sys.qbar(&pt.x, i, rho);
-            let g_prev = sys.model.gain(rho - 1, sys.qbar(&pt.x, i, rho - 1));
             let mut rhs = v2::scale(D::c(-sys.kappa(i, rho)), z[i]);
             if coupling {
-                rhs = v2::sub(rhs, v2::mat_t(&g_prev, e_prev[i]));
+                rhs = v2::sub(rhs, sys.model.gain_tr_mul(rho - 1, sys.qbar(&pt.x, i, rho - 1), e_prev[i]));
             }
             rhs = v2::sub(rhs, sys.model.phi_mul(rho, qb, &theta[l.theta_range(i)]));
             rhs = v2::add(rhs, v2::add(a[i], b[i]));
-            v2::solve(&sys.model.gain(rho, qb), rhs)
+            sys.model.gain_solve(rho, qb, rhs)
         })
         .collect()
 }
@@ -221,10 +312,6 @@ pub(crate) fn assemble_alpha<M: Dynamics, D: Scalar>(
 pub(crate) mod level1 {
     use super::*;
 
-    fn transpose<D: Scalar>(m: [[D; 2]; 2]) -> [[D; 2]; 2] {
-        [[m[0][0], m[1][0]], [m[0][1], m[1][1]]]
-    }
-
     /// B_1 v = (−G_{1,i}⁻¹ Φ_{1,i} v_i)_i for a stacked parameter vector v.
     pub(crate) fn b1_mul<M: Dynamics, D: Scalar>(sys: &System<M>, pt: &Point<D>, v: &[D]) -> Vec<P2<D>> {
         let l = sys.layout();
@@ -232,7 +319,7 @@ pub(crate) mod level1 {
             .map(|i| {
                 let qb = sys.qbar(&pt.x, i, 1);
                 let f = sys.model.phi_mul(1, qb, &v[l.theta_range(i)]);
-                v2::solve(&sys.model.gain(1, qb), v2::scale(-D::one(), f))
+                sys.model.gain_solve(1, qb, v2::scale(-D::one(), f))
             })
             .collect()
     }
@@ -242,7 +329,7 @@ pub(crate) mod level1 {
         let l = sys.layout();
         for i in 0..sys.n {
             let qb = sys.qbar(&pt.x, i, 1);
-            let v = v2::solve(&transpose(sys.model.gain(1, qb)), z[i]);
+            let v = sys.model.gain_tr_solve(1, qb, z[i]);
             sys.model.phi_tr_mul(1, qb, v2::scale(-D::one(), v), &mut out[l.theta_range(i)]);
         }
     }
@@ -271,7 +358,7 @@ pub(crate) mod level1 {
         let mut x: Vec<P2<D::Lift>> = pt.x.iter().map(|&q| lift2(q)).collect();
         for i in 0..sys.n {
             let qb = sys.qbar(&pt.x, i, 1);
-            let mut v = v2::solve(&transpose(sys.model.gain(1, qb)), z[i]);
+            let mut v = sys.model.gain_tr_solve(1, qb, z[i]);
             if shared.is_none() {
                 v = v2::scale(D::c(sys.kappa(i, 1)), v);
             }
@@ -294,7 +381,7 @@ pub(crate) mod level1 {
                     dq[c] = D::one();
                     let qb = [[D::seed(q[0], dq[0]), D::seed(q[1], dq[1])]];
                     let s = v2::sub(v2::sub(y1, gi), sys.model.phi_mul(1, &qb, th));
-                    let a = v2::solve(&sys.model.gain(1, &qb), s);
+                    let a = sys.model.gain_solve(1, &qb, s);
                     *rc += eps(a[0]) * z[i][0] + eps(a[1]) * z[i][1];
                 }
                 r

@@ -32,6 +32,9 @@ impl Dynamics for IntegratorChainLip {
     fn gain<D: Scalar>(&self, _k: usize, _qbar: &[P2<D>]) -> [[D; 2]; 2] {
         identity()
     }
+    fn gain_is_identity(&self, _k: usize) -> bool {
+        true
+    }
     fn phi_mul<D: Scalar>(&self, k: usize, qbar: &[P2<D>], v: &[D]) -> P2<D> {
         if k < self.m {
             return v2::zero();

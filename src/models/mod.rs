@@ -63,6 +63,9 @@ macro_rules! models {
             fn gain<D: Scalar>(&self, k: usize, qbar: &[P2<D>]) -> [[D; 2]; 2] {
                 match self { $(BuiltinModel::$variant(m) => m.gain(k, qbar)),* }
             }
+            fn gain_is_identity(&self, k: usize) -> bool {
+                match self { $(BuiltinModel::$variant(m) => m.gain_is_identity(k)),* }
+            }
             fn phi_mul<D: Scalar>(&self, k: usize, qbar: &[P2<D>], v: &[D]) -> P2<D> {
                 match self { $(BuiltinModel::$variant(m) => m.phi_mul(k, qbar, v)),* }
             }

@@ -24,11 +24,13 @@
 
 mod dual;
 pub mod interval;
+mod multi;
 mod number;
 pub mod transcendental;
 
 pub use dual::Dual;
 pub use interval::Interval;
+pub use multi::{Multi, LANES};
 pub use number::{abs, max, min, select, select2, Branch, Scalar, P2};
 
 /// The highest plant order m the exact controller accepts (u = α_m needs m − 1 nested
@@ -38,6 +40,33 @@ pub const MAX_ORDER: usize = 6;
 
 /// Number of nesting levels available above the base (`f64` or [`Interval`]).
 pub const MAX_LEVEL: usize = MAX_ORDER + 2;
+
+/// `f64::sin_cos`, remembered per thread for recent arguments (a direct-mapped table of 64
+/// entries keyed by the argument's bits, so the result is bit for bit `f64::sin_cos`'s).
+///
+/// Every sine or cosine of a dual number, at any nesting level, ends in one `sin_cos` of
+/// its real part at the bottom, and the exact controller's tower evaluates the same
+/// functions of the same state again in each of its directional derivatives: the vessel's
+/// current field cos(q_y/2), sin(q_x/2) and a sinusoidal region about 500 times per
+/// right-hand side for a dozen distinct arguments (docs/guide/performance.md).
+fn sin_cos_remembered(x: f64) -> (f64, f64) {
+    use std::cell::Cell;
+    // every entry starts as sin 0 = 0, cos 0 = 1 of the argument +0.0: a hit is always right
+    thread_local! {
+        static TABLE: [Cell<(u64, f64, f64)>; 64] = const { [const { Cell::new((0, 0.0, 1.0)) }; 64] };
+    }
+    let bits = x.to_bits();
+    let slot = (bits.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 58) as usize;
+    TABLE.with(|t| {
+        let (key, s, c) = t[slot].get();
+        if key == bits {
+            return (s, c);
+        }
+        let (s, c) = f64::sin_cos(x);
+        t[slot].set((bits, s, c));
+        (s, c)
+    })
+}
 
 impl Scalar for f64 {
     type Lift = L1;
@@ -88,7 +117,7 @@ impl Scalar for f64 {
     }
     #[inline]
     fn sin_cos(self) -> (f64, f64) {
-        f64::sin_cos(self)
+        sin_cos_remembered(self)
     }
     #[inline]
     fn sin(self) -> f64 {
@@ -306,11 +335,12 @@ macro_rules! levels {
             levels!(@body);
             fn seed(_re: Self, _eps: Self) -> Self::Lift {
                 unreachable!(
-                    "nesting level {MAX_LEVEL} cannot be lifted; orders are capped at {MAX_ORDER} when a scenario is read"
+                    "nesting level {} cannot be lifted; orders are capped at {MAX_ORDER} when a scenario is read",
+                    $lvl
                 )
             }
             fn split(_x: Self::Lift) -> (Self, Self) {
-                unreachable!("nesting level {MAX_LEVEL} cannot be lifted")
+                unreachable!("nesting level {} cannot be lifted", $lvl)
             }
         }
     };
@@ -423,6 +453,18 @@ levels!(5, L5 => L6);
 levels!(6, L6 => L7);
 levels!(7, L7 => L8);
 levels!(top MAX_LEVEL, L8);
+
+/// Level 2 over [`Multi`] (level 1: a value and [`LANES`] directional derivatives), the top
+/// of that tower: [`MULTI_LEVEL`].
+pub type V2 = Dual<Multi>;
+
+/// The top nesting level over [`Multi`]. Lanes serve one product through α_{ρ−1} at a point,
+/// which needs levels up to ρ − 1; every level compiled in costs build time (each is a
+/// copy of the tower), so the controller takes the products in lanes for ρ ≤ 3 and one at a
+/// time above.
+pub const MULTI_LEVEL: usize = 2;
+
+levels!(top MULTI_LEVEL, V2);
 
 /// Nesting level 1 over [`Interval`]: a value and a derivative, both enclosed.
 pub type I1 = Dual<Interval>;

@@ -216,6 +216,9 @@ impl Dynamics for ExprModel {
         let e = |r: usize, c: usize| lv.gain[r][c].eval(qbar);
         [[e(0, 0), e(0, 1)], [e(1, 0), e(1, 1)]]
     }
+    fn gain_is_identity(&self, k: usize) -> bool {
+        self.levels[k - 1].gain_const == Some([[1.0, 0.0], [0.0, 1.0]])
+    }
     fn phi_mul<D: Scalar>(&self, k: usize, qbar: &[P2<D>], v: &[D]) -> P2<D> {
         let mut out = v2::zero();
         for (r, c, e) in &self.levels[k - 1].phi {

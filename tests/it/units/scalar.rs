@@ -234,3 +234,60 @@ fn min_max_abs_over_intervals_are_sound_and_at_points_pick_a_side() {
     // a derivative the function has is kept: on [0.5, 1], |x|' = 1
     assert_eq!(scalar::abs(I1::new(y, Interval::ONE)).eps, Interval::ONE);
 }
+
+fn total<D: Scalar>(a: [D; 3]) -> D {
+    a.into_iter().sum()
+}
+
+/// Lane k of a `Multi` is the ε part of the `Dual<f64>` seeded with direction k, bit for
+/// bit, through every elementary function and operation (what makes the controller's
+/// products in lanes equal to the products one at a time).
+#[test]
+fn multi_lanes_are_bit_for_bit_duals_seeded_one_direction_each() {
+    use corral::scalar::{Multi, LANES};
+    let dirs: [f64; LANES] = std::array::from_fn(|k| (k as f64 * 0.77 - 2.1) * if k == 3 { 0.0 } else { 1.0 });
+    let (mut checked, mut finite) = (0, 0);
+    macro_rules! same {
+        ($x:expr, $name:expr, |$v:ident| $body:expr) => {{
+            let m = (|$v: Multi| $body)(Multi::new($x, dirs));
+            for (k, &d) in dirs.iter().enumerate() {
+                let a = (|$v: L1| $body)(L1::new($x, d));
+                let bits = |v: f64| if v.is_nan() { u64::MAX } else { v.to_bits() };
+                assert_eq!(bits(m.re), bits(a.re), "{} at {}: value", $name, $x);
+                assert_eq!(bits(m.eps[k]), bits(a.eps), "{} at {}: lane {k}", $name, $x);
+                checked += 1;
+                finite += usize::from(a.eps.is_finite());
+            }
+        }};
+    }
+    for j in 0..80 {
+        let x = -4.0 + 0.1037 * j as f64;
+        same!(x, "recip", |v| v.recip());
+        same!(x, "powi 3", |v| v.powi(3));
+        same!(x, "powi -2", |v| v.powi(-2));
+        same!(x, "powf 2.5", |v| v.abs().powf(2.5));
+        same!(x, "powd", |v| (v * v + 1.0).powd(v * 0.3));
+        same!(x, "sqrt", |v| (v * v + 0.5).sqrt());
+        same!(x, "exp", |v| v.exp());
+        same!(x, "ln", |v| (v * v + 0.1).ln());
+        same!(x, "sin cos", |v| v.sin() * v.cos() + v.sin_cos().0);
+        same!(x, "tan", |v| v.tan());
+        same!(x, "tanh sinh cosh", |v| v.tanh() + v.sinh() * v.cosh());
+        same!(x, "atan", |v| v.atan());
+        same!(x, "abs", |v| v.abs());
+        same!(x, "arithmetic", |v| {
+            let mut w = (v * 3.0 - 1.0) / (v * v + 2.0) + v / 7.0 - (-v);
+            w += v;
+            w *= 0.5;
+            w -= 1.25;
+            w /= v + 9.0;
+            total([w, v, w * v])
+        });
+        same!(x, "select", |v| scalar::max(v, v * v - 1.0) + scalar::min(v, -v + 0.3));
+    }
+    assert!(finite > checked * 9 / 10, "{finite} of {checked} finite");
+    // the parts beyond a function's smoothness are unknown, lane by lane
+    let s = Multi::new(0.4, dirs).smooth_to(0);
+    assert!(s.re == 0.4 && s.eps.iter().all(|e| e.is_nan()));
+    assert!(Multi::from_re(0.0).is_exact_zero() && !Multi::new(0.0, dirs).is_exact_zero());
+}
