@@ -35,9 +35,15 @@ impl<D: Scalar> Tower<D> {
         };
         let re_vec = |v: &[P2<D::Lift>]| v.iter().map(|x| sp(x).0).collect::<Vec<_>>();
         let eps = t.alpha.last().map(|a| a.iter().map(|x| sp(x).1).collect()).unwrap_or_default();
+        // room for the level the caller pushes next
+        let levels = |v: &[Vec<P2<D::Lift>>]| {
+            let mut out = Vec::with_capacity(v.len() + 1);
+            out.extend(v.iter().map(|a| re_vec(a)));
+            out
+        };
         let tower = Tower {
-            alpha: t.alpha.iter().map(|a| re_vec(a)).collect(),
-            e: t.e.iter().map(|a| re_vec(a)).collect(),
+            alpha: levels(&t.alpha),
+            e: levels(&t.e),
             tau: t.tau.iter().map(|&x| D::split(x).0).collect(),
             beta: t.beta.iter().map(|&x| D::split(x).0).collect(),
         };
@@ -155,35 +161,52 @@ pub(crate) fn phi_column_products<R: Recursion, M: Dynamics, D: Scalar>(
         });
     }
     let l = sys.layout();
-    let mut cols = vec![v2::zero(); l.p];
     // one direction, its class's entries written before each product and cleared after
     let mut d = Point::zeros(l);
     for (c, class) in col.classes.iter().enumerate() {
-        // Φ_k's columns of the class's agents, once per class: (agent, k) → columns
-        let mut phis = Vec::with_capacity(class.len() * (rho - 1));
-        for &i in class {
-            for k in 1..rho {
-                sys.model.phi(k, sys.qbar(&pt.x, i, k), &mut cols);
-                phis.push(cols.clone());
-            }
-        }
-        for par in 0..l.p {
-            let entries = class.iter().flat_map(|&i| (1..rho).map(move |k| l.q(i, k)));
-            for (at, cs) in entries.clone().zip(&phis) {
+        let phis = class_columns(sys, pt, class, rho);
+        for par in (0..l.p).filter(|&par| !vanishes(&phis, par)) {
+            for (at, cs) in class_entries(sys, class, rho).zip(&phis) {
                 d.x[at] = cs[par];
             }
-            // Φ_k e_l ≡ 0 for every k < ρ (e.g. a parameter entering only higher orders):
-            // the product vanishes, skip it
-            let vanishes = phis.iter().all(|cs| cs[par][0].is_exact_zero() && cs[par][1].is_exact_zero());
-            if !vanishes {
-                let jv = jvp(law, sys, st, pt, &d, rho - 1);
-                take(c, par, &jv);
-            }
-            for at in entries {
+            let jv = jvp(law, sys, st, pt, &d, rho - 1);
+            take(c, par, &jv);
+            for at in class_entries(sys, class, rho) {
                 d.x[at] = v2::zero();
             }
         }
     }
+}
+
+/// Φ_k's columns at each agent of a colour class for k < ρ, in the order of
+/// [`class_entries`]: the class's seed direction of parameter l holds column l of each.
+fn class_columns<M: Dynamics, D: Scalar>(
+    sys: &System<M>,
+    pt: &Point<D>,
+    class: &[usize],
+    rho: usize,
+) -> Vec<Vec<P2<D>>> {
+    let mut cols = vec![v2::zero(); sys.p()];
+    let mut out = Vec::with_capacity(class.len() * (rho - 1));
+    for &i in class {
+        for k in 1..rho {
+            sys.model.phi(k, sys.qbar(&pt.x, i, k), &mut cols);
+            out.push(cols.clone());
+        }
+    }
+    out
+}
+
+/// Where a class's seed direction is written: q_{i,k} for each agent i of the class, k < ρ.
+fn class_entries<'a, M: Dynamics>(sys: &System<M>, class: &'a [usize], rho: usize) -> impl Iterator<Item = usize> + 'a {
+    let l = sys.layout();
+    class.iter().flat_map(move |&i| (1..rho).map(move |k| l.q(i, k)))
+}
+
+/// Φ_k e_l ≡ 0 on the class for every k < ρ (e.g. a parameter entering only higher
+/// orders): the product vanishes and is skipped.
+fn vanishes<D: Scalar>(phis: &[Vec<P2<D>>], par: usize) -> bool {
+    phis.iter().all(|cs| cs[par][0].is_exact_zero() && cs[par][1].is_exact_zero())
 }
 
 /// [`phi_column_products`] at a point: the same directions in the same order, each a lane
@@ -218,23 +241,11 @@ fn column_products_in_lanes<R: Recursion, M: Dynamics>(
         pending.clear();
         *lanes = lift(pt);
     };
-    let mut cols = vec![v2::zero::<f64>(); l.p];
     for (c, class) in col.classes.iter().enumerate() {
-        let mut phis = Vec::with_capacity(class.len() * (rho - 1));
-        for &i in class {
-            for k in 1..rho {
-                sys.model.phi(k, sys.qbar(&pt.x, i, k), &mut cols);
-                phis.push(cols.clone());
-            }
-        }
-        for par in 0..l.p {
-            // Φ_k e_l ≡ 0 for every k < ρ: the product vanishes, skip it (as one at a time)
-            if phis.iter().all(|cs| cs[par][0] == 0.0 && cs[par][1] == 0.0) {
-                continue;
-            }
+        let phis = class_columns(sys, pt, class, rho);
+        for par in (0..l.p).filter(|&par| !vanishes(&phis, par)) {
             let lane = pending.len();
-            let entries = class.iter().flat_map(|&i| (1..rho).map(move |k| l.q(i, k)));
-            for (at, cs) in entries.zip(&phis) {
+            for (at, cs) in class_entries(sys, class, rho).zip(&phis) {
                 lanes.x[at][0].eps[lane] = cs[par][0];
                 lanes.x[at][1].eps[lane] = cs[par][1];
             }
