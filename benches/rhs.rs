@@ -1,6 +1,6 @@
 //! Right-hand-side and simulation cost: the paper scenario, the vessel (compiled and as
 //! expressions), the hovercraft, and lattice
-//! swarms of N = 4 … 1000 triple integrators (cost per agent must stay flat in N); the 20 s
+//! swarms of N = 4 … 10⁴ triple integrators (cost per agent must stay flat in N); the 20 s
 //! runs of the paper scenario and the vessel; 1 s of
 //! the generated lattice at N = 64 and 1024; one step of the equilibrium search on rings
 //! of N = 16, 50, 256 and 1024 agents.
@@ -35,7 +35,7 @@ fn bench_rhs(c: &mut Criterion) {
         });
     }
     let mut g = c.benchmark_group("rhs_lattice");
-    for n in [4usize, 50, 200, 1000] {
+    for n in [4usize, 50, 200, 1000, 10_000] {
         let s = lattice(n);
         let y = s.initial.to_state();
         let mut dy = vec![0.0; y.len()];

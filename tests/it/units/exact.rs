@@ -210,6 +210,48 @@ fn products_in_lanes_are_bit_for_bit_the_products_one_at_a_time() {
 }
 
 #[test]
+fn above_the_levels_of_multi_the_products_go_one_at_a_time() {
+    // an expression plant of order 4 with uncertainty at every order: at level 4 the
+    // products through α_3 need 3 levels over `Multi`, which has 2, so they go one at a
+    // time (a wrong guard would reach the top level's unreachable lift and panic)
+    let level = |gain: [[&str; 2]; 2], phi: [[&str; 2]; 2]| corral::models::RawLevel {
+        gain: gain.iter().map(|r| r.iter().map(|e| e.to_string()).collect()).collect(),
+        phi: phi.iter().map(|r| r.iter().map(|e| e.to_string()).collect()).collect(),
+    };
+    let identity = [["1", "0"], ["0", "1"]];
+    let levels = [
+        level([["1 + 0.3*sin(x1)", "0.2*y1"], ["-0.1", "1 + 0.2*cos(y1)"]], [["sin(y1)", "0"], ["x1*y1", "0"]]),
+        level(identity, [["0", "-x2"], ["0", "-y2"]]),
+        level(identity, [["-x3", "0"], ["-y3", "0"]]),
+        level(identity, [["0", "-x4"], ["0", "-y4"]]),
+    ];
+    let s = vessel();
+    let sys = &s.system;
+    let order4 = System {
+        model: corral::models::ExprModel::new(&levels, 2, false).unwrap(),
+        n: sys.n,
+        theta: vec![0.4; sys.n * 2],
+        region: sys.region.clone(),
+        pot: sys.pot.clone(),
+        kappa: corral::gains::PerAgent::shared(vec![0.5, 4.0, 4.0, 4.0]),
+        gamma: corral::gains::PerAgent::shared(vec![0.5, 0.1, 0.1, 0.3]),
+        gamma_inv: corral::gains::PerAgent::shared(vec![0.0; 4]),
+        neighbors: sys.neighbors.clone(),
+        custom: None,
+        implementation: Default::default(),
+        collision_pairs: sys.collision_pairs,
+        controller: sys.controller,
+        jacobian: sys.jacobian,
+    };
+    assert!(order4.unmatched_below(4) && corral::scalar::MULTI_LEVEL < 3);
+    let mut start = Point::zeros(order4.layout());
+    for i in 0..order4.n {
+        start.x[order4.layout().pos(i)] = s.initial.x[sys.layout().pos(i)];
+    }
+    assert!(lanes_agree(&order4, &start, "order 4") > 100);
+}
+
+#[test]
 fn colourings_follow_the_pairs_of_each_state() {
     // a line of five vessels, then the fourth moved next to the first (a sensed collision
     // pair the line does not have), then back: each state's colourings are the ones a
