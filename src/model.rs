@@ -35,36 +35,19 @@ pub trait Dynamics: Send + Sync {
     }
     /// G_{i,k} a (a itself where G_k is the identity).
     fn gain_mul<D: Scalar>(&self, k: usize, qbar: &[P2<D>], a: P2<D>) -> P2<D> {
-        if self.gain_is_identity(k) {
-            a
-        } else {
-            v2::mat(&self.gain(k, qbar), a)
-        }
+        unless_identity(self, k, qbar, a, |g, a| v2::mat(g, a))
     }
     /// G_{i,k}ᵀ a (a itself where G_k is the identity).
     fn gain_tr_mul<D: Scalar>(&self, k: usize, qbar: &[P2<D>], a: P2<D>) -> P2<D> {
-        if self.gain_is_identity(k) {
-            a
-        } else {
-            v2::mat_t(&self.gain(k, qbar), a)
-        }
+        unless_identity(self, k, qbar, a, |g, a| v2::mat_t(g, a))
     }
     /// G_{i,k}⁻¹ a (a itself where G_k is the identity).
     fn gain_solve<D: Scalar>(&self, k: usize, qbar: &[P2<D>], a: P2<D>) -> P2<D> {
-        if self.gain_is_identity(k) {
-            a
-        } else {
-            v2::solve(&self.gain(k, qbar), a)
-        }
+        unless_identity(self, k, qbar, a, |g, a| v2::solve(g, a))
     }
     /// G_{i,k}⁻ᵀ a (a itself where G_k is the identity).
     fn gain_tr_solve<D: Scalar>(&self, k: usize, qbar: &[P2<D>], a: P2<D>) -> P2<D> {
-        if self.gain_is_identity(k) {
-            a
-        } else {
-            let g = self.gain(k, qbar);
-            v2::solve(&[[g[0][0], g[1][0]], [g[0][1], g[1][1]]], a)
-        }
+        unless_identity(self, k, qbar, a, |g, a| v2::solve(&[[g[0][0], g[1][0]], [g[0][1], g[1][1]]], a))
     }
 
     /// Φ_{i,k} v. Override for speed; the default builds the columns.
@@ -111,6 +94,21 @@ pub trait Dynamics: Send + Sync {
         for (o, c) in out.iter_mut().zip(&cols) {
             *o += v2::dot(*c, z);
         }
+    }
+}
+
+/// `op(G_k, a)`, or `a` itself where the model declares G_k the identity (no G_k evaluated).
+fn unless_identity<M: Dynamics + ?Sized, D: Scalar>(
+    model: &M,
+    k: usize,
+    qbar: &[P2<D>],
+    a: P2<D>,
+    op: impl FnOnce(&[[D; 2]; 2], P2<D>) -> P2<D>,
+) -> P2<D> {
+    if model.gain_is_identity(k) {
+        a
+    } else {
+        op(&model.gain(k, qbar), a)
     }
 }
 

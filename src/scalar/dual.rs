@@ -8,7 +8,7 @@
 
 use super::number::{Branch, Scalar};
 use std::iter::Sum;
-use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
+use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// `re + ε·eps`, ε² = 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -117,19 +117,7 @@ impl<T: Scalar> Div<f64> for Dual<T> {
     }
 }
 
-macro_rules! assign {
-    ($($tr:ident $f:ident $op:tt $rhs:ty),*) => {$(
-        impl<T: Scalar> $tr<$rhs> for Dual<T> {
-            #[inline]
-            fn $f(&mut self, o: $rhs) {
-                *self = *self $op o;
-            }
-        }
-    )*};
-}
-assign!(AddAssign add_assign + Dual<T>, SubAssign sub_assign - Dual<T>, MulAssign mul_assign * Dual<T>,
-    DivAssign div_assign / Dual<T>, AddAssign add_assign + f64, SubAssign sub_assign - f64,
-    MulAssign mul_assign * f64, DivAssign div_assign / f64);
+assign_ops!([T: Scalar] Dual<T>);
 
 impl<T: Scalar> Sum for Dual<T> {
     #[inline]

@@ -17,7 +17,7 @@
 
 use serde::{Deserialize, Serialize};
 use std::iter::Sum;
-use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
+use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// A closed interval [lo, hi] of reals (lo ≤ hi; both may be infinite).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -357,19 +357,7 @@ impl Div<f64> for Interval {
     }
 }
 
-macro_rules! assign {
-    ($($tr:ident $f:ident $op:tt $rhs:ty),*) => {$(
-        impl $tr<$rhs> for Interval {
-            #[inline]
-            fn $f(&mut self, o: $rhs) {
-                *self = *self $op o;
-            }
-        }
-    )*};
-}
-assign!(AddAssign add_assign + Interval, SubAssign sub_assign - Interval, MulAssign mul_assign * Interval,
-    DivAssign div_assign / Interval, AddAssign add_assign + f64, SubAssign sub_assign - f64,
-    MulAssign mul_assign * f64, DivAssign div_assign / f64);
+assign_ops!([] Interval);
 
 impl Sum for Interval {
     fn sum<I: Iterator<Item = Interval>>(iter: I) -> Interval {

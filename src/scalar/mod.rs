@@ -22,6 +22,31 @@
 //! concludes from them. A scalar has no comparison operators: a branch on a value cannot
 //! be written any other way.
 
+/// The compound assignments (`+=` … `/=`, by the type itself and by f64) of a number type
+/// from its binary operators: `assign_ops!([generics] Type)`.
+macro_rules! assign_ops {
+    ([$($g:tt)*] $t:ty) => {
+        assign_ops!(@one [$($g)*] $t, AddAssign add_assign +);
+        assign_ops!(@one [$($g)*] $t, SubAssign sub_assign -);
+        assign_ops!(@one [$($g)*] $t, MulAssign mul_assign *);
+        assign_ops!(@one [$($g)*] $t, DivAssign div_assign /);
+    };
+    (@one [$($g:tt)*] $t:ty, $tr:ident $f:ident $op:tt) => {
+        impl<$($g)*> std::ops::$tr<$t> for $t {
+            #[inline]
+            fn $f(&mut self, o: $t) {
+                *self = *self $op o;
+            }
+        }
+        impl<$($g)*> std::ops::$tr<f64> for $t {
+            #[inline]
+            fn $f(&mut self, o: f64) {
+                *self = *self $op o;
+            }
+        }
+    };
+}
+
 mod dual;
 pub mod interval;
 mod multi;

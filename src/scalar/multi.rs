@@ -12,7 +12,7 @@
 use super::dual::Dual;
 use super::number::{Branch, Scalar};
 use std::iter::Sum;
-use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Sub, SubAssign};
+use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// The number of directions a [`Multi`] carries.
 pub const LANES: usize = 8;
@@ -136,19 +136,7 @@ impl Div<f64> for Multi {
     }
 }
 
-macro_rules! assign {
-    ($($tr:ident $f:ident $op:tt $rhs:ty),*) => {$(
-        impl $tr<$rhs> for Multi {
-            #[inline]
-            fn $f(&mut self, o: $rhs) {
-                *self = *self $op o;
-            }
-        }
-    )*};
-}
-assign!(AddAssign add_assign + Multi, SubAssign sub_assign - Multi, MulAssign mul_assign * Multi,
-    DivAssign div_assign / Multi, AddAssign add_assign + f64, SubAssign sub_assign - f64,
-    MulAssign mul_assign * f64, DivAssign div_assign / f64);
+assign_ops!([] Multi);
 
 impl Sum for Multi {
     #[inline]

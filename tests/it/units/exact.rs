@@ -13,14 +13,47 @@ use corral::scalar::L1;
 use corral::scenario::{Overrides, Scenario};
 use corral::system::System;
 
+/// One level of an expression model from its G_k and Φ_k entries.
+fn level(gain: [[&str; 2]; 2], phi: [[&str; 2]; 2]) -> corral::models::RawLevel {
+    corral::models::RawLevel {
+        gain: gain.iter().map(|r| r.iter().map(|e| e.to_string()).collect()).collect(),
+        phi: phi.iter().map(|r| r.iter().map(|e| e.to_string()).collect()).collect(),
+    }
+}
+
+/// The vessel scenario's agents, region, potentials and pairs with an expression plant of
+/// p = 2 (θ = 0.4, Γ = [[0.5, 0.1], [0.1, 0.3]]) and gains κ, and its start: the vessel's
+/// positions, every higher state and estimate 0.
+fn on_the_vessel(model: corral::models::ExprModel, kappa: Vec<f64>) -> (System<corral::models::ExprModel>, Point<f64>) {
+    let s = vessel();
+    let sys = &s.system;
+    let built = System {
+        model,
+        n: sys.n,
+        theta: vec![0.4; sys.n * 2],
+        region: sys.region.clone(),
+        pot: sys.pot.clone(),
+        kappa: corral::gains::PerAgent::shared(kappa),
+        gamma: corral::gains::PerAgent::shared(vec![0.5, 0.1, 0.1, 0.3]),
+        gamma_inv: corral::gains::PerAgent::shared(vec![0.0; 4]),
+        neighbors: sys.neighbors.clone(),
+        custom: None,
+        implementation: Default::default(),
+        collision_pairs: sys.collision_pairs,
+        controller: sys.controller,
+        jacobian: sys.jacobian,
+    };
+    let mut start = Point::zeros(built.layout());
+    for i in 0..built.n {
+        start.x[built.layout().pos(i)] = s.initial.x[sys.layout().pos(i)];
+    }
+    (built, start)
+}
+
 /// m = 3, p = 2: G_1(q) = [[1 + 0.3 sin q_x, 0.2 q_y], [−0.1, 1 + 0.2 cos q_y]],
 /// Φ_1 = [(sin q_y, q_x q_y), 0], Φ_2 = [0, −q_2], Φ_3 = [−q_3, 0], G_2 = G_3 = I,
 /// written as an expression model.
 fn bent() -> corral::models::ExprModel {
-    let level = |gain: [[&str; 2]; 2], phi: [[&str; 2]; 2]| corral::models::RawLevel {
-        gain: gain.iter().map(|r| r.iter().map(|e| e.to_string()).collect()).collect(),
-        phi: phi.iter().map(|r| r.iter().map(|e| e.to_string()).collect()).collect(),
-    };
     let levels = [
         level([["1 + 0.3*sin(x1)", "0.2*y1"], ["-0.1", "1 + 0.2*cos(y1)"]], [["sin(y1)", "0"], ["x1*y1", "0"]]),
         level([["1", "0"], ["0", "1"]], [["0", "-x2"], ["0", "-y2"]]),
@@ -95,27 +128,7 @@ fn closed_level1_products_agree_with_the_seeded_ones() {
     let w = agree(&s.system, &start);
     assert!(w < 1e-12, "vessel: worst relative difference {w:e}");
 
-    let sys = &s.system;
-    let bent = System {
-        model: bent(),
-        n: sys.n,
-        theta: vec![0.4; sys.n * 2],
-        region: sys.region.clone(),
-        pot: sys.pot.clone(),
-        kappa: sys.kappa.clone(),
-        gamma: corral::gains::PerAgent::shared(vec![0.5, 0.1, 0.1, 0.3]),
-        gamma_inv: corral::gains::PerAgent::shared(vec![0.0; 4]),
-        neighbors: sys.neighbors.clone(),
-        custom: None,
-        implementation: Default::default(),
-        collision_pairs: sys.collision_pairs,
-        controller: sys.controller,
-        jacobian: sys.jacobian,
-    };
-    let mut start = Point::zeros(bent.layout());
-    for i in 0..bent.n {
-        start.x[bent.layout().pos(i)] = s.initial.x[sys.layout().pos(i)];
-    }
+    let (bent, start) = on_the_vessel(bent(), vec![0.5, 4.0, 4.0]);
     let w = agree(&bent, &start);
     assert!(w < 1e-12, "state-dependent G_1: worst relative difference {w:e}");
 }
@@ -214,10 +227,6 @@ fn above_the_levels_of_multi_the_products_go_one_at_a_time() {
     // an expression plant of order 4 with uncertainty at every order: at level 4 the
     // products through α_3 need 3 levels over `Multi`, which has 2, so they go one at a
     // time (a wrong guard would reach the top level's unreachable lift and panic)
-    let level = |gain: [[&str; 2]; 2], phi: [[&str; 2]; 2]| corral::models::RawLevel {
-        gain: gain.iter().map(|r| r.iter().map(|e| e.to_string()).collect()).collect(),
-        phi: phi.iter().map(|r| r.iter().map(|e| e.to_string()).collect()).collect(),
-    };
     let identity = [["1", "0"], ["0", "1"]];
     let levels = [
         level([["1 + 0.3*sin(x1)", "0.2*y1"], ["-0.1", "1 + 0.2*cos(y1)"]], [["sin(y1)", "0"], ["x1*y1", "0"]]),
@@ -225,29 +234,9 @@ fn above_the_levels_of_multi_the_products_go_one_at_a_time() {
         level(identity, [["-x3", "0"], ["-y3", "0"]]),
         level(identity, [["0", "-x4"], ["0", "-y4"]]),
     ];
-    let s = vessel();
-    let sys = &s.system;
-    let order4 = System {
-        model: corral::models::ExprModel::new(&levels, 2, false).unwrap(),
-        n: sys.n,
-        theta: vec![0.4; sys.n * 2],
-        region: sys.region.clone(),
-        pot: sys.pot.clone(),
-        kappa: corral::gains::PerAgent::shared(vec![0.5, 4.0, 4.0, 4.0]),
-        gamma: corral::gains::PerAgent::shared(vec![0.5, 0.1, 0.1, 0.3]),
-        gamma_inv: corral::gains::PerAgent::shared(vec![0.0; 4]),
-        neighbors: sys.neighbors.clone(),
-        custom: None,
-        implementation: Default::default(),
-        collision_pairs: sys.collision_pairs,
-        controller: sys.controller,
-        jacobian: sys.jacobian,
-    };
+    let (order4, start) =
+        on_the_vessel(corral::models::ExprModel::new(&levels, 2, false).unwrap(), vec![0.5, 4.0, 4.0, 4.0]);
     assert!(order4.unmatched_below(4) && corral::scalar::MULTI_LEVEL < 3);
-    let mut start = Point::zeros(order4.layout());
-    for i in 0..order4.n {
-        start.x[order4.layout().pos(i)] = s.initial.x[sys.layout().pos(i)];
-    }
     assert!(lanes_agree(&order4, &start, "order 4") > 100);
 }
 
